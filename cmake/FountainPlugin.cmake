@@ -1,0 +1,26 @@
+# fountain_add_plugin(NAME SOURCES... [LINK targets...])
+# A Fountain plugin: a MODULE library named NAME.so (no lib prefix), hidden
+# visibility so only the entry symbol `fountain_plugin_entry` is exported.
+function(fountain_add_plugin name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
+  add_library(${name} MODULE ${ARG_SOURCES} ${ARG_UNPARSED_ARGUMENTS})
+  set_target_properties(${name} PROPERTIES
+    PREFIX ""
+    C_VISIBILITY_PRESET hidden
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+  if(TARGET fountain::sdk)
+    target_link_libraries(${name} PRIVATE fountain::sdk)
+  else()
+    target_link_libraries(${name} PRIVATE fountain_sdk)
+  endif()
+  if(ARG_LINK)
+    target_link_libraries(${name} PRIVATE ${ARG_LINK})
+  endif()
+  if(NOT APPLE)
+    target_link_options(${name} PRIVATE -Wl,--no-undefined)
+  endif()
+  if(DEFINED FOUNTAIN_PLUGIN_OUTPUT_DIR)
+    set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FOUNTAIN_PLUGIN_OUTPUT_DIR})
+  endif()
+endfunction()

@@ -1,0 +1,406 @@
+// Header-only C++ helper over the C ABI in plugin.h: write a module as a
+// class, and this file produces its ftn_module_desc. Exceptions thrown by the
+// class are caught at the boundary and turned into a status + message.
+//
+//   struct MyModule {
+//       static fountain::sdk::ModuleInfo info();          // id, type, schema
+//       MyModule(const fountain::sdk::Host&, const ftn_create_info&);
+//       void step(const ftn_step_info&, fountain::sdk::Particles&); // particle module
+//    or void step(const ftn_step_info&);                              // field module
+//       // optional:
+//       void insert(const ftn_insert_info&, fountain::sdk::Particles&, size_t first, size_t count);
+//       size_t claim(const ftn_claim_info&, fountain::sdk::Particles&, uint32_t* claims);
+//       ftn_field_mass field_mass() const;
+//       const void* capability(const char* id);
+//   };
+//   FOUNTAIN_PLUGIN("my-plugin", 1, 0, 0, fountain::sdk::module_descriptor<MyModule>())
+#pragma once
+
+#include <fountain/plugin.h>
+
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fountain::sdk {
+
+// Thrown inside a module; its message reaches the user through the host.
+struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+inline void write_error(char* err, size_t err_size, const char* message) {
+    if (err && err_size) std::snprintf(err, err_size, "%s", message);
+}
+
+// --- Schema builders -------------------------------------------------------
+
+struct Param {
+    std::string path, default_yaml, unit, doc;
+    uint32_t types = 0;
+    bool has_default = false, has_range = false, optional = false;
+    double min = 0, max = 0;
+    uint32_t length = 0;
+
+    static Param make(std::string path, uint32_t types, std::string doc) {
+        Param p;
+        p.path = std::move(path);
+        p.types = types;
+        p.doc = std::move(doc);
+        return p;
+    }
+    static Param number(std::string path, std::string def, std::string unit, std::string doc) {
+        return make(std::move(path), FTN_TYPE_NUMBER, std::move(doc)).defaults(std::move(def)).in(std::move(unit));
+    }
+    static Param integer(std::string path, std::string def, std::string doc) {
+        return make(std::move(path), FTN_TYPE_INTEGER, std::move(doc)).defaults(std::move(def));
+    }
+    static Param boolean(std::string path, std::string def, std::string doc) {
+        return make(std::move(path), FTN_TYPE_BOOL, std::move(doc)).defaults(std::move(def));
+    }
+    static Param string(std::string path, std::string doc) {
+        return make(std::move(path), FTN_TYPE_STRING, std::move(doc));
+    }
+    static Param map(std::string path, std::string doc) {
+        return make(std::move(path), FTN_TYPE_MAP, std::move(doc)).defaults("{}");
+    }
+    // A fixed-length list of numbers (vec2, vec3) with a default.
+    static Param vector(std::string path, uint32_t n, std::string def, std::string unit, std::string doc) {
+        Param p = make(std::move(path), FTN_TYPE_LIST, std::move(doc)).defaults(std::move(def)).in(std::move(unit));
+        p.length = n;
+        return p;
+    }
+    Param& defaults(std::string def) {
+        default_yaml = std::move(def);
+        has_default = true;
+        return *this;
+    }
+    Param& required() {
+        has_default = false;
+        return *this;
+    }
+    Param& in(std::string u) {
+        unit = std::move(u);
+        return *this;
+    }
+    Param& range(double lo, double hi) {
+        has_range = true;
+        min = lo;
+        max = hi;
+        return *this;
+    }
+    Param& sized(uint32_t n) {
+        length = n;
+        return *this;
+    }
+    Param& also(uint32_t more_types) {
+        types |= more_types;
+        return *this;
+    }
+    Param& may_be_absent() {
+        optional = true;
+        has_default = false;
+        return *this;
+    }
+};
+
+struct Channel {
+    std::string name;
+    uint32_t scalar = FTN_F64;
+    uint32_t components = 1;
+    double default_value = 0.0;
+    std::string doc;
+};
+
+struct Port {
+    std::string name;
+    uint32_t kind = FTN_PORT_EXIT;
+    std::string default_peers;
+    std::string doc;
+};
+
+struct ModuleInfo {
+    std::string id, type, doc;
+    ftn_version version{1, 0, 0};
+    uint32_t kind = FTN_MODULE_PARTICLES;
+    uint32_t flags = 0;
+    std::vector<Param> params;
+    std::vector<Channel> channels;
+    std::vector<Port> ports;
+};
+
+// --- Host wrapper -------------------------------------------------------------
+
+class Host {
+public:
+    Host() = default;
+    explicit Host(const ftn_host* host) : h_(host) {}
+
+    const ftn_host* raw() const { return h_; }
+
+    bool has(const std::string& path) const { return h_->config_type(h_->ctx, path.c_str()) != 0; }
+    uint32_t type(const std::string& path) const { return h_->config_type(h_->ctx, path.c_str()); }
+    std::string where(const std::string& path) const {
+        const char* loc = h_->config_location(h_->ctx, path.c_str());
+        return loc ? loc : "";
+    }
+    double number(const std::string& path) const {
+        double v = 0;
+        check(h_->config_number(h_->ctx, path.c_str(), &v), path, "a number");
+        return v;
+    }
+    long long integer(const std::string& path) const { return static_cast<long long>(number(path)); }
+    bool boolean(const std::string& path) const {
+        int v = 0;
+        check(h_->config_bool(h_->ctx, path.c_str(), &v), path, "true or false");
+        return v != 0;
+    }
+    std::string string(const std::string& path) const {
+        const char* s = nullptr;
+        check(h_->config_string(h_->ctx, path.c_str(), &s), path, "a string");
+        return s ? s : "";
+    }
+    size_t length(const std::string& path) const {
+        size_t n = 0;
+        check(h_->config_length(h_->ctx, path.c_str(), &n), path, "a list");
+        return n;
+    }
+    std::vector<double> numbers(const std::string& path) const {
+        std::vector<double> out(length(path));
+        for (size_t i = 0; i < out.size(); ++i) out[i] = number(path + "[" + std::to_string(i) + "]");
+        return out;
+    }
+
+    ftn_mesh geometry(const std::string& name) const {
+        ftn_mesh m{};
+        m.struct_size = sizeof(ftn_mesh);
+        if (h_->geometry(h_->ctx, name.c_str(), &m) != FTN_OK)
+            throw Error("unknown geometry '" + name + "'");
+        return m;
+    }
+    std::vector<ftn_mesh> geometries() const {
+        std::vector<ftn_mesh> out;
+        uint32_t n = h_->geometry_count(h_->ctx);
+        for (uint32_t i = 0; i < n; ++i) {
+            ftn_mesh m{};
+            m.struct_size = sizeof(ftn_mesh);
+            if (h_->geometry_at(h_->ctx, i, &m) == FTN_OK) out.push_back(m);
+        }
+        return out;
+    }
+
+    ftn_status spawn(uint32_t port, size_t n, const double* position, const double* velocity,
+                     const double* mass) const {
+        return h_->spawn(h_->ctx, port, n, position, velocity, mass);
+    }
+    bool port_connected(uint32_t port) const { return h_->port_connected(h_->ctx, port) != 0; }
+
+    void log(uint32_t level, const std::string& message) const { h_->log(h_->ctx, level, message.c_str()); }
+    void info(const std::string& message) const { log(FTN_LOG_INFO, message); }
+    void warn(const std::string& message) const { log(FTN_LOG_WARNING, message); }
+
+private:
+    void check(ftn_status s, const std::string& path, const char* what) const {
+        if (s == FTN_OK) return;
+        std::string loc = where(path);
+        throw Error((loc.empty() ? std::string() : loc + ": ") + "'" + path + "' is missing or not " + what);
+    }
+    const ftn_host* h_ = nullptr;
+};
+
+// --- Particle view wrapper -----------------------------------------------------
+
+class Particles {
+public:
+    explicit Particles(ftn_particles* p) : p_(p) {}
+    ftn_particles* raw() const { return p_; }
+    size_t size() const { return p_->count; }
+    double* position() const { return p_->position; }
+    double* velocity() const { return p_->velocity; }
+    double* mass() const { return p_->mass; }
+    uint64_t* id() const { return p_->id; }
+    double* position_prev() const { return p_->position_prev; }
+    uint32_t* fate() const { return p_->fate; }
+    void set_fate_count(size_t n) const {
+        if (p_->fate_count) *p_->fate_count = n;
+    }
+    template <class T>
+    T* channel(uint32_t j) const {
+        if (j >= p_->channel_count) throw Error("channel index out of range");
+        return static_cast<T*>(p_->channels[j]);
+    }
+
+private:
+    ftn_particles* p_;
+};
+
+// --- The adapter: class -> C descriptor -----------------------------------------
+
+namespace detail {
+
+template <class M>
+struct Storage {
+    ModuleInfo info;
+    std::vector<ftn_param_desc> params;
+    std::vector<ftn_channel_desc> channels;
+    std::vector<ftn_port_desc> ports;
+    ftn_module_desc desc{};
+};
+
+template <class F>
+ftn_status guarded(char* err, size_t err_size, F&& f) {
+    try {
+        f();
+        return FTN_OK;
+    } catch (const std::bad_alloc&) {
+        write_error(err, err_size, "out of memory");
+        return FTN_OUT_OF_MEMORY;
+    } catch (const std::exception& e) {
+        write_error(err, err_size, e.what());
+        return FTN_ERROR;
+    } catch (...) {
+        write_error(err, err_size, "unknown exception");
+        return FTN_ERROR;
+    }
+}
+
+template <class M>
+const ftn_module_desc* build() {
+    static Storage<M> s = [] {
+        Storage<M> st;
+        st.info = M::info();
+        for (const Param& p : st.info.params) {
+            ftn_param_desc d{};
+            d.struct_size = sizeof d;
+            d.path = p.path.c_str();
+            d.types = p.types;
+            d.default_yaml = p.has_default ? p.default_yaml.c_str() : nullptr;
+            d.unit = p.unit.c_str();
+            d.doc = p.doc.c_str();
+            d.has_range = p.has_range;
+            d.min = p.min;
+            d.max = p.max;
+            d.length = p.length;
+            d.optional = p.optional;
+            st.params.push_back(d);
+        }
+        for (const Channel& c : st.info.channels) {
+            ftn_channel_desc d{};
+            d.struct_size = sizeof d;
+            d.name = c.name.c_str();
+            d.scalar = c.scalar;
+            d.components = c.components;
+            d.default_value = c.default_value;
+            d.doc = c.doc.c_str();
+            st.channels.push_back(d);
+        }
+        for (const Port& p : st.info.ports) {
+            ftn_port_desc d{};
+            d.struct_size = sizeof d;
+            d.name = p.name.c_str();
+            d.kind = p.kind;
+            d.default_peers = p.default_peers.c_str();
+            d.doc = p.doc.c_str();
+            st.ports.push_back(d);
+        }
+        return st;
+    }();
+    ftn_module_desc& d = s.desc;
+    d.struct_size = sizeof d;
+    d.id = s.info.id.c_str();
+    d.type = s.info.type.c_str();
+    d.version = s.info.version;
+    d.doc = s.info.doc.c_str();
+    d.kind = s.info.kind;
+    d.flags = s.info.flags;
+    d.params = s.params.data();
+    d.param_count = static_cast<uint32_t>(s.params.size());
+    d.channels = s.channels.data();
+    d.channel_count = static_cast<uint32_t>(s.channels.size());
+    d.ports = s.ports.data();
+    d.port_count = static_cast<uint32_t>(s.ports.size());
+
+    d.create = [](const ftn_host* host, const ftn_create_info* info, void** instance, char* err,
+                  size_t err_size) {
+        return guarded(err, err_size, [&] { *instance = new M(Host(host), *info); });
+    };
+    d.destroy = [](void* instance) { delete static_cast<M*>(instance); };
+    d.step = [](void* instance, const ftn_step_info* info, ftn_particles* p, char* err, size_t err_size) {
+        return guarded(err, err_size, [&] {
+            M& m = *static_cast<M*>(instance);
+            if constexpr (requires(Particles& ps) { m.step(*info, ps); }) {
+                if (!p) throw Error("particle module stepped without particles");
+                Particles ps(p);
+                m.step(*info, ps);
+            } else {
+                m.step(*info);
+            }
+        });
+    };
+    if constexpr (requires(M& m, const ftn_insert_info& i, Particles& ps) { m.insert(i, ps, size_t{}, size_t{}); }) {
+        d.insert = [](void* instance, const ftn_insert_info* info, ftn_particles* p, size_t first, size_t count,
+                      char* err, size_t err_size) {
+            return guarded(err, err_size, [&] {
+                Particles ps(p);
+                static_cast<M*>(instance)->insert(*info, ps, first, count);
+            });
+        };
+    }
+    if constexpr (requires(M& m, const ftn_claim_info& i, Particles& ps, uint32_t* c) { m.claim(i, ps, c); }) {
+        d.claim = [](void* instance, const ftn_claim_info* info, ftn_particles* p, uint32_t* claims,
+                     size_t* claimed, char* err, size_t err_size) {
+            return guarded(err, err_size, [&] {
+                Particles ps(p);
+                size_t n = static_cast<M*>(instance)->claim(*info, ps, claims);
+                if (claimed) *claimed = n;
+            });
+        };
+    }
+    if constexpr (requires(const M& m) { m.field_mass(); }) {
+        d.field_mass = [](void* instance, ftn_field_mass* out) {
+            char err[8];
+            return guarded(err, sizeof err, [&] {
+                ftn_field_mass fm = static_cast<const M*>(instance)->field_mass();
+                fm.struct_size = sizeof fm;
+                std::memcpy(out, &fm, out->struct_size && out->struct_size < sizeof fm ? out->struct_size : sizeof fm);
+            });
+        };
+    }
+    if constexpr (requires(M& m) { m.capability("x"); }) {
+        d.get_capability = [](void* instance, const char* id) -> const void* {
+            try {
+                return static_cast<M*>(instance)->capability(id);
+            } catch (...) {
+                return nullptr;
+            }
+        };
+    }
+    return &d;
+}
+
+}  // namespace detail
+
+// The descriptor of module class M (built once, valid while the library is loaded).
+template <class M>
+const ftn_module_desc* module_descriptor() {
+    return detail::build<M>();
+}
+
+}  // namespace fountain::sdk
+
+// Exports the plugin entry with the given modules (descriptor pointers).
+#define FOUNTAIN_PLUGIN(NAME, MAJOR, MINOR, PATCH, ...)                                         \
+    static const ftn_module_desc* const fountain_plugin_modules_[] = {__VA_ARGS__};             \
+    extern "C" FTN_EXPORT const ftn_plugin_entry fountain_plugin_entry;                          \
+    extern "C" FTN_EXPORT const ftn_plugin_entry fountain_plugin_entry = {                       \
+        sizeof(ftn_plugin_entry),                                                                \
+        {FTN_ABI_MAJOR, FTN_ABI_MINOR, FTN_ABI_PATCH},                                           \
+        NAME,                                                                                    \
+        {MAJOR, MINOR, PATCH},                                                                   \
+        static_cast<uint32_t>(sizeof(fountain_plugin_modules_) / sizeof(fountain_plugin_modules_[0])), \
+        fountain_plugin_modules_}

@@ -1,0 +1,172 @@
+// The engine's C++ API: a scene loaded into module instances, stepped at a
+// fixed dt, with transitions routed and every kilogram counted. The CLI and
+// the Python module are thin layers over this class.
+#pragma once
+
+#include "geometry/mesh.hpp"
+#include "sim/particle_store.hpp"
+
+#include <fountain/plugin.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace YAML {
+class Node;
+}
+
+namespace fountain {
+
+// Bad scene input. what() is "FILE:LINE:COL: error: MESSAGE".
+struct SceneError : std::runtime_error {
+    SceneError(std::string file, int line, int column, std::string message);
+    std::string file;
+    int line = 0;    // 1-based, 0 if unknown
+    int column = 0;  // 1-based, 0 if unknown
+    std::string message;
+};
+
+// A plugin that cannot be loaded or a module that failed.
+struct PluginError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct Options {
+    std::vector<std::string> plugin_paths;  // files or folders, before FOUNTAIN_PLUGIN_PATH
+    std::optional<uint64_t> seed;           // overrides simulation.seed
+    int threads = 0;                        // 0: TBB's default
+    std::vector<std::string> overrides;     // "path.to.key=value" (value in YAML syntax)
+    bool load_builtin_plugins = true;
+};
+
+struct Ledger {
+    double emitted = 0, alive = 0, held = 0, drained = 0, culled = 0;
+    double imbalance() const;
+};
+
+struct TransitionStats {
+    std::string name;  // "film->spray"
+    uint64_t count = 0;  // cumulative since start
+    double mass = 0;     // cumulative, kg
+};
+
+struct PreviewSettings {
+    bool enabled = true;
+    int width = 960, height = 540;
+    bool has_camera = false;  // false: frame the whole scene
+    double eye[3] = {0, 0, 0}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
+    double fov = 40;          // vertical, degrees
+    bool video = false;
+};
+struct SprayVdbSettings {
+    bool enabled = false;
+    double voxel = 0.005, radius_scale = 1.0;
+    bool mesh = false;
+};
+struct OutputSettings {
+    std::string dir = "out";  // relative to the working directory
+    int every = 1;
+    PreviewSettings preview;
+    SprayVdbSettings spray_vdb;
+    bool particles = false, pool_mesh = false, wetmap = false;
+};
+
+class PluginRegistry;
+class Simulation;
+
+// One module instance of the scene.
+class Module {
+public:
+    const std::string& name() const { return name_; }
+    const std::string& type() const { return type_; }
+    const ftn_module_desc& desc() const { return desc_; }
+    bool has_particles() const { return desc_.kind == FTN_MODULE_PARTICLES; }
+    ParticleStore* particles() { return store_.get(); }
+    const ParticleStore* particles() const { return store_.get(); }
+    void* instance() const { return instance_; }
+    // A capability table (plugin.h) or nullptr.
+    const void* capability(const char* id) const;
+    // Mass it holds now (particles: sum of masses; fields: held).
+    double mass() const;
+
+private:
+    friend class Simulation;
+    struct HostContext;
+    std::string name_, type_;
+    ftn_module_desc desc_{};
+    void* instance_ = nullptr;
+    std::unique_ptr<ParticleStore> store_;
+    std::unique_ptr<HostContext> host_;
+};
+
+class Simulation {
+public:
+    // Load and validate a scene file; throws SceneError / PluginError.
+    static std::unique_ptr<Simulation> load(const std::string& scene_path, const Options& options = {});
+    // The same from YAML text (the Python dict path): `display_name` is used
+    // in error messages, relative paths resolve against `base_dir`.
+    static std::unique_ptr<Simulation> from_yaml(const std::string& yaml_text, const std::string& display_name,
+                                                 const std::string& base_dir, const Options& options = {});
+    ~Simulation();
+
+    // One fixed step of dt.
+    void step();
+    // The steps of one output frame (1 / frame_rate).
+    void step_frame();
+
+    double time() const;
+    double dt() const;
+    double frame_rate() const;
+    int frame() const;          // frames completed
+    int frame_count() const;    // duration * frame_rate
+    int steps_per_frame() const;
+    uint64_t seed() const;
+
+    std::vector<Module*> modules() const;
+    Module* module(const std::string& name) const;  // nullptr if none
+    const std::vector<std::unique_ptr<geometry::Mesh>>& geometry() const;
+
+    Ledger ledger() const;
+    std::vector<TransitionStats> transitions() const;
+    // The record stats.jsonl holds for the current frame.
+    nlohmann::json stats() const;
+    const OutputSettings& output() const;
+    const std::string& scene_path() const;
+
+    // Add particles to a particle module from a script (counted as
+    // emitted). Arrays: 3n, 3n, n. Throws std::invalid_argument.
+    void emit(const std::string& module, size_t n, const double* position, const double* velocity,
+              const double* mass);
+
+    // Called after each step (Python hooks); an exception propagates.
+    std::function<void(Simulation&)> on_step;
+    // Extra emitters called at the start of each step with (sim, dt).
+    std::vector<std::function<void(Simulation&, double)>> script_emitters;
+
+    struct Impl;
+
+private:
+    Simulation();
+    std::unique_ptr<Impl> impl_;
+};
+
+// Loaded plugins and what they offer (for --list-plugins and Python).
+struct ModuleTypeInfo {
+    std::string type, id, plugin, path;
+    ftn_version version{};
+    const ftn_module_desc* desc = nullptr;
+};
+std::vector<ModuleTypeInfo> list_module_types(const Options& options = {});
+nlohmann::json module_types_json(const Options& options = {});
+// Load one plugin file into the process-wide registry (Python's load_plugin).
+void load_plugin_globally(const std::string& path);
+
+}  // namespace fountain
