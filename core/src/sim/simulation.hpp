@@ -4,6 +4,7 @@
 #pragma once
 
 #include "geometry/mesh.hpp"
+#include "scene/output_settings.hpp"
 #include "sim/particle_store.hpp"
 
 #include <fountain/plugin.h>
@@ -56,27 +57,6 @@ struct TransitionStats {
     std::string name;  // "film->spray"
     uint64_t count = 0;  // cumulative since start
     double mass = 0;     // cumulative, kg
-};
-
-struct PreviewSettings {
-    bool enabled = true;
-    int width = 960, height = 540;
-    bool has_camera = false;  // false: frame the whole scene
-    double eye[3] = {0, 0, 0}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
-    double fov = 40;          // vertical, degrees
-    bool video = false;
-};
-struct SprayVdbSettings {
-    bool enabled = false;
-    double voxel = 0.005, radius_scale = 1.0;
-    bool mesh = false;
-};
-struct OutputSettings {
-    std::string dir = "out";  // relative to the working directory
-    int every = 1;
-    PreviewSettings preview;
-    SprayVdbSettings spray_vdb;
-    bool particles = false, pool_mesh = false, wetmap = false;
 };
 
 class PluginRegistry;

@@ -1,0 +1,35 @@
+// The scene's `output` section, parsed and validated by the host; the
+// writers in tools/output consume it.
+#pragma once
+
+#include <string>
+
+namespace fountain {
+
+struct PreviewSettings {
+    bool enabled = true;
+    int width = 960, height = 540;
+    bool has_camera = false;  // false: frame the whole scene
+    double eye[3] = {0, 0, 0}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
+    double fov = 40;          // vertical, degrees
+    bool video = false;       // OUT/preview.mp4 when ffmpeg is installed
+};
+
+struct SprayVdbSettings {
+    bool enabled = false;
+    double voxel = 0.005;       // m
+    double radius_scale = 1.0;  // times the radius of a water sphere of the particle's mass
+    bool mesh = false;          // also OUT/spray/spray_NNNN.ply
+};
+
+struct OutputSettings {
+    std::string dir = "out";  // the CLI's --out overrides it
+    int every = 1;            // write every Nth frame
+    PreviewSettings preview;
+    SprayVdbSettings spray_vdb;
+    bool particles = false;   // OUT/particles/MODULE_NNNN.ply
+    bool pool_mesh = false;   // OUT/pool/MODULE_NNNN.ply
+    bool wetmap = false;      // OUT/wetmap/MODULE_NNNN.png (+ MODULE_uv.obj)
+};
+
+}  // namespace fountain
