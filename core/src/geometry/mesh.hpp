@@ -25,6 +25,8 @@ struct Transform {
     Eigen::Vector3d rotate_deg = Eigen::Vector3d::Zero();
     Eigen::Vector3d scale = Eigen::Vector3d::Ones();
     Eigen::Vector3d apply(const Eigen::Vector3d& p) const;
+    Eigen::Matrix3d linear() const;  // Rz Ry Rx S
+    bool mirrors() const { return linear().determinant() < 0; }  // flips winding
 };
 
 // What welding and adjacency found; warnings are human-readable lines.
@@ -32,8 +34,10 @@ struct MeshReport {
     size_t input_vertices = 0;
     size_t welded_vertices = 0;
     size_t degenerate_triangles = 0;  // removed
+    size_t duplicate_triangles = 0;   // same three vertices as an earlier one: removed
     size_t open_edges = 0;            // neighbour FTN_NONE, particles fall off
     size_t nonmanifold_edges = 0;     // more than two triangles: treated as open
+    size_t inconsistent_edges = 0;    // both triangles run it the same way: winding flips there
     std::vector<std::string> warnings;
 };
 
@@ -62,6 +66,10 @@ struct Mesh {
 // degenerate triangles, compute normals, bounds and adjacency.
 Mesh build_mesh(std::string name, const std::vector<double>& vertices, const std::vector<uint32_t>& triangles,
                 double tolerance = 1e-7);
+
+// The mesh moved by `transform` and rebuilt (normals, bounds, adjacency);
+// a mirroring transform reverses the winding so normals keep their side.
+Mesh transform_mesh(const Mesh& mesh, const Transform& transform, double tolerance = 1e-7);
 
 // Load with assimp (OBJ, PLY, STL, glTF, ...), apply the transform, weld.
 // Throws GeometryError naming the file for a missing, empty, unreadable,

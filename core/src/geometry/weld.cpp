@@ -1,0 +1,87 @@
+#include "geometry/weld.hpp"
+
+#include "geometry/mesh.hpp"
+
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+namespace fountain::geometry {
+namespace {
+
+using Cell = std::array<int64_t, 3>;
+
+struct CellHash {
+    size_t operator()(const Cell& c) const {
+        // Large odd multipliers (as in Teschner et al. '03 spatial hashing).
+        const uint64_t h = static_cast<uint64_t>(c[0]) * 73856093u ^ static_cast<uint64_t>(c[1]) * 19349663u ^
+                           static_cast<uint64_t>(c[2]) * 83492791u;
+        return static_cast<size_t>(h);
+    }
+};
+
+// Cells hold their representatives as a linked list through `next`.
+constexpr uint32_t kEnd = 0xFFFFFFFFu;
+
+}  // namespace
+
+WeldResult weld_vertices(const std::string& label, const std::vector<double>& vertices, double tolerance) {
+    if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+        throw GeometryError(label + ": weld tolerance must be positive and finite, got " + std::to_string(tolerance));
+    if (vertices.size() % 3 != 0)
+        throw GeometryError(label + ": vertex array length " + std::to_string(vertices.size()) +
+                            " is not a multiple of 3");
+    const size_t n = vertices.size() / 3;
+    if (n >= kEnd) throw GeometryError(label + ": too many vertices (" + std::to_string(n) + ")");
+
+    // Quantised coordinates must fit comfortably in int64 (with room for +-1).
+    constexpr double kMaxCell = 4.0e18;
+    const double inv = 1.0 / tolerance;
+    WeldResult out;
+    out.remap.resize(n);
+    out.vertices.reserve(vertices.size());
+    std::unordered_map<Cell, uint32_t, CellHash> head;
+    head.reserve(n);
+    std::vector<uint32_t> next;
+    next.reserve(n);
+    const double tol2 = tolerance * tolerance;
+
+    for (size_t i = 0; i < n; ++i) {
+        const double* p = &vertices[3 * i];
+        Cell cell;
+        for (int k = 0; k < 3; ++k) {
+            if (!std::isfinite(p[k]))
+                throw GeometryError(label + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
+            const double q = std::floor(p[k] * inv);
+            if (std::abs(q) > kMaxCell)
+                throw GeometryError(label + ": vertex " + std::to_string(i) +
+                                    " is too far from the origin to weld at tolerance " + std::to_string(tolerance));
+            cell[k] = static_cast<int64_t>(q);
+        }
+        // Anything within `tolerance` lies in this cell or one of its 26 neighbours.
+        uint32_t best = kEnd;
+        for (int64_t dx = -1; dx <= 1; ++dx)
+            for (int64_t dy = -1; dy <= 1; ++dy)
+                for (int64_t dz = -1; dz <= 1; ++dz) {
+                    const auto it = head.find(Cell{cell[0] + dx, cell[1] + dy, cell[2] + dz});
+                    if (it == head.end()) continue;
+                    for (uint32_t r = it->second; r != kEnd; r = next[r]) {
+                        if (r >= best) continue;
+                        const double* q = &out.vertices[3 * r];
+                        const double d0 = p[0] - q[0], d1 = p[1] - q[1], d2 = p[2] - q[2];
+                        if (d0 * d0 + d1 * d1 + d2 * d2 <= tol2) best = r;
+                    }
+                }
+        if (best == kEnd) {
+            best = static_cast<uint32_t>(next.size());
+            out.vertices.insert(out.vertices.end(), p, p + 3);
+            auto [it, inserted] = head.try_emplace(cell, best);
+            next.push_back(inserted ? kEnd : it->second);
+            it->second = best;
+        }
+        out.remap[i] = best;
+    }
+    return out;
+}
+
+}  // namespace fountain::geometry
