@@ -5,6 +5,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mesh.cpp)
     weld.cpp        # hash-grid welding
     adjacency.cpp   # edge neighbours
     mesh.cpp        # build_mesh, Mesh::view
+    load.cpp        # load_mesh (assimp)
   )
   target_include_directories(fountain_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_link_libraries(fountain_geometry PUBLIC fountain_sdk Eigen3::Eigen PRIVATE assimp::assimp)
