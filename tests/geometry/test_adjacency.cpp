@@ -1,5 +1,6 @@
 // Edge adjacency: symmetric links, open, non-manifold and flipped edges.
 #include "geometry/adjacency.hpp"
+#include "geometry/primitives.hpp"
 
 #include "mesh_checks.hpp"
 
@@ -14,6 +15,16 @@ TEST(Adjacency, ClosedCubeIsSymmetric) {
     EXPECT_EQ(m.report.nonmanifold_edges, 0u);
     EXPECT_EQ(m.report.inconsistent_edges, 0u);
     test::expect_symmetric_adjacency(m);
+}
+
+TEST(Adjacency, EveryEdgeOfIcosphereAndTorusHasANeighbour) {
+    for (const Mesh& m : {make_icosphere(1.0, 4), make_torus(2.0, 0.5, 64, 24)}) {
+        EXPECT_EQ(test::count_open_slots(m), 0u) << m.name;
+        test::expect_symmetric_adjacency(m);
+        // Neighbour of neighbour through neighbor_edges is the triangle itself.
+        for (uint32_t s = 0; s < m.neighbors.size(); ++s)
+            ASSERT_EQ(m.neighbors[3 * m.neighbors[s] + m.neighbor_edges[s]], s / 3);
+    }
 }
 
 TEST(Adjacency, EdgeNumbering) {

@@ -6,6 +6,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mesh.cpp)
     adjacency.cpp   # edge neighbours
     mesh.cpp        # build_mesh, Mesh::view
     load.cpp        # load_mesh (assimp)
+    primitives.cpp  # planes, boxes, spheres, tori, folds
   )
   target_include_directories(fountain_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_link_libraries(fountain_geometry PUBLIC fountain_sdk Eigen3::Eigen PRIVATE assimp::assimp)
