@@ -27,7 +27,8 @@ include(GNUInstallDirs)
 
 # Where the built-in plugins land, in the build tree and installed; the
 # engine looks in both, so they are found without --plugins.
-set(FOUNTAIN_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
+set(FOUNTAIN_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/fountain/plugins)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(FOUNTAIN_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/fountain/plugins)
 
 find_package(Threads REQUIRED)

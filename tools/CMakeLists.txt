@@ -1,5 +1,6 @@
 # Writers and renderers (usable without the host), then the CLI.
-foreach(dir output preview vdb)
+set(FOUNTAIN_OUTPUT_TOOLS "output;preview;vdb" CACHE STRING "Output libraries to build (all of them by default)")
+foreach(dir IN LISTS FOUNTAIN_OUTPUT_TOOLS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

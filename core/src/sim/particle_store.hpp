@@ -66,6 +66,7 @@ public:
     // scratch, valid until the next append/compact.
     ftn_particles view();
     uint32_t* fate() { return fate_.data(); }
+    size_t fate_count() const { return fate_count_; }
     void reset_fate();
 
     double total_mass() const;

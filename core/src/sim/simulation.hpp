@@ -77,9 +77,10 @@ public:
     // Mass it holds now (particles: sum of masses; fields: held).
     double mass() const;
 
+    struct HostContext;  // the host's per-instance state (simulation.cpp)
+
 private:
     friend class Simulation;
-    struct HostContext;
     std::string name_, type_;
     ftn_module_desc desc_{};
     void* instance_ = nullptr;
@@ -117,7 +118,7 @@ public:
     Ledger ledger() const;
     std::vector<TransitionStats> transitions() const;
     // The record stats.jsonl holds for the current frame.
-    nlohmann::json stats() const;
+    nlohmann::ordered_json stats() const;
     const OutputSettings& output() const;
     const std::string& scene_path() const;
 

@@ -1,0 +1,47 @@
+// Loading plugins: dlopen(RTLD_NOW | RTLD_LOCAL), ABI version check, and a
+// process-wide table of module types. Libraries are never unloaded: module
+// descriptors and their strings must outlive every simulation.
+#pragma once
+
+#include <fountain/plugin.h>
+
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace fountain {
+
+struct LoadedModuleType {
+    ftn_module_desc desc{};  // struct_size-aware copy
+    std::vector<ftn_param_desc> params;
+    std::vector<ftn_channel_desc> channels;
+    std::vector<ftn_port_desc> ports;
+    std::string plugin_name, plugin_path;
+    ftn_version plugin_version{};
+};
+
+class PluginRegistry {
+public:
+    static PluginRegistry& global();
+
+    // A plugin file, or every *.so in a folder. Throws PluginError.
+    void load_path(const std::string& path);
+    void load_file(const std::string& path);
+    // The built-in plugins (next to the executable or in the build tree),
+    // then FOUNTAIN_PLUGIN_PATH. Idempotent.
+    void load_defaults();
+
+    const LoadedModuleType* find_type(const std::string& type) const;
+    std::vector<const LoadedModuleType*> types() const;
+
+private:
+    mutable std::recursive_mutex mutex_;
+    std::map<std::string, std::string> loaded_files_;  // canonical path -> plugin name
+    std::vector<LoadedModuleType*> types_;             // owned, never freed
+    bool defaults_loaded_ = false;
+};
+
+std::string version_string(const ftn_version& v);
+
+}  // namespace fountain

@@ -1,0 +1,414 @@
+#include "scene/scene.hpp"
+
+#include "scene/config_tree.hpp"
+#include "sim/simulation.hpp"
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace fountain {
+
+namespace {
+
+SchemaEntry entry(std::string path, uint32_t types, std::optional<std::string> def, std::string unit, std::string doc) {
+    SchemaEntry e;
+    e.path = std::move(path);
+    e.types = types;
+    e.default_yaml = std::move(def);
+    e.unit = std::move(unit);
+    e.doc = std::move(doc);
+    return e;
+}
+SchemaEntry ranged(SchemaEntry e, double lo, double hi) {
+    e.has_range = true;
+    e.min = lo;
+    e.max = hi;
+    return e;
+}
+SchemaEntry vec(std::string path, uint32_t n, std::optional<std::string> def, std::string unit, std::string doc) {
+    SchemaEntry e = entry(std::move(path), FTN_TYPE_LIST, std::move(def), std::move(unit), std::move(doc));
+    e.length = n;
+    return e;
+}
+SchemaEntry elems(std::string list_path) { return entry(list_path + "[]", FTN_TYPE_NUMBER, std::nullopt, "", ""); }
+SchemaEntry optional(SchemaEntry e) {
+    e.optional = true;
+    e.default_yaml.reset();
+    return e;
+}
+
+constexpr double kHuge = 1e30;
+
+Eigen::Vector3d vec3(const std::string& file, const YAML::Node& n, const std::string& what) {
+    Eigen::Vector3d v;
+    for (int k = 0; k < 3; ++k) v[k] = as_number(file, n[k], what);
+    return v;
+}
+
+void require_finite(const std::string& file, const YAML::Node& n, const std::string& what) {
+    if (n.IsSequence()) {
+        for (size_t i = 0; i < n.size(); ++i) require_finite(file, n[i], what);
+    } else if (value_type(n) & FTN_TYPE_NUMBER) {
+        if (!std::isfinite(as_number(file, n, what))) fail_at(file, n, what + " must be finite");
+    }
+}
+
+}  // namespace
+
+const Schema& simulation_schema() {
+    static const Schema s({
+        ranged(entry("dt", FTN_TYPE_NUMBER, "0.004166666666666667", "s", "fixed time step"), 1e-7, 1.0),
+        ranged(entry("frame_rate", FTN_TYPE_NUMBER, "24", "1/s", "output frames per second"), 1e-3, 1e4),
+        ranged(entry("duration", FTN_TYPE_NUMBER, "10", "s", "length of the run"), 0, 1e7),
+        vec("gravity", 3, "[0, 0, -9.81]", "m/s^2", "gravitational acceleration"),
+        elems("gravity"),
+        ranged(entry("seed", FTN_TYPE_INTEGER, "0", "", "seed of every random number"), 0, 9.007199254740992e15),
+        entry("bounds", FTN_TYPE_MAP, "{}", "", "particles outside are culled (counted in the ledger)"),
+        vec("bounds.min", 3, "[-100, -100, -100]", "m", "lower corner"),
+        elems("bounds.min"),
+        vec("bounds.max", 3, "[100, 100, 100]", "m", "upper corner"),
+        elems("bounds.max"),
+    });
+    return s;
+}
+
+const Schema& geometry_schema() {
+    static const Schema s({
+        entry("mesh", FTN_TYPE_STRING, std::nullopt, "", "mesh file (OBJ, PLY, STL, glTF), relative to the scene"),
+        vec("translate", 3, "[0, 0, 0]", "m", "translation, applied last"),
+        elems("translate"),
+        vec("rotate_deg", 3, "[0, 0, 0]", "deg", "rotation about x, then y, then z"),
+        elems("rotate_deg"),
+        entry("scale", FTN_TYPE_NUMBER | FTN_TYPE_LIST, "1", "", "uniform factor or [sx, sy, sz], applied first"),
+        elems("scale"),
+        ranged(entry("restitution", FTN_TYPE_NUMBER, "0.2", "", "bounce: normal speed kept"), 0, 1),
+        ranged(entry("friction", FTN_TYPE_NUMBER, "0.3", "", "bounce: tangential speed lost"), 0, 1),
+        entry("sink", FTN_TYPE_BOOL, "false", "", "water that hits it is drained"),
+        ranged(entry("weld_tolerance", FTN_TYPE_NUMBER, "1e-7", "m", "vertices closer than this are merged"), 0, 1),
+    });
+    return s;
+}
+
+const Schema& emitter_schema() {
+    static const Schema s({
+        entry("module", FTN_TYPE_STRING, std::nullopt, "", "particle module fed"),
+        entry("shape", FTN_TYPE_STRING, "point", "", "point | disk | segment | triangle"),
+        optional(vec("position", 3, std::nullopt, "m", "point: the point")),
+        elems("position"),
+        optional(vec("center", 3, std::nullopt, "m", "disk: centre")),
+        elems("center"),
+        vec("normal", 3, "[0, 0, 1]", "", "disk: normal"),
+        elems("normal"),
+        ranged(optional(entry("radius", FTN_TYPE_NUMBER, std::nullopt, "m", "disk: radius")), 0, kHuge),
+        optional(vec("a", 3, std::nullopt, "m", "segment/triangle: first corner")),
+        elems("a"),
+        optional(vec("b", 3, std::nullopt, "m", "segment/triangle: second corner")),
+        elems("b"),
+        optional(vec("c", 3, std::nullopt, "m", "triangle: third corner")),
+        elems("c"),
+        ranged(entry("rate", FTN_TYPE_NUMBER, std::nullopt, "kg/s", "mass flow"), 0, kHuge),
+        ranged(entry("particle_mass", FTN_TYPE_NUMBER, std::nullopt, "kg", "mass of one particle"), 1e-15, kHuge),
+        vec("velocity", 3, "[0, 0, 0]", "m/s", "initial velocity (its direction, if outlet_area is set)"),
+        elems("velocity"),
+        ranged(entry("speed_spread", FTN_TYPE_NUMBER, "0", "", "relative spread: speed x uniform[1-s, 1+s]"), 0, 1),
+        ranged(entry("start", FTN_TYPE_NUMBER, "0", "s", "emission starts"), 0, kHuge),
+        ranged(entry("stop", FTN_TYPE_NUMBER, ".inf", "s", "emission stops"), 0, INFINITY),
+        ranged(entry("outlet_area", FTN_TYPE_NUMBER, "0", "m^2",
+                     "if > 0: exit speed = rate / (density * outlet_area) along velocity"),
+               0, kHuge),
+        ranged(entry("density", FTN_TYPE_NUMBER, "1000", "kg/m^3", "water density for outlet_area"), 1e-3, 1e6),
+    });
+    return s;
+}
+
+const Schema& output_schema() {
+    static const Schema s({
+        entry("dir", FTN_TYPE_STRING, "out", "", "output folder (the CLI's --out overrides it)"),
+        ranged(entry("every", FTN_TYPE_INTEGER, "1", "", "write every Nth frame"), 1, 1e9),
+        entry("preview", FTN_TYPE_BOOL | FTN_TYPE_MAP, "true", "", "OSMesa preview frames"),
+        vec("preview.size", 2, "[960, 540]", "px", "width, height"),
+        ranged(entry("preview.size[]", FTN_TYPE_INTEGER, std::nullopt, "px", ""), 16, 16384),
+        optional(entry("preview.camera", FTN_TYPE_MAP, std::nullopt, "", "camera (default: frames the scene)")),
+        vec("preview.camera.eye", 3, std::nullopt, "m", "eye point"),
+        elems("preview.camera.eye"),
+        vec("preview.camera.target", 3, std::nullopt, "m", "look-at point"),
+        elems("preview.camera.target"),
+        vec("preview.camera.up", 3, "[0, 0, 1]", "", "up vector"),
+        elems("preview.camera.up"),
+        ranged(entry("preview.camera.fov", FTN_TYPE_NUMBER, "40", "deg", "vertical field of view"), 1, 179),
+        entry("preview.video", FTN_TYPE_BOOL, "false", "", "also OUT/preview.mp4 when ffmpeg is installed"),
+        entry("spray_vdb", FTN_TYPE_BOOL | FTN_TYPE_MAP, "false", "", "OpenVDB level set of the spray"),
+        ranged(entry("spray_vdb.voxel", FTN_TYPE_NUMBER, "0.005", "m", "voxel size"), 1e-5, 10),
+        ranged(entry("spray_vdb.radius_scale", FTN_TYPE_NUMBER, "1.0", "", "times the water-sphere radius"), 1e-3, 1e3),
+        entry("spray_vdb.mesh", FTN_TYPE_BOOL, "false", "", "also a PLY mesh of the level set"),
+        entry("particles", FTN_TYPE_BOOL, "false", "", "binary PLY per particle module and frame"),
+        entry("pool_mesh", FTN_TYPE_BOOL, "false", "", "heightfield surface mesh per frame"),
+        entry("wetmap", FTN_TYPE_BOOL, "false", "", "wet/dry atlases per surface module and frame"),
+    });
+    return s;
+}
+
+YAML::Node parse_yaml(const std::string& text, const std::string& file) {
+    try {
+        return YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+        throw SceneError(file, e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg);
+    } catch (const YAML::Exception& e) {
+        throw SceneError(file, 0, 0, "invalid YAML: " + e.msg);
+    }
+}
+
+namespace {
+
+void parse_simulation(SceneDesc& s, YAML::Node root) {
+    const std::string& f = s.file;
+    if (!root["simulation"].IsDefined() || root["simulation"].IsNull()) root["simulation"] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node sim = root["simulation"];
+    simulation_schema().validate(sim, f, "simulation");
+    s.dt = as_number(f, sim["dt"], "simulation.dt");
+    s.frame_rate = as_number(f, sim["frame_rate"], "simulation.frame_rate");
+    s.duration = as_number(f, sim["duration"], "simulation.duration");
+    require_finite(f, sim["gravity"], "simulation.gravity");
+    s.gravity = vec3(f, sim["gravity"], "simulation.gravity");
+    s.seed = static_cast<uint64_t>(as_number(f, sim["seed"], "simulation.seed"));
+    require_finite(f, sim["bounds"], "simulation.bounds");
+    s.bounds_min = vec3(f, sim["bounds"]["min"], "simulation.bounds.min");
+    s.bounds_max = vec3(f, sim["bounds"]["max"], "simulation.bounds.max");
+    for (int k = 0; k < 3; ++k)
+        if (!(s.bounds_min[k] < s.bounds_max[k]))
+            fail_at(f, sim["bounds"], "simulation.bounds: min must be below max on every axis");
+    if (1.0 / s.frame_rate < s.dt * (1 - 1e-9))
+        fail_at(f, sim["frame_rate"], fmt::format("simulation.frame_rate: a frame (1/{} s) is shorter than dt ({} s)",
+                                                   s.frame_rate, s.dt));
+}
+
+void parse_geometry(SceneDesc& s, YAML::Node root) {
+    const std::string& f = s.file;
+    YAML::Node g = root["geometry"];
+    if (!g.IsDefined() || g.IsNull()) return;
+    if (!g.IsMap()) fail_at(f, g, "geometry must be a mapping of name -> {mesh, ...}");
+    for (auto it = g.begin(); it != g.end(); ++it) {
+        GeometryDesc d;
+        d.name = it->first.Scalar();
+        YAML::Node n = it->second;
+        geometry_schema().validate(n, f, "geometry." + d.name);
+        require_finite(f, n, "geometry." + d.name);
+        std::filesystem::path p(as_string(f, n["mesh"], "geometry." + d.name + ".mesh"));
+        if (p.is_relative()) p = std::filesystem::path(s.dir) / p;
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(p, ec))
+            fail_at(f, n["mesh"], fmt::format("geometry.{}.mesh: file not found: {}", d.name, p.string()));
+        d.mesh_path = p.lexically_normal().string();
+        d.transform.translate = vec3(f, n["translate"], "translate");
+        d.transform.rotate_deg = vec3(f, n["rotate_deg"], "rotate_deg");
+        YAML::Node sc = n["scale"];
+        if (sc.IsSequence()) {
+            if (sc.size() != 3) fail_at(f, sc, "geometry." + d.name + ".scale: expected a number or 3 numbers");
+            d.transform.scale = vec3(f, sc, "scale");
+        } else {
+            d.transform.scale.setConstant(as_number(f, sc, "scale"));
+        }
+        if ((d.transform.scale.array() == 0).any()) fail_at(f, sc, "geometry." + d.name + ".scale: must not be zero");
+        d.restitution = as_number(f, n["restitution"], "restitution");
+        d.friction = as_number(f, n["friction"], "friction");
+        d.sink = n["sink"].as<bool>();
+        d.weld_tolerance = as_number(f, n["weld_tolerance"], "weld_tolerance");
+        d.node = n;
+        s.geometry.push_back(std::move(d));
+    }
+}
+
+void parse_modules(SceneDesc& s, YAML::Node root) {
+    const std::string& f = s.file;
+    YAML::Node m = root["modules"];
+    if (!m.IsDefined() || m.IsNull() || (m.IsMap() && m.size() == 0))
+        fail_at(f, root, "the scene has no modules (add a 'modules' mapping)");
+    if (!m.IsMap()) fail_at(f, m, "modules must be a mapping of name -> {type, ...}");
+    for (auto it = m.begin(); it != m.end(); ++it) {
+        ModuleDesc d;
+        d.name = it->first.Scalar();
+        if (d.name.empty() || d.name.find_first_of(" .[]>") != std::string::npos)
+            fail_at(f, it->first, "module name '" + d.name + "' must be non-empty without spaces, dots, brackets or '>'");
+        d.config = it->second;
+        if (!d.config.IsMap()) fail_at(f, d.config, "modules." + d.name + " must be a mapping with a 'type'");
+        YAML::Node t = d.config["type"];
+        if (!t.IsDefined() || !t.IsScalar()) fail_at(f, d.config, "modules." + d.name + ": missing required key 'type'");
+        d.type = t.Scalar();
+        s.modules.push_back(std::move(d));
+    }
+}
+
+void parse_emitters(SceneDesc& s, YAML::Node root) {
+    const std::string& f = s.file;
+    YAML::Node e = root["emitters"];
+    if (!e.IsDefined() || e.IsNull()) return;
+    if (!e.IsMap()) fail_at(f, e, "emitters must be a mapping of name -> {module, shape, ...}");
+    for (auto it = e.begin(); it != e.end(); ++it) {
+        EmitterDesc d;
+        d.name = it->first.Scalar();
+        YAML::Node n = it->second;
+        std::string where = "emitters." + d.name;
+        emitter_schema().validate(n, f, where);
+        require_finite(f, n["position"], where);
+        for (const char* k : {"center", "normal", "a", "b", "c", "velocity"}) require_finite(f, n[k], where + "." + k);
+        d.module = as_string(f, n["module"], where + ".module");
+        d.shape = as_string(f, n["shape"], where + ".shape");
+        auto need = [&](const char* key) {
+            if (!n[key].IsDefined() || n[key].IsNull())
+                fail_at(f, n, fmt::format("{}: shape '{}' needs '{}'", where, d.shape, key));
+        };
+        if (d.shape == "point") {
+            need("position");
+            d.position = vec3(f, n["position"], "position");
+        } else if (d.shape == "disk") {
+            need("center");
+            need("radius");
+            d.center = vec3(f, n["center"], "center");
+            d.normal = vec3(f, n["normal"], "normal");
+            d.radius = as_number(f, n["radius"], "radius");
+            if (d.normal.norm() < 1e-12) fail_at(f, n["normal"], where + ".normal: must not be zero");
+        } else if (d.shape == "segment" || d.shape == "triangle") {
+            need("a");
+            need("b");
+            d.a = vec3(f, n["a"], "a");
+            d.b = vec3(f, n["b"], "b");
+            if (d.shape == "triangle") {
+                need("c");
+                d.c = vec3(f, n["c"], "c");
+            }
+        } else {
+            fail_at(f, n["shape"], fmt::format("{}.shape: unknown shape '{}' (use point, disk, segment or triangle)",
+                                               where, d.shape));
+        }
+        d.rate = as_number(f, n["rate"], "rate");
+        d.particle_mass = as_number(f, n["particle_mass"], "particle_mass");
+        d.velocity = vec3(f, n["velocity"], "velocity");
+        d.speed_spread = as_number(f, n["speed_spread"], "speed_spread");
+        d.start = as_number(f, n["start"], "start");
+        d.stop = as_number(f, n["stop"], "stop");
+        if (d.stop < d.start) fail_at(f, n["stop"], where + ".stop: must not be before start");
+        d.outlet_area = as_number(f, n["outlet_area"], "outlet_area");
+        d.density = as_number(f, n["density"], "density");
+        if (d.outlet_area > 0 && d.velocity.norm() < 1e-12)
+            fail_at(f, n["velocity"], where + ".velocity: with outlet_area it gives the direction and must not be zero");
+        d.node = n;
+        s.emitters.push_back(std::move(d));
+    }
+}
+
+void parse_transitions(SceneDesc& s, YAML::Node root) {
+    const std::string& f = s.file;
+    YAML::Node t = root["transitions"];
+    if (!t.IsDefined()) return;
+    std::vector<TransitionDesc> out;
+    if (t.IsNull()) {
+        s.transitions = out;  // explicitly none
+        return;
+    }
+    if (!t.IsSequence()) fail_at(f, t, "transitions must be a list of {from, to, on}");
+    static const Schema schema({
+        entry("from", FTN_TYPE_STRING, std::nullopt, "", "source module"),
+        entry("to", FTN_TYPE_STRING, std::nullopt, "", "target module"),
+        entry("on", FTN_TYPE_STRING, std::nullopt, "", "port: an exit port of 'from' or an entry port of 'to'"),
+    });
+    for (size_t i = 0; i < t.size(); ++i) {
+        YAML::Node n = t[i];
+        schema.validate(n, f, "transitions[" + std::to_string(i) + "]");
+        out.push_back({n["from"].Scalar(), n["to"].Scalar(), n["on"].Scalar(), n});
+    }
+    s.transitions = std::move(out);
+}
+
+void parse_output(SceneDesc& s, YAML::Node root) {
+    const std::string& f = s.file;
+    YAML::Node o = root["output"];
+    s.has_output_section = o.IsDefined() && !o.IsNull();
+    if (!s.has_output_section) {
+        root["output"] = YAML::Node(YAML::NodeType::Map);
+        o = root["output"];
+    }
+    output_schema().validate(o, f, "output");
+    OutputSettings& out = s.output;
+    out.dir = o["dir"].Scalar();
+    out.every = static_cast<int>(as_number(f, o["every"], "every"));
+    YAML::Node p = o["preview"];
+    if (p.IsMap()) {
+        out.preview.enabled = true;
+        YAML::Node size = p["size"];
+        if (!size.IsDefined()) {
+            out.preview.width = 960;
+            out.preview.height = 540;
+        } else {
+            out.preview.width = static_cast<int>(as_number(f, size[0], "size"));
+            out.preview.height = static_cast<int>(as_number(f, size[1], "size"));
+        }
+        YAML::Node cam = p["camera"];
+        if (cam.IsDefined() && cam.IsMap()) {
+            out.preview.has_camera = true;
+            require_finite(f, cam, "output.preview.camera");
+            for (int k = 0; k < 3; ++k) {
+                out.preview.eye[k] = as_number(f, cam["eye"][k], "eye");
+                out.preview.target[k] = as_number(f, cam["target"][k], "target");
+                out.preview.up[k] = as_number(f, cam["up"][k], "up");
+            }
+            out.preview.fov = as_number(f, cam["fov"], "fov");
+            Eigen::Vector3d eye(out.preview.eye), target(out.preview.target), up(out.preview.up);
+            Eigen::Vector3d view = target - eye;
+            if (view.norm() < 1e-9) fail_at(f, cam["eye"], "output.preview.camera: eye and target coincide");
+            if (up.norm() < 1e-9 || view.normalized().cross(up.normalized()).norm() < 1e-6)
+                fail_at(f, cam["up"], "output.preview.camera.up: must not be zero or parallel to the view direction");
+        }
+        out.preview.video = p["video"].as<bool>();
+    } else {
+        out.preview.enabled = p.as<bool>();
+    }
+    YAML::Node v = o["spray_vdb"];
+    if (v.IsMap()) {
+        out.spray_vdb.enabled = true;
+        out.spray_vdb.voxel = as_number(f, v["voxel"], "voxel");
+        out.spray_vdb.radius_scale = as_number(f, v["radius_scale"], "radius_scale");
+        out.spray_vdb.mesh = v["mesh"].as<bool>();
+    } else {
+        out.spray_vdb.enabled = v.as<bool>();
+    }
+    out.particles = o["particles"].as<bool>();
+    out.pool_mesh = o["pool_mesh"].as<bool>();
+    out.wetmap = o["wetmap"].as<bool>();
+}
+
+}  // namespace
+
+SceneDesc parse_scene(YAML::Node root, const std::string& file, const std::string& dir) {
+    SceneDesc s;
+    s.file = file;
+    s.dir = dir;
+    s.root = root;
+    if (!root.IsDefined() || root.IsNull()) throw SceneError(file, 1, 1, "the scene is empty");
+    if (!root.IsMap()) fail_at(file, root, "the scene must be a mapping with the keys fountain, simulation, modules, ...");
+    static const std::vector<std::string> known = {"fountain", "simulation", "geometry", "modules",
+                                                   "emitters", "transitions", "output"};
+    for (auto it = root.begin(); it != root.end(); ++it) {
+        std::string key = it->first.Scalar();
+        if (std::find(known.begin(), known.end(), key) == known.end()) {
+            std::string hint = closest_match(key, known);
+            fail_at(file, it->first,
+                    "unknown top-level key '" + key + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+        }
+    }
+    YAML::Node version = root["fountain"];
+    if (!version.IsDefined()) fail_at(file, root, "missing 'fountain: 1' (the scene format version)");
+    if (!(value_type(version) & FTN_TYPE_INTEGER) || version.Scalar() != "1")
+        fail_at(file, version, "unsupported scene format version '" + version.Scalar() + "' (this engine reads 1)");
+    parse_simulation(s, root);
+    parse_geometry(s, root);
+    parse_modules(s, root);
+    parse_emitters(s, root);
+    parse_transitions(s, root);
+    parse_output(s, root);
+    return s;
+}
+
+}  // namespace fountain

@@ -1,0 +1,217 @@
+// fountain-engine: run a scene, validate it, or list the plugins.
+#include "snapshot_of.hpp"
+#include "sim/simulation.hpp"
+
+#if defined(FOUNTAIN_WITH_FRAME_WRITER)
+#include "frame_writer.hpp"
+#define FOUNTAIN_HAVE_FRAME_WRITER 1
+#endif
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using fountain::Simulation;
+
+namespace {
+
+enum Exit { kOk = 0, kRuntime = 1, kScene = 2, kPlugin = 3, kOutput = 4, kUsage = 64 };
+
+std::string module_summary(const Simulation& sim) {
+    std::string s;
+    for (fountain::Module* m : sim.modules())
+        if (m->particles()) s += fmt::format(" {}={}", m->name(), m->particles()->size());
+    return s;
+}
+
+std::string format_duration(double seconds) {
+    if (seconds < 0 || !std::isfinite(seconds)) return "--";
+    int s = static_cast<int>(seconds + 0.5);
+    return s >= 60 ? fmt::format("{}m{:02d}s", s / 60, s % 60) : fmt::format("{}s", s);
+}
+
+// stats.jsonl under a temporary name, renamed when the run completes.
+class StatsFile {
+public:
+    explicit StatsFile(const fs::path& dir) : final_(dir / "stats.jsonl"), temp_(dir / "stats.jsonl.part") {
+        out_.open(temp_, std::ios::binary | std::ios::trunc);
+        if (!out_) throw std::runtime_error("cannot write " + temp_.string());
+    }
+    void write(const std::string& line) {
+        out_ << line << '\n';
+        if (!out_) throw std::runtime_error("writing " + temp_.string() + " failed (disk full?)");
+    }
+    void commit() {
+        out_.close();
+        if (!out_) throw std::runtime_error("writing " + temp_.string() + " failed (disk full?)");
+        std::error_code ec;
+        fs::rename(temp_, final_, ec);
+        if (ec) throw std::runtime_error("cannot rename " + temp_.string() + ": " + ec.message());
+    }
+
+private:
+    fs::path final_, temp_;
+    std::ofstream out_;
+};
+
+int list_plugins(const fountain::Options& opt, bool json) {
+    nlohmann::json types = fountain::module_types_json(opt);
+    if (json) {
+        std::cout << types.dump(2) << "\n";
+        return kOk;
+    }
+    for (const auto& t : types) {
+        std::cout << fmt::format("{} {} ({}, {} module) from {}\n", t["type"].get<std::string>(),
+                                 t["version"].get<std::string>(), t["id"].get<std::string>(),
+                                 t["kind"].get<std::string>(), t["path"].get<std::string>());
+        if (!t["doc"].get<std::string>().empty()) std::cout << "  " << t["doc"].get<std::string>() << "\n";
+        for (const auto& p : t["parameters"]) {
+            std::string def = p["default"].is_null() ? (p.contains("required") ? "required" : "optional")
+                                                     : "default " + p["default"].get<std::string>();
+            std::string unit = p["unit"].get<std::string>();
+            std::string range = p.contains("range") ? fmt::format(" in [{}, {}]", p["range"][0].get<double>(),
+                                                                  p["range"][1].get<double>())
+                                                    : "";
+            std::cout << fmt::format("    {:<28} {:<20} {}{}{}  {}\n", p["path"].get<std::string>(),
+                                     p["types"].get<std::string>(), def, unit.empty() ? "" : " " + unit, range,
+                                     p["doc"].get<std::string>());
+        }
+        for (const auto& p : t["ports"])
+            std::cout << fmt::format("    port {} ({}, default peers: {})  {}\n", p["name"].get<std::string>(),
+                                     p["kind"].get<std::string>(), p["default_peers"].get<std::string>(),
+                                     p["doc"].get<std::string>());
+    }
+    return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Fountain: water of fountain installations, from composed fluid modules"};
+    std::vector<std::string> plugins, overrides;
+    std::string out_dir, scene;
+    int frames = -1, threads = 0;
+    int64_t seed = -1;
+    bool quiet = false, check = false, list = false, json = false, version = false;
+    app.add_option("--plugins", plugins, "plugin files or folders (comma separated; also FOUNTAIN_PLUGIN_PATH)")
+        ->delimiter(',');
+    app.add_option("--out", out_dir, "output folder (default: the scene's output.dir)");
+    app.add_option("--frames", frames, "number of frames (default: duration x frame_rate)")->check(CLI::NonNegativeNumber);
+    app.add_option("--seed", seed, "random seed (overrides simulation.seed)")->check(CLI::NonNegativeNumber);
+    app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+    app.add_option("--set", overrides, "override a scene value: path.to.key=value (repeatable)");
+    app.add_flag("--quiet", quiet, "no progress output");
+    app.add_flag("--check", check, "validate the scene and exit");
+    app.add_flag("--list-plugins", list, "list module types, versions and parameter schemas");
+    app.add_flag("--json", json, "with --list-plugins: machine-readable output");
+    app.add_flag("--version", version, "print the version");
+    app.add_option("scene", scene, "scene file (YAML)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? kOk : kUsage;
+    }
+
+    auto logger = spdlog::stderr_color_mt("fountain");
+    spdlog::set_default_logger(logger);
+    spdlog::set_pattern("%^%l%$: %v");
+    if (quiet) spdlog::set_level(spdlog::level::warn);
+
+    if (version) {
+        std::cout << "fountain-engine " << FOUNTAIN_VERSION << " (plugin ABI " << FTN_ABI_MAJOR << "." << FTN_ABI_MINOR
+                  << "." << FTN_ABI_PATCH << ")\n";
+        return kOk;
+    }
+    fountain::Options opt;
+    opt.plugin_paths = plugins;
+    opt.threads = threads;
+    opt.overrides = overrides;
+    if (seed >= 0) opt.seed = static_cast<uint64_t>(seed);
+
+    try {
+        if (list) return list_plugins(opt, json);
+        if (scene.empty()) {
+            std::cerr << "error: no scene file given (see --help)\n";
+            return kUsage;
+        }
+        auto sim = Simulation::load(scene, opt);
+        if (check) {
+            if (!quiet) std::cout << scene << ": ok (" << sim->modules().size() << " modules)\n";
+            return kOk;
+        }
+
+        fs::path out = out_dir.empty() ? fs::path(sim->output().dir) : fs::path(out_dir);
+        std::error_code ec;
+        fs::create_directories(out, ec);
+        if (ec || !fs::is_directory(out)) {
+            std::cerr << "error: cannot create the output folder " << out << ": " << ec.message() << "\n";
+            return kOutput;
+        }
+        StatsFile stats(out);
+#ifdef FOUNTAIN_HAVE_FRAME_WRITER
+        fountain::output::FrameWriter writer(sim->output(), out);
+#endif
+        int total = frames >= 0 ? frames : sim->frame_count();
+        bool tty = isatty(STDERR_FILENO) && !quiet;
+        auto t0 = std::chrono::steady_clock::now();
+        int last_percent = -1;
+        for (int f = 0; f < total; ++f) {
+            sim->step_frame();
+            stats.write(sim->stats().dump());
+#ifdef FOUNTAIN_HAVE_FRAME_WRITER
+            writer.write(fountain::snapshot_of(*sim));
+#endif
+            double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            double eta = elapsed / (f + 1) * (total - f - 1);
+            if (tty) {
+                int width = 30, filled = width * (f + 1) / std::max(total, 1);
+                std::fprintf(stderr, "\r[%s%s] frame %d/%d t=%.2fs%s ETA %s   ", std::string(filled, '#').c_str(),
+                             std::string(width - filled, '-').c_str(), f + 1, total, sim->time(),
+                             module_summary(*sim).c_str(), format_duration(eta).c_str());
+            } else if (!quiet) {
+                int percent = 100 * (f + 1) / std::max(total, 1);
+                if (percent / 10 != last_percent / 10 || f + 1 == total) {
+                    last_percent = percent;
+                    spdlog::info("frame {}/{} t={:.2f}s{} elapsed {}", f + 1, total, sim->time(), module_summary(*sim),
+                                 format_duration(elapsed));
+                }
+            }
+        }
+        if (tty) std::fprintf(stderr, "\n");
+#ifdef FOUNTAIN_HAVE_FRAME_WRITER
+        writer.finish();
+#endif
+        stats.commit();
+        fountain::Ledger l = sim->ledger();
+        if (!quiet)
+            spdlog::info("done: {} frames in {} -> {} (emitted {:.6g} kg, imbalance {:.2e})", total,
+                         format_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()),
+                         out.string(), l.emitted, l.imbalance());
+        return kOk;
+    } catch (const fountain::SceneError& e) {
+        std::cerr << e.what() << "\n";
+        return kScene;
+    } catch (const fountain::PluginError& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return kPlugin;
+#ifdef FOUNTAIN_HAVE_FRAME_WRITER
+    } catch (const fountain::output::OutputError& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return kOutput;
+#endif
+    } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return kRuntime;
+    }
+}

@@ -1,0 +1,42 @@
+#include "snapshot_of.hpp"
+
+namespace fountain {
+
+output::Snapshot snapshot_of(const Simulation& sim) {
+    output::Snapshot snap;
+    snap.frame = sim.frame();
+    snap.time = sim.time();
+    for (const auto& m : sim.geometry()) snap.meshes.push_back(m.get());
+    for (Module* m : sim.modules()) {
+        if (const ParticleStore* s = m->particles()) {
+            output::ParticleSet set;
+            set.module = m->name();
+            set.type = m->type();
+            set.count = s->size();
+            set.position = s->position();
+            set.velocity = s->velocity();
+            set.mass = s->mass();
+            set.id = s->id();
+            snap.particles.push_back(set);
+        }
+        if (auto* hf = static_cast<const ftn_heightfield_api*>(m->capability(FTN_CAP_HEIGHTFIELD))) {
+            output::FieldView f;
+            f.module = m->name();
+            f.grid.struct_size = sizeof f.grid;
+            if (hf->get && hf->get(m->instance(), &f.grid) == FTN_OK) snap.fields.push_back(f);
+        }
+        if (auto* wm = static_cast<const ftn_wetmap_api*>(m->capability(FTN_CAP_WETMAP))) {
+            output::WetmapView w;
+            w.module = m->name();
+            w.map.struct_size = sizeof w.map;
+            if (wm->get && wm->get(m->instance(), &w.map) == FTN_OK) {
+                for (const auto& g : sim.geometry())
+                    if (w.map.geometry && g->name == w.map.geometry) w.mesh = g.get();
+                if (w.mesh) snap.wetmaps.push_back(w);
+            }
+        }
+    }
+    return snap;
+}
+
+}  // namespace fountain
