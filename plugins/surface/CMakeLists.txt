@@ -1,0 +1,22 @@
+# Surface film plugin: thin water film on welded triangle meshes (ALGORITHMS.md §2).
+# The physics lives in a static PIC library so tests and benchmarks link it
+# directly; the plugin itself is one file that exports the ABI entry.
+add_library(fountain_surface_impl STATIC
+  src/film_mesh.cpp        # per-triangle frames and the (u, v) basis
+  src/mesh_search.cpp      # Bullet BVH: nearest point, segment hits
+  src/gradient_noise.cpp   # roughness: deterministic 3D vector gradient noise
+  src/film_params.cpp      # parameter schema and reading from the host
+  src/edge_walk.cpp        # moving across triangles (§2.2-2.3)
+  src/wet_map.cpp          # per-triangle wet/dry textures (§2.6)
+  src/film_step.cpp        # one particle's step (§2.1, 2.5)
+  src/surface_module.cpp   # the module class behind the C ABI
+)
+set_target_properties(fountain_surface_impl PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(fountain_surface_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(fountain_surface_impl PUBLIC fountain_sdk Eigen3::Eigen TBB::tbb PkgConfig::BULLET)
+
+fountain_add_plugin(fountain_surface SOURCES src/plugin_entry.cpp LINK fountain_surface_impl)
+install(TARGETS fountain_surface LIBRARY DESTINATION ${FOUNTAIN_PLUGIN_INSTALL_DIR})

@@ -1,0 +1,124 @@
+#include "edge_walk.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fountain::surface {
+
+namespace {
+
+// Below this, S->R (the report's projection) no longer points into the
+// neighbour: bends of 90 degrees and more (see docs/surface.md).
+constexpr double kProjectionMinCos = 1e-6;
+
+// (u, v) of the point at parameter s along edge e (from its start vertex).
+inline void edge_point(int e, double s, double& u, double& v) {
+    switch (e) {
+        case 0: u = s, v = 0; break;        // A -> B
+        case 1: u = 1 - s, v = s; break;    // B -> C
+        default: u = 0, v = 1 - s; break;   // C -> A
+    }
+}
+
+inline Vec3 vertex(const FilmTriangle& f, int k) { return k == 0 ? f.a : (k == 1 ? Vec3(f.a + f.e1) : Vec3(f.a + f.e2)); }
+
+}  // namespace
+
+WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s,
+             uint32_t* crossings) {
+    uint32_t crossed = 0;
+    double speed = s.vel.norm();
+    double len = speed * dt;
+    if (!(len > 0)) {
+        if (crossings) *crossings = 0;
+        return WalkEnd::Stay;
+    }
+    Vec3 dir = s.vel / speed;
+    int entry = -1;  // edge we just came through: never an exit right away
+    WalkEnd end = WalkEnd::Stay;
+    for (;;) {
+        const FilmTriangle& f = mesh.tri(s.tri);
+        double ru = len * dir.dot(f.b1), rv = len * dir.dot(f.b2);
+        double u2 = s.u + ru, v2 = s.v + rv;
+        if (u2 >= 0 && v2 >= 0 && u2 + v2 <= 1) {  // Q inside T: done
+            s.u = u2, s.v = v2;
+            break;
+        }
+        // Exit edge: the smallest t in [0, 1] among edges moved towards (§2.2).
+        double best = std::numeric_limits<double>::infinity();
+        int e = -1;
+        if (entry != 0 && rv < 0) best = -s.v / rv, e = 0;
+        if (entry != 1 && ru + rv > 0) {
+            double t = (1 - s.u - s.v) / (ru + rv);
+            if (t < best) best = t, e = 1;
+        }
+        if (entry != 2 && ru < 0) {
+            double t = -s.u / ru;
+            if (t < best) best = t, e = 2;
+        }
+        if (e < 0) {  // only back through the entry edge (rounding at a vertex): stay inside
+            s.u = u2, s.v = v2;
+            clamp_uv(s.u, s.v);
+            break;
+        }
+        best = std::clamp(best, 0.0, 1.0);
+        // Crossing point S, snapped onto the edge; sp = its parameter along the edge.
+        double us = s.u + best * ru, vs = s.v + best * rv;
+        double sp = e == 0 ? us : (e == 1 ? 0.5 * (vs - us + 1) : 1 - vs);
+        sp = std::clamp(sp, 0.0, 1.0);
+        edge_point(e, sp, s.u, s.v);
+        double rest = (1 - best) * len;
+
+        uint32_t nb = f.neighbor[e];
+        if (nb == FTN_NONE) {
+            end = WalkEnd::FallOff;
+            break;
+        }
+        if (crossed >= max_crossings) break;  // bound reached: stop at S
+        ++crossed;
+
+        const FilmTriangle& g = mesh.tri(nb);
+        int ne = f.neighbor_edge[e];
+        Vec3 edge = (vertex(f, (e + 1) % 3) - vertex(f, e)).normalized();  // ê, along our winding
+        Vec3 out = edge.cross(f.n);                                      // d: out of T across the edge
+        Vec3 into = g.n.cross(f.reversed[e] ? Vec3(-edge) : edge);       // f_n: into T_n across the edge
+        double cos_bend = out.dot(into);
+        double a = dir.dot(edge), b = std::max(0.0, dir.dot(out));
+
+        if (into.dot(f.n) < -1e-12) {  // convex: T_n falls away from the film's side
+            // Rounded edge of radius R needs v_perp^2 / R; adhesion plus the
+            // gravity pressing onto T_n supplies it (docs/surface.md).
+            Vec3 n_next = into.cross(edge);  // T_n's normal on our side
+            double R = hold.radius;
+            if (cos_bend > hold.sharp_cos) {  // tessellated curvature, not a sharp edge
+                double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
+                double ell = (mesh.centroid(s.tri) - mesh.centroid(nb)).norm();
+                if (bend > 0) R = std::max(R, ell / bend);
+            }
+            double v_perp = speed * b;
+            double supply = hold.adhesion_accel - hold.gravity.dot(n_next);
+            if (v_perp * v_perp > R * supply) {
+                end = WalkEnd::FlyOff;
+                break;
+            }
+        }
+        // New direction S->R: Q projected onto T_n's plane; past 90 degrees the
+        // projection points back, so the move is turned about the edge instead.
+        double across = cos_bend > kProjectionMinCos ? b * cos_bend : b;
+        Vec3 next = a * edge + across * into;
+        double nn = next.norm();
+        double su = f.reversed[e] ? 1 - sp : sp;
+        s.tri = nb;
+        edge_point(ne, su, s.u, s.v);
+        dir = nn > 1e-12 ? Vec3(next / nn) : into;  // grazing the edge: go straight in
+        len = rest;
+        entry = ne;
+        if (!(len > 0)) break;
+    }
+    s.vel = dir * speed;
+    if (crossings) *crossings = crossed;
+    return end;
+}
+
+}  // namespace fountain::surface

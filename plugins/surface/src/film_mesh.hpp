@@ -1,0 +1,78 @@
+// The surface module's view of its mesh: for every triangle the frame used
+// by the (u, v) parametrisation P = A + u (B - A) + v (C - A) of §2.2, and
+// the adjacency needed to walk across edges.
+#pragma once
+
+#include <fountain/plugin.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fountain::surface {
+
+using Vec3 = Eigen::Vector3d;
+
+struct FilmTriangle {
+    Vec3 a;       // vertex A
+    Vec3 e1, e2;  // B - A, C - A
+    Vec3 n;       // unit normal from the winding (the film's outer side)
+    // Dual basis in the plane: u = (P - A)·b1, v = (P - A)·b2; zero for a
+    // degenerate triangle, which then never moves a particle.
+    Vec3 b1, b2;
+    uint32_t neighbor[3];  // across edge 0 = AB, 1 = BC, 2 = CA; FTN_NONE if open
+    uint8_t neighbor_edge[3];
+    bool reversed[3];      // the neighbour runs the shared edge the other way (consistent winding)
+    bool degenerate;
+};
+
+class FilmMesh {
+public:
+    // Copies what it needs from the host's mesh; throws sdk::Error naming
+    // `name` if the mesh has no triangles or broken adjacency indices.
+    FilmMesh(const ftn_mesh& mesh, const std::string& name);
+
+    const std::string& name() const { return name_; }
+    uint32_t triangle_count() const { return static_cast<uint32_t>(tris_.size()); }
+    const FilmTriangle& tri(uint32_t t) const { return tris_[t]; }
+    const std::vector<double>& vertices() const { return vertices_; }
+    const std::vector<uint32_t>& indices() const { return indices_; }
+    double mean_edge_length() const { return mean_edge_; }
+    Vec3 centroid(uint32_t t) const;
+
+    Vec3 point(uint32_t t, double u, double v) const {
+        const FilmTriangle& f = tris_[t];
+        return f.a + u * f.e1 + v * f.e2;
+    }
+    // (u, v) of the projection of p onto the plane of t (not clamped).
+    void uv_of(uint32_t t, const Vec3& p, double& u, double& v) const {
+        const FilmTriangle& f = tris_[t];
+        Vec3 d = p - f.a;
+        u = d.dot(f.b1);
+        v = d.dot(f.b2);
+    }
+
+private:
+    std::string name_;
+    std::vector<FilmTriangle> tris_;
+    std::vector<double> vertices_;
+    std::vector<uint32_t> indices_;
+    double mean_edge_ = 0.0;
+};
+
+// Clamp (u, v) into the closed triangle u >= 0, v >= 0, u + v <= 1 (the
+// nearest point in the (u, v) plane; used only to remove rounding).
+inline void clamp_uv(double& u, double& v) {
+    if (u < 0) u = 0;
+    if (v < 0) v = 0;
+    double s = u + v;
+    if (s > 1) {
+        u /= s;
+        v = 1.0 - u;
+    }
+}
+
+}  // namespace fountain::surface

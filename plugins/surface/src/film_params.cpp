@@ -1,0 +1,92 @@
+#include "film_params.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace fountain::surface {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+std::vector<sdk::Param> film_schema() {
+    using sdk::Param;
+    return {
+        Param::string("geometry", "Name of the scene geometry the film flows on (welded, world space).").required(),
+        Param::number("friction", "1e-4", "kg/s", "Friction coefficient k_r: force -k_r v on a particle.")
+            .range(0, kInf),
+        Param::number("adhesion", "50", "N/m^2",
+                      "Adhesion k_a: a particle of radius r is held by k_a pi r^2 against pull-off and "
+                      "centripetal needs.")
+            .range(0, kInf),
+        Param::number("density", "1000", "kg/m^3", "Water density, gives the particle radius r = cbrt(3m/(4 pi rho)).")
+            .range(1e-6, kInf),
+        Param::map("roughness", "Normal perturbation by 3D gradient noise (bump mapping of the flow)."),
+        Param::number("roughness.amplitude", "0", "",
+                      "Length of the noise vector added to the unit normal (0 = smooth surface).")
+            .range(0, 10),
+        Param::number("roughness.scale", "0.05", "m", "Spatial scale of the noise (feature size).").range(1e-9, kInf),
+        Param::map("wetmap", "Wet/dry texture per triangle."),
+        Param::integer("wetmap.resolution", "8", "Texels per triangle side (res x res per triangle).").range(1, 64),
+        Param::number("wetmap.drying_rate", "0.5", "1/s", "Wetness decays as exp(-rate t) where no particle feeds it.")
+            .range(0, kInf),
+        Param::number("wetmap.wet_friction_factor", "0.5", "",
+                      "Friction on a fully wet texel is friction times this factor (linear in wetness).")
+            .range(0, 1),
+        Param::map("impact", "Entry of spray particles that hit the mesh."),
+        Param::number("impact.normal_loss", "1", "",
+                      "Fraction of the normal speed lost on impact; the rest is turned into tangential speed.")
+            .range(0, 1),
+        Param::integer("max_crossings", "64", "Most edges a particle crosses in one step; it stops there if reached.")
+            .range(1, 100000),
+        Param::number("sharp_edge_angle", "30", "deg",
+                      "Bends at or above this are sharp edges (rounded with the particle radius for the fly-off "
+                      "test); smaller bends are tessellated curvature.")
+            .range(0, 180),
+    };
+}
+
+namespace {
+
+double finite(const sdk::Host& host, const std::string& key) {
+    double x = host.number(key);
+    if (!std::isfinite(x)) {
+        std::string loc = host.where(key);
+        throw sdk::Error((loc.empty() ? "" : loc + ": ") + "surface: '" + key + "' must be a finite number");
+    }
+    return x;
+}
+
+uint32_t whole(const sdk::Host& host, const std::string& key, double lo, double hi) {
+    double x = finite(host, key);
+    if (x != std::floor(x) || x < lo || x > hi) {
+        std::string loc = host.where(key);
+        throw sdk::Error((loc.empty() ? "" : loc + ": ") + "surface: '" + key + "' must be a whole number in [" +
+                         std::to_string(int64_t(lo)) + ", " + std::to_string(int64_t(hi)) + "]");
+    }
+    return uint32_t(x);
+}
+
+}  // namespace
+
+FilmParams read_film_params(const sdk::Host& host) {
+    FilmParams p;
+    p.geometry = host.string("geometry");
+    p.friction = finite(host, "friction");
+    p.adhesion = finite(host, "adhesion");
+    p.density = finite(host, "density");
+    p.roughness_amplitude = finite(host, "roughness.amplitude");
+    p.roughness_scale = finite(host, "roughness.scale");
+    p.wet_resolution = whole(host, "wetmap.resolution", 1, 64);
+    p.drying_rate = finite(host, "wetmap.drying_rate");
+    p.wet_friction_factor = finite(host, "wetmap.wet_friction_factor");
+    p.impact_normal_loss = finite(host, "impact.normal_loss");
+    p.max_crossings = whole(host, "max_crossings", 1, 100000);
+    p.sharp_edge_angle_deg = finite(host, "sharp_edge_angle");
+    if (p.density <= 0 || p.roughness_scale <= 0)
+        throw sdk::Error(host.where(p.density <= 0 ? "density" : "roughness.scale") +
+                         ": surface: density and roughness.scale must be positive");
+    return p;
+}
+
+}  // namespace fountain::surface

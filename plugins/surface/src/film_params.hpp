@@ -1,0 +1,32 @@
+// The surface module's parameters (contract): schema with units and ranges,
+// and the values read back from the host's merged configuration.
+#pragma once
+
+#include <fountain/module.hpp>
+
+#include <string>
+#include <vector>
+
+namespace fountain::surface {
+
+struct FilmParams {
+    std::string geometry;
+    double friction = 1e-4;        // k_r, kg/s
+    double adhesion = 50.0;        // k_a, N/m^2
+    double density = 1000.0;       // rho, kg/m^3
+    double roughness_amplitude = 0.0;
+    double roughness_scale = 0.05; // m
+    uint32_t wet_resolution = 8;
+    double drying_rate = 0.5;      // 1/s
+    double wet_friction_factor = 0.5;
+    double impact_normal_loss = 1.0;
+    uint32_t max_crossings = 64;
+    double sharp_edge_angle_deg = 30.0;
+};
+
+std::vector<sdk::Param> film_schema();
+
+// Throws sdk::Error naming the key (with file:line:col) for a bad value.
+FilmParams read_film_params(const sdk::Host& host);
+
+}  // namespace fountain::surface

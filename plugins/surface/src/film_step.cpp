@@ -1,0 +1,57 @@
+#include "film_step.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace fountain::surface {
+
+Adhesion Adhesion::of(double mass, double k_a, double density) {
+    Adhesion a;
+    a.radius = std::cbrt(3.0 * mass / (4.0 * std::numbers::pi * density));
+    a.accel = k_a * std::numbers::pi * a.radius * a.radius / mass;
+    a.inv_mass = 1.0 / mass;
+    return a;
+}
+
+Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p) {
+    const FilmParams& prm = *c.params;
+    if (prm.roughness_amplitude <= 0) return n;
+    return n + prm.roughness_amplitude * (*c.noise)(p / prm.roughness_scale);
+}
+
+StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s) {
+    const FilmMesh& mesh = *c.mesh;
+    const FilmTriangle& f = mesh.tri(s.tri);
+    const Vec3& n = f.n;
+    StepResult out;
+
+    // §2.5: gravity pulling away from the outer side beyond what adhesion holds.
+    s.vel -= s.vel.dot(n) * n;  // keep the velocity tangential against rounding
+    if (c.gravity.dot(n) > adh.accel) {
+        out.fate = FilmFate::Detach;
+        return out;
+    }
+
+    // §2.1: tangential gravity for the (rough) normal, then onto the true plane.
+    Vec3 np = rough_normal(c, n, mesh.point(s.tri, s.u, s.v));
+    Vec3 acc = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
+    acc -= acc.dot(n) * n;
+
+    // Friction -k_r v, lowered on wet texels, integrated exactly for a
+    // constant acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m.
+    double k = c.params->friction * c.wet->friction_factor(c.wet->texel(s.tri, s.u, s.v));
+    double x = k * c.dt * adh.inv_mass;
+    if (x > 1e-12) {
+        double decay = std::exp(-x);
+        s.vel = s.vel * decay + acc * (c.dt * (-std::expm1(-x) / x));
+    } else {
+        s.vel += acc * c.dt;
+    }
+
+    EdgeHold hold{adh.accel, adh.radius, c.gravity, c.sharp_cos};
+    WalkEnd end = walk(mesh, hold, c.params->max_crossings, c.dt, s, &out.crossings);
+    if (end != WalkEnd::Stay) out.fate = FilmFate::Detach;
+    return out;
+}
+
+}  // namespace fountain::surface

@@ -1,0 +1,4 @@
+// The plugin's only exported symbol: the ABI entry listing the surface module.
+#include "surface_module.hpp"
+
+FOUNTAIN_PLUGIN("fountain-surface", 1, 0, 0, fountain::sdk::module_descriptor<fountain::surface::SurfaceModule>());

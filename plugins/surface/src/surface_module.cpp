@@ -1,0 +1,232 @@
+#include "surface_module.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <numbers>
+
+namespace fountain::surface {
+
+namespace {
+
+constexpr size_t kBlock = 2048;  // particles per TBB task; results do not depend on it
+
+// Counts, in parallel, the indices in [0, n) for which body(i) returns true.
+// Integer sums are exact, so the count does not depend on the split.
+template <class F>
+size_t parallel_count(size_t n, F&& body) {
+    return tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, kBlock), size_t(0),
+        [&](const tbb::blocked_range<size_t>& r, size_t acc) {
+            for (size_t i = r.begin(); i != r.end(); ++i) acc += body(i) ? 1 : 0;
+            return acc;
+        },
+        std::plus<size_t>());
+}
+
+Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
+void store(double* a, size_t i, const Vec3& v) {
+    a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z();
+}
+
+bool inside(const Vec3& p, const double lo[3], const double hi[3]) {
+    for (int k = 0; k < 3; ++k)
+        if (!(p[k] >= lo[k] && p[k] <= hi[k])) return false;
+    return true;
+}
+
+ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
+    if (!instance || !out) return FTN_INVALID_ARGUMENT;
+    const SurfaceModule& m = *static_cast<const SurfaceModule*>(instance);
+    ftn_wetmap w{};
+    w.struct_size = sizeof w;
+    w.geometry = m.mesh().name().c_str();
+    w.triangle_count = m.wet_map().triangle_count();
+    w.resolution = m.wet_map().resolution();
+    w.texels = m.wet_map().texels().data();
+    size_t n = out->struct_size && out->struct_size < sizeof w ? out->struct_size : sizeof w;
+    std::memcpy(out, &w, n);
+    out->struct_size = uint32_t(n);
+    return FTN_OK;
+}
+
+const ftn_wetmap_api kWetmapApi = {sizeof(ftn_wetmap_api), &get_wetmap};
+
+}  // namespace
+
+sdk::ModuleInfo SurfaceModule::info() {
+    sdk::ModuleInfo m;
+    m.id = "org.fountain.surface";
+    m.type = "surface";
+    m.version = {1, 0, 0};
+    m.doc = "Thin water film on a welded triangle mesh: tangential gravity, friction, roughness, adhesion, "
+            "convex-edge fly-off and a wet/dry map (Baas et al. 2000, section 2).";
+    m.kind = FTN_MODULE_PARTICLES;
+    m.flags = FTN_MODULE_WRITES_PREV;
+    m.params = film_schema();
+    m.channels = {
+        {"triangle", FTN_U32, 1, double(FTN_NONE), "Index of the triangle the particle is on."},
+        {"uv", FTN_F64, 2, 0.0, "Barycentric (u, v) in that triangle: P = A + u (B - A) + v (C - A)."},
+    };
+    m.ports = {
+        {"detach", FTN_PORT_EXIT, "spray",
+         "Particles that lose adhesion, fly off a convex edge or fall off an open edge (position, velocity, mass)."},
+        {"impact", FTN_PORT_ENTRY, "spray",
+         "Claims particles whose step segment crosses the mesh from its outer side; they land on the hit point "
+         "with a tangential velocity."},
+    };
+    return m;
+}
+
+SurfaceModule::SurfaceModule(const sdk::Host& host, const ftn_create_info& info) : params_(read_film_params(host)) {
+    ftn_mesh m{};
+    m.struct_size = sizeof m;
+    if (host.raw()->geometry(host.raw()->ctx, params_.geometry.c_str(), &m) != FTN_OK) {
+        std::string loc = host.where("geometry");
+        throw sdk::Error((loc.empty() ? "" : loc + ": ") + "surface '" + (info.instance_name ? info.instance_name : "") +
+                         "': unknown geometry '" + params_.geometry + "'");
+    }
+    mesh_ = std::make_unique<FilmMesh>(m, params_.geometry);
+    search_ = std::make_unique<MeshSearch>(*mesh_);
+    noise_ = std::make_unique<GradientNoise>(info.seed);
+    wet_ = std::make_unique<WetMap>(mesh_->triangle_count(), params_.wet_resolution, params_.drying_rate,
+                                    params_.wet_friction_factor);
+    sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
+}
+
+StepConstants SurfaceModule::constants(const double gravity[3], double dt) const {
+    StepConstants c;
+    c.mesh = mesh_.get();
+    c.params = &params_;
+    c.noise = noise_.get();
+    c.wet = wet_.get();
+    c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
+    c.dt = dt;
+    c.sharp_cos = sharp_cos_;
+    return c;
+}
+
+void SurfaceModule::snap(const Vec3& p, FilmState& s) const {
+    SurfacePoint q = search_->nearest(p);
+    s.tri = q.triangle;
+    s.u = q.u;
+    s.v = q.v;
+    const Vec3& n = mesh_->tri(s.tri).n;
+    s.vel -= s.vel.dot(n) * n;
+}
+
+void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
+    const size_t n = ps.size();
+    wet_->dry(info.dt);
+    wet_texels_.assign(n, FTN_NONE);
+    if (n == 0) {
+        ps.set_fate_count(0);
+        return;
+    }
+    const StepConstants c = constants(info.gravity, info.dt);
+    double* pos = ps.position();
+    double* vel = ps.velocity();
+    const double* mass = ps.mass();
+    double* prev = ps.position_prev();
+    uint32_t* fate = ps.fate();
+    uint32_t* tri = ps.channel<uint32_t>(kTriangleChannel);
+    double* uv = ps.channel<double>(kUvChannel);
+    const uint32_t ntri = mesh_->triangle_count();
+
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kBlock), [&](const tbb::blocked_range<size_t>& r) {
+        Adhesion adh;
+        double adh_mass = -1;  // masses repeat: reuse the cube root
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+            Vec3 p0 = load(pos, i);
+            store(prev, i, p0);
+            double m = mass[i];
+            if (!(m > 0) || !std::isfinite(m))
+                throw sdk::Error("surface: particle " + std::to_string(ps.id() ? ps.id()[i] : i) +
+                                 " has mass " + std::to_string(m) + " (must be positive)");
+            if (m != adh_mass) adh = Adhesion::of(m, params_.adhesion, params_.density), adh_mass = m;
+            FilmState s{tri[i], uv[2 * i], uv[2 * i + 1], load(vel, i)};
+            if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
+            else clamp_uv(s.u, s.v);
+            StepResult res = step_particle(c, adh, s);
+            Vec3 p = mesh_->point(s.tri, s.u, s.v);
+            store(pos, i, p);
+            store(vel, i, s.vel);
+            tri[i] = s.tri;
+            uv[2 * i] = s.u;
+            uv[2 * i + 1] = s.v;
+            if (res.fate == FilmFate::Detach) fate[i] = FTN_FATE_PORT(kDetachPort);
+            else if (!inside(p, info.bounds_min, info.bounds_max)) fate[i] = FTN_FATE_CULLED;
+            else wet_texels_[i] = wet_->texel(s.tri, s.u, s.v);
+        }
+    });
+    wet_->wet(wet_texels_);
+    ps.set_fate_count(parallel_count(n, [&](size_t i) { return fate[i] != FTN_FATE_STAY; }));
+}
+
+void SurfaceModule::insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count) {
+    double* pos = ps.position();
+    double* vel = ps.velocity();
+    double* prev = ps.position_prev();
+    uint32_t* tri = ps.channel<uint32_t>(kTriangleChannel);
+    double* uv = ps.channel<double>(kUvChannel);
+    const uint32_t ntri = mesh_->triangle_count();
+    const bool tagged = info.origin == FTN_INSERT_TRANSFER && info.tags;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kBlock), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t j = r.begin(); j != r.end(); ++j) {
+            size_t i = first + j;
+            Vec3 p = load(pos, i);
+            FilmState s{FTN_NONE, 0, 0, load(vel, i)};
+            uint32_t tag = tagged ? info.tags[j] : 0;
+            if (tag >= 1 && tag - 1 < ntri) {  // our own claim: the hit triangle
+                s.tri = tag - 1;
+                mesh_->uv_of(s.tri, p, s.u, s.v);
+                clamp_uv(s.u, s.v);
+                const Vec3& nrm = mesh_->tri(s.tri).n;
+                s.vel -= s.vel.dot(nrm) * nrm;
+            } else {
+                snap(p, s);
+            }
+            Vec3 q = mesh_->point(s.tri, s.u, s.v);
+            store(pos, i, q);
+            if (prev) store(prev, i, q);
+            store(vel, i, s.vel);
+            tri[i] = s.tri;
+            uv[2 * i] = s.u;
+            uv[2 * i + 1] = s.v;
+        }
+    });
+}
+
+size_t SurfaceModule::claim(const ftn_claim_info&, sdk::Particles& ps, uint32_t* claims) {
+    double* pos = ps.position();
+    double* vel = ps.velocity();
+    const double* prev = ps.position_prev();
+    const double keep = 1.0 - params_.impact_normal_loss;
+    return parallel_count(ps.size(), [&](size_t i) {
+        Vec3 from = load(prev, i), to = load(pos, i);
+        SurfacePoint hit;
+        if (!(from != to) || !search_->first_hit(from, to, kMinImpactHeight, hit)) return false;
+        const Vec3& nrm = mesh_->tri(hit.triangle).n;
+        Vec3 v = load(vel, i);
+        double vn = v.dot(nrm);
+        Vec3 vt = v - vn * nrm;
+        // What the impact keeps of the normal speed goes on along the surface.
+        double vt_len = vt.norm();
+        if (keep > 0 && vt_len > 0) vt *= (vt_len + keep * std::abs(vn)) / vt_len;
+        store(pos, i, mesh_->point(hit.triangle, hit.u, hit.v));
+        store(vel, i, vt);
+        claims[i] = hit.triangle + 1;
+        return true;
+    });
+}
+
+const void* SurfaceModule::capability(const char* id) {
+    if (id && std::strcmp(id, FTN_CAP_WETMAP) == 0) return &kWetmapApi;
+    return nullptr;
+}
+
+}  // namespace fountain::surface

@@ -1,0 +1,52 @@
+// The surface film module ("org.fountain.surface", type "surface") as a
+// class for module.hpp. State per particle is (triangle, uv) plus the
+// velocity; the position is derived from them every step.
+#pragma once
+
+#include "film_params.hpp"
+#include "film_step.hpp"
+#include "mesh_search.hpp"
+
+#include <fountain/module.hpp>
+
+#include <memory>
+#include <vector>
+
+namespace fountain::surface {
+
+class SurfaceModule {
+public:
+    // Channel and port indices of the descriptor.
+    static constexpr uint32_t kTriangleChannel = 0, kUvChannel = 1;
+    static constexpr uint32_t kDetachPort = 0, kImpactPort = 1;
+    // A spray start closer than this to a plane is not "outside" it (m).
+    static constexpr double kMinImpactHeight = 1e-9;
+
+    static sdk::ModuleInfo info();
+    SurfaceModule(const sdk::Host& host, const ftn_create_info& info);
+
+    void step(const ftn_step_info& info, sdk::Particles& ps);
+    void insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count);
+    size_t claim(const ftn_claim_info& info, sdk::Particles& ps, uint32_t* claims);
+    const void* capability(const char* id);
+
+    const FilmMesh& mesh() const { return *mesh_; }
+    const WetMap& wet_map() const { return *wet_; }
+    WetMap& wet_map() { return *wet_; }
+    const FilmParams& params() const { return params_; }
+
+private:
+    StepConstants constants(const double gravity[3], double dt) const;
+    // Puts a particle at the nearest surface point to p with its velocity made tangential.
+    void snap(const Vec3& p, FilmState& s) const;
+
+    FilmParams params_;
+    std::unique_ptr<FilmMesh> mesh_;
+    std::unique_ptr<MeshSearch> search_;
+    std::unique_ptr<GradientNoise> noise_;
+    std::unique_ptr<WetMap> wet_;
+    std::vector<uint32_t> wet_texels_;  // per particle, scratch of step()
+    double sharp_cos_ = 0;
+};
+
+}  // namespace fountain::surface
