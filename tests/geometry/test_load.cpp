@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 using namespace fountain::geometry;
 namespace fs = std::filesystem;
 
@@ -14,8 +16,10 @@ namespace {
 class Load : public ::testing::Test {
 protected:
     void SetUp() override {
+        // Per process and test, so concurrent runs do not share files.
         dir_ = fs::temp_directory_path() /
-               ("fountain_geometry_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+               ("fountain_geometry_" + std::to_string(getpid()) + "_" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
