@@ -1,0 +1,67 @@
+// Writes every output the scene's `output` section switches on, one call
+// per simulation frame. Layout under the output folder OUT:
+//   preview/frame_NNNN.png        output.preview (on unless switched off)
+//   spray/spray_NNNN.vdb          output.spray_vdb, all "spray" sets together
+//   spray/spray_NNNN.ply          ... with spray_vdb.mesh
+//   particles/MODULE_NNNN.ply     output.particles, one per particle set
+//   pool/MODULE_NNNN.ply          output.pool_mesh, one per heightfield
+//   wetmap/MODULE_NNNN.png        output.wetmap, one atlas per wet map
+//   wetmap/MODULE_uv.obj          ... its mesh with atlas UVs, once
+//   preview.mp4                   finish(), with preview.video and ffmpeg
+// Frames are written when frame % every == 0; NNNN is the frame number
+// padded to four digits. Every failure is an OutputError naming the file.
+#pragma once
+
+#include "output/output_error.hpp"
+#include "output/snapshot.hpp"
+#include "scene/output_settings.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <string>
+
+namespace fountain::output {
+
+// What this build can write (FOUNTAIN_WITH_PREVIEW / FOUNTAIN_WITH_OPENVDB).
+bool build_has_preview();
+bool build_has_openvdb();
+
+// "frame_0007"-style names: prefix + frame padded to four digits.
+std::string frame_name(const std::string& prefix, int frame);
+
+class FrameWriter {
+public:
+    // Checks the settings up front (every >= 1, a usable camera, outputs this
+    // build has) and creates the output folder; OutputError otherwise.
+    FrameWriter(const OutputSettings& settings, std::filesystem::path out_dir);
+    ~FrameWriter();
+    FrameWriter(const FrameWriter&) = delete;
+    FrameWriter& operator=(const FrameWriter&) = delete;
+
+    // Writes this frame's outputs if frame % every == 0.
+    void write(const Snapshot& snapshot);
+    // Encodes OUT/preview.mp4 when preview.video is set and ffmpeg is on
+    // PATH; without ffmpeg a warning, never an error.
+    void finish();
+
+    const std::filesystem::path& out_dir() const { return out_; }
+
+private:
+    void write_preview(const Snapshot& s);
+    void write_spray(const Snapshot& s);
+    void write_particles(const Snapshot& s);
+    void write_pool(const Snapshot& s);
+    void write_wetmaps(const Snapshot& s);
+
+    OutputSettings settings_;
+    std::filesystem::path out_;
+    struct Preview;  // the renderer, when this build has it
+    std::unique_ptr<Preview> preview_;
+    std::set<std::string> obj_written_;  // wet-map modules whose MODULE_uv.obj exists
+    int preview_frames_ = 0;
+    int first_frame_ = -1, last_frame_ = -1;
+    double first_time_ = 0.0, last_time_ = 0.0;
+};
+
+}  // namespace fountain::output

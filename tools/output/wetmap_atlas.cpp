@@ -1,0 +1,115 @@
+#include "output/wetmap_atlas.hpp"
+
+#include "output/safe_file.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+namespace fountain::output {
+
+AtlasLayout atlas_layout(uint32_t triangles, uint32_t resolution) {
+    AtlasLayout l;
+    l.resolution = resolution;
+    l.cols = triangles == 0 ? 1 : uint32_t(std::ceil(std::sqrt(double(triangles))));
+    l.rows = triangles == 0 ? 1 : (triangles + l.cols - 1) / l.cols;
+    const uint64_t w = uint64_t(l.cols) * resolution, h = uint64_t(l.rows) * resolution;
+    if (w > uint64_t(std::numeric_limits<int>::max() / 4) || h > uint64_t(std::numeric_limits<int>::max() / 4))
+        throw OutputError("wet map atlas of " + std::to_string(triangles) + " triangles at resolution " +
+                          std::to_string(resolution) + " is too large");
+    l.width = int(w);
+    l.height = int(h);
+    return l;
+}
+
+void check_wetmap(const WetmapView& v) {
+    const std::string who = "wet map of module '" + v.module + "'";
+    if (!v.mesh) throw OutputError(who + ": no mesh");
+    if (v.map.resolution == 0) throw OutputError(who + ": resolution is 0");
+    if (v.map.triangle_count != v.mesh->triangle_count())
+        throw OutputError(who + ": covers " + std::to_string(v.map.triangle_count) + " triangles but mesh '" +
+                          v.mesh->name + "' has " + std::to_string(v.mesh->triangle_count()));
+    if (v.map.triangle_count > 0 && !v.map.texels) throw OutputError(who + ": no texels");
+}
+
+Image wetmap_atlas(const WetmapView& v) {
+    check_wetmap(v);
+    const uint32_t res = v.map.resolution, nt = v.map.triangle_count;
+    const AtlasLayout l = atlas_layout(nt, res);
+    Image img(l.width, l.height, 1);
+    for (uint32_t t = 0; t < nt; ++t) {
+        const uint32_t col = t % l.cols, row = t / l.cols;
+        const float* tile = v.map.texels + size_t(t) * res * res;
+        for (uint32_t b = 0; b < res; ++b)
+            for (uint32_t a = 0; a < res; ++a) {
+                // Outside the triangle (centre u + v > 1): nearest inside texel, by
+                // stepping back along the diagonal.
+                uint32_t sa = a, sb = b;
+                if (a + b + 1 > res) {
+                    const uint32_t excess = a + b + 1 - res;
+                    sa = a - (excess + 1) / 2;
+                    sb = b - excess / 2;
+                }
+                const float w = tile[size_t(sb) * res + sa];
+                if (!std::isfinite(w))
+                    throw OutputError("wet map of module '" + v.module + "': non-finite texel in triangle " +
+                                      std::to_string(t));
+                const float c = w < 0.f ? 0.f : (w > 1.f ? 1.f : w);
+                const int x = int(col * res + a), y_bottom = int(row * res + b);
+                *img.at(x, l.height - 1 - y_bottom) = uint8_t(std::lround(c * 255.f));
+            }
+    }
+    return img;
+}
+
+std::vector<float> atlas_uvs(const AtlasLayout& l, uint32_t triangles) {
+    std::vector<float> uv(size_t(triangles) * 6);
+    const double W = l.width, H = l.height, r = l.resolution;
+    for (uint32_t t = 0; t < triangles; ++t) {
+        const double x0 = (t % l.cols) * r, y0 = (t / l.cols) * r;
+        const double c[6] = {x0 / W, y0 / H, (x0 + r) / W, y0 / H, x0 / W, (y0 + r) / H};
+        for (int k = 0; k < 6; ++k) uv[size_t(t) * 6 + k] = float(c[k]);
+    }
+    return uv;
+}
+
+void write_wetmap_obj(const std::filesystem::path& path, const geometry::Mesh& mesh, const AtlasLayout& l) {
+    const uint32_t nt = mesh.triangle_count();
+    const std::vector<float> uv = atlas_uvs(l, nt);
+    SafeFile file(path);
+    std::string out = "# Fountain wet-map mesh '" + mesh.name + "': UVs into the MODULE_NNNN.png atlas\n";
+    out += "# " + std::to_string(l.cols) + " x " + std::to_string(l.rows) + " tiles of " +
+           std::to_string(l.resolution) + " texels, one per triangle\no " + (mesh.name.empty() ? "wetmap" : mesh.name) +
+           "\n";
+    char line[160];
+    auto flush_if_big = [&] {
+        if (out.size() > (1 << 20)) {
+            file.write(out);
+            out.clear();
+        }
+    };
+    for (uint32_t i = 0; i < mesh.vertex_count(); ++i) {
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", mesh.vertices[3 * i], mesh.vertices[3 * i + 1],
+                      mesh.vertices[3 * i + 2]);
+        out += line;
+        flush_if_big();
+    }
+    for (size_t k = 0; k < uv.size(); k += 2) {
+        std::snprintf(line, sizeof line, "vt %.9g %.9g\n", uv[k], uv[k + 1]);
+        out += line;
+        flush_if_big();
+    }
+    for (uint32_t t = 0; t < nt; ++t) {
+        const uint32_t* tri = &mesh.triangles[size_t(t) * 3];
+        const size_t vt = size_t(t) * 3 + 1;  // OBJ indices are 1-based
+        std::snprintf(line, sizeof line, "f %u/%zu %u/%zu %u/%zu\n", tri[0] + 1, vt, tri[1] + 1, vt + 1, tri[2] + 1,
+                      vt + 2);
+        out += line;
+        flush_if_big();
+    }
+    file.write(out);
+    file.commit();
+}
+
+}  // namespace fountain::output

@@ -1,0 +1,13 @@
+# Offscreen preview frames through OSMesa (llvmpipe, OpenGL 3.3+ core).
+if(NOT FOUNTAIN_WITH_PREVIEW)
+  return()
+endif()
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+add_library(fountain_preview STATIC
+  camera.cpp
+  offscreen_context.cpp
+  gl_api.cpp
+  renderer.cpp
+)
+target_link_libraries(fountain_preview PUBLIC fountain_output_io PRIVATE PkgConfig::OSMESA)
+set_target_properties(fountain_preview PROPERTIES POSITION_INDEPENDENT_CODE ON)

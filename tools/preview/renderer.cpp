@@ -1,0 +1,411 @@
+#include "preview/renderer.hpp"
+
+#include "output/output_error.hpp"
+#include "output/png_io.hpp"
+#include "output/pool_surface.hpp"
+#include "output/wetmap_atlas.hpp"
+#include "preview/camera.hpp"
+#include "preview/gl_api.hpp"
+#include "preview/offscreen_context.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace fountain::preview {
+
+using output::OutputError;
+
+namespace {
+
+const char* kMeshVS = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_mvp;
+out vec3 v_normal;
+out vec2 v_uv;
+void main() {
+    v_normal = a_normal;
+    v_uv = a_uv;
+    gl_Position = u_mvp * vec4(a_pos, 1.0);
+})";
+
+const char* kMeshFS = R"(#version 330 core
+in vec3 v_normal;
+in vec2 v_uv;
+uniform vec3 u_light;
+uniform int u_has_wet;
+uniform float u_darkening;
+uniform sampler2D u_wet;
+out vec4 o_color;
+void main() {
+    vec3 n = normalize(v_normal);
+    if (!gl_FrontFacing) n = -n;
+    float diffuse = max(dot(n, u_light), 0.0);
+    // The atlas is uploaded top row first, so flip v.
+    float wet = u_has_wet != 0 ? texture(u_wet, vec2(v_uv.x, 1.0 - v_uv.y)).r : 0.0;
+    vec3 stone = vec3(0.72, 0.69, 0.64) * (1.0 - u_darkening * wet);
+    o_color = vec4(stone * (0.35 + 0.65 * diffuse), 1.0);
+})";
+
+const char* kPointVS = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_mvp;
+uniform float u_size;   // world diameter * focal length in pixels
+void main() {
+    gl_Position = u_mvp * vec4(a_pos, 1.0);
+    gl_PointSize = clamp(u_size / max(gl_Position.w, 1e-6), 2.0, 12.0);
+})";
+
+const char* kPointFS = R"(#version 330 core
+uniform vec3 u_color;
+out vec4 o_color;
+void main() {
+    vec2 d = gl_PointCoord * 2.0 - 1.0;
+    float r2 = dot(d, d);
+    if (r2 > 1.0) discard;
+    o_color = vec4(u_color * (0.65 + 0.35 * sqrt(1.0 - r2)), 1.0);
+})";
+
+const char* kWaterVS = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_mvp;
+out vec3 v_normal;
+out vec3 v_pos;
+void main() {
+    v_normal = a_normal;
+    v_pos = a_pos;
+    gl_Position = u_mvp * vec4(a_pos, 1.0);
+})";
+
+const char* kWaterFS = R"(#version 330 core
+in vec3 v_normal;
+in vec3 v_pos;
+uniform vec3 u_light;
+uniform vec3 u_eye;
+out vec4 o_color;
+void main() {
+    vec3 n = normalize(v_normal);
+    vec3 v = normalize(u_eye - v_pos);
+    if (dot(n, v) < 0.0) n = -n;
+    float diffuse = max(dot(n, u_light), 0.0);
+    float spec = pow(max(dot(n, normalize(u_light + v)), 0.0), 60.0);
+    float fresnel = 0.1 + 0.9 * pow(1.0 - max(dot(n, v), 0.0), 5.0);
+    vec3 deep = vec3(0.08, 0.25, 0.42), sky = vec3(0.65, 0.78, 0.9);
+    vec3 c = mix(deep * (0.5 + 0.5 * diffuse), sky, fresnel) + vec3(spec);
+    o_color = vec4(c, 0.8);
+})";
+
+// The radius of a water sphere of the set's mean mass (points are drawn that size).
+double particle_radius(const output::ParticleSet& s) {
+    if (s.count == 0 || !s.mass || !(s.density > 0)) return 0.0;
+    double sum = 0;
+    for (size_t i = 0; i < s.count; ++i) sum += std::isfinite(s.mass[i]) && s.mass[i] > 0 ? s.mass[i] : 0.0;
+    return std::cbrt(3.0 * (sum / double(s.count)) / (4.0 * std::numbers::pi * s.density));
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+    OffscreenContext context;
+    GlApi gl;
+    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0;
+    // One vertex array per kind of draw, so attribute state never leaks between them.
+    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0;
+    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, wet_tex = 0;
+    GLint max_texture = 0;
+
+    struct CachedMesh {
+        const double* vertices;
+        const uint32_t* triangles;
+        size_t nv, nt;
+        GLuint vbo;
+    };
+    std::map<const geometry::Mesh*, CachedMesh> meshes;
+
+    Impl(int w, int h) : context(w, h) {
+        gl.load();
+        mesh_prog = program(kMeshVS, kMeshFS, "mesh");
+        point_prog = program(kPointVS, kPointFS, "points");
+        water_prog = program(kWaterVS, kWaterFS, "water");
+        gl.GenVertexArrays(1, &mesh_vao);
+        gl.GenVertexArrays(1, &point_vao);
+        gl.GenVertexArrays(1, &water_vao);
+        gl.GenBuffers(1, &point_vbo);
+        gl.GenBuffers(1, &water_vbo);
+        gl.GenBuffers(1, &water_ibo);
+        gl.GenTextures(1, &wet_tex);
+        gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
+        check("initialisation");
+    }
+    ~Impl() {
+        try {
+            context.make_current();
+        } catch (...) {
+            return;  // the context goes with its buffers
+        }
+        for (auto& [_, m] : meshes) gl.DeleteBuffers(1, &m.vbo);
+        gl.DeleteBuffers(1, &point_vbo);
+        gl.DeleteBuffers(1, &water_vbo);
+        gl.DeleteBuffers(1, &water_ibo);
+        gl.DeleteTextures(1, &wet_tex);
+        gl.DeleteVertexArrays(1, &mesh_vao);
+        gl.DeleteVertexArrays(1, &point_vao);
+        gl.DeleteVertexArrays(1, &water_vao);
+        gl.DeleteProgram(mesh_prog);
+        gl.DeleteProgram(point_prog);
+        gl.DeleteProgram(water_prog);
+    }
+
+    void check(const char* what) {
+        const GLenum e = gl.GetError();
+        if (e != GL_NO_ERROR) {
+            char hex[16];
+            std::snprintf(hex, sizeof hex, "0x%04x", unsigned(e));
+            throw OutputError(std::string("preview: OpenGL error ") + hex + " during " + what);
+        }
+    }
+
+    GLuint shader(GLenum type, const char* src, const char* name) {
+        GLuint s = gl.CreateShader(type);
+        gl.ShaderSource(s, 1, &src, nullptr);
+        gl.CompileShader(s);
+        GLint ok = 0;
+        gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+        if (!ok) {
+            char log[2048] = {};
+            gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+            gl.DeleteShader(s);
+            throw OutputError(std::string("preview: the ") + name + " shader does not compile: " + log);
+        }
+        return s;
+    }
+    GLuint program(const char* vs, const char* fs, const char* name) {
+        GLuint v = shader(GL_VERTEX_SHADER, vs, name), f = shader(GL_FRAGMENT_SHADER, fs, name);
+        GLuint p = gl.CreateProgram();
+        gl.AttachShader(p, v);
+        gl.AttachShader(p, f);
+        gl.LinkProgram(p);
+        gl.DeleteShader(v);
+        gl.DeleteShader(f);
+        GLint ok = 0;
+        gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+        if (!ok) {
+            char log[2048] = {};
+            gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+            throw OutputError(std::string("preview: the ") + name + " program does not link: " + log);
+        }
+        return p;
+    }
+
+    // Per triangle corner: position, the triangle's normal, atlas UV.
+    GLuint mesh_buffer(const geometry::Mesh* m) {
+        auto it = meshes.find(m);
+        if (it != meshes.end() && it->second.vertices == m->vertices.data() &&
+            it->second.triangles == m->triangles.data() && it->second.nv == m->vertices.size() &&
+            it->second.nt == m->triangles.size())
+            return it->second.vbo;
+        const uint32_t nt = m->triangle_count(), nv = m->vertex_count();
+        const output::AtlasLayout layout = output::atlas_layout(nt, 1);
+        const std::vector<float> uv = output::atlas_uvs(layout, nt);
+        std::vector<float> data(size_t(nt) * 3 * 8);
+        for (uint32_t t = 0; t < nt; ++t) {
+            Eigen::Vector3d p[3];
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t v = m->triangles[3 * t + k];
+                if (v >= nv)
+                    throw OutputError("preview: mesh '" + m->name + "' triangle " + std::to_string(t) +
+                                      " refers to a missing vertex");
+                p[k] = Eigen::Vector3d(m->vertices[3 * v], m->vertices[3 * v + 1], m->vertices[3 * v + 2]);
+            }
+            Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
+            n = n.norm() > 0 ? n.normalized() : Eigen::Vector3d(0, 0, 1);
+            for (int k = 0; k < 3; ++k) {
+                float* d = &data[(size_t(t) * 3 + k) * 8];
+                for (int c = 0; c < 3; ++c) d[c] = float(p[k][c]), d[3 + c] = float(n[c]);
+                d[6] = uv[size_t(t) * 6 + 2 * k];
+                d[7] = uv[size_t(t) * 6 + 2 * k + 1];
+            }
+        }
+        GLuint vbo = it != meshes.end() ? it->second.vbo : 0;
+        if (!vbo) gl.GenBuffers(1, &vbo);
+        gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+        meshes[m] = {m->vertices.data(), m->triangles.data(), m->vertices.size(), m->triangles.size(), vbo};
+        return vbo;
+    }
+
+    void upload_wetmap(const output::WetmapView& w) {
+        const output::Image atlas = output::wetmap_atlas(w);
+        if (atlas.width > max_texture || atlas.height > max_texture)
+            throw OutputError("preview: wet map atlas of module '" + w.module + "' (" + std::to_string(atlas.width) +
+                              " x " + std::to_string(atlas.height) + ") exceeds the OpenGL texture limit " +
+                              std::to_string(max_texture));
+        gl.ActiveTexture(GL_TEXTURE0);
+        gl.BindTexture(GL_TEXTURE_2D, wet_tex);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas.width, atlas.height, 0, GL_RED, GL_UNSIGNED_BYTE,
+                      atlas.pixels.data());
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+
+    void attrib(GLuint index, int size, int stride_floats, int offset_floats) {
+        gl.EnableVertexAttribArray(index);
+        gl.VertexAttribPointer(index, size, GL_FLOAT, GL_FALSE, stride_floats * GLsizei(sizeof(float)),
+                               reinterpret_cast<const void*>(size_t(offset_floats) * sizeof(float)));
+    }
+
+    void draw_mesh(const geometry::Mesh* m, const output::WetmapView* wet, const float* mvp,
+                   const Eigen::Vector3f& light) {
+        if (!m || m->triangle_count() == 0) return;
+        if (wet) upload_wetmap(*wet);
+        gl.UseProgram(mesh_prog);
+        gl.UniformMatrix4fv(gl.GetUniformLocation(mesh_prog, "u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform3f(gl.GetUniformLocation(mesh_prog, "u_light"), light.x(), light.y(), light.z());
+        gl.Uniform1i(gl.GetUniformLocation(mesh_prog, "u_has_wet"), wet ? 1 : 0);
+        gl.Uniform1f(gl.GetUniformLocation(mesh_prog, "u_darkening"), kWetDarkening);
+        gl.Uniform1i(gl.GetUniformLocation(mesh_prog, "u_wet"), 0);
+        const GLuint vbo = mesh_buffer(m);
+        gl.BindVertexArray(mesh_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+        attrib(0, 3, 8, 0);
+        attrib(1, 3, 8, 3);
+        attrib(2, 2, 8, 6);
+        gl.DrawArrays(GL_TRIANGLES, 0, GLsizei(m->triangle_count() * 3));
+    }
+
+    void draw_points(const output::ParticleSet& s, const float* mvp, double focal) {
+        if (s.count == 0 || !s.position) return;
+        std::vector<float> pos(s.count * 3);
+        for (size_t i = 0; i < pos.size(); ++i) pos[i] = float(s.position[i]);
+        const Eigen::Vector3f color = s.type == "spray"     ? Eigen::Vector3f(0.85f, 0.92f, 1.0f)
+                                      : s.type == "surface" ? Eigen::Vector3f(0.25f, 0.5f, 0.95f)
+                                                            : Eigen::Vector3f(0.55f, 0.8f, 1.0f);
+        gl.UseProgram(point_prog);
+        gl.UniformMatrix4fv(gl.GetUniformLocation(point_prog, "u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform1f(gl.GetUniformLocation(point_prog, "u_size"), float(2.0 * particle_radius(s) * focal));
+        gl.Uniform3f(gl.GetUniformLocation(point_prog, "u_color"), color.x(), color.y(), color.z());
+        gl.BindVertexArray(point_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, point_vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(pos.size() * sizeof(float)), pos.data(), GL_STREAM_DRAW);
+        attrib(0, 3, 3, 0);
+        gl.DrawArrays(GL_POINTS, 0, GLsizei(s.count));
+    }
+
+    void draw_water(const output::FieldView& f, const float* mvp, const Eigen::Vector3f& light,
+                    const Eigen::Vector3d& eye) {
+        const output::PoolSurface pool = output::build_pool_surface(f.grid, f.module);
+        if (pool.triangles.empty()) return;
+        std::vector<float> data(pool.points.size() * 2);
+        for (size_t v = 0; v < pool.points.size() / 3; ++v)
+            for (int c = 0; c < 3; ++c) data[6 * v + c] = pool.points[3 * v + c], data[6 * v + 3 + c] = pool.normals[3 * v + c];
+        gl.UseProgram(water_prog);
+        gl.UniformMatrix4fv(gl.GetUniformLocation(water_prog, "u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform3f(gl.GetUniformLocation(water_prog, "u_light"), light.x(), light.y(), light.z());
+        gl.Uniform3f(gl.GetUniformLocation(water_prog, "u_eye"), float(eye.x()), float(eye.y()), float(eye.z()));
+        gl.BindVertexArray(water_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, water_vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(), GL_STREAM_DRAW);
+        attrib(0, 3, 6, 0);
+        attrib(1, 3, 6, 3);
+        gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, water_ibo);
+        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(pool.triangles.size() * sizeof(uint32_t)),
+                      pool.triangles.data(), GL_STREAM_DRAW);
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        gl.DrawElements(GL_TRIANGLES, GLsizei(pool.triangles.size()), GL_UNSIGNED_INT, nullptr);
+        gl.Disable(GL_BLEND);
+    }
+};
+
+Renderer::Renderer(int width, int height) {
+    if (width < 1 || height < 1 || width > 16384 || height > 16384)
+        throw OutputError("preview: image size must be within [1, 16384] (got " + std::to_string(width) + " x " +
+                          std::to_string(height) + ")");
+    impl_ = std::make_unique<Impl>(width, height);
+}
+Renderer::~Renderer() = default;
+int Renderer::width() const { return impl_->context.width(); }
+int Renderer::height() const { return impl_->context.height(); }
+
+output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings& settings) {
+    PreviewSettings sized = settings;
+    sized.width = width();
+    sized.height = height();
+    const Camera cam = make_camera(sized, s);
+    Impl& r = *impl_;
+    r.context.make_current();
+    GlApi& gl = r.gl;
+
+    const Eigen::Matrix4f mvp = (cam.projection() * cam.view()).cast<float>();  // column-major, as GL wants
+    // Key light from behind the viewer's right shoulder and above.
+    const Eigen::Vector3d fwd = (cam.target - cam.eye).normalized();
+    const Eigen::Vector3d right = fwd.cross(cam.up).normalized();
+    const Eigen::Vector3f light = (-fwd + 0.4 * right + 0.8 * cam.up).normalized().cast<float>();
+
+    gl.Viewport(0, 0, width(), height());
+    gl.ClearColor(kBackground[0] / 255.f, kBackground[1] / 255.f, kBackground[2] / 255.f, 1.f);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.Enable(GL_PROGRAM_POINT_SIZE);
+    gl.DepthMask(GL_TRUE);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    // Meshes: every scene mesh, with its wet map if one covers it; meshes only
+    // known through a wet map are drawn too.
+    std::vector<const geometry::Mesh*> drawn;
+    auto wet_for = [&](const geometry::Mesh* m) -> const output::WetmapView* {
+        for (const auto& w : s.wetmaps)
+            if (w.mesh == m) return &w;
+        return nullptr;
+    };
+    for (const auto* m : s.meshes) {
+        r.draw_mesh(m, wet_for(m), mvp.data(), light);
+        drawn.push_back(m);
+    }
+    for (const auto& w : s.wetmaps)
+        if (std::find(drawn.begin(), drawn.end(), w.mesh) == drawn.end()) {
+            r.draw_mesh(w.mesh, &w, mvp.data(), light);
+            drawn.push_back(w.mesh);
+        }
+    r.check("drawing meshes");
+    for (const auto& p : s.particles) r.draw_points(p, mvp.data(), cam.focal_pixels());
+    r.check("drawing particles");
+    for (const auto& f : s.fields) r.draw_water(f, mvp.data(), light, cam.eye);
+    r.check("drawing pools");
+    gl.Finish();
+
+    // OSMesa's buffer is bottom-up; images are top-down.
+    output::Image img(width(), height(), 3);
+    const uint8_t* src = r.context.pixels();
+    for (int y = 0; y < height(); ++y) {
+        const uint8_t* row = src + size_t(height() - 1 - y) * size_t(width()) * 4;
+        uint8_t* dst = img.at(0, y);
+        for (int x = 0; x < width(); ++x) {
+            dst[3 * x] = row[4 * x];
+            dst[3 * x + 1] = row[4 * x + 1];
+            dst[3 * x + 2] = row[4 * x + 2];
+        }
+    }
+    return img;
+}
+
+void render_to_png(const output::Snapshot& snapshot, const PreviewSettings& settings,
+                   const std::filesystem::path& path) {
+    validate_preview_settings(settings);
+    Renderer renderer(settings.width, settings.height);
+    output::write_png(path, renderer.render(snapshot, settings));
+}
+
+}  // namespace fountain::preview
