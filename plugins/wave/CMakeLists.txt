@@ -1,0 +1,17 @@
+# The wave heightfield: the solver and module as a static PIC library (the
+# tests link it directly), wrapped by the plugin that exports the entry.
+add_library(fountain_wave_impl STATIC
+  src/region.cpp
+  src/footprint.cpp
+  src/solver.cpp
+  src/wave_config.cpp
+  src/wave_module.cpp)
+target_include_directories(fountain_wave_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(fountain_wave_impl PUBLIC fountain_sdk TBB::tbb)
+set_target_properties(fountain_wave_impl PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+
+fountain_add_plugin(fountain_wave SOURCES src/plugin.cpp LINK fountain_wave_impl)
+install(TARGETS fountain_wave LIBRARY DESTINATION ${FOUNTAIN_PLUGIN_INSTALL_DIR})

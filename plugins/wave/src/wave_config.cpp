@@ -1,0 +1,163 @@
+#include "wave_config.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace fountain::wave {
+
+using sdk::Param;
+
+std::vector<Param> wave_parameters() {
+    constexpr uint32_t N = FTN_TYPE_NUMBER, L = FTN_TYPE_LIST, S = FTN_TYPE_STRING;
+    std::vector<Param> p;
+    p.push_back(Param::vector("origin", 2, "[0, 0]", "m", "x, y of grid node (0, 0)"));
+    p.push_back(Param::make("origin[]", N, "coordinate").in("m"));
+    p.push_back(Param::vector("size", 2, "", "m", "extent in x and y; nodes span origin .. origin + size").required());
+    p.push_back(Param::make("size[]", N, "extent").in("m"));
+    p.push_back(Param::make("resolution", L, "nodes in x and y (each >= 2)").sized(2));
+    p.push_back(Param::make("resolution[]", FTN_TYPE_INTEGER, "node count"));
+    p.push_back(Param::number("level", "0", "m", "still-water surface height z"));
+    p.push_back(Param::make("ground", N | S, "ground height z, or the name of a geometry cast against from above")
+                    .defaults("0")
+                    .in("m"));
+    p.push_back(Param::make("mask", S | L,
+                            "where water may be: a geometry name (its footprint) or a polygon [[x, y], ...] "
+                            "(two points: a box); absent: the whole grid")
+                    .may_be_absent());
+    p.push_back(Param::make("mask[]", L, "polygon point [x, y]").sized(2));
+    p.push_back(Param::make("mask[][]", N, "coordinate").in("m"));
+    p.push_back(Param::number("damping", "0", "", "Kass-Miller tau: fraction of the surface velocity lost per step")
+                    .range(0, 1));
+    p.push_back(Param::map("drain", "outflow: a region that removes water at a rate or holds a level"));
+    p.push_back(Param::make("drain.region", L, "polygon [[x, y], ...] or box [[x0, y0], [x1, y1]]").may_be_absent());
+    p.push_back(Param::make("drain.region[]", L, "point [x, y]").sized(2));
+    p.push_back(Param::make("drain.region[][]", N, "coordinate").in("m"));
+    p.push_back(Param::make("drain.rate", N, "depth removed per second in the region").in("m/s").may_be_absent());
+    p.push_back(Param::make("drain.level", N, "surface height the region holds (removes what is above)")
+                    .in("m")
+                    .may_be_absent());
+    p.push_back(Param::map("splash", "wave -> spray: drops where the surface rises fast"));
+    p.push_back(Param::number("splash.threshold", "1.0", "m/s", "surface rise speed above which a node sheds a drop"));
+    p.push_back(Param::number("splash.particle_mass", "0.0001", "kg", "mass of one drop, taken from the water"));
+    p.push_back(Param::map("overflow", "wave -> surface: water above the rim next to a surface module's mesh"));
+    p.push_back(Param::number("overflow.particle_mass", "0.001", "kg", "least mass handed over as one particle"));
+    p.push_back(Param::number("density", "1000", "kg/m^3", "water density").range(1e-9, 1e9));
+    p.push_back(Param::integer("max_cells", "16777216",
+                               "largest grid accepted (about 25 bytes per node); raise it for bigger grids"));
+    return p;
+}
+
+namespace {
+
+struct Reader {
+    const sdk::Host& host;
+    std::string name;
+
+    [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+        std::string loc = host.where(path);
+        throw sdk::Error((loc.empty() ? "" : loc + ": ") + "wave '" + name + "': '" + path + "' " + what);
+    }
+    double number(const std::string& path) const {
+        double v = host.number(path);
+        if (!std::isfinite(v)) fail(path, "must be a finite number");
+        return v;
+    }
+    std::array<double, 2> pair(const std::string& path) const {
+        if (!(host.type(path) & FTN_TYPE_LIST)) fail(path, "must be a list [x, y]");
+        if (host.length(path) != 2) fail(path, "must have exactly two entries [x, y]");
+        return {number(path + "[0]"), number(path + "[1]")};
+    }
+    Region region(const std::string& path) const {
+        if (!(host.type(path) & FTN_TYPE_LIST)) fail(path, "must be a list of points [[x, y], ...]");
+        std::vector<std::array<double, 2>> pts(host.length(path));
+        for (size_t k = 0; k < pts.size(); ++k) pts[k] = pair(path + "[" + std::to_string(k) + "]");
+        try {
+            return Region(std::move(pts), "'" + path + "'");
+        } catch (const sdk::Error& e) {
+            std::string loc = host.where(path);
+            throw sdk::Error((loc.empty() ? "" : loc + ": ") + "wave '" + name + "': " + e.what());
+        }
+    }
+};
+
+std::string mebibytes(double bytes) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.0f MiB", bytes / (1024.0 * 1024.0));
+    return buf;
+}
+
+}  // namespace
+
+WaveConfig read_config(const sdk::Host& host, const std::string& name) {
+    Reader r{host, name};
+    WaveConfig c;
+    c.max_cells = r.number("max_cells");
+    auto origin = r.pair("origin");
+    auto size = r.pair("size");
+    auto res = r.pair("resolution");
+    for (int k = 0; k < 2; ++k)
+        if (res[k] < 2 || res[k] != std::floor(res[k]))
+            r.fail("resolution", "must be two whole numbers >= 2 (got " + std::to_string(res[k]) + ")");
+    double cells = res[0] * res[1];
+    if (cells > c.max_cells)
+        r.fail("resolution", "asks for " + std::to_string(static_cast<long long>(res[0])) + " x " +
+                                 std::to_string(static_cast<long long>(res[1])) + " nodes, which would need " +
+                                 mebibytes(cells * kBytesPerCell) + "; that is above max_cells = " +
+                                 std::to_string(static_cast<long long>(c.max_cells)) +
+                                 " (raise 'max_cells' to allow it)");
+    c.grid.nx = static_cast<size_t>(res[0]);
+    c.grid.ny = static_cast<size_t>(res[1]);
+    c.grid.ox = origin[0];
+    c.grid.oy = origin[1];
+    c.grid.dx = size[0] / (res[0] - 1);
+    c.grid.dy = size[1] / (res[1] - 1);
+    if (!(c.grid.dx > 0) || !(c.grid.dy > 0))
+        r.fail("size", "must be positive in x and y (node spacing dx = " + std::to_string(c.grid.dx) +
+                           ", dy = " + std::to_string(c.grid.dy) + " m)");
+
+    c.level = r.number("level");
+    if (host.type("ground") & FTN_TYPE_STRING) {
+        c.ground = host.string("ground");
+    } else {
+        double b = r.number("ground");
+        if (c.level < b)
+            r.fail("level", "is below the flat ground (" + std::to_string(c.level) + " < " + std::to_string(b) +
+                                " m): that is a negative depth; use level = ground for an empty basin");
+        c.ground = b;
+    }
+    if (host.has("mask")) {
+        if (host.type("mask") & FTN_TYPE_STRING)
+            c.mask = host.string("mask");
+        else
+            c.mask = r.region("mask");
+    }
+
+    c.damping = r.number("damping");
+    if (c.damping < 0 || c.damping >= 1) r.fail("damping", "must be in [0, 1): it is the fraction lost per step");
+
+    if (host.has("drain.region")) {
+        bool rate = host.has("drain.rate"), level = host.has("drain.level");
+        if (rate == level) r.fail("drain", "needs exactly one of 'rate' (m/s) or 'level' (m) with its 'region'");
+        DrainConfig d{r.region("drain.region"), std::nullopt, std::nullopt};
+        if (rate) {
+            d.rate = r.number("drain.rate");
+            if (*d.rate < 0) r.fail("drain.rate", "must be >= 0 m/s");
+        } else {
+            d.level = r.number("drain.level");
+        }
+        c.drain = std::move(d);
+    } else if (host.has("drain.rate") || host.has("drain.level")) {
+        r.fail("drain", "has a rate or level but no 'region'");
+    }
+
+    c.splash_threshold = r.number("splash.threshold");
+    c.splash_particle_mass = r.number("splash.particle_mass");
+    if (!(c.splash_particle_mass > 0)) r.fail("splash.particle_mass", "must be > 0 kg");
+    c.overflow_particle_mass = r.number("overflow.particle_mass");
+    if (!(c.overflow_particle_mass > 0)) r.fail("overflow.particle_mass", "must be > 0 kg");
+    c.density = r.number("density");
+    if (!(c.density > 0)) r.fail("density", "must be > 0 kg/m^3");
+    return c;
+}
+
+}  // namespace fountain::wave

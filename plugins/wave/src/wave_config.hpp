@@ -1,0 +1,46 @@
+// The wave module's scene parameters, read and checked in one place. Every
+// error names the key (with its file:line:column when the host knows it)
+// and what is wrong.
+#pragma once
+
+#include "grid.hpp"
+#include "region.hpp"
+
+#include <fountain/module.hpp>
+
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace fountain::wave {
+
+struct DrainConfig {
+    Region region;
+    std::optional<double> rate;   // m/s of depth removed
+    std::optional<double> level;  // surface held at or below this z
+};
+
+struct WaveConfig {
+    Grid grid;
+    double level = 0;
+    std::variant<double, std::string> ground = 0.0;          // height or geometry name
+    std::variant<std::monostate, Region, std::string> mask;  // whole grid, polygon, geometry name
+    double damping = 0;
+    std::optional<DrainConfig> drain;
+    double splash_threshold = 1.0;     // m/s of surface rise
+    double splash_particle_mass = 1e-4;  // kg
+    double overflow_particle_mass = 1e-3;  // kg
+    double density = 1000;
+    double max_cells = 0;
+};
+
+// The schema the module declares (ModuleInfo::params).
+std::vector<sdk::Param> wave_parameters();
+
+// Reads and validates the configuration; throws sdk::Error. `name` is the
+// instance name used in messages. The grid size is checked against
+// max_cells before anything is allocated.
+WaveConfig read_config(const sdk::Host& host, const std::string& name);
+
+}  // namespace fountain::wave

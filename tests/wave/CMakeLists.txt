@@ -1,0 +1,13 @@
+# Wave heightfield tests: the solver, regions and footprints, and the
+# module driven through a fake host (class API and C ABI).
+add_library(wave_fake_host STATIC fake_host.cpp)
+target_link_libraries(wave_fake_host PUBLIC fountain_wave_impl)
+
+foreach(unit solver region footprint wave_module)
+  add_executable(test_wave_${unit} test_${unit}.cpp)
+  target_link_libraries(test_wave_${unit} PRIVATE wave_fake_host GTest::gtest_main)
+  gtest_discover_tests(test_wave_${unit} DISCOVERY_TIMEOUT 30)
+endforeach()
+target_compile_definitions(test_wave_wave_module PRIVATE WAVE_PLUGIN_PATH="$<TARGET_FILE:fountain_wave>")
+target_link_libraries(test_wave_wave_module PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_wave_wave_module fountain_wave)

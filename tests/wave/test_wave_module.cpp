@@ -1,0 +1,319 @@
+// The wave module through its class and its C ABI, with a fake host: mass
+// in (absorbed particles) and out (drain, splash, overflow) balances, the
+// heightfield capability, and every configuration error.
+#include "wave_module.hpp"
+
+#include "fake_host.hpp"
+
+#include <gtest/gtest.h>
+
+#include <dlfcn.h>
+
+#include <cmath>
+#include <memory>
+
+namespace fountain::wave {
+namespace {
+
+using testing::FakeHost;
+
+constexpr double kDt = 0.005;
+
+// A 2 m x 1 m basin, 41 x 21 nodes (5 cm), flat ground, 0.3 m of water.
+void basin(FakeHost& f) {
+    f.set("origin", std::vector<double>{0, 0});
+    f.set("size", std::vector<double>{2, 1});
+    f.set("resolution", std::vector<double>{41, 21});
+    f.set("level", 0.3);
+}
+
+std::unique_ptr<WaveModule> make(FakeHost& f, const std::vector<std::string>& handover = {}) {
+    ftn_create_info ci = f.create_info(kDt, handover);
+    return std::make_unique<WaveModule>(sdk::Host(f.host()), ci);
+}
+
+ftn_step_info step_info(uint64_t k) {
+    ftn_step_info s{};
+    s.struct_size = sizeof s;
+    s.dt = kDt;
+    s.time = k * kDt;
+    s.step = k;
+    s.seed = 7;
+    s.gravity[2] = -9.81;
+    return s;
+}
+
+std::string error_of(FakeHost& f) {
+    try {
+        make(f);
+    } catch (const sdk::Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+// Candidates as the host hands them over (SoA arrays).
+struct Candidates {
+    std::vector<double> pos, vel, mass, prev;
+    std::vector<uint64_t> id;
+    std::vector<uint32_t> fate;
+    ftn_particles view{};
+    void add(std::array<double, 3> p, std::array<double, 3> v, double m) {
+        pos.insert(pos.end(), p.begin(), p.end());
+        prev.insert(prev.end(), p.begin(), p.end());
+        vel.insert(vel.end(), v.begin(), v.end());
+        mass.push_back(m);
+        id.push_back(id.size());
+        fate.push_back(0);
+    }
+    ftn_particles* get() {
+        view = {sizeof(ftn_particles), mass.size(), pos.data(), vel.data(), mass.data(), id.data(), prev.data(),
+                fate.data(), nullptr, nullptr, 0};
+        return &view;
+    }
+};
+
+ftn_claim_info claim_info() {
+    ftn_claim_info c{};
+    c.struct_size = sizeof c;
+    c.port = WaveModule::kImpact;
+    c.source = "spray";
+    c.source_type = "spray";
+    c.dt = kDt;
+    return c;
+}
+
+TEST(WaveModule, AbsorbedMassAppearsExactlyAndStartsAWave) {
+    FakeHost f;
+    basin(f);
+    auto w = make(f);
+    const double held0 = w->field_mass().held;
+    EXPECT_NEAR(held0, 1000 * 0.3 * 2 * 1 * (41.0 * 21.0) / (40.0 * 20.0), 1e-9);  // nodes own dx*dy each
+    Candidates c;
+    c.add({1.0, 0.5, 0.25}, {0, 0, -3}, 0.002);    // under the surface: absorbed
+    c.add({0.5, 0.5, 0.35}, {0, 0, -3}, 0.001);    // above it: stays
+    c.add({5.0, 0.5, 0.0}, {0, 0, -3}, 0.001);     // off the grid: stays
+    c.add({0.52, 0.26, 0.1}, {0.1, 0, -1}, 0.003); // absorbed
+    std::vector<uint32_t> claims(4, 0);
+    sdk::Particles ps(c.get());
+    EXPECT_EQ(w->claim(claim_info(), ps, claims.data()), 2u);
+    EXPECT_EQ(claims, (std::vector<uint32_t>{1, 0, 0, 1}));
+    EXPECT_NEAR(w->field_mass().held - held0, 0.005, 1e-12 * held0);
+    EXPECT_DOUBLE_EQ(w->absorbed(), 0.005);
+    // The impact's momentum sets the surface moving: it dips, the volume stays.
+    const Grid& g = w->config().grid;
+    size_t node = *g.cell_at(1.0, 0.5);
+    double before = w->solver().height()[node];
+    double held1 = w->field_mass().held;
+    w->step(step_info(0));
+    EXPECT_LT(w->solver().height()[node], before);
+    EXPECT_NEAR(w->field_mass().held, held1, 1e-12 * held1);
+}
+
+TEST(WaveModule, MassLeavesOnlyThroughTheDrain) {
+    for (bool by_level : {false, true}) {
+        FakeHost f;
+        basin(f);
+        f.set("drain.region", std::vector<std::array<double, 2>>{{1.8, 0}, {2.1, 1.1}});
+        if (by_level)
+            f.set("drain.level", 0.28);
+        else
+            f.set("drain.rate", 0.01);
+        auto w = make(f);
+        const double held0 = w->field_mass().held;
+        double in = 0;
+        for (uint64_t k = 0; k < 400; ++k) {
+            if (k % 20 == 0) {  // water keeps falling in at the far end
+                Candidates c;
+                c.add({0.2, 0.5, 0.0}, {0, 0, -2}, 0.05);
+                std::vector<uint32_t> claims(1, 0);
+                sdk::Particles ps(c.get());
+                in += 0.05 * static_cast<double>(w->claim(claim_info(), ps, claims.data()));
+            }
+            w->step(step_info(k));
+        }
+        ftn_field_mass m = w->field_mass();
+        EXPECT_GT(m.drained, 1.0);
+        EXPECT_NEAR(m.held + m.drained, held0 + in, 1e-11 * held0) << (by_level ? "level" : "rate");
+        if (by_level) {
+            const Grid& g = w->config().grid;
+            EXPECT_LE(w->solver().height()[*g.cell_at(1.9, 0.5)], 0.28 + 1e-12);
+        }
+    }
+}
+
+// A tall bump rises fast as it collapses outwards: splashes take their mass
+// from the water, and an unwired port keeps it.
+TEST(WaveModule, SplashesConserveMass) {
+    for (bool wired : {true, false}) {
+        FakeHost f;
+        basin(f);
+        f.set("splash.threshold", 0.05);
+        f.set("splash.particle_mass", 1e-4);
+        if (wired) f.connect(WaveModule::kSplash);
+        auto w = make(f);
+        const Grid& g = w->config().grid;
+        std::vector<double> h(g.cells());
+        for (size_t c = 0; c < h.size(); ++c) {
+            double x = g.x(c % g.nx) - 1, y = g.y(c / g.nx) - 0.5;
+            h[c] = 0.3 + 0.08 * std::exp(-(x * x + y * y) / (2 * 0.1 * 0.1));
+        }
+        w->set_height(h.data(), h.size());
+        const double held0 = w->field_mass().held;
+        for (uint64_t k = 0; k < 100; ++k) w->step(step_info(k));
+        double out = f.spawned_mass(WaveModule::kSplash);
+        EXPECT_NEAR(w->field_mass().held + out, held0, 1e-11 * held0);
+        EXPECT_NEAR(out, w->splashed(), 1e-12);
+        if (wired) {
+            ASSERT_FALSE(f.spawned.empty());
+            const testing::Spawned& s = f.spawned.front();
+            for (size_t k = 0; k < s.mass.size(); ++k) {
+                EXPECT_DOUBLE_EQ(s.mass[k], 1e-4);
+                EXPECT_GT(s.velocity[3 * k + 2], 0.05);
+            }
+        } else {
+            EXPECT_TRUE(f.spawned.empty());
+            EXPECT_EQ(w->splashed(), 0.0);
+        }
+    }
+}
+
+// Water above the rim of a surface mesh just outside the mask spills onto
+// that mesh as particles, and the mass is what the water lost.
+TEST(WaveModule, OverflowHandsWaterAboveTheRimToTheSurface) {
+    FakeHost f;
+    basin(f);
+    f.set("mask", std::vector<std::array<double, 2>>{{-0.01, -0.01}, {1.51, 1.01}});  // x <= 1.5
+    f.add_mesh(testing::quad_mesh("channel", 1.52, 0.3, 2.0, 0.7, 0.29));         // rim 1 cm under the level
+    f.connect(WaveModule::kOverflow);
+    auto w = make(f, {"channel"});
+    const double held0 = w->field_mass().held;
+    for (uint64_t k = 0; k < 50; ++k) w->step(step_info(k));
+    double out = f.spawned_mass(WaveModule::kOverflow);
+    EXPECT_GT(out, 0.0);
+    EXPECT_NEAR(w->field_mass().held + out, held0, 1e-11 * held0);
+    const testing::Spawned& s = f.spawned.front();
+    for (size_t k = 0; k < s.mass.size(); ++k) {
+        EXPECT_NEAR(s.position[3 * k], 1.55, 1e-12);  // on the channel at the outside node
+        EXPECT_DOUBLE_EQ(s.position[3 * k + 2], 0.29);
+        EXPECT_GE(s.position[3 * k + 1], 0.3 - 1e-12);
+        EXPECT_LE(s.position[3 * k + 1], 0.7 + 1e-12);
+    }
+}
+
+TEST(WaveModule, GeometryGroundAndMask) {
+    FakeHost f;
+    basin(f);
+    // Floor: a box whose top is at z = 0.1 under x in [0.5, 1.5]; mask the same.
+    f.add_mesh(testing::box_mesh("floor", {0.5, -0.5, -1}, {1.5, 1.5, 0.1}));
+    f.set("ground", std::string("floor"));
+    f.set("mask", std::string("floor"));
+    auto w = make(f);
+    const Grid& g = w->config().grid;
+    size_t inside = *g.cell_at(1.0, 0.5), outside = *g.cell_at(0.2, 0.5);
+    EXPECT_EQ(w->solver().mask()[inside], 1);
+    EXPECT_EQ(w->solver().mask()[outside], 0);
+    EXPECT_DOUBLE_EQ(w->solver().ground()[inside], 0.1);
+    EXPECT_NEAR(w->field_mass().held, 1000 * 0.2 * 21 * 21 * g.cell_area(), 1e-9);
+    f.set("mask", std::string("nothing"));
+    EXPECT_NE(error_of(f).find("unknown geometry 'nothing'"), std::string::npos);
+}
+
+TEST(WaveModule, HeightfieldCapabilityThroughTheAbi) {
+    FakeHost f;
+    basin(f);
+    const ftn_module_desc* d = sdk::module_descriptor<WaveModule>();
+    EXPECT_STREQ(d->id, "org.fountain.wave");
+    EXPECT_STREQ(d->type, "wave");
+    EXPECT_EQ(d->kind, static_cast<uint32_t>(FTN_MODULE_FIELD));
+    ASSERT_EQ(d->port_count, 3u);
+    EXPECT_STREQ(d->ports[0].name, "impact");
+    EXPECT_EQ(d->ports[0].kind, static_cast<uint32_t>(FTN_PORT_ENTRY));
+    EXPECT_STREQ(d->ports[0].default_peers, "surface,spray");
+    ftn_create_info ci = f.create_info(kDt);
+    void* inst = nullptr;
+    char err[256] = "";
+    ASSERT_EQ(d->create(f.host(), &ci, &inst, err, sizeof err), FTN_OK) << err;
+    auto* api = static_cast<const ftn_heightfield_api*>(d->get_capability(inst, FTN_CAP_HEIGHTFIELD));
+    ASSERT_NE(api, nullptr);
+    EXPECT_EQ(d->get_capability(inst, "fountain.heightfield/2"), nullptr);
+    ftn_heightfield hf{};
+    hf.struct_size = sizeof hf;
+    ASSERT_EQ(api->get(inst, &hf), FTN_OK);
+    EXPECT_EQ(hf.nx, 41u);
+    EXPECT_EQ(hf.ny, 21u);
+    EXPECT_DOUBLE_EQ(hf.dx, 0.05);
+    EXPECT_DOUBLE_EQ(hf.height[5], 0.3);
+    std::vector<double> h(41 * 21, 0.32);
+    ASSERT_EQ(api->set_height(inst, h.data(), h.size(), err, sizeof err), FTN_OK) << err;
+    ftn_step_info s = step_info(0);
+    ASSERT_EQ(d->step(inst, &s, nullptr, err, sizeof err), FTN_OK) << err;
+    ASSERT_EQ(api->get(inst, &hf), FTN_OK);
+    EXPECT_NEAR(hf.height[100], 0.32, 1e-14);  // set at rest: still water stays
+    ftn_field_mass m{};
+    m.struct_size = sizeof m;
+    ASSERT_EQ(d->field_mass(inst, &m), FTN_OK);
+    EXPECT_NEAR(m.held, 1000 * 0.32 * 41 * 21 * 0.05 * 0.05, 1e-9);
+    h[3] = -1;
+    EXPECT_EQ(api->set_height(inst, h.data(), h.size(), err, sizeof err), FTN_ERROR);
+    EXPECT_NE(std::string(err).find("node (i=3, j=0) height -1 is below the ground 0 (negative depth)"),
+              std::string::npos) << err;
+    EXPECT_EQ(api->set_height(inst, h.data(), 7, err, sizeof err), FTN_ERROR);
+    EXPECT_NE(std::string(err).find("needs 21 x 41 = 861 heights, got 7"), std::string::npos) << err;
+    d->destroy(inst);
+}
+
+TEST(WaveModule, PluginFileExportsTheEntry) {
+    void* lib = dlopen(WAVE_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);
+    ASSERT_NE(lib, nullptr) << dlerror();
+    auto* entry = static_cast<const ftn_plugin_entry*>(dlsym(lib, FTN_ENTRY_SYMBOL));
+    ASSERT_NE(entry, nullptr);
+    EXPECT_EQ(entry->abi.major, static_cast<uint32_t>(FTN_ABI_MAJOR));
+    ASSERT_EQ(entry->module_count, 1u);
+    EXPECT_STREQ(entry->modules[0]->id, "org.fountain.wave");
+    dlclose(lib);
+}
+
+TEST(WaveModule, ConfigurationErrorsAreClear) {
+    auto expect = [](const std::function<void(FakeHost&)>& change, const std::string& text) {
+        FakeHost f;
+        basin(f);
+        change(f);
+        std::string e = error_of(f);
+        EXPECT_NE(e.find(text), std::string::npos) << "got: " << e;
+        EXPECT_EQ(e.rfind("test.yaml:1:1: ", 0) == 0 || e.find("gravity") != std::string::npos, true) << e;
+    };
+    expect([](FakeHost& f) { f.set("resolution", std::vector<double>{0, 10}); },
+           "'resolution' must be two whole numbers >= 2 (got 0");
+    expect([](FakeHost& f) { f.set("resolution", std::vector<double>{10, 2.5}); }, "whole numbers >= 2");
+    expect([](FakeHost& f) { f.set("resolution", std::vector<double>{100000, 100000}); },
+           "asks for 100000 x 100000 nodes, which would need 238419 MiB; that is above max_cells = 16777216");
+    expect([](FakeHost& f) { f.set("size", std::vector<double>{0, 1}); }, "'size' must be positive in x and y");
+    expect([](FakeHost& f) { f.set("size", std::vector<double>{2, -1}); }, "dy = -0.05");
+    expect([](FakeHost& f) { f.set("ground", 0.5); }, "'level' is below the flat ground");
+    expect([](FakeHost& f) { f.set("mask", std::vector<std::array<double, 2>>{{0, 0}, {1, 1}, {2, 2}}); },
+           "'mask': the polygon has zero area");
+    expect([](FakeHost& f) { f.set("mask", std::vector<std::array<double, 2>>{{5, 5}, {6, 6}}); },
+           "the mask leaves no node of the grid for water");
+    expect([](FakeHost& f) { f.set("drain.region", std::vector<std::array<double, 2>>{{0, 0}, {1, 1}}); },
+           "'drain' needs exactly one of 'rate' (m/s) or 'level' (m)");
+    expect([](FakeHost& f) { f.set("drain.rate", 0.1); }, "'drain' has a rate or level but no 'region'");
+    expect([](FakeHost& f) { f.set("damping", 1.0); }, "'damping' must be in [0, 1)");
+    expect([](FakeHost& f) { f.set("ground", std::string("missing")); }, "unknown geometry 'missing'");
+    // Gravity along x: refused, not projected.
+    FakeHost f;
+    basin(f);
+    ftn_create_info ci = f.create_info(kDt);
+    ci.gravity[0] = -9.81;
+    ci.gravity[2] = 0;
+    try {
+        WaveModule w(sdk::Host(f.host()), ci);
+        ADD_FAILURE() << "sideways gravity accepted";
+    } catch (const sdk::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("gravity must point along -z (got [-9.81, 0, 0])"), std::string::npos)
+            << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace fountain::wave
