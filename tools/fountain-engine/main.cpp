@@ -105,12 +105,14 @@ int main(int argc, char** argv) {
     int64_t seed = -1;
     bool quiet = false, check = false, list = false, json = false, version = false;
     app.add_option("--plugins", plugins, "plugin files or folders (comma separated; also FOUNTAIN_PLUGIN_PATH)")
-        ->delimiter(',');
+        ->delimiter(',')
+        ->allow_extra_args(false);
     app.add_option("--out", out_dir, "output folder (default: the scene's output.dir)");
     app.add_option("--frames", frames, "number of frames (default: duration x frame_rate)")->check(CLI::NonNegativeNumber);
     app.add_option("--seed", seed, "random seed (overrides simulation.seed)")->check(CLI::NonNegativeNumber);
     app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
-    app.add_option("--set", overrides, "override a scene value: path.to.key=value (repeatable)");
+    app.add_option("--set", overrides, "override a scene value: path.to.key=value (repeatable)")
+        ->allow_extra_args(false);
     app.add_flag("--quiet", quiet, "no progress output");
     app.add_flag("--check", check, "validate the scene and exit");
     app.add_flag("--list-plugins", list, "list module types, versions and parameter schemas");

@@ -403,4 +403,4 @@ const ftn_module_desc* module_descriptor() {
         NAME,                                                                                    \
         {MAJOR, MINOR, PATCH},                                                                   \
         static_cast<uint32_t>(sizeof(fountain_plugin_modules_) / sizeof(fountain_plugin_modules_[0])), \
-        fountain_plugin_modules_}
+        fountain_plugin_modules_};

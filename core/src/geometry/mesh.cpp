@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
-#include <set>
+#include <utility>
 
 namespace fountain::geometry {
 namespace {
@@ -19,6 +19,30 @@ Eigen::Vector3d vertex(const std::vector<double>& v, uint32_t i) { return {v[3 *
 // A triangle whose doubled area is below this fraction of its longest edge
 // squared has no usable normal (its height is ~1e-12 of its length).
 constexpr double kDegenerateRatio = 1e-12;
+
+// Drops every triangle on the same three vertices as an earlier one (any
+// order or winding); returns how many. Sorting keeps it deterministic.
+size_t remove_duplicates(std::vector<uint32_t>& tris) {
+    const size_t n = tris.size() / 3;
+    std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keys(n);
+    for (size_t t = 0; t < n; ++t) {
+        std::array<uint32_t, 3> k = {tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]};
+        std::sort(k.begin(), k.end());
+        keys[t] = {k, static_cast<uint32_t>(t)};
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<bool> drop(n, false);
+    for (size_t i = 1; i < n; ++i)
+        if (keys[i].first == keys[i - 1].first) drop[keys[i].second] = true;  // the first in input order survives
+    size_t out = 0;
+    for (size_t t = 0; t < n; ++t) {
+        if (drop[t]) continue;
+        std::copy_n(&tris[3 * t], 3, &tris[3 * out]);
+        ++out;
+    }
+    tris.resize(3 * out);
+    return n - out;
+}
 
 }  // namespace
 
@@ -35,10 +59,9 @@ Mesh build_mesh(std::string name, const std::vector<double>& vertices, const std
     mesh.name = std::move(name);
     mesh.report.input_vertices = input_vertices;
 
-    // Remap to welded indices; drop degenerate and duplicate triangles.
+    // Remap to welded indices; drop degenerate triangles.
     std::vector<uint32_t> kept;
     kept.reserve(triangles.size());
-    std::set<std::array<uint32_t, 3>> seen;  // sorted corner triples
     for (size_t t = 0; t < triangles.size() / 3; ++t) {
         std::array<uint32_t, 3> c;
         for (int k = 0; k < 3; ++k) {
@@ -56,14 +79,9 @@ Mesh build_mesh(std::string name, const std::vector<double>& vertices, const std
             ++mesh.report.degenerate_triangles;
             continue;
         }
-        std::array<uint32_t, 3> key = c;
-        std::sort(key.begin(), key.end());
-        if (!seen.insert(key).second) {
-            ++mesh.report.duplicate_triangles;
-            continue;
-        }
         kept.insert(kept.end(), c.begin(), c.end());
     }
+    mesh.report.duplicate_triangles = remove_duplicates(kept);
     if (kept.empty())
         throw GeometryError(label + ": no usable triangle (" + std::to_string(triangles.size() / 3) +
                             " given, " + std::to_string(mesh.report.degenerate_triangles) + " degenerate)");

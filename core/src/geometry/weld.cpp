@@ -34,9 +34,11 @@ WeldResult weld_vertices(const std::string& label, const std::vector<double>& ve
     const size_t n = vertices.size() / 3;
     if (n >= kEnd) throw GeometryError(label + ": too many vertices (" + std::to_string(n) + ")");
 
-    // Quantised coordinates must fit comfortably in int64 (with room for +-1).
+    // Cells twice the tolerance wide: everything within `tolerance` of a
+    // point lies in its own cell or the nearer neighbour along each axis,
+    // so 8 cells are searched. Quantised coordinates must fit in int64.
     constexpr double kMaxCell = 4.0e18;
-    const double inv = 1.0 / tolerance;
+    const double inv = 0.5 / tolerance;
     WeldResult out;
     out.remap.resize(n);
     out.vertices.reserve(vertices.size());
@@ -48,7 +50,7 @@ WeldResult weld_vertices(const std::string& label, const std::vector<double>& ve
 
     for (size_t i = 0; i < n; ++i) {
         const double* p = &vertices[3 * i];
-        Cell cell;
+        Cell cell, side;
         for (int k = 0; k < 3; ++k) {
             if (!std::isfinite(p[k]))
                 throw GeometryError(label + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
@@ -57,13 +59,14 @@ WeldResult weld_vertices(const std::string& label, const std::vector<double>& ve
                 throw GeometryError(label + ": vertex " + std::to_string(i) +
                                     " is too far from the origin to weld at tolerance " + std::to_string(tolerance));
             cell[k] = static_cast<int64_t>(q);
+            side[k] = p[k] * inv - q < 0.5 ? -1 : 1;
         }
-        // Anything within `tolerance` lies in this cell or one of its 26 neighbours.
         uint32_t best = kEnd;
-        for (int64_t dx = -1; dx <= 1; ++dx)
-            for (int64_t dy = -1; dy <= 1; ++dy)
-                for (int64_t dz = -1; dz <= 1; ++dz) {
-                    const auto it = head.find(Cell{cell[0] + dx, cell[1] + dy, cell[2] + dz});
+        for (int64_t dx = 0; dx < 2; ++dx)
+            for (int64_t dy = 0; dy < 2; ++dy)
+                for (int64_t dz = 0; dz < 2; ++dz) {
+                    const auto it =
+                        head.find(Cell{cell[0] + dx * side[0], cell[1] + dy * side[1], cell[2] + dz * side[2]});
                     if (it == head.end()) continue;
                     for (uint32_t r = it->second; r != kEnd; r = next[r]) {
                         if (r >= best) continue;

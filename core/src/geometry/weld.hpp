@@ -13,7 +13,7 @@ struct WeldResult {
     std::vector<uint32_t> remap;   // input vertex -> welded vertex
 };
 
-// Hash grid with cells of size `tolerance`. Vertices are taken in input
+// Hash grid with cells of twice `tolerance`. Vertices are taken in input
 // order; each one merges into the lowest-numbered earlier representative
 // within `tolerance` (Euclidean) or becomes a new representative, keeping
 // its own position. So the result depends only on the input, and chains

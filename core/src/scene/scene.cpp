@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 namespace fountain {
 
@@ -151,9 +152,32 @@ const Schema& output_schema() {
     return s;
 }
 
+namespace {
+
+// yaml-cpp keeps the last of two equal keys without a word: refuse them.
+void check_duplicate_keys(const YAML::Node& node, const std::string& file) {
+    if (node.IsMap()) {
+        std::map<std::string, YAML::Mark> seen;
+        for (auto it = node.begin(); it != node.end(); ++it) {
+            const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string();
+            auto [pos, fresh] = seen.emplace(key, it->first.Mark());
+            if (!fresh)
+                fail_at(file, it->first,
+                        fmt::format("duplicate key '{}' (first at line {})", key, pos->second.line + 1));
+            check_duplicate_keys(it->second, file);
+        }
+    } else if (node.IsSequence()) {
+        for (size_t i = 0; i < node.size(); ++i) check_duplicate_keys(node[i], file);
+    }
+}
+
+}  // namespace
+
 YAML::Node parse_yaml(const std::string& text, const std::string& file) {
     try {
-        return YAML::Load(text);
+        YAML::Node root = YAML::Load(text);
+        check_duplicate_keys(root, file);
+        return root;
     } catch (const YAML::ParserException& e) {
         throw SceneError(file, e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg);
     } catch (const YAML::Exception& e) {

@@ -171,6 +171,8 @@ std::string closest_match(const std::string& word, const std::vector<std::string
         }
         return prev[b.size()];
     };
+    for (const std::string& o : options)  // "rotate" -> "rotate_deg"
+        if (word.size() >= 3 && o.rfind(word, 0) == 0) return o;
     std::string best;
     size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
     for (const std::string& o : options) {

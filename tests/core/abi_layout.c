@@ -1,0 +1,30 @@
+/* Compiled as C99: the ABI header must be valid C, and its layout must be
+ * what C++ sees (test_abi.cpp compares). */
+#include <fountain/plugin.h>
+#include <fountain/random.h>
+
+#include <stddef.h>
+
+#define FTN_C_ASSERT(name, cond) typedef char name[(cond) ? 1 : -1]
+FTN_C_ASSERT(struct_size_first_particles, offsetof(ftn_particles, struct_size) == 0);
+FTN_C_ASSERT(struct_size_first_module, offsetof(ftn_module_desc, struct_size) == 0);
+FTN_C_ASSERT(struct_size_first_entry, offsetof(ftn_plugin_entry, struct_size) == 0);
+FTN_C_ASSERT(abi_after_size, offsetof(ftn_plugin_entry, abi) == 4);
+
+size_t ftn_c_layout(int which) {
+    switch (which) {
+        case 0: return sizeof(ftn_plugin_entry);
+        case 1: return sizeof(ftn_module_desc);
+        case 2: return sizeof(ftn_particles);
+        case 3: return sizeof(ftn_host);
+        case 4: return sizeof(ftn_mesh);
+        case 5: return sizeof(ftn_param_desc);
+        case 6: return offsetof(ftn_module_desc, create);
+        case 7: return offsetof(ftn_particles, channels);
+        case 8: return sizeof(ftn_heightfield);
+        case 9: return sizeof(ftn_wetmap);
+        default: return 0;
+    }
+}
+
+double ftn_c_random(void) { return ftn_random_uniform(1, 2, 3, 4, 5); }

@@ -1,0 +1,3 @@
+# expect: 2:1: missing 'fountain: 1'
+modules:
+  air: {type: test_ballistic}

@@ -1,0 +1,3 @@
+# expect: 2:1: the scene has no modules
+fountain: 1
+simulation: {dt: 0.01}

@@ -1,0 +1,88 @@
+// The C ABI: same layout in C and C++, fixed offsets (a change here is an
+// ABI break: bump FTN_ABI_MAJOR), and the C++ helper's descriptors.
+#include <fountain/module.hpp>
+#include <fountain/random.h>
+
+#include <gtest/gtest.h>
+
+#include <cstddef>
+
+extern "C" size_t ftn_c_layout(int which);
+extern "C" double ftn_c_random(void);
+
+// Layout on LP64 (the platforms Fountain builds for).
+static_assert(offsetof(ftn_plugin_entry, abi) == 4);
+static_assert(offsetof(ftn_plugin_entry, name) == 16);
+static_assert(sizeof(ftn_version) == 12);
+static_assert(offsetof(ftn_particles, count) == 8);
+static_assert(offsetof(ftn_particles, position) == 16);
+static_assert(sizeof(ftn_particles) == 88);
+static_assert(offsetof(ftn_module_desc, id) == 8);
+static_assert(offsetof(ftn_module_desc, create) == 104);
+static_assert(sizeof(ftn_module_desc) == 160);
+static_assert(sizeof(ftn_param_desc) == 80);
+static_assert(sizeof(ftn_host) == 120);
+static_assert(offsetof(ftn_mesh, vertices) == 24);
+static_assert(FTN_FATE_PORT(0) == 1u && FTN_FATE_STAY == 0u);
+
+namespace {
+
+TEST(Abi, CAndCppAgreeOnLayout) {
+    EXPECT_EQ(ftn_c_layout(0), sizeof(ftn_plugin_entry));
+    EXPECT_EQ(ftn_c_layout(1), sizeof(ftn_module_desc));
+    EXPECT_EQ(ftn_c_layout(2), sizeof(ftn_particles));
+    EXPECT_EQ(ftn_c_layout(3), sizeof(ftn_host));
+    EXPECT_EQ(ftn_c_layout(4), sizeof(ftn_mesh));
+    EXPECT_EQ(ftn_c_layout(5), sizeof(ftn_param_desc));
+    EXPECT_EQ(ftn_c_layout(6), offsetof(ftn_module_desc, create));
+    EXPECT_EQ(ftn_c_layout(7), offsetof(ftn_particles, channels));
+    EXPECT_EQ(ftn_c_layout(8), sizeof(ftn_heightfield));
+    EXPECT_EQ(ftn_c_layout(9), sizeof(ftn_wetmap));
+}
+
+TEST(Abi, RandomIsAPureFunctionOfItsKey) {
+    EXPECT_EQ(ftn_c_random(), ftn_random_uniform(1, 2, 3, 4, 5));
+    EXPECT_NE(ftn_random_uniform(1, 2, 3, 4, 5), ftn_random_uniform(1, 2, 3, 4, 6));
+    double mean = 0, var = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+        double u = ftn_random_uniform(9, 0, i, 0, 0);
+        ASSERT_GE(u, 0.0);
+        ASSERT_LT(u, 1.0);
+        mean += u / n;
+        double g = ftn_random_normal(9, 1, i, 0, 0);
+        var += g * g / n;
+    }
+    EXPECT_NEAR(mean, 0.5, 0.005);
+    EXPECT_NEAR(var, 1.0, 0.02);
+}
+
+struct Probe {
+    static fountain::sdk::ModuleInfo info() {
+        fountain::sdk::ModuleInfo i;
+        i.id = "org.test.probe";
+        i.type = "probe";
+        i.params = {fountain::sdk::Param::number("k", "2", "kg/s", "a number").range(0, 5)};
+        i.ports = {{"out", FTN_PORT_EXIT, "spray", ""}};
+        return i;
+    }
+    Probe(const fountain::sdk::Host&, const ftn_create_info&) { throw fountain::sdk::Error("bad probe"); }
+    void step(const ftn_step_info&, fountain::sdk::Particles&) {}
+};
+
+TEST(Abi, HelperBuildsDescriptorAndCatchesExceptions) {
+    const ftn_module_desc* d = fountain::sdk::module_descriptor<Probe>();
+    EXPECT_EQ(d->struct_size, sizeof(ftn_module_desc));
+    EXPECT_STREQ(d->type, "probe");
+    ASSERT_EQ(d->param_count, 1u);
+    EXPECT_STREQ(d->params[0].default_yaml, "2");
+    EXPECT_EQ(d->params[0].has_range, 1u);
+    EXPECT_EQ(d->insert, nullptr);
+    EXPECT_EQ(d->claim, nullptr);
+    char err[64] = {0};
+    void* inst = nullptr;
+    EXPECT_EQ(d->create(nullptr, nullptr, &inst, err, sizeof err), FTN_ERROR);
+    EXPECT_STREQ(err, "bad probe");
+}
+
+}  // namespace

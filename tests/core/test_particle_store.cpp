@@ -1,0 +1,50 @@
+// Host-owned particle storage: defaults, compaction order, and old buffers
+// kept alive while someone holds them.
+#include "sim/particle_store.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace fountain;
+
+namespace {
+
+TEST(ParticleStore, AppendFillsDefaultsAndCompactKeepsOrder) {
+    ftn_channel_desc tri{sizeof(ftn_channel_desc), "triangle", FTN_U32, 1, 4294967295.0, ""};
+    ParticleStore s({tri});
+    size_t first = s.append(5);
+    EXPECT_EQ(first, 0u);
+    const auto* t = static_cast<const uint32_t*>(s.data(s.find("triangle")));
+    EXPECT_EQ(t[4], 4294967295u);
+    for (size_t i = 0; i < 5; ++i) {
+        s.mass()[i] = double(i);
+        s.id()[i] = 10 + i;
+    }
+    uint8_t keep[5] = {1, 0, 1, 0, 1};
+    s.compact(keep);
+    ASSERT_EQ(s.size(), 3u);
+    EXPECT_EQ(s.id()[0], 10u);
+    EXPECT_EQ(s.id()[1], 12u);
+    EXPECT_EQ(s.id()[2], 14u);
+    EXPECT_DOUBLE_EQ(s.total_mass(), 0 + 2 + 4);
+}
+
+TEST(ParticleStore, GrowingKeepsOldBuffersAliveForHolders) {
+    ParticleStore s;
+    s.append(10);
+    for (size_t i = 0; i < 10; ++i) s.mass()[i] = 1.5;
+    std::shared_ptr<std::byte[]> held = s.buffer(ParticleStore::Mass);
+    s.append(100000);  // reallocates
+    EXPECT_NE(held.get(), s.buffer(ParticleStore::Mass).get());
+    const double* old = reinterpret_cast<const double*>(held.get());
+    EXPECT_DOUBLE_EQ(old[9], 1.5);  // still readable
+    EXPECT_DOUBLE_EQ(s.mass()[9], 1.5);
+}
+
+TEST(ParticleStore, RejectsBadChannels) {
+    ftn_channel_desc bad{sizeof(ftn_channel_desc), "x", FTN_F64, 9, 0, ""};
+    EXPECT_THROW(ParticleStore({bad}), std::invalid_argument);
+    ftn_channel_desc clash{sizeof(ftn_channel_desc), "mass", FTN_F64, 1, 0, ""};
+    EXPECT_THROW(ParticleStore({clash}), std::invalid_argument);
+}
+
+}  // namespace
