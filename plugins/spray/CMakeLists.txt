@@ -1,0 +1,26 @@
+# The spray plugin: physics in a static library (linked by the plugin, the
+# tests and the benchmark), the plugin itself only exports the entry.
+add_library(fountain_spray_impl STATIC
+  src/occupancy_grid.cpp  # broad phase cells per collider
+  src/collider_set.cpp    # Bullet world, BVH shapes, segment casts
+  src/spray_config.cpp    # parameter schema and reading
+  src/spray_step.cpp      # flight, bounces, culling (TBB)
+  src/spray_module.cpp    # the module class
+)
+target_include_directories(fountain_spray_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(fountain_spray_impl PUBLIC fountain_sdk Eigen3::Eigen PkgConfig::BULLET TBB::tbb)
+set_target_properties(fountain_spray_impl PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+fountain_add_plugin(fountain_spray SOURCES src/plugin.cpp LINK fountain_spray_impl)
+
+# Test support (fake host, particle buffers, meshes) shared by tests and bench.
+if(FOUNTAIN_BUILD_TESTS OR FOUNTAIN_BUILD_BENCH)
+  add_library(fountain_spray_testing STATIC
+    testing/fake_host.cpp
+    testing/particle_buffer.cpp
+    testing/test_meshes.cpp
+    testing/harness.cpp
+  )
+  target_include_directories(fountain_spray_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing)
+  target_link_libraries(fountain_spray_testing PUBLIC fountain_spray_impl)
+endif()

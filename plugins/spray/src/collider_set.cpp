@@ -1,0 +1,113 @@
+#include "collider_set.hpp"
+
+#include <fountain/module.hpp>
+
+#include <btBulletCollisionCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btRaycastCallback.h>
+
+#include <cmath>
+
+static_assert(sizeof(btScalar) == sizeof(double), "spray needs double-precision Bullet (bullet-float64)");
+
+namespace fountain::spray {
+
+namespace {
+
+// Keeps the closest triangle; returning the fraction clips the ray there, so
+// farther triangles are skipped.
+struct ClosestTriangle : btTriangleRaycastCallback {
+    ClosestTriangle(const btVector3& from, const btVector3& to, double best)
+        : btTriangleRaycastCallback(from, to, kF_None) {
+        m_hitFraction = best;
+    }
+    btScalar reportHit(const btVector3& normal, btScalar fraction, int, int triangle) override {
+        hit_normal = normal;
+        hit_triangle = triangle;
+        return fraction;
+    }
+    btVector3 hit_normal{0, 0, 0};
+    int hit_triangle = -1;
+};
+
+void check_mesh(const ftn_mesh& m) {
+    const std::string name = m.name ? m.name : "?";
+    if (m.triangle_count == 0 || !m.triangles || !m.vertices)
+        throw sdk::Error("spray: collider geometry '" + name + "' has no triangles");
+    for (uint32_t i = 0; i < 3 * m.triangle_count; ++i)
+        if (m.triangles[i] >= m.vertex_count)
+            throw sdk::Error("spray: collider geometry '" + name + "' has a triangle with vertex index " +
+                             std::to_string(m.triangles[i]) + " >= vertex count " + std::to_string(m.vertex_count));
+    for (uint32_t i = 0; i < 3 * m.vertex_count; ++i)
+        if (!std::isfinite(m.vertices[i]))
+            throw sdk::Error("spray: collider geometry '" + name + "' has a non-finite vertex coordinate");
+}
+
+}  // namespace
+
+ColliderSet::Entry::Entry(const ColliderSpec& spec)
+    : name(spec.mesh.name ? spec.mesh.name : ""), material(spec.material), grid((check_mesh(spec.mesh), spec.mesh)) {
+    const ftn_mesh& m = spec.mesh;
+    btIndexedMesh part;
+    part.m_numTriangles = int(m.triangle_count);
+    part.m_triangleIndexBase = reinterpret_cast<const unsigned char*>(m.triangles);
+    part.m_triangleIndexStride = 3 * sizeof(uint32_t);
+    part.m_numVertices = int(m.vertex_count);
+    part.m_vertexBase = reinterpret_cast<const unsigned char*>(m.vertices);
+    part.m_vertexStride = 3 * sizeof(double);
+    part.m_indexType = PHY_INTEGER;  // uint32 indices, all < 2^31 (checked by the vertex count)
+    part.m_vertexType = PHY_DOUBLE;
+    arrays = std::make_unique<btTriangleIndexVertexArray>();
+    arrays->addIndexedMesh(part, PHY_INTEGER);
+    shape = std::make_unique<btBvhTriangleMeshShape>(arrays.get(), /*useQuantizedAabbCompression=*/true);
+    object = std::make_unique<btCollisionObject>();
+    object->setCollisionShape(shape.get());
+    object->setWorldTransform(btTransform::getIdentity());
+}
+
+ColliderSet::Entry::~Entry() = default;
+
+ColliderSet::ColliderSet(const std::vector<ColliderSpec>& specs) {
+    config_ = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher_ = std::make_unique<btCollisionDispatcher>(config_.get());
+    broadphase_ = std::make_unique<btDbvtBroadphase>();
+    world_ = std::make_unique<btCollisionWorld>(dispatcher_.get(), broadphase_.get(), config_.get());
+    lo_ = Eigen::Vector3d::Constant(INFINITY);
+    hi_ = Eigen::Vector3d::Constant(-INFINITY);
+    for (const ColliderSpec& spec : specs) {
+        if (spec.mesh.vertex_count >= (1u << 31))
+            throw sdk::Error(std::string("spray: collider geometry '") + spec.mesh.name + "' has too many vertices");
+        auto e = std::make_unique<Entry>(spec);
+        world_->addCollisionObject(e->object.get(), btBroadphaseProxy::StaticFilter, btBroadphaseProxy::AllFilter);
+        lo_ = lo_.cwiseMin(e->grid.lo());
+        hi_ = hi_.cwiseMax(e->grid.hi());
+        entries_.push_back(std::move(e));
+    }
+}
+
+ColliderSet::~ColliderSet() {
+    for (auto& e : entries_) world_->removeCollisionObject(e->object.get());
+}
+
+bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit) const {
+    const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+    const btVector3 from(a.x(), a.y(), a.z()), to(b.x(), b.y(), b.z());
+    double best = 1.0;
+    bool found = false;
+    for (size_t i = 0; i < entries_.size(); ++i) {
+        const Entry& e = *entries_[i];
+        if (!e.grid.may_touch(lo, hi)) continue;
+        ClosestTriangle cb(from, to, best);
+        e.shape->performRaycast(&cb, from, to);
+        if (cb.hit_triangle >= 0 && cb.m_hitFraction < best) {
+            best = cb.m_hitFraction;
+            hit.fraction = best;
+            hit.normal = {cb.hit_normal.x(), cb.hit_normal.y(), cb.hit_normal.z()};
+            hit.collider = uint32_t(i);
+            hit.triangle = uint32_t(cb.hit_triangle);
+            found = true;
+        }
+    }
+    return found;
+}
+
+}  // namespace fountain::spray

@@ -1,0 +1,152 @@
+#include "spray_module.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace fountain::spray {
+
+namespace {
+
+constexpr uint32_t kAgeChannel = 0;
+
+std::string vec_text(const double* p) {
+    std::ostringstream s;
+    s << '(' << p[0] << ", " << p[1] << ", " << p[2] << ')';
+    return s.str();
+}
+
+bool finite3(const double* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
+
+const char* origin_text(uint32_t origin) {
+    switch (origin) {
+        case FTN_INSERT_EMITTER: return "emitter";
+        case FTN_INSERT_TRANSFER: return "module";
+        case FTN_INSERT_SCRIPT: return "script";
+        default: return "source";
+    }
+}
+
+Material material_of(const ftn_mesh& m, const std::string& prefix) {
+    const std::string name = m.name ? m.name : "?";
+    if (!(m.restitution >= 0 && m.restitution <= 1))
+        throw sdk::Error(prefix + "geometry '" + name + "' has restitution " + std::to_string(m.restitution) +
+                         ", outside [0, 1]");
+    if (!(m.friction >= 0))
+        throw sdk::Error(prefix + "geometry '" + name + "' has negative or NaN friction " + std::to_string(m.friction));
+    return Material{m.restitution, m.friction, m.sink != 0};
+}
+
+}  // namespace
+
+sdk::ModuleInfo SprayModule::info() {
+    sdk::ModuleInfo mi;
+    mi.id = "org.fountain.spray";
+    mi.type = "spray";
+    mi.version = {1, 0, 0};
+    mi.doc = "Free-flying water particles: exact ballistic flight with optional air drag, segment casts against "
+             "the scene meshes through Bullet (no tunnelling at any speed), bounces with restitution and Coulomb "
+             "friction, sinks, bounds and lifetime culling.";
+    mi.kind = FTN_MODULE_PARTICLES;
+    mi.flags = FTN_MODULE_WRITES_PREV;
+    mi.params = SprayConfig::schema();
+    mi.channels = {{"age", FTN_F64, 1, 0.0, "Time since the particle entered spray, s."}};
+    return mi;
+}
+
+SprayModule::SprayModule(const sdk::Host& host, const ftn_create_info& info)
+    : name_(info.instance_name ? info.instance_name : "spray"), config_(SprayConfig::read(host)) {
+    std::set<std::string> handover;
+    for (uint32_t i = 0; i < info.handover_geometry_count; ++i)
+        if (info.handover_geometries && info.handover_geometries[i]) handover.insert(info.handover_geometries[i]);
+
+    const std::vector<ftn_mesh> all = host.geometries();
+    std::vector<ColliderSpec> specs;
+    std::string used;
+    if (!config_.colliders) {
+        for (const ftn_mesh& m : all) {
+            if (handover.count(m.name)) continue;
+            specs.push_back({m, material_of(m, error_prefix())});
+        }
+    } else {
+        for (const ColliderChoice& ch : *config_.colliders) {
+            const ftn_mesh* found = nullptr;
+            std::string names;
+            for (const ftn_mesh& m : all) {
+                if (ch.name == m.name) found = &m;
+                names += (names.empty() ? "" : ", ") + std::string(m.name);
+            }
+            const std::string loc = host.where(ch.path);
+            const std::string at = (loc.empty() ? "" : loc + ": ") + error_prefix() + "'" + ch.path + "': ";
+            if (!found)
+                throw sdk::Error(at + "unknown geometry '" + ch.name + "' (scene geometries: " +
+                                 (names.empty() ? "none" : names) + ")");
+            if (handover.count(ch.name))
+                throw sdk::Error(at + "geometry '" + ch.name +
+                                 "' belongs to a module that claims spray through an entry transition; spray must "
+                                 "pass through it, so it cannot be a collider");
+            Material mat = material_of(*found, error_prefix());
+            if (ch.restitution) mat.restitution = *ch.restitution;
+            if (ch.friction) mat.friction = *ch.friction;
+            if (ch.sink) mat.sink = *ch.sink;
+            specs.push_back({*found, mat});
+        }
+    }
+    for (const ColliderSpec& s : specs) used += (used.empty() ? "" : ", ") + std::string(s.mesh.name);
+    colliders_ = std::make_unique<ColliderSet>(specs);
+    stepper_ = std::make_unique<Stepper>(*colliders_,
+                                         CollisionParams{config_.drag, config_.max_bounces, config_.surface_offset});
+    host.info(error_prefix() + std::to_string(specs.size()) + " collider(s)" + (used.empty() ? "" : ": " + used));
+}
+
+void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
+    if (!(info.dt > 0)) throw sdk::Error(error_prefix() + "step needs dt > 0, got " + std::to_string(info.dt));
+    StepParams sp;
+    sp.dt = info.dt;
+    sp.gravity = Vec3(info.gravity[0], info.gravity[1], info.gravity[2]);
+    sp.bounds_min = Vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]);
+    sp.bounds_max = Vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]);
+    sp.max_age = config_.max_age;
+    if (!(sp.bounds_min.array() <= sp.bounds_max.array()).all())
+        throw sdk::Error(error_prefix() + "scene bounds are empty: min " + vec_text(info.bounds_min) + ", max " +
+                         vec_text(info.bounds_max));
+
+    ParticleArrays a;
+    a.count = ps.size();
+    a.position = ps.position();
+    a.velocity = ps.velocity();
+    a.mass = ps.mass();
+    a.position_prev = ps.position_prev();
+    a.age = ps.channel<double>(kAgeChannel);
+    a.fate = ps.fate();
+    tally_ = stepper_->step(sp, a);
+    ps.set_fate_count(tally_.fates());
+    if (tally_.first_bad != StepTally::none) {
+        const size_t i = tally_.first_bad;
+        std::ostringstream s;
+        s << error_prefix() << "particle id " << ps.id()[i] << " has a non-finite state at t = " << info.time
+          << " s: position " << vec_text(a.position + 3 * i) << ", velocity " << vec_text(a.velocity + 3 * i)
+          << ", mass " << a.mass[i] << " kg (left unchanged)";
+        throw sdk::Error(s.str());
+    }
+}
+
+void SprayModule::insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count) {
+    const double* x = ps.position();
+    const double* v = ps.velocity();
+    const double* m = ps.mass();
+    for (size_t i = first; i < first + count; ++i) {
+        std::string what;
+        if (!finite3(x + 3 * i)) what = "a non-finite position " + vec_text(x + 3 * i);
+        else if (!finite3(v + 3 * i)) what = "a non-finite velocity " + vec_text(v + 3 * i);
+        else if (!std::isfinite(m[i])) what = "a non-finite mass";
+        else if (m[i] < 0) what = "a negative mass " + std::to_string(m[i]) + " kg";
+        if (!what.empty())
+            throw sdk::Error(error_prefix() + "particle id " + std::to_string(ps.id()[i]) + " from " +
+                             origin_text(info.origin) + " '" + (info.source ? info.source : "?") + "' has " + what);
+    }
+    double* age = ps.channel<double>(kAgeChannel);
+    for (size_t i = first; i < first + count; ++i) age[i] = 0.0;
+}
+
+}  // namespace fountain::spray

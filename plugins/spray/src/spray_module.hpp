@@ -1,0 +1,41 @@
+// The spray module (org.fountain.spray): free-flying water particles that
+// bounce off, or drain into, the scene's meshes. Entry into the surface film
+// or the wave field is claimed by those modules; spray only makes sure its
+// particles cross their meshes instead of bouncing off them.
+#pragma once
+
+#include "collider_set.hpp"
+#include "spray_config.hpp"
+#include "spray_step.hpp"
+
+#include <fountain/module.hpp>
+
+#include <memory>
+#include <string>
+
+namespace fountain::spray {
+
+class SprayModule {
+public:
+    static sdk::ModuleInfo info();
+
+    SprayModule(const sdk::Host& host, const ftn_create_info& info);
+
+    void step(const ftn_step_info& info, sdk::Particles& particles);
+    void insert(const ftn_insert_info& info, sdk::Particles& particles, size_t first, size_t count);
+
+    // For tests and benchmarks.
+    const ColliderSet& colliders() const { return *colliders_; }
+    const StepTally& last_tally() const { return tally_; }
+
+private:
+    std::string error_prefix() const { return "spray '" + name_ + "': "; }
+
+    std::string name_;
+    SprayConfig config_;
+    std::unique_ptr<ColliderSet> colliders_;
+    std::unique_ptr<Stepper> stepper_;
+    StepTally tally_;
+};
+
+}  // namespace fountain::spray

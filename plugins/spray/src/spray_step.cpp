@@ -1,0 +1,161 @@
+#include "spray_step.hpp"
+
+#include <fountain/plugin.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+namespace fountain::spray {
+
+namespace {
+
+// Time at which the flight crosses the plane through `p` with normal `n`
+// (facing the start), given that it starts in front (s(0) >= 0) and ends
+// behind (s(T) < 0). Newton's method, kept inside the bracket by bisection.
+double crossing_time(const Flight& f, const Vec3& n, const Vec3& p, double T, double guess) {
+    double lo = 0.0, hi = T, t = guess;
+    for (int it = 0; it < 60; ++it) {
+        const double s = n.dot(f.position(t) - p);
+        (s > 0.0 ? lo : hi) = t;
+        const double ds = n.dot(f.velocity(t));
+        double next = ds != 0.0 ? t - s / ds : 0.5 * (lo + hi);
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (std::abs(next - t) <= 1e-15 * T) return next;
+        t = next;
+    }
+    return t;
+}
+
+// Coulomb friction of a supporting surface: lowers the speed along it by
+// up to `dv`.
+void slow_tangential(Vec3& v, const Vec3& n, double dv) {
+    if (dv <= 0.0) return;
+    const Vec3 vt = v - v.dot(n) * n;
+    const double s = vt.norm();
+    v -= (s > dv ? dv / s : 1.0) * vt;
+}
+
+bool outside(const Vec3& x, const StepParams& sp) {
+    return (x.array() < sp.bounds_min.array()).any() || (x.array() > sp.bounds_max.array()).any();
+}
+
+}  // namespace
+
+uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& hits) const {
+    double T = dt;            // time left in this step
+    Vec3 g_eff = g;           // gravity less the part a supporting surface carries
+    Vec3 support_n = Vec3::Zero();
+    double support_decel = 0.0;  // friction deceleration of that support, m/s^2
+    for (int bounce = 0;; ++bounce) {
+        const Flight flight(x, v, g_eff, p_.drag);
+        const Vec3 x1 = flight.position(T);
+        Hit hit;
+        if (!colliders_.may_hit(x, x1) || !colliders_.first_hit(x, x1, hit)) {
+            x = x1;
+            v = flight.velocity(T);
+            slow_tangential(v, support_n, support_decel * T);
+            return FTN_FATE_STAY;
+        }
+        ++hits;
+        const Vec3& n = hit.normal;
+        const Vec3 seg = x1 - x;
+        const Vec3 p_hit = x + hit.fraction * seg;
+        // The new position stays on the part of the segment already tested
+        // (so it cannot have crossed anything), surface_offset off the plane.
+        const double approach = -seg.dot(n);  // normal distance covered per unit fraction
+        const double safe = approach > 0.0 ? std::max(hit.fraction - p_.surface_offset / approach, 0.0) : 0.0;
+        const double t_hit = crossing_time(flight, n, p_hit, T, hit.fraction * T);
+        Vec3 vh = flight.velocity(t_hit);
+        slow_tangential(vh, support_n, support_decel * t_hit);
+        x += safe * seg;
+        T -= t_hit;
+
+        const Material& mat = colliders_.material(hit.collider);
+        if (mat.sink) {
+            v = vh;
+            return FTN_FATE_DRAINED;
+        }
+        // Bounce: restitution on the normal speed; Coulomb friction limited
+        // by the normal impulse. If gravity would bring the particle back
+        // within the step anyway, it rests: the surface carries gravity's
+        // normal part for the rest of the step (and friction acts on it).
+        const double vn = std::min(vh.dot(n), 0.0);
+        Vec3 vt = vh - vh.dot(n) * n;
+        const double gn = g.dot(n);
+        double vn_out = -mat.restitution * vn;
+        const bool resting = gn < 0.0 && vn_out < -gn * T;
+        if (resting) vn_out = 0.0;
+        const double impulse = vn_out - vn;
+        const double st = vt.norm();
+        if (st > 0.0) vt *= std::max(st - mat.friction * impulse, 0.0) / st;
+        v = vn_out * n + vt;
+        if (resting) {
+            g_eff = g - gn * n;
+            support_n = n;
+            support_decel = mat.friction * -gn;
+        } else {
+            g_eff = g;
+            support_n.setZero();
+            support_decel = 0.0;
+        }
+        if (bounce + 1 >= p_.max_bounces || T <= 0.0) return FTN_FATE_STAY;  // waits here until next step
+    }
+}
+
+StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
+    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, hits{0}, first_bad{StepTally::none};
+    const size_t grain = 4096;
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, a.count, grain),
+        [&](const tbb::blocked_range<size_t>& r) {
+            size_t n_drained = 0, n_bounds = 0, n_age = 0, n_hits = 0, bad = StepTally::none;
+            for (size_t i = r.begin(); i != r.end(); ++i) {
+                double* xp = a.position + 3 * i;
+                double* vp = a.velocity + 3 * i;
+                Vec3 x(xp[0], xp[1], xp[2]), v(vp[0], vp[1], vp[2]);
+                a.position_prev[3 * i] = x[0];
+                a.position_prev[3 * i + 1] = x[1];
+                a.position_prev[3 * i + 2] = x[2];
+                // NaN and inf survive the sum; one test covers all seven values.
+                if (!std::isfinite(x.sum() + v.sum() + a.mass[i])) {
+                    bad = std::min(bad, i);
+                    continue;
+                }
+                uint32_t fate = advance(x, v, sp.dt, sp.gravity, n_hits);
+                a.age[i] += sp.dt;
+                if (fate == FTN_FATE_DRAINED) {
+                    ++n_drained;
+                } else if (outside(x, sp)) {
+                    fate = FTN_FATE_CULLED;
+                    ++n_bounds;
+                } else if (sp.max_age > 0.0 && a.age[i] > sp.max_age) {
+                    fate = FTN_FATE_CULLED;
+                    ++n_age;
+                }
+                if (fate != FTN_FATE_STAY) a.fate[i] = fate;
+                xp[0] = x[0], xp[1] = x[1], xp[2] = x[2];
+                vp[0] = v[0], vp[1] = v[1], vp[2] = v[2];
+            }
+            drained += n_drained;
+            culled_bounds += n_bounds;
+            culled_age += n_age;
+            hits += n_hits;
+            size_t cur = first_bad.load();
+            while (bad < cur && !first_bad.compare_exchange_weak(cur, bad)) {
+            }
+        },
+        tbb::simple_partitioner());
+    StepTally t;
+    t.drained = drained;
+    t.culled_bounds = culled_bounds;
+    t.culled_age = culled_age;
+    t.hits = hits;
+    t.first_bad = first_bad;
+    return t;
+}
+
+}  // namespace fountain::spray

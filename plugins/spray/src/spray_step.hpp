@@ -1,0 +1,64 @@
+// One step of the spray particles: flight (ballistics.hpp), segment casts
+// against the colliders, bounces, drains, bounds and lifetime culling.
+// Particles are independent, so the TBB loop gives the same bits for any
+// thread count; the tallies are integer sums.
+#pragma once
+
+#include "ballistics.hpp"
+#include "collider_set.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+namespace fountain::spray {
+
+struct StepParams {
+    double dt = 0.0;
+    Vec3 gravity = Vec3::Zero();
+    Vec3 bounds_min = Vec3::Zero(), bounds_max = Vec3::Zero();
+    double max_age = 0.0;  // 0: unlimited
+};
+
+struct CollisionParams {
+    Drag drag;
+    int max_bounces = 8;
+    double surface_offset = 1e-6;
+};
+
+// Host-owned storage for one call (xyz interleaved, as in ftn_particles).
+struct ParticleArrays {
+    size_t count = 0;
+    double* position = nullptr;
+    double* velocity = nullptr;
+    const double* mass = nullptr;
+    double* position_prev = nullptr;
+    double* age = nullptr;
+    uint32_t* fate = nullptr;  // zeroed by the host; only non-zero fates are written
+};
+
+struct StepTally {
+    static constexpr size_t none = std::numeric_limits<size_t>::max();
+    size_t drained = 0;
+    size_t culled_bounds = 0;
+    size_t culled_age = 0;
+    size_t hits = 0;          // collisions resolved (bounces and drains)
+    size_t first_bad = none;  // lowest index with a non-finite state (left unchanged)
+    size_t fates() const { return drained + culled_bounds + culled_age; }
+};
+
+class Stepper {
+public:
+    Stepper(const ColliderSet& colliders, const CollisionParams& params) : colliders_(colliders), p_(params) {}
+
+    StepTally step(const StepParams& sp, const ParticleArrays& a) const;
+
+    // Moves one particle over dt; returns its fate (0 or FTN_FATE_DRAINED).
+    uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& hits) const;
+
+private:
+    const ColliderSet& colliders_;
+    CollisionParams p_;
+};
+
+}  // namespace fountain::spray
