@@ -5,7 +5,7 @@
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
@@ -144,9 +144,9 @@ LevelSetFile read_level_set(const std::filesystem::path& path, const std::vector
         if (auto m = grid->getMetadata<openvdb::DoubleMetadata>("time")) info.time = m->value();
         auto acc = grid->getConstAccessor();
         for (size_t i = 0; i + 2 < query.size(); i += 3) {
-            const openvdb::Coord c =
-                grid->transform().worldToIndexNodeCentered(openvdb::Vec3d(query[i], query[i + 1], query[i + 2]));
-            info.values.push_back(acc.getValue(c));
+            const openvdb::Vec3d ijk =
+                grid->transform().worldToIndex(openvdb::Vec3d(query[i], query[i + 1], query[i + 2]));
+            info.values.push_back(openvdb::tools::BoxSampler::sample(acc, ijk));
         }
     } catch (const OutputError& e) {
         throw OutputError(path.string() + ": " + e.what());

@@ -64,7 +64,7 @@ struct LevelSetFile {
     double time = 0;
     std::vector<float> values;  // the grid sampled at the query points
 };
-// Reads the grid named "surface" and samples it (nearest voxel) at the
+// Reads the grid named "surface" and samples it (trilinearly) at the
 // points (3 per point). OutputError naming the file on failure.
 LevelSetFile read_level_set(const std::filesystem::path& path, const std::vector<double>& query_points = {});
 

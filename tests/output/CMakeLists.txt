@@ -1,0 +1,22 @@
+# One executable per unit of tools/output, tools/preview and tools/vdb.
+function(fountain_output_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # The renderer must not write a shader cache into the home folder.
+  gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DISABLE=true")
+endfunction()
+
+fountain_output_test(test_safe_file fountain_output_io)
+fountain_output_test(test_png_io fountain_output_io)
+fountain_output_test(test_ply_writer fountain_output_io)
+fountain_output_test(test_pool_surface fountain_output_io)
+fountain_output_test(test_wetmap_atlas fountain_output_io)
+fountain_output_test(test_frame_writer fountain_output)
+if(FOUNTAIN_WITH_PREVIEW)
+  fountain_output_test(test_camera fountain_preview)
+  fountain_output_test(test_renderer fountain_preview)
+endif()
+if(FOUNTAIN_WITH_OPENVDB)
+  fountain_output_test(test_spray_surface fountain_vdb)
+endif()
