@@ -3,6 +3,8 @@
 
 #include "mesh_checks.hpp"
 
+#include <fountain/random.h>
+
 using namespace fountain::geometry;
 
 TEST(Weld, CubeFrom36VerticesWeldsTo8) {
@@ -53,6 +55,36 @@ TEST(Weld, ResultDoesNotDependOnHashOrder) {
     const WeldResult w = weld_vertices("test", v, 1e-7);
     ASSERT_EQ(w.vertices.size(), 300u);
     for (size_t i = 0; i < w.remap.size(); ++i) EXPECT_EQ(w.remap[i], i % 100);
+}
+
+TEST(Weld, MatchesBruteForceRule) {
+    // Clusters of jittered points, spacing comparable to the tolerance, so
+    // many pairs sit near cell boundaries and near the tolerance itself.
+    const double tol = 0.007;
+    std::vector<double> v;
+    for (uint64_t i = 0; i < 3000; ++i)
+        for (uint64_t k = 0; k < 3; ++k)
+            v.push_back(std::floor(ftn_random_uniform(1, 0, i, 0, k) * 8) * 0.013 +
+                        0.012 * ftn_random_uniform(1, 1, i, 0, k));
+    const WeldResult w = weld_vertices("test", v, tol);
+    // The rule: the lowest-numbered earlier representative within tol.
+    std::vector<uint32_t> reps;
+    for (size_t i = 0; i < v.size() / 3; ++i) {
+        uint32_t expect = static_cast<uint32_t>(reps.size());
+        for (uint32_t r = 0; r < reps.size(); ++r) {
+            const Eigen::Vector3d d = Eigen::Vector3d(&v[3 * i]) - Eigen::Vector3d(&v[3 * reps[r]]);
+            if (d.squaredNorm() <= tol * tol) {
+                expect = r;
+                break;
+            }
+        }
+        if (expect == reps.size()) reps.push_back(static_cast<uint32_t>(i));
+        ASSERT_EQ(w.remap[i], expect) << "vertex " << i;
+    }
+    EXPECT_EQ(w.vertices.size(), 3 * reps.size());
+    // Neither all merged nor all apart: the test exercised both outcomes.
+    EXPECT_GT(reps.size(), 600u);
+    EXPECT_LT(reps.size(), 2000u);
 }
 
 TEST(Weld, RejectsBadInput) {
