@@ -31,7 +31,7 @@ struct Drag {
 class Flight {
 public:
     Flight(const Vec3& x0, const Vec3& v0, const Vec3& g, const Drag& drag)
-        : x0_(x0), v0_(v0), g_(g), c_(drag.linear + drag.quadratic * v0.norm()) {}
+        : x0_(x0), v0_(v0), g_(g), c_(drag.linear + (drag.quadratic != 0.0 ? drag.quadratic * v0.norm() : 0.0)) {}
 
     Vec3 position(double t) const {
         if (c_ == 0.0) return x0_ + v0_ * t + g_ * (0.5 * t * t);

@@ -45,7 +45,7 @@ bool outside(const Vec3& x, const StepParams& sp) {
 
 }  // namespace
 
-uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& hits) const {
+uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits) const {
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
@@ -54,7 +54,9 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& hi
         const Flight flight(x, v, g_eff, p_.drag);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        if (!colliders_.may_hit(x, x1) || !colliders_.first_hit(x, x1, hit)) {
+        const bool near = colliders_.may_hit(x, x1);
+        casts += near;
+        if (!near || !colliders_.first_hit(x, x1, hit)) {
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
@@ -107,12 +109,12 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& hi
 }
 
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
-    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, hits{0}, first_bad{StepTally::none};
+    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
     const size_t grain = 4096;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, a.count, grain),
         [&](const tbb::blocked_range<size_t>& r) {
-            size_t n_drained = 0, n_bounds = 0, n_age = 0, n_hits = 0, bad = StepTally::none;
+            size_t n_drained = 0, n_bounds = 0, n_age = 0, n_casts = 0, n_hits = 0, bad = StepTally::none;
             for (size_t i = r.begin(); i != r.end(); ++i) {
                 double* xp = a.position + 3 * i;
                 double* vp = a.velocity + 3 * i;
@@ -125,7 +127,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
                     bad = std::min(bad, i);
                     continue;
                 }
-                uint32_t fate = advance(x, v, sp.dt, sp.gravity, n_hits);
+                uint32_t fate = advance(x, v, sp.dt, sp.gravity, n_casts, n_hits);
                 a.age[i] += sp.dt;
                 if (fate == FTN_FATE_DRAINED) {
                     ++n_drained;
@@ -143,6 +145,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
             drained += n_drained;
             culled_bounds += n_bounds;
             culled_age += n_age;
+            casts += n_casts;
             hits += n_hits;
             size_t cur = first_bad.load();
             while (bad < cur && !first_bad.compare_exchange_weak(cur, bad)) {
@@ -153,6 +156,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     t.drained = drained;
     t.culled_bounds = culled_bounds;
     t.culled_age = culled_age;
+    t.casts = casts;
     t.hits = hits;
     t.first_bad = first_bad;
     return t;

@@ -42,6 +42,7 @@ struct StepTally {
     size_t drained = 0;
     size_t culled_bounds = 0;
     size_t culled_age = 0;
+    size_t casts = 0;         // segments that passed the broad phase and went to Bullet
     size_t hits = 0;          // collisions resolved (bounces and drains)
     size_t first_bad = none;  // lowest index with a non-finite state (left unchanged)
     size_t fates() const { return drained + culled_bounds + culled_age; }
@@ -54,7 +55,7 @@ public:
     StepTally step(const StepParams& sp, const ParticleArrays& a) const;
 
     // Moves one particle over dt; returns its fate (0 or FTN_FATE_DRAINED).
-    uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& hits) const;
+    uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits) const;
 
 private:
     const ColliderSet& colliders_;

@@ -1,0 +1,234 @@
+// Spray particle-steps per second at 10k, 100k and 1M particles over a bumpy
+// 10 x 10 m ground where ~10% of them fly within its bounding slab, on 1 and
+// 2 threads; and, in the same run, the naive peer: every particle a 5 mm
+// btRigidBody sphere in a btDiscreteDynamicsWorld (mesh-only collision
+// filter) at 1k and 10k. The Tunnel runs throw particles down at 2 and 20 m/s
+// from 1-3 m for 1 s at 60 Hz and report the fraction that ends below the
+// ground (tunnelled).
+//   bench_spray --benchmark_counters_tabular=true
+#include "harness.hpp"
+#include "spray_module.hpp"
+#include "test_meshes.hpp"
+
+#include <fountain/random.h>
+
+#include <benchmark/benchmark.h>
+#include <btBulletDynamicsCommon.h>
+#include <tbb/global_control.h>
+
+#include <memory>
+#include <vector>
+
+using namespace fountain::spray;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr double kDt = 0.01;
+constexpr int kResetEvery = 20;  // steps, so the ~10% near the ground stays ~10%
+
+const kit::BumpyGround& ground() {
+    static const kit::BumpyGround g(100, 10.0, 0.0, 0.3, 17);  // 20k triangles, z in [0, 0.3]
+    return g;
+}
+
+struct Scene {
+    std::vector<Vector3d> x, v;
+};
+
+// 10% start within 0.3 m above the ground (so their segments reach cells
+// that hold triangles and go to Bullet), 90% higher up, in 1.5..10 m;
+// velocities uniform in [-2, 2]^3 m/s.
+Scene make_scene(size_t n) {
+    Scene s;
+    s.x.resize(n);
+    s.v.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        auto u = [&](int k) { return ftn_random_uniform(3, 0, i, 0, k); };
+        const double x = 0.5 + 9 * u(0), y = 0.5 + 9 * u(1);
+        const double z = i % 10 == 0 ? ground().height(x, y) + 0.01 + 0.29 * u(2) : 1.5 + 8.5 * u(2);
+        s.x[i] = Vector3d(x, y, z);
+        s.v[i] = Vector3d(4 * u(3) - 2, 4 * u(4) - 2, 4 * u(5) - 2);
+    }
+    return s;
+}
+
+// Down at `speed` from 1-3 m: a test of tunnelling, not of speed.
+Scene make_drop(size_t n, double speed) {
+    Scene s;
+    for (size_t i = 0; i < n; ++i) {
+        auto u = [&](int k) { return ftn_random_uniform(4, 0, i, 0, k); };
+        s.x.emplace_back(1 + 8 * u(0), 1 + 8 * u(1), 1 + 2 * u(2));
+        s.v.emplace_back(2 * u(3) - 1, 2 * u(4) - 1, -speed);
+    }
+    return s;
+}
+
+std::unique_ptr<kit::Harness> make_spray(const Scene& s, double dt) {
+    auto h = std::make_unique<kit::Harness>();
+    h->dt = dt;
+    kit::TestMesh mesh = ground().mesh("ground");
+    mesh.restitution = 0.3;
+    mesh.friction = 0.3;
+    h->host.add_geometry(std::move(mesh));
+    if (h->create() != FTN_OK) throw std::runtime_error(h->error);
+    h->particles.reserve(s.x.size());
+    if (h->emit(s.x, s.v, std::vector<double>(s.x.size(), 1e-4)) != FTN_OK) throw std::runtime_error(h->error);
+    return h;
+}
+
+// Tunnelled: over the ground's area and below its surface. Particles that
+// bounced off the ground's edge and fell past it are not counted.
+struct Tunnelling {
+    double tunnelled = 0, off_ground = 0;
+};
+Tunnelling tunnelling(const std::vector<Vector3d>& x) {
+    size_t below = 0, off = 0;
+    const double size = ground().size();
+    for (const Vector3d& p : x) {
+        if (p.x() < 0 || p.y() < 0 || p.x() > size || p.y() > size) ++off;
+        else if (p.z() < ground().height(p.x(), p.y()) - 1e-4) ++below;
+    }
+    return {double(below) / double(x.size()), double(off) / double(x.size())};
+}
+
+void BM_Spray(benchmark::State& state) {
+    const size_t n = size_t(state.range(0));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
+    const Scene scene = make_scene(n);
+    auto h = make_spray(scene, kDt);
+    const std::vector<double> x0 = h->particles.position, v0 = h->particles.velocity;
+    size_t hits = 0, casts = 0;
+    int steps = 0;
+    for (auto _ : state) {
+        if (steps++ % kResetEvery == 0) {
+            state.PauseTiming();
+            h->particles.position = x0;
+            h->particles.velocity = v0;
+            state.ResumeTiming();
+        }
+        if (h->step() != FTN_OK) state.SkipWithError(h->error.c_str());
+        hits += static_cast<const SprayModule*>(h->instance)->last_tally().hits;
+        casts += static_cast<const SprayModule*>(h->instance)->last_tally().casts;
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+    state.counters["cast_fraction"] = double(casts) / double(state.iterations() * n);
+    state.counters["hits_per_step"] = double(hits) / double(state.iterations());
+}
+BENCHMARK(BM_Spray)
+    ->ArgNames({"particles", "threads"})
+    ->ArgsProduct({{10000, 100000, 1000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The naive peer: a dynamics world of rigid spheres over the same ground.
+class RigidSpheres {
+public:
+    explicit RigidSpheres(const Scene& s) {
+        mesh_ = ground().mesh("ground");
+        arrays_ = std::make_unique<btTriangleIndexVertexArray>(
+            int(mesh_.triangles.size() / 3), reinterpret_cast<int*>(mesh_.triangles.data()), 3 * int(sizeof(int)),
+            int(mesh_.vertices.size() / 3), mesh_.vertices.data(), 3 * int(sizeof(double)));
+        ground_shape_ = std::make_unique<btBvhTriangleMeshShape>(arrays_.get(), true);
+        world_ = std::make_unique<btDiscreteDynamicsWorld>(&dispatcher_, &broadphase_, &solver_, &config_);
+        world_->setGravity(btVector3(0, 0, -9.81));
+        ground_ = std::make_unique<btRigidBody>(0.0, nullptr, ground_shape_.get());
+        ground_->setRestitution(0.3);
+        ground_->setFriction(0.3);
+        world_->addRigidBody(ground_.get(), kMesh, kSphere);
+        btVector3 inertia;
+        sphere_.calculateLocalInertia(1e-4, inertia);
+        for (size_t i = 0; i < s.x.size(); ++i) {
+            btTransform t(btQuaternion::getIdentity(), btVector3(s.x[i].x(), s.x[i].y(), s.x[i].z()));
+            btRigidBody::btRigidBodyConstructionInfo ci(1e-4, nullptr, &sphere_, inertia);
+            ci.m_startWorldTransform = t;
+            ci.m_restitution = 0.3;
+            ci.m_friction = 0.3;
+            auto body = std::make_unique<btRigidBody>(ci);
+            body->setLinearVelocity(btVector3(s.v[i].x(), s.v[i].y(), s.v[i].z()));
+            body->setActivationState(DISABLE_DEACTIVATION);
+            world_->addRigidBody(body.get(), kSphere, kMesh);  // spheres touch only the mesh
+            bodies_.push_back(std::move(body));
+        }
+    }
+    ~RigidSpheres() {
+        for (auto& b : bodies_) world_->removeRigidBody(b.get());
+        world_->removeRigidBody(ground_.get());
+    }
+    void step(double dt) { world_->stepSimulation(dt, 0); }
+    std::vector<Vector3d> positions() const {
+        std::vector<Vector3d> out;
+        for (const auto& b : bodies_) {
+            const btVector3& p = b->getWorldTransform().getOrigin();
+            out.emplace_back(p.x(), p.y(), p.z());
+        }
+        return out;
+    }
+
+private:
+    static constexpr int kMesh = 1, kSphere = 2;
+    kit::TestMesh mesh_{"ground", {}, {}};
+    btDefaultCollisionConfiguration config_;
+    btCollisionDispatcher dispatcher_{&config_};
+    btDbvtBroadphase broadphase_;
+    btSequentialImpulseConstraintSolver solver_;
+    btSphereShape sphere_{0.005};
+    std::unique_ptr<btTriangleIndexVertexArray> arrays_;
+    std::unique_ptr<btBvhTriangleMeshShape> ground_shape_;
+    std::unique_ptr<btDiscreteDynamicsWorld> world_;
+    std::unique_ptr<btRigidBody> ground_;
+    std::vector<std::unique_ptr<btRigidBody>> bodies_;
+};
+
+void BM_RigidSpherePeer(benchmark::State& state) {
+    const size_t n = size_t(state.range(0));
+    RigidSpheres peer(make_scene(n));
+    for (auto _ : state) peer.step(kDt);
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_RigidSpherePeer)->ArgName("particles")->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// 1 s at 60 Hz of particles thrown down at the ground; counts tunnelling.
+constexpr double kDropDt = 1.0 / 60.0;
+constexpr int kDropSteps = 60;
+
+void BM_TunnelSpray(benchmark::State& state) {
+    const Scene s = make_drop(size_t(state.range(0)), double(state.range(1)));
+    Tunnelling t;
+    for (auto _ : state) {
+        auto h = make_spray(s, kDropDt);
+        for (int i = 0; i < kDropSteps; ++i)
+            if (h->step() != FTN_OK) state.SkipWithError(h->error.c_str());
+        std::vector<Vector3d> x;
+        for (size_t i = 0; i < h->particles.size(); ++i) x.push_back(h->particles.x(i));
+        t = tunnelling(x);
+    }
+    state.counters["tunnelled"] = t.tunnelled;
+    state.counters["off_ground"] = t.off_ground;
+}
+BENCHMARK(BM_TunnelSpray)
+    ->ArgNames({"particles", "speed"})
+    ->ArgsProduct({{10000}, {2, 20}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+void BM_TunnelRigidSpheres(benchmark::State& state) {
+    const Scene s = make_drop(size_t(state.range(0)), double(state.range(1)));
+    Tunnelling t;
+    for (auto _ : state) {
+        RigidSpheres peer(s);
+        for (int i = 0; i < kDropSteps; ++i) peer.step(kDropDt);
+        t = tunnelling(peer.positions());
+    }
+    state.counters["tunnelled"] = t.tunnelled;
+    state.counters["off_ground"] = t.off_ground;
+}
+BENCHMARK(BM_TunnelRigidSpheres)
+    ->ArgNames({"particles", "speed"})
+    ->ArgsProduct({{10000}, {2, 20}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
