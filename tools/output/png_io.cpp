@@ -71,8 +71,10 @@ void write_png(const std::filesystem::path& path, const Image& image) {
         throw OutputError(path.string() + ": cannot write PNG: " + ctx.error);
     }
     png_set_write_fn(png, &ctx, on_write, on_flush);
-    // Fast compression: previews are written every frame.
-    png_set_compression_level(png, 3);
+    // Fast compression and one cheap filter: previews are written every
+    // frame, and adaptive filtering costs more than it saves here.
+    png_set_compression_level(png, 2);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_IHDR(png, info, png_uint_32(image.width), png_uint_32(image.height), 8, color_type, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);

@@ -38,27 +38,28 @@ Image wetmap_atlas(const WetmapView& v) {
     const uint32_t res = v.map.resolution, nt = v.map.triangle_count;
     const AtlasLayout l = atlas_layout(nt, res);
     Image img(l.width, l.height, 1);
+    auto to_byte = [](float w) { return uint8_t(w <= 0.f ? 0.f : w >= 1.f ? 255.f : w * 255.f + 0.5f); };
     for (uint32_t t = 0; t < nt; ++t) {
         const uint32_t col = t % l.cols, row = t / l.cols;
         const float* tile = v.map.texels + size_t(t) * res * res;
-        for (uint32_t b = 0; b < res; ++b)
-            for (uint32_t a = 0; a < res; ++a) {
-                // Outside the triangle (centre u + v > 1): nearest inside texel, by
-                // stepping back along the diagonal.
-                uint32_t sa = a, sb = b;
-                if (a + b + 1 > res) {
-                    const uint32_t excess = a + b + 1 - res;
-                    sa = a - (excess + 1) / 2;
-                    sb = b - excess / 2;
-                }
-                const float w = tile[size_t(sb) * res + sa];
-                if (!std::isfinite(w))
-                    throw OutputError("wet map of module '" + v.module + "': non-finite texel in triangle " +
-                                      std::to_string(t));
-                const float c = w < 0.f ? 0.f : (w > 1.f ? 1.f : w);
-                const int x = int(col * res + a), y_bottom = int(row * res + b);
-                *img.at(x, l.height - 1 - y_bottom) = uint8_t(std::lround(c * 255.f));
+        for (uint32_t b = 0; b < res; ++b) {
+            uint8_t* out = img.at(int(col * res), l.height - 1 - int(row * res + b));
+            const float* in = tile + size_t(b) * res;
+            bool finite = true;
+            for (uint32_t a = 0; a + b < res; ++a) {  // inside: u + v <= 1 at the texel centre
+                finite &= std::isfinite(in[a]);
+                out[a] = to_byte(in[a]);
             }
+            if (!finite)
+                throw OutputError("wet map of module '" + v.module + "': non-finite texel in triangle " +
+                                  std::to_string(t));
+            // Outside the triangle: the nearest inside texel, stepping back
+            // along the diagonal.
+            for (uint32_t a = res - b; a < res; ++a) {
+                const uint32_t excess = a + b + 1 - res;
+                out[a] = to_byte(tile[size_t(b - excess / 2) * res + (a - (excess + 1) / 2)]);
+            }
+        }
     }
     return img;
 }

@@ -1,0 +1,3 @@
+# Output speed: preview frames per second and spray surfacing time.
+add_executable(bench_output bench_output.cpp)
+target_link_libraries(bench_output PRIVATE fountain_output benchmark::benchmark)
