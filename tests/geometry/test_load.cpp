@@ -32,9 +32,9 @@ protected:
     }
 
     // The load fails with a GeometryError whose message starts with the path.
-    void expect_error(const std::string& path, const std::string& fragment) {
+    void expect_error(const std::string& path, const std::string& fragment, const Transform& transform = {}) {
         try {
-            load_mesh("m", path, {});
+            load_mesh("m", path, transform);
             ADD_FAILURE() << "no error for " << path;
         } catch (const GeometryError& e) {
             const std::string what = e.what();
@@ -151,6 +151,38 @@ TEST_F(Load, AsciiStlTriangleSoupWelds) {
     }
     stl += "endsolid cube\n";
     expect_closed_unit_cube(load_mesh("cube", write("cube.stl", stl), {}));
+}
+
+TEST_F(Load, BinaryStl) {
+    std::vector<double> v;
+    std::vector<uint32_t> t;
+    test::cube_soup(v, t);
+    std::string stl(80, ' ');  // header; must not start with "solid"
+    const auto put = [&stl](const void* data, size_t n) { stl.append(static_cast<const char*>(data), n); };
+    const uint32_t count = static_cast<uint32_t>(t.size() / 3);
+    put(&count, 4);
+    for (size_t f = 0; f < t.size(); f += 3) {
+        float rec[12] = {};  // normal (left zero), then three corners
+        for (int k = 0; k < 9; ++k) rec[3 + k] = static_cast<float>(v[3 * t[f + k / 3] + k % 3]);
+        put(rec, sizeof rec);
+        const uint16_t attr = 0;
+        put(&attr, 2);
+    }
+    expect_closed_unit_cube(load_mesh("cube", write("cube_bin.stl", stl), {}));
+}
+
+TEST_F(Load, MirroringTransformKeepsNormalsOutward) {
+    Transform t;
+    t.scale = {-1, 1, 1};
+    const Mesh m = load_mesh("cube", write("cube.obj", kCubeObj), t);
+    EXPECT_NEAR(test::signed_volume(m), 1.0, 1e-9);
+    EXPECT_EQ(m.bounds_min.x(), -1.0);
+}
+
+TEST_F(Load, ZeroScaleIsAnError) {
+    Transform t;
+    t.scale = {1, 0, 1};
+    expect_error(write("cube.obj", kCubeObj), "zero scale", t);
 }
 
 TEST_F(Load, GltfNodeTransformsAreApplied) {
