@@ -123,6 +123,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     const size_t n = ps.size();
     wet_->dry(info.dt);
     wet_texels_.assign(n, FTN_NONE);
+    trail_texels_.assign(n, FTN_NONE);
     if (n == 0) {
         ps.set_fate_count(0);
         return;
@@ -151,6 +152,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
             FilmState s{tri[i], uv[2 * i], uv[2 * i + 1], load(vel, i)};
             if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
             else clamp_uv(s.u, s.v);
+            const uint32_t texel0 = wet_->texel(s.tri, s.u, s.v);
             StepResult res = step_particle(c, adh, s);
             Vec3 p = mesh_->point(s.tri, s.u, s.v);
             store(pos, i, p);
@@ -161,9 +163,10 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
             if (res.fate == FilmFate::Detach) fate[i] = FTN_FATE_PORT(kDetachPort);
             else if (!inside(p, info.bounds_min, info.bounds_max)) fate[i] = FTN_FATE_CULLED;
             else wet_texels_[i] = wet_->texel(s.tri, s.u, s.v);
+            if (wet_texels_[i] != texel0) trail_texels_[i] = texel0;  // moved on: leaves a trail
         }
     });
-    wet_->wet(wet_texels_);
+    wet_->wet(wet_texels_, trail_texels_);
     ps.set_fate_count(parallel_count(n, [&](size_t i) { return fate[i] != FTN_FATE_STAY; }));
 }
 

@@ -1,0 +1,44 @@
+// Same inputs and seed give bit-identical results on 1 and 2 threads.
+#include "film_harness.hpp"
+#include "geometry/primitives.hpp"
+
+#include <fountain/random.h>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+using namespace fountain;
+using namespace fountain::surface::testing;
+
+namespace {
+
+std::vector<double> run(int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    FakeHost host;
+    host.add_geometry("sphere", geometry::make_icosphere(1.0, 3));
+    host.set("roughness.amplitude", 0.5);
+    host.set("adhesion", 20.0);  // some detach, some fly off
+    Film film(host, 1e-3, Eigen::Vector3d(0, 0, -9.81), 11);
+    for (int i = 0; i < 10000; ++i)
+        film.emit(Eigen::Vector3d(ftn_random_normal(2, 0, i, 0, 0), ftn_random_normal(2, 0, i, 0, 2),
+                                  ftn_random_normal(2, 0, i, 0, 4)),
+                  Eigen::Vector3d(ftn_random_normal(2, 1, i, 0, 0), ftn_random_normal(2, 1, i, 0, 2), 0), 1e-5);
+    for (int n = 0; n < 100; ++n) film.step();
+    std::vector<double> out;
+    for (size_t i = 0; i < film.count(); ++i) {
+        Eigen::Vector3d p = film.position(i), v = film.velocity(i);
+        out.insert(out.end(), {p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), double(film.triangle(i))});
+    }
+    for (const Left& l : film.left()) out.insert(out.end(), {double(l.id), double(l.fate), l.position.x()});
+    const auto& w = film.module().wet_map().texels();
+    out.insert(out.end(), w.begin(), w.end());
+    return out;
+}
+
+TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
+    std::vector<double> a = run(1), b = run(2);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_TRUE(a == b);
+}
+
+}  // namespace

@@ -1,0 +1,37 @@
+// Roughness noise: deterministic per seed, zero on the lattice, smooth
+// (small steps give small changes), bounded, and without a mean drift.
+#include "gradient_noise.hpp"
+
+#include <fountain/random.h>
+
+#include <gtest/gtest.h>
+
+using fountain::surface::GradientNoise;
+using Eigen::Vector3d;
+
+TEST(GradientNoise, DeterministicAndSeeded) {
+    GradientNoise a(1), b(1), c(2);
+    Vector3d p(0.37, -1.21, 5.5);
+    EXPECT_EQ(a(p), b(p));
+    EXPECT_NE(a(p), c(p));
+    EXPECT_EQ(a(Vector3d(3, -4, 7)), Vector3d::Zero());  // gradient noise vanishes on lattice points
+}
+
+TEST(GradientNoise, SmoothBoundedAndCentred) {
+    GradientNoise n(42);
+    Vector3d mean = Vector3d::Zero();
+    double max_abs = 0, max_jump = 0;
+    const int count = 20000;
+    for (int i = 0; i < count; ++i) {
+        Vector3d p(100 * ftn_random_uniform(1, 0, i, 0, 0), 100 * ftn_random_uniform(1, 0, i, 0, 1),
+                   100 * ftn_random_uniform(1, 0, i, 0, 2));
+        Vector3d v = n(p);
+        mean += v;
+        max_abs = std::max(max_abs, v.cwiseAbs().maxCoeff());
+        max_jump = std::max(max_jump, (n(p + Vector3d(1e-4, 1e-4, 1e-4)) - v).norm());
+    }
+    mean /= count;
+    EXPECT_LT(mean.norm(), 0.02);
+    EXPECT_LE(max_abs, 1.5);
+    EXPECT_LT(max_jump, 1e-3);  // gradient bounded: Lipschitz
+}

@@ -1,0 +1,80 @@
+// The descriptor as the host sees it, and clear errors from create().
+#include "film_harness.hpp"
+#include "geometry/primitives.hpp"
+
+#include <fountain/module.hpp>
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace fountain;
+using namespace fountain::surface;
+using namespace fountain::surface::testing;
+
+namespace {
+
+TEST(ModuleAbi, DescriptorDeclaresTheContract) {
+    const ftn_module_desc& d = *sdk::module_descriptor<SurfaceModule>();
+    EXPECT_STREQ(d.id, "org.fountain.surface");
+    EXPECT_STREQ(d.type, "surface");
+    EXPECT_EQ(d.kind, uint32_t(FTN_MODULE_PARTICLES));
+    EXPECT_EQ(d.flags & FTN_MODULE_WRITES_PREV, uint32_t(FTN_MODULE_WRITES_PREV));
+    ASSERT_EQ(d.channel_count, 2u);
+    EXPECT_STREQ(d.channels[0].name, "triangle");
+    EXPECT_EQ(d.channels[0].scalar, uint32_t(FTN_U32));
+    EXPECT_EQ(d.channels[0].default_value, 4294967295.0);
+    EXPECT_STREQ(d.channels[1].name, "uv");
+    EXPECT_EQ(d.channels[1].components, 2u);
+    ASSERT_EQ(d.port_count, 2u);
+    EXPECT_STREQ(d.ports[0].name, "detach");
+    EXPECT_EQ(d.ports[0].kind, uint32_t(FTN_PORT_EXIT));
+    EXPECT_STREQ(d.ports[1].name, "impact");
+    EXPECT_EQ(d.ports[1].kind, uint32_t(FTN_PORT_ENTRY));
+    EXPECT_STREQ(d.ports[1].default_peers, "spray");
+    // Every nested key has its MAP parent; every key has a unit and a doc.
+    std::vector<std::string> paths;
+    for (uint32_t i = 0; i < d.param_count; ++i) {
+        paths.push_back(d.params[i].path);
+        EXPECT_NE(d.params[i].unit, nullptr);
+        EXPECT_GT(std::string(d.params[i].doc).size(), 10u) << d.params[i].path;
+    }
+    for (const std::string& p : paths) {
+        auto dot = p.find('.');
+        if (dot != std::string::npos)
+            EXPECT_NE(std::find(paths.begin(), paths.end(), p.substr(0, dot)), paths.end()) << p;
+    }
+    for (const char* key : {"geometry", "friction", "adhesion", "density", "roughness.amplitude", "roughness.scale",
+                            "wetmap.resolution", "wetmap.drying_rate", "wetmap.wet_friction_factor"})
+        EXPECT_NE(std::find(paths.begin(), paths.end(), key), paths.end()) << key;
+    EXPECT_EQ(d.params[0].default_yaml, nullptr);  // geometry is required
+}
+
+TEST(ModuleAbi, UnknownGeometryIsAClearError) {
+    FakeHost host;
+    host.add_geometry("plane", geometry::make_plane(1.0));
+    host.set("geometry", std::string("nothere"));
+    try {
+        Film film(host, 1e-3);
+        FAIL() << "create succeeded";
+    } catch (const std::exception& e) {
+        std::string msg = e.what();
+        EXPECT_NE(msg.find("unknown geometry 'nothere'"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("test.yaml:geometry"), std::string::npos) << msg;
+    }
+}
+
+TEST(ModuleAbi, BadMassIsAClearError) {
+    FakeHost host;
+    host.add_geometry("plane", geometry::make_plane(1.0));
+    Film film(host, 1e-3);
+    film.emit(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), -1.0);
+    try {
+        film.step();
+        FAIL() << "step succeeded";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("mass"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace

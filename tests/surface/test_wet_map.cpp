@@ -1,0 +1,70 @@
+// §2.6: texels dry as exp(-rate t); a film runs faster over the trail that
+// earlier water left than over dry stone, by the configured friction factor.
+#include "film_harness.hpp"
+#include "geometry/primitives.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace fountain;
+using namespace fountain::surface::testing;
+
+namespace {
+
+TEST(WetMap, TexelsDryExponentially) {
+    const double rate = 2.0, dt = 1e-3;
+    FakeHost host;
+    host.add_geometry("plane", geometry::make_plane(1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 1));
+    host.set("wetmap.drying_rate", rate);
+    Film film(host, dt, Eigen::Vector3d(0, 0, -9.81));
+    film.emit(Eigen::Vector3d(-0.2, -0.3, 0), Eigen::Vector3d::Zero(), 1e-5);
+    film.step();  // wets its texel
+    const auto& wm = film.module().wet_map();
+    uint32_t texel = wm.texel(film.triangle(0), film.u(0), film.v(0));
+    ASSERT_FLOAT_EQ(wm.texels()[texel], 1.0f);
+    film.clear();
+    for (int n = 1; n <= 1000; ++n) {
+        film.step();
+        if (n % 100 == 0) ASSERT_NEAR(wm.texels()[texel], std::exp(-rate * n * dt), 1e-5 * std::exp(-rate * n * dt));
+    }
+    // Exposed through fountain.wetmap/1 with the documented layout.
+    auto api = static_cast<const ftn_wetmap_api*>(film.desc().get_capability(film.instance(), FTN_CAP_WETMAP));
+    ASSERT_NE(api, nullptr);
+    ftn_wetmap out{};
+    out.struct_size = sizeof out;
+    ASSERT_EQ(api->get(film.instance(), &out), FTN_OK);
+    EXPECT_EQ(out.resolution, 8u);
+    EXPECT_EQ(out.triangle_count, 2u);
+    EXPECT_STREQ(out.geometry, "plane");
+    EXPECT_EQ(out.texels[texel], wm.texels()[texel]);
+    EXPECT_EQ(film.desc().get_capability(film.instance(), "fountain.nothing/1"), nullptr);
+}
+
+TEST(WetMap, FilmRunsFasterOverWetTexels) {
+    const double theta = 30 * std::numbers::pi / 180, m = 1e-5, k = 1e-4, g = 9.81, dt = 1e-3, factor = 0.5;
+    FakeHost host;
+    host.add_geometry("slope", geometry::make_incline(4.0, 30.0, Eigen::Vector3d::Zero(), 4));
+    host.set("friction", k);
+    host.set("wetmap.drying_rate", 0.0);
+    host.set("wetmap.wet_friction_factor", factor);
+    Film film(host, dt, Eigen::Vector3d(0, 0, -g));
+    const Eigen::Vector3d start(0.1, 1.5 * std::cos(theta), 1.5 * std::sin(theta));
+    const double t_end = 0.5, v_dry = m * g * std::sin(theta) / k;  // tau = m / k = 0.1 s
+
+    film.emit(start, Eigen::Vector3d::Zero(), m);  // first particle: dry stone
+    for (int n = 0; n < 2000; ++n) film.step();    // runs 0.9 m on, wetting its path
+    film.clear();
+    film.emit(start, Eigen::Vector3d::Zero(), m);  // second particle: same path, now wet
+    for (int n = 0; n < int(t_end / dt + 0.5); ++n) film.step();
+    // Dry: v(t) = v_inf (1 - e^{-k t/m}). Wet trail: k -> factor k, so v_inf / factor.
+    // The very first texel is its own, still dry; allow 2%.
+    const double kw = factor * k;
+    const double expected_wet = m * g * std::sin(theta) / kw * (1 - std::exp(-kw * t_end / m));
+    const double dry = v_dry * (1 - std::exp(-k * t_end / m));
+    EXPECT_NEAR(film.velocity(0).norm(), expected_wet, 0.02 * expected_wet);
+    EXPECT_GT(film.velocity(0).norm(), 1.5 * dry);
+}
+
+}  // namespace
