@@ -15,21 +15,24 @@ namespace {
 // go in groups of kRows; columns in blocks of kCols adjacent columns, so
 // each step of the recurrence reads contiguous memory (and vectorises).
 constexpr size_t kRows = 8;
-constexpr size_t kCols = 16;
+constexpr size_t kCols = 256;
 
-inline double depth_of(double h, double b, uint8_t m) { return m ? std::max(h - b, 0.0) : 0.0; }
+// Both written without branches so the line loops vectorise.
+inline double depth_of(double h, double b, uint8_t m) { return static_cast<double>(m) * std::max(h - b, 0.0); }
 
 // e across the face between nodes a and b (0 if walled or upstream dry).
 inline double face(double k, double ha, double da, uint8_t ma, double hb, double db, uint8_t mb) {
-    double up = ha > hb ? da : (hb > ha ? db : std::max(da, db));
-    return (ma & mb) && up > 0 ? k * (da + db) : 0.0;
+    // The upstream depth: of the higher surface, the larger of both if level.
+    double up = std::max(ha >= hb ? da : 0.0, hb >= ha ? db : 0.0);
+    double e = up > 0 ? k * (da + db) : 0.0;
+    return e * static_cast<double>(ma & mb);
 }
 
 }  // namespace
 
 Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t> mask, double gravity,
                double level)
-    : grid_(grid), g_(gravity), b_(std::move(ground)), m_(std::move(mask)) {
+    : grid_(grid), g_(gravity), b_(ground.begin(), ground.end()), m_(mask.begin(), mask.end()) {
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
     hp_ = h_;
@@ -103,20 +106,22 @@ void Solver::sweep_rows(double kx, double tau) {
 }
 
 // Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
+// The forward sweep overwrites the RHS with d' in place, so only q (one
+// double per node of the block) lives in scratch; wide blocks make each
+// visit of a row's memory page do kCols nodes of work.
 void Solver::sweep_columns(double ky) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    const double* H = h_.data();
-    const double* B = b_.data();
-    const uint8_t* M = m_.data();
-    double* P = hp_.data();
+    const double* __restrict H = h_.data();
+    const double* __restrict B = b_.data();
+    const uint8_t* __restrict M = m_.data();
+    double* __restrict P = hp_.data();
     size_t blocks = negative_.size();
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, blocks, 1),
-        [&](const tbb::blocked_range<size_t>& range) {
+        [&, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), 2 * kCols * ny));
+            s.resize(std::max(s.size(), kCols * ny));
             double* q = s.data();
-            double* dp = q + kCols * ny;
             for (size_t blk = range.begin(); blk != range.end(); ++blk) {
                 size_t i0 = blk * kCols, w = std::min(kCols, nx - i0);
                 double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
@@ -125,33 +130,33 @@ void Solver::sweep_columns(double ky) {
                     dn[c] = depth_of(H[i0 + c], B[i0 + c], M[i0 + c]);
                 }
                 for (size_t j = 0; j < ny; ++j) {
-                    const size_t o = j * nx + i0;
-                    const bool last = j + 1 == ny;
+                    const size_t o = j * nx + i0, on = j + 1 < ny ? o + nx : o;  // last row: no face above
+                    const double open = j + 1 < ny ? 1.0 : 0.0;
+                    double* qj = q + j * kCols;
                     for (size_t c = 0; c < w; ++c) {
-                        double h = H[o + c], d = dn[c], er = 0;
-                        if (!last) {
-                            dn[c] = depth_of(H[o + nx + c], B[o + nx + c], M[o + nx + c]);
-                            er = face(ky, h, d, M[o + c], H[o + nx + c], dn[c], M[o + nx + c]);
-                        }
+                        double h = H[o + c], d = dn[c];
+                        dn[c] = depth_of(H[on + c], B[on + c], M[on + c]);
+                        double er = open * face(ky, h, d, M[o + c], H[on + c], dn[c], M[on + c]);
                         double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
                         qp[c] = er * m;
                         dpp[c] = (P[o + c] + el[c] * dpp[c]) * m;
-                        q[j * kCols + c] = qp[c];
-                        dp[j * kCols + c] = dpp[c];
+                        qj[c] = qp[c];
+                        P[o + c] = dpp[c];
                         el[c] = er;
                     }
                 }
-                double x[kCols] = {};
-                uint8_t below = 0;
+                double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
                 for (size_t j = ny; j-- > 0;) {
                     const size_t o = j * nx + i0;
+                    const double* qj = q + j * kCols;
                     for (size_t c = 0; c < w; ++c) {
-                        x[c] = dp[j * kCols + c] + q[j * kCols + c] * x[c];
+                        x[c] = P[o + c] + qj[c] * x[c];
                         P[o + c] = x[c];
-                        below |= static_cast<uint8_t>(M[o + c] & (x[c] < B[o + c]));
+                        double d = (x[c] - B[o + c]) * static_cast<double>(M[o + c]);
+                        lowest[c] = d < lowest[c] ? d : lowest[c];
                     }
                 }
-                negative_[blk] = below;
+                negative_[blk] = std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
             }
         },
         tbb::simple_partitioner());

@@ -22,6 +22,7 @@
 #pragma once
 
 #include "grid.hpp"
+#include "huge_pages.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 
@@ -71,8 +72,8 @@ private:
 
     Grid grid_;
     double g_;
-    std::vector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
-    std::vector<uint8_t> m_;
+    HugeVector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
+    HugeVector<uint8_t> m_;
     std::vector<uint8_t> negative_;   // per column block: a node went below ground
     tbb::enumerable_thread_specific<std::vector<double>> scratch_;
     uint64_t refilled_ = 0;

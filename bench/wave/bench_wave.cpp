@@ -1,0 +1,70 @@
+// Wave heightfield speed: ms per Kass-Miller step at 256^2 .. 2048^2 on 1
+// and 2 threads, and a STREAM-style triad (a = b + s c, 24 bytes per
+// element) for the memory-bandwidth bound. Run through run_bench.py, which
+// adds the numpy reference of the same method.
+#include "solver.hpp"
+
+#include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <vector>
+
+namespace {
+
+using fountain::wave::Grid;
+using fountain::wave::Solver;
+
+// A basin 0.5 m deep with a Gaussian bump, as in the tests; dt at Courant 0.5.
+void BM_WaveStep(benchmark::State& state) {
+    const size_t n = static_cast<size_t>(state.range(0));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(1)));
+    const double dx = 4.0 / static_cast<double>(n - 1), depth = 0.5, dt = 0.5 * dx / std::sqrt(9.81 * depth);
+    Grid g{n, n, -2, -2, dx, dx};
+    Solver s(g, std::vector<double>(g.cells(), 0.0), std::vector<uint8_t>(g.cells(), 1), 9.81, depth);
+    std::vector<double> h(g.cells());
+    for (size_t c = 0; c < h.size(); ++c) {
+        double x = g.x(c % n), y = g.y(c / n);
+        h[c] = depth + 0.01 * std::exp(-(x * x + y * y) / (2 * 0.05 * 0.05));
+    }
+    s.set_surface(h.data());
+    for (auto _ : state) {
+        s.step(dt, 0.0);
+        benchmark::DoNotOptimize(s.height());
+    }
+    state.counters["cells"] = static_cast<double>(g.cells());
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * g.cells()));
+}
+BENCHMARK(BM_WaveStep)
+    ->ArgsProduct({{256, 512, 1024, 2048}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// a[i] = b[i] + s c[i] over n^2 doubles: 24 bytes per element (STREAM
+// counts no write-allocate). Blocks of 64 Ki elements across TBB threads.
+void BM_Triad(benchmark::State& state) {
+    const size_t n = static_cast<size_t>(state.range(0)), cells = n * n;
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(1)));
+    std::vector<double> a(cells, 0.0), b(cells, 1.0), c(cells, 2.0);
+    const double s = 3.0;
+    for (auto _ : state) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, cells, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t i = r.begin(); i != r.end(); ++i) a[i] = b[i] + s * c[i];
+        });
+        benchmark::DoNotOptimize(a.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * cells * 24));
+}
+BENCHMARK(BM_Triad)
+    ->ArgsProduct({{1024, 2048}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
