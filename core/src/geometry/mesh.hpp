@@ -59,6 +59,8 @@ struct Mesh {
     uint32_t vertex_count() const { return static_cast<uint32_t>(vertices.size() / 3); }
     uint32_t triangle_count() const { return static_cast<uint32_t>(triangles.size() / 3); }
     // A view for the ABI; valid while this Mesh lives and is not modified.
+    // Moving the Mesh (e.g. a std::vector<Mesh> growing) can invalidate
+    // `name` (short-string storage): take views once the meshes are placed.
     ftn_mesh view() const;
 };
 
