@@ -25,7 +25,7 @@ using Eigen::Vector3d;
 namespace {
 
 constexpr double kDt = 0.01;
-constexpr int kResetEvery = 20;  // steps, so the ~10% near the ground stays ~10%
+constexpr int kResetEvery = 20;  // steps from the start state per window (0.2 s)
 
 const kit::BumpyGround& ground() {
     static const kit::BumpyGround g(100, 10.0, 0.0, 0.3, 17);  // 20k triangles, z in [0, 0.3]
@@ -115,11 +115,19 @@ void BM_Spray(benchmark::State& state) {
     state.counters["cast_fraction"] = double(casts) / double(state.iterations() * n);
     state.counters["hits_per_step"] = double(hits) / double(state.iterations());
 }
+// Whole windows of kResetEvery steps, so every size sees the same physics.
 BENCHMARK(BM_Spray)
     ->ArgNames({"particles", "threads"})
-    ->ArgsProduct({{10000, 100000, 1000000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->Args({10000, 1})->Args({10000, 2})->Iterations(10 * kResetEvery)
+    ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_Spray)
+    ->ArgNames({"particles", "threads"})
+    ->Args({100000, 1})->Args({100000, 2})->Iterations(2 * kResetEvery)
+    ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_Spray)
+    ->ArgNames({"particles", "threads"})
+    ->Args({1000000, 1})->Args({1000000, 2})->Iterations(kResetEvery)
+    ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // The naive peer: a dynamics world of rigid spheres over the same ground.
 class RigidSpheres {
@@ -186,7 +194,16 @@ void BM_RigidSpherePeer(benchmark::State& state) {
     for (auto _ : state) peer.step(kDt);
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
 }
-BENCHMARK(BM_RigidSpherePeer)->ArgName("particles")->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime();
+// The same window of kResetEvery steps from the same start (the spheres that
+// tunnel fall away below the ground afterwards and would cost less).
+BENCHMARK(BM_RigidSpherePeer)
+    ->ArgName("particles")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Iterations(kResetEvery)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 // 1 s at 60 Hz of particles thrown down at the ground; counts tunnelling.
 constexpr double kDropDt = 1.0 / 60.0;

@@ -1,7 +1,9 @@
-// A coarse grid of cells over one collider mesh, marking the cells that any
-// triangle's bounding box touches. It is the broad phase in front of the
-// Bullet ray cast: a segment whose bounding box covers no marked cell cannot
-// hit the mesh, so free flight costs a few comparisons instead of a BVH walk.
+// A grid of cells over one collider mesh, marking the cells a triangle passes
+// through (separating-axis test of triangle against cell, Akenine-Moller
+// 2001, cells slightly inflated so rounding never drops one). It is the broad
+// phase in front of the Bullet ray cast: a segment whose bounding box covers
+// no marked cell cannot hit the mesh, so free flight, and flight close over a
+// surface, cost a few comparisons instead of a BVH walk.
 #pragma once
 
 #include <fountain/plugin.h>
@@ -15,8 +17,9 @@ namespace fountain::spray {
 
 class OccupancyGrid {
 public:
-    // `max_cells` bounds the cells along the longest axis (cubic cells).
-    explicit OccupancyGrid(const ftn_mesh& mesh, int max_cells = 64);
+    // Cubic cells: 1/512 of the longest extent, coarser if the grid would
+    // exceed `max_total` cells (one bit each).
+    explicit OccupancyGrid(const ftn_mesh& mesh, size_t max_total = size_t(1) << 21);
 
     // Whether the box [lo, hi] may touch a triangle (conservative).
     bool may_touch(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
@@ -25,7 +28,7 @@ public:
         for (int k = a.z(); k <= b.z(); ++k)
             for (int j = a.y(); j <= b.y(); ++j)
                 for (int i = a.x(); i <= b.x(); ++i)
-                    if (cells_[index(i, j, k)]) return true;
+                    if (marked(index(i, j, k))) return true;
         return false;
     }
 
@@ -40,11 +43,13 @@ private:
         return c.max(0).min(n_ - 1);
     }
     size_t index(int i, int j, int k) const { return (size_t(k) * n_.y() + j) * n_.x() + i; }
+    bool marked(size_t c) const { return (bits_[c >> 6] >> (c & 63)) & 1u; }
+    void mark(size_t c) { bits_[c >> 6] |= uint64_t(1) << (c & 63); }
 
     Eigen::Vector3d lo_, hi_;  // the mesh's bounds, slightly inflated
     double inv_cell_ = 1.0;
     Eigen::Array3i n_{1, 1, 1};
-    std::vector<uint8_t> cells_;
+    std::vector<uint64_t> bits_;  // one bit per cell: small enough to stay in cache
 };
 
 }  // namespace fountain::spray
