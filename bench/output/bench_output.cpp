@@ -3,6 +3,7 @@
 //   build-output/bin/bench_output --benchmark_min_time=2
 #include "output/frame_writer.hpp"
 #include "output/png_io.hpp"
+#include "output/wetmap_atlas.hpp"
 
 #if FOUNTAIN_OUTPUT_HAS_PREVIEW
 #include "preview/renderer.hpp"
@@ -89,6 +90,22 @@ Particles make_particles(size_t n, bool spray, uint32_t seed) {
     }
     return p;
 }
+
+// The wet-map atlas of a 100k-triangle mesh at 8 texels (built per frame
+// for the PNG and for the preview's texture).
+void BM_WetmapAtlas100k(benchmark::State& state) {
+    const geometry::Mesh mesh = wedge(224);
+    const uint32_t res = 8;
+    std::vector<float> texels(size_t(mesh.triangle_count()) * res * res);
+    for (size_t i = 0; i < texels.size(); ++i) texels[i] = float(i % 7) / 6.f;
+    output::WetmapView w;
+    w.module = "film";
+    w.mesh = &mesh;
+    w.map = {sizeof(ftn_wetmap), "wedge", mesh.triangle_count(), res, texels.data()};
+    for (auto _ : state) benchmark::DoNotOptimize(output::wetmap_atlas(w));
+    state.counters["texels"] = double(texels.size());
+}
+BENCHMARK(BM_WetmapAtlas100k)->Unit(benchmark::kMillisecond);
 
 #if FOUNTAIN_OUTPUT_HAS_PREVIEW
 void BM_Preview960x540(benchmark::State& state) {

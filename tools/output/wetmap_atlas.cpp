@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -38,26 +39,33 @@ Image wetmap_atlas(const WetmapView& v) {
     const uint32_t res = v.map.resolution, nt = v.map.triangle_count;
     const AtlasLayout l = atlas_layout(nt, res);
     Image img(l.width, l.height, 1);
-    auto to_byte = [](float w) { return uint8_t(w <= 0.f ? 0.f : w >= 1.f ? 255.f : w * 255.f + 0.5f); };
+    // One long pass over all texels (vectorises), then the tile layout on bytes.
+    const size_t n = size_t(nt) * res * res;
+    std::vector<uint8_t> bytes(n);
+    bool finite = true;
+    for (size_t i = 0; i < n; ++i) {
+        const float w = v.map.texels[i];
+        finite &= std::fabs(w) <= std::numeric_limits<float>::max();
+        const float c = w < 0.f ? 0.f : (w > 1.f ? 1.f : w);
+        bytes[i] = uint8_t(c * 255.f + 0.5f);
+    }
+    if (!finite) {
+        size_t i = 0;
+        while (std::isfinite(v.map.texels[i])) ++i;
+        throw OutputError("wet map of module '" + v.module + "': non-finite texel in triangle " +
+                          std::to_string(i / (size_t(res) * res)));
+    }
     for (uint32_t t = 0; t < nt; ++t) {
         const uint32_t col = t % l.cols, row = t / l.cols;
-        const float* tile = v.map.texels + size_t(t) * res * res;
+        const uint8_t* tile = bytes.data() + size_t(t) * res * res;
         for (uint32_t b = 0; b < res; ++b) {
             uint8_t* out = img.at(int(col * res), l.height - 1 - int(row * res + b));
-            const float* in = tile + size_t(b) * res;
-            bool finite = true;
-            for (uint32_t a = 0; a + b < res; ++a) {  // inside: u + v <= 1 at the texel centre
-                finite &= std::isfinite(in[a]);
-                out[a] = to_byte(in[a]);
-            }
-            if (!finite)
-                throw OutputError("wet map of module '" + v.module + "': non-finite texel in triangle " +
-                                  std::to_string(t));
-            // Outside the triangle: the nearest inside texel, stepping back
-            // along the diagonal.
+            // Inside: u + v <= 1 at the texel centre.
+            std::memcpy(out, tile + size_t(b) * res, res - b);
+            // Outside: the nearest inside texel, stepping back along the diagonal.
             for (uint32_t a = res - b; a < res; ++a) {
                 const uint32_t excess = a + b + 1 - res;
-                out[a] = to_byte(tile[size_t(b - excess / 2) * res + (a - (excess + 1) / 2)]);
+                out[a] = tile[size_t(b - excess / 2) * res + (a - (excess + 1) / 2)];
             }
         }
     }
