@@ -97,7 +97,13 @@ bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
         const Entry& e = *entries_[i];
         if (!e.grid.may_touch(lo, hi)) continue;
         ClosestTriangle cb(from, to, best);
-        e.shape->performRaycast(&cb, from, to);
+        // Short segments: the BVH's box query over the segment's bounds is
+        // ~1.8x faster than its ray walk (measured, bench/RESULTS.md); long
+        // ones would gather too many triangles that way.
+        if ((b - a).squaredNorm() < 16.0 * e.grid.cell() * e.grid.cell())
+            e.shape->processAllTriangles(&cb, btVector3(lo.x(), lo.y(), lo.z()), btVector3(hi.x(), hi.y(), hi.z()));
+        else
+            e.shape->performRaycast(&cb, from, to);
         if (cb.hit_triangle >= 0 && cb.m_hitFraction < best) {
             best = cb.m_hitFraction;
             hit.fraction = best;

@@ -3,9 +3,11 @@
 // transforms), built once. Queries are segment casts from a particle's old to
 // its new position, so nothing tunnels at any speed.
 //
-// Queries call btBvhTriangleMeshShape::performRaycast directly: it only reads
-// the BVH, so many threads may cast at once (btCollisionWorld::rayTest shares
-// a traversal stack in its broadphase and is not safe to call concurrently).
+// Queries go to the btBvhTriangleMeshShape directly (performRaycast, or
+// processAllTriangles over the segment's bounds for short segments) with
+// Bullet's ray-triangle callback: they only read the BVH, so many threads may
+// cast at once (btCollisionWorld::rayTest shares a traversal stack in its
+// broadphase and is not safe to call concurrently).
 #pragma once
 
 #include "occupancy_grid.hpp"

@@ -35,6 +35,7 @@ public:
     const Eigen::Vector3d& lo() const { return lo_; }
     const Eigen::Vector3d& hi() const { return hi_; }
     Eigen::Array3i resolution() const { return n_; }
+    double cell() const { return 1.0 / inv_cell_; }
     size_t marked_cells() const;
 
 private:
