@@ -14,6 +14,7 @@ namespace fountain::surface {
 namespace {
 
 constexpr size_t kBlock = 2048;  // particles per TBB task; results do not depend on it
+constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
 
 // Counts, in parallel, the indices in [0, n) for which body(i) returns true.
 // Integer sums are exact, so the count does not depend on the split.
@@ -142,6 +143,13 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
         Adhesion adh;
         double adh_mass = -1;  // masses repeat: reuse the cube root
         for (size_t i = r.begin(); i != r.end(); ++i) {
+            // Particles sit on random triangles: fetch a later one's triangle
+            // and trail texel early, so the loop is not bound by memory latency.
+            if (size_t j = i + kPrefetch; j < r.end() && tri[j] < ntri) {
+                __builtin_prefetch(&mesh_->tri(tri[j]));
+                __builtin_prefetch(reinterpret_cast<const char*>(&mesh_->tri(tri[j])) + 64);
+                __builtin_prefetch(&wet_->trail()[wet_->texel(tri[j], uv[2 * j], uv[2 * j + 1])]);
+            }
             Vec3 p0 = load(pos, i);
             store(prev, i, p0);
             double m = mass[i];

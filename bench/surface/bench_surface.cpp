@@ -1,0 +1,62 @@
+// Surface film step throughput: 100k and 1M particles on a 10,000-triangle
+// torus, gravity + friction + roughness on, about one edge crossing every
+// 10 steps, on 1 and 2 threads. Driven through the C descriptor (film_harness).
+//   build-surface/bin/bench_surface
+#include "film_harness.hpp"
+#include "geometry/primitives.hpp"
+
+#include <fountain/random.h>
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <memory>
+
+using namespace fountain;
+using namespace fountain::surface::testing;
+
+namespace {
+
+void BM_SurfaceStep(benchmark::State& state) {
+    const size_t count = size_t(state.range(0));
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
+    FakeHost host;
+    host.add_geometry("torus", geometry::make_torus(1.0, 0.3, 100, 50));  // 10,000 triangles
+    host.set("friction", 2e-5);           // v_inf = m g / k ~ 5 m/s for m = 1e-5
+    host.set("adhesion", 1e5);            // nothing leaves: the count stays fixed
+    host.set("roughness.amplitude", 0.3);
+    host.set("roughness.scale", 0.1);
+    Film film(host, 1e-3, Eigen::Vector3d(0, 0, -9.81), 3);
+    for (size_t i = 0; i < count; ++i) {
+        double a = 6.283185307179586 * ftn_random_uniform(1, 0, i, 0, 0);
+        double b = 6.283185307179586 * ftn_random_uniform(1, 0, i, 0, 1);
+        Eigen::Vector3d p((1 + 0.3 * std::cos(b)) * std::cos(a), (1 + 0.3 * std::cos(b)) * std::sin(a), 0.3 * std::sin(b));
+        film.emit(p, Eigen::Vector3d(-4 * std::sin(a), 4 * std::cos(a), 0), 1e-5);
+    }
+    for (int n = 0; n < 20; ++n) film.step();  // settle into the flow
+    std::vector<uint32_t> before(count);
+    size_t crossed = 0, steps = 0;
+    for (auto _ : state) {
+        for (size_t i = 0; i < count; ++i) before[i] = film.triangle(i);
+        film.step();
+        ++steps;
+        for (size_t i = 0; i < count; ++i) crossed += film.triangle(i) != before[i];
+    }
+    state.SetItemsProcessed(int64_t(steps * count));
+    state.counters["steps_per_crossing"] = double(steps * count) / double(crossed ? crossed : 1);
+    state.counters["left"] = double(film.left().size());
+}
+
+BENCHMARK(BM_SurfaceStep)
+    ->ArgNames({"particles", "threads"})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Args({1000000, 1})
+    ->Args({1000000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
