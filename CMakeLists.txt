@@ -73,6 +73,8 @@ endif()
 # The SDK: headers, the CMake package and fountain_add_plugin().
 include(CMakePackageConfigHelpers)
 install(DIRECTORY core/include/fountain DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Exported as fountain::sdk (the target's own name would give fountain::fountain_sdk).
+set_target_properties(fountain_sdk PROPERTIES EXPORT_NAME sdk)
 install(TARGETS fountain_sdk EXPORT FountainTargets)
 install(EXPORT FountainTargets NAMESPACE fountain:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Fountain)
 configure_package_config_file(cmake/FountainConfig.cmake.in
