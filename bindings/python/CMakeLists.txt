@@ -1,0 +1,49 @@
+# The Python module `fountain`: a package folder holding the extension
+# `_fountain` and pure-Python helpers. In the build tree it lands in
+# ${CMAKE_BINARY_DIR}/python/fountain (PYTHONPATH=$BUILD/python); installed
+# (pip install ., scikit-build-core) as site-packages/fountain with the
+# built-in plugins in site-packages/fountain/fountain/plugins, where the host
+# looks (<dir of the library holding the host>/fountain/plugins).
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.12 CONFIG REQUIRED)
+
+set(FOUNTAIN_PY_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/fountain)
+
+pybind11_add_module(_fountain MODULE src/module.cpp src/scene_dict.cpp)
+target_link_libraries(_fountain PRIVATE fountain_frames yaml-cpp spdlog::spdlog fmt::fmt)
+if(TARGET fountain_preview)
+  target_link_libraries(_fountain PRIVATE fountain_preview)
+  target_compile_definitions(_fountain PRIVATE FOUNTAIN_PY_HAS_PREVIEW=1)
+endif()
+target_compile_definitions(_fountain PRIVATE FOUNTAIN_VERSION="${PROJECT_VERSION}")
+set_target_properties(_fountain PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${FOUNTAIN_PY_PACKAGE_DIR}
+  # the same folder whatever the configuration (multi-config generators)
+  LIBRARY_OUTPUT_DIRECTORY_RELEASE ${FOUNTAIN_PY_PACKAGE_DIR}
+  LIBRARY_OUTPUT_DIRECTORY_DEBUG ${FOUNTAIN_PY_PACKAGE_DIR}
+  LIBRARY_OUTPUT_DIRECTORY_RELWITHDEBINFO ${FOUNTAIN_PY_PACKAGE_DIR})
+
+# Pure-Python part of the package, copied next to the extension at build time.
+set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py)
+set(FOUNTAIN_PY_COPIED)
+foreach(f IN LISTS FOUNTAIN_PY_SOURCES)
+  add_custom_command(OUTPUT ${FOUNTAIN_PY_PACKAGE_DIR}/${f}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/fountain/${f} ${FOUNTAIN_PY_PACKAGE_DIR}/${f}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fountain/${f})
+  list(APPEND FOUNTAIN_PY_COPIED ${FOUNTAIN_PY_PACKAGE_DIR}/${f})
+endforeach()
+add_custom_target(fountain_python_files ALL DEPENDS ${FOUNTAIN_PY_COPIED})
+add_dependencies(_fountain fountain_python_files)
+
+# Installation as a Python package (component "python", which pyproject.toml
+# asks scikit-build-core for). Destinations are relative to the wheel's
+# platlib root.
+install(TARGETS _fountain LIBRARY DESTINATION fountain COMPONENT python)
+foreach(f IN LISTS FOUNTAIN_PY_SOURCES)
+  install(FILES fountain/${f} DESTINATION fountain COMPONENT python)
+endforeach()
+foreach(plugin IN LISTS FOUNTAIN_PLUGINS)
+  if(TARGET fountain_${plugin})
+    install(TARGETS fountain_${plugin} LIBRARY DESTINATION fountain/fountain/plugins COMPONENT python)
+  endif()
+endforeach()
