@@ -277,9 +277,11 @@ typedef struct ftn_create_info {
     double bounds_max[3];
     uint64_t seed;
     const char *scene_dir;     /* folder of the scene file */
-    /* Names of geometries owned by modules this one hands water to through
-     * their entry ports (e.g. the surface module's mesh for spray): do not
-     * collide with them, the target claims what crosses them. */
+    /* Names of geometries owned (their `geometry` parameter) by modules this
+     * one hands water to. Through the target's entry ports (e.g. the
+     * surface module's mesh for spray): do not collide with them, the
+     * target claims what crosses them. Through this module's exit ports
+     * (e.g. a pool overflowing onto the film's mesh): where the water goes. */
     const char *const *handover_geometries;
     uint32_t handover_geometry_count;
 } ftn_create_info;

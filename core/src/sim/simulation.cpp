@@ -679,11 +679,12 @@ std::unique_ptr<Simulation> Simulation::from_yaml(const std::string& text, const
         h.spawn = host_spawn;
         h.port_connected = host_port_connected;
 
-        // Geometry that targets of this module's entry hand-overs own (their
-        // `geometry` parameter): the module must let particles cross it.
+        // Geometry that the targets of this module's hand-overs own (their
+        // `geometry` parameter): through entry ports the module must let
+        // particles cross it; through exit ports it says where water goes.
         std::vector<std::string> handover_names;
         for (const auto& t : I.transitions)
-            if (t->entry && t->from == &m) {
+            if (t->from == &m) {
                 YAML::Node g = find_path(t->to->host_->config, "geometry");
                 if (g.IsDefined() && g.IsScalar() && I.mesh(g.Scalar())) handover_names.push_back(g.Scalar());
             }

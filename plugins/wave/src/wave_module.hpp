@@ -68,6 +68,11 @@ private:
     std::vector<size_t> drain_nodes_;
     std::vector<Spill> spills_;
     double absorbed_ = 0, drained_ = 0, splashed_ = 0, overflowed_ = 0;
+    // Mass at the last set_height/create: the ledger's held is this plus the
+    // counted inflows and outflows, exact whatever the solver's rounding.
+    double initial_mass_ = 0;
+    double held_mass() const { return initial_mass_ + absorbed_ - drained_ - splashed_ - overflowed_; }
+    void correct_drift();
     uint64_t seed_ = 0;
     ftn_heightfield_api heightfield_api_{};
 };
