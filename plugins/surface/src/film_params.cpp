@@ -33,6 +33,10 @@ std::vector<sdk::Param> film_schema() {
         Param::number("wetmap.wet_friction_factor", "0.5", "",
                       "Friction on a fully wet texel is friction times this factor (linear in wetness).")
             .range(0, 1),
+        Param::number("wetmap.saturation_flow", "0", "kg/(m s)",
+                      "Flow per unit width at which a texel's trail is fully wet (friction at wet_friction_factor); "
+                      "less flow wets it in proportion. 0: any passing particle wets it fully.")
+            .range(0, kInf),
         Param::map("impact", "Entry of spray particles that hit the mesh."),
         Param::number("impact.normal_loss", "1", "",
                       "Fraction of the normal speed lost on impact; the rest is turned into tangential speed.")
@@ -80,6 +84,10 @@ FilmParams read_film_params(const sdk::Host& host) {
     p.wet_resolution = whole(host, "wetmap.resolution", 1, 64);
     p.drying_rate = finite(host, "wetmap.drying_rate");
     p.wet_friction_factor = finite(host, "wetmap.wet_friction_factor");
+    p.saturation_flow = finite(host, "wetmap.saturation_flow");
+    if (p.saturation_flow > 0 && p.drying_rate <= 0)
+        throw sdk::Error(host.where("wetmap.saturation_flow") +
+                         ": surface: a flow-based wet map (saturation_flow > 0) needs drying_rate > 0");
     p.impact_normal_loss = finite(host, "impact.normal_loss");
     p.max_crossings = whole(host, "max_crossings", 1, 100000);
     p.sharp_edge_angle_deg = finite(host, "sharp_edge_angle");

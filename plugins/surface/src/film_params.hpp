@@ -19,6 +19,7 @@ struct FilmParams {
     uint32_t wet_resolution = 8;
     double drying_rate = 0.5;      // 1/s
     double wet_friction_factor = 0.5;
+    double saturation_flow = 0.0;  // kg/(m s); 0: any passing particle wets a texel fully
     double impact_normal_loss = 1.0;
     uint32_t max_crossings = 64;
     double sharp_edge_angle_deg = 30.0;

@@ -94,8 +94,11 @@ SurfaceModule::SurfaceModule(const sdk::Host& host, const ftn_create_info& info)
     mesh_ = std::make_unique<FilmMesh>(m, params_.geometry);
     search_ = std::make_unique<MeshSearch>(*mesh_);
     noise_ = std::make_unique<GradientNoise>(info.seed);
+    std::vector<double> areas(mesh_->triangle_count());
+    for (uint32_t t = 0; t < mesh_->triangle_count(); ++t)
+        areas[t] = 0.5 * mesh_->tri(t).e1.cross(mesh_->tri(t).e2).norm();
     wet_ = std::make_unique<WetMap>(mesh_->triangle_count(), params_.wet_resolution, params_.drying_rate,
-                                    params_.wet_friction_factor);
+                                    params_.wet_friction_factor, params_.saturation_flow, areas);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
 }
 
@@ -174,7 +177,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
             if (wet_texels_[i] != texel0) trail_texels_[i] = texel0;  // moved on: leaves a trail
         }
     });
-    wet_->wet(wet_texels_, trail_texels_);
+    wet_->wet(wet_texels_, trail_texels_, mass);
     ps.set_fate_count(parallel_count(n, [&](size_t i) { return fate[i] != FTN_FATE_STAY; }));
 }
 

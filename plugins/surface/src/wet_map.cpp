@@ -3,14 +3,25 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
 namespace fountain::surface {
 
-WetMap::WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate, double wet_friction_factor)
+WetMap::WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate, double wet_friction_factor,
+               double saturation_flow, const std::vector<double>& triangle_areas)
     : tris_(triangle_count), res_(resolution), rate_(drying_rate), wet_factor_(wet_friction_factor),
-      texels_(size_t(triangle_count) * resolution * resolution, 0.0f), trail_(texels_.size(), 0.0f) {}
+      texels_(size_t(triangle_count) * resolution * resolution, 0.0f), trail_(texels_.size(), 0.0f) {
+    if (saturation_flow > 0 && triangle_areas.size() == triangle_count) {
+        // A texel covers 2 A / res^2 of the triangle; its width is the root.
+        trail_gain_.resize(triangle_count);
+        for (uint32_t t = 0; t < triangle_count; ++t) {
+            double width = std::sqrt(2.0 * triangle_areas[t]) / resolution;
+            trail_gain_[t] = width > 0 ? rate_ / (saturation_flow * width) : 0.0;
+        }
+    }
+}
 
 namespace {
 
@@ -36,9 +47,21 @@ void WetMap::dry(double dt) {
     scale(trail_, keep);
 }
 
-void WetMap::wet(const std::vector<uint32_t>& visible, const std::vector<uint32_t>& trail) {
+void WetMap::wet(const std::vector<uint32_t>& visible, const std::vector<uint32_t>& trail, const double* mass) {
     set_wet(texels_, visible);
-    set_wet(trail_, trail);
+    if (trail_gain_.empty()) {
+        set_wet(trail_, trail);
+        return;
+    }
+    // Sequential: float sums in a fixed order; only particles that changed
+    // texel this step are listed, so this is a small part of the step.
+    const uint32_t per_triangle = res_ * res_;
+    for (size_t i = 0; i < trail.size(); ++i) {
+        uint32_t k = trail[i];
+        if (k == FTN_NONE) continue;
+        float& w = trail_[k];
+        w = std::min(4.0f, w + float(mass[i] * trail_gain_[k / per_triangle]));  // bounded: dries back in time
+    }
 }
 
 }  // namespace fountain::surface

@@ -1,9 +1,19 @@
 // Wet/dry texture (§2.6): res x res texels per triangle addressed by (u, v)
 // as FTN_CAP_WETMAP lays them out. Every texel decays by exp(-rate dt) per
 // step. Two layers: the visible map (a particle sets the texel it is on to
-// 1) and the trail that lowers friction (a particle sets a texel to 1 when it
-// moves out of it), so a particle never slides on its own wetness, only on
-// what earlier water left behind.
+// 1) and the trail that lowers friction (fed when a particle moves out of a
+// texel), so a particle never slides on its own wetness, only on what
+// earlier water left behind.
+//
+// The trail measures how much water runs over a texel. With no saturation
+// flow set, any passing particle sets it to 1 (a binary trail). With a
+// saturation flow q_sat (kg/(m s), flow per unit width), each passing
+// particle of mass m adds m * rate / (q_sat * l) for a texel of width l, so
+// under a steady flow q per width the trail settles at q / q_sat: a thin
+// film (low flow) stays nearly as rough as dry stone, a thick one (high
+// flow) runs on a fully wet texel. That is what lets the flow rate decide
+// whether the film glides or shoots off an edge, although particles never
+// interact directly.
 #pragma once
 
 #include <fountain/plugin.h>
@@ -15,7 +25,10 @@ namespace fountain::surface {
 
 class WetMap {
 public:
-    WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate, double wet_friction_factor);
+    // triangle_areas (m^2, one per triangle) and saturation_flow are needed
+    // only for the flow-based trail (saturation_flow > 0).
+    WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate, double wet_friction_factor,
+           double saturation_flow = 0, const std::vector<double>& triangle_areas = {});
 
     uint32_t resolution() const { return res_; }
     uint32_t triangle_count() const { return tris_; }
@@ -31,21 +44,26 @@ public:
         return (t * res_ + uint32_t(b)) * res_ + uint32_t(a);
     }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
-    double friction_factor(uint32_t texel) const { return 1.0 - (1.0 - wet_factor_) * double(trail_[texel]); }
+    double friction_factor(uint32_t texel) const {
+        float w = trail_[texel] < 1.0f ? trail_[texel] : 1.0f;
+        return 1.0 - (1.0 - wet_factor_) * double(w);
+    }
     const std::vector<float>& trail() const { return trail_; }
     std::vector<float>& trail() { return trail_; }
 
     // One step of drying over all texels (parallel, independent texels).
     void dry(double dt);
-    // Sets the listed texels of the visible map and of the trail wet;
-    // FTN_NONE entries are skipped. Every write stores 1, so the result does
-    // not depend on the order.
-    void wet(const std::vector<uint32_t>& visible, const std::vector<uint32_t>& trail);
+    // Sets the listed texels of the visible map wet and feeds the trail
+    // texels (trail[i] left by a particle of mass[i]); FTN_NONE entries are
+    // skipped. Binary writes store 1 and flow sums run in index order, so
+    // the result does not depend on the thread count.
+    void wet(const std::vector<uint32_t>& visible, const std::vector<uint32_t>& trail, const double* mass);
 
 private:
     uint32_t tris_, res_;
     double rate_, wet_factor_;
     std::vector<float> texels_, trail_;
+    std::vector<double> trail_gain_;  // per triangle: trail added per kg; empty: binary
 };
 
 }  // namespace fountain::surface
