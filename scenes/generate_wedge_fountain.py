@@ -58,18 +58,25 @@ except ImportError:  # pragma: no cover - message for a fresh checkout
 EDGE = 0.5                 # cube element edge
 HALF = EDGE / 2
 N_ELEMENTS = 6             # column height 3.0 m
-# Alternating x offset of element i (0 = bottom): +0.05, -0.05, ... so each
-# element steps 0.10 m against the one below; the column's bounding box is
-# x in [-0.30, 0.30], centred on the origin.
+# Alternating sideways (y) offset of element i (0 = bottom): +0.05, -0.05,
+# ... so each element steps 0.10 m against the one below; the column's
+# bounding box is y in [-0.30, 0.30], centred on the origin.  The offset is
+# along the notches (y), so the notched faces +-x stay flush from element to
+# element and a film runs down them through every notch; the steps (ledges
+# and overhangs) are on the +-y sides.  (An x offset would put a horizontal
+# ledge under every notched face, and a film of non-interacting particles
+# comes to rest on a level ledge.)
 OFFSET_STEP = 0.05
 # Two wedges per element, cut as V-notches through the full depth (along y)
 # into opposite faces, offset in height against each other.  Each notch has a
-# 0.20 m opening on the face and its apex ("middle edge") on the element's
-# centre plane x = offset_i, i.e. 0.25 m deep.
-NOTCH_OPEN = 0.20
-NOTCH_DEPTH = 0.25
-UPPER_NOTCH_Z = (0.25, 0.45)   # on the +x face, element-local z range
-LOWER_NOTCH_Z = (0.05, 0.25)   # on the -x face
+# 0.30 m opening on the face and is 0.15 m deep, so its flanks slope at 45
+# degrees and its apex ("middle edge") lies at x = +-0.10, in the middle
+# third of the element's height.  (Shallower flanks make a film crawl: on a
+# 22 degree flank a film is 2.7 times slower than on the vertical face.)
+NOTCH_OPEN = 0.30
+NOTCH_DEPTH = 0.15
+UPPER_NOTCH_Z = (0.15, 0.45)   # on the +x face, element-local z range
+LOWER_NOTCH_Z = (0.05, 0.35)   # on the -x face
 
 # Basin: rectangular, inner 2.4 m x 2.4 m, centred on the column.
 BASIN_INNER_HALF = 1.2
@@ -96,6 +103,7 @@ SNAP = 6                   # decimals boolean results are snapped to (1 micromet
 
 
 def element_offset(i: int) -> float:
+    """Sideways (y) offset of element i."""
     return OFFSET_STEP if i % 2 == 0 else -OFFSET_STEP
 
 
@@ -158,8 +166,9 @@ def element_local() -> mf.Manifold:
 
 
 def element_profile_xz(i: int):
-    """Side silhouette (x, z) of element i in world coordinates (CCW)."""
-    o, z = element_offset(i), i * EDGE
+    """Side silhouette (x, z) of element i in world coordinates (CCW), seen
+    along y (the offsets are along y, so they do not show in it)."""
+    o, z = 0.0, i * EDGE
     a = HALF
     (u0, u1), (l0, l1) = UPPER_NOTCH_Z, LOWER_NOTCH_Z
     ua = 0.5 * (u0 + u1)
@@ -171,7 +180,7 @@ def element_profile_xz(i: int):
 
 def build_column() -> mf.Manifold:
     elem = element_local()
-    parts = [elem.translate((element_offset(i), 0.0, i * EDGE))
+    parts = [elem.translate((0.0, element_offset(i), i * EDGE))
              for i in range(N_ELEMENTS)]
     column = mf.Manifold.batch_boolean(parts, mf.OpType.Add)
     # manifold3d's boolean vertices carry ~1e-8 m of float noise; every vertex
@@ -205,7 +214,7 @@ def channel_polygon() -> mf.CrossSection:
 def opening_rect():
     """Passage through the basin's +x wall, as wide as the channel's start
     (element 0 at z < 0.05 has the full cube width)."""
-    o = element_offset(0)
+    o = 0.0
     x0 = BASIN_INNER_HALF - OPENING_OVERLAP
     x1 = CHANNEL_X0 + OPENING_OVERLAP
     return [(x0, o - HALF), (x1, o - HALF), (x1, o + HALF), (x0, o + HALF)]
@@ -377,7 +386,7 @@ def fmt_num(v: float):
 
 def scene_data(col_stats, basin_stats):
     top = N_ELEMENTS - 1
-    o, z0 = element_offset(top), top * EDGE
+    o, oy, z0 = 0.0, element_offset(top), top * EDGE
     ua = z0 + 0.5 * sum(UPPER_NOTCH_Z)
     la = z0 + 0.5 * sum(LOWER_NOTCH_Z)
     apex_up_x = o + HALF - NOTCH_DEPTH
@@ -397,7 +406,7 @@ def scene_data(col_stats, basin_stats):
         "units": "m, z up, basin floor at z = 0",
         "column": {
             "mesh": "column.obj", "elements": N_ELEMENTS, "edge": EDGE,
-            "element_offsets_x": [r(element_offset(i)) for i in range(N_ELEMENTS)],
+            "element_offsets_y": [r(element_offset(i)) for i in range(N_ELEMENTS)],
             "height": r(N_ELEMENTS * EDGE),
             "notch": {"opening": NOTCH_OPEN, "depth": NOTCH_DEPTH,
                       "upper_on_plus_x_local_z": list(UPPER_NOTCH_Z),
@@ -406,13 +415,13 @@ def scene_data(col_stats, basin_stats):
         },
         "emitters": {
             "top_upper_middle_edge": {
-                "a": [r(apex_up_x), -HALF, r(ua)], "b": [r(apex_up_x), HALF, r(ua)],
+                "a": [r(apex_up_x), r(oy - HALF), r(ua)], "b": [r(apex_up_x), r(oy + HALF), r(ua)],
                 "outflow_direction": unit([HALF - (HALF - NOTCH_DEPTH),
                                            0.0, -0.5 * NOTCH_OPEN]),
                 "note": "apex of the +x notch of the top element; water runs "
                         "out over the notch's lower flank towards +x"},
             "top_lower_middle_edge": {
-                "a": [r(apex_lo_x), -HALF, r(la)], "b": [r(apex_lo_x), HALF, r(la)],
+                "a": [r(apex_lo_x), r(oy - HALF), r(la)], "b": [r(apex_lo_x), r(oy + HALF), r(la)],
                 "outflow_direction": unit([-NOTCH_DEPTH, 0.0, -0.5 * NOTCH_OPEN]),
                 "note": "apex of the -x notch of the top element; water runs "
                         "out over the notch's lower flank towards -x"},

@@ -7,8 +7,6 @@
 # High regime: 0.4 kg/s (8x the low one) through the same outlet: faster exit
 # and a wetter, faster film, so the water flies off the convex edges as a curtain.
 #
-# DRAFT: every physical parameter below marked "first guess" is an untuned
-# starting value, to be tuned once the engine runs the scene.
 # Geometry and coordinates come from scenes/generate_wedge_fountain.py
 # (scenes/meshes/wedge_fountain.json); regenerate there, not by hand.
 fountain: 1
@@ -34,27 +32,33 @@ geometry:
     translate: [0, 0, 0]
     rotate_deg: [0, 0, 0]
     scale: 1
-    restitution: 0.1                # first guess
-    friction: 0.5                   # first guess
+    restitution: 0.1
+    friction: 0.5
 
 modules:
   film:
     type: surface
     geometry: column
+    # Tuned (docs/wedge-fountain.md, "Why the two regimes differ").
     # Particles of 1e-4 kg have r = 2.9 mm.  Dry terminal speed on a vertical
-    # face v = m g / friction = 0.15 m/s; on a fully wet film
-    # (wet_friction_factor 0.25) 0.6 m/s.  Adhesion holds
-    # adhesion*pi*r^2/m = 13 m/s^2 > g, so the film clings to the overhanging
-    # (inward-running) faces unless it is fast at a convex edge.
-    friction: 0.0065                # kg/s, first guess
-    adhesion: 50                    # N/m^2, first guess
+    # face m g / friction = 0.5 m/s, reached within a few cm.  Adhesion holds
+    # adhesion*pi*r^2/m = 264 m/s^2, so at a sharp convex edge a particle
+    # stays on for v^2/r below that: v below about 0.87 m/s.  The wet map
+    # feeds on the flow per width (saturation_flow): the low regime's thin
+    # film (0.17 kg/(m s)) stays nearly dry and slow and wraps round every
+    # edge, also into the overhanging notch flanks; the high regime's
+    # (1.3 kg/(m s)) runs on wet stone at up to 2 m/s and shoots off the
+    # notch lips as a curtain.
+    friction: 0.00196               # kg/s
+    adhesion: 1000                  # N/m^2
     roughness:
-      amplitude: 0.3                # first guess
-      scale: 0.05                   # m, first guess
+      amplitude: 0.3
+      scale: 0.05                   # m
     wetmap:
       resolution: 8                 # texels per triangle side (the report's 8x8)
-      drying_rate: 0.5              # 1/s, first guess
-      wet_friction_factor: 0.25     # first guess
+      drying_rate: 2.0              # 1/s
+      wet_friction_factor: 0.25
+      saturation_flow: 2.0          # kg/(m s): flow per width that wets stone fully
   spray:
     type: spray
     colliders: [basin]              # the column is claimed by film (spray -> surface)
@@ -69,22 +73,19 @@ modules:
     # laid flat), counter-clockwise; walls reflect.  The column's footprint
     # (x -0.3..0.3, y -0.25..0.25) is not cut out.
     mask: [
-        [-1.2, -1.2], [1.2, -1.2], [1.2, -0.2], [1.35, -0.2], [1.45, 0.05], [1.55, -0.2],
-        [1.8, -0.2], [1.8, -0.3], [1.85, -0.3], [1.95, -0.05], [2.05, -0.3], [2.3, -0.3],
-        [2.3, -0.2], [2.35, -0.2], [2.45, 0.05], [2.55, -0.2], [2.8, -0.2], [2.8, -0.3],
-        [2.85, -0.3], [2.95, -0.05], [3.05, -0.3], [3.3, -0.3], [3.3, -0.2], [3.35, -0.2],
-        [3.45, 0.05], [3.55, -0.2], [3.8, -0.2], [3.8, -0.3], [3.85, -0.3], [3.95, -0.05],
-        [4.05, -0.3], [4.3, -0.3], [4.3, 0.2], [4.25, 0.2], [4.15, -0.05], [4.05, 0.2],
-        [3.8, 0.2], [3.8, 0.3], [3.75, 0.3], [3.65, 0.05], [3.55, 0.3], [3.3, 0.3],
-        [3.3, 0.2], [3.25, 0.2], [3.15, -0.05], [3.05, 0.2], [2.8, 0.2], [2.8, 0.3],
-        [2.75, 0.3], [2.65, 0.05], [2.55, 0.3], [2.3, 0.3], [2.3, 0.2], [2.25, 0.2],
-        [2.15, -0.05], [2.05, 0.2], [1.8, 0.2], [1.8, 0.3], [1.75, 0.3], [1.65, 0.05],
-        [1.55, 0.3], [1.2, 0.3], [1.2, 1.2], [-1.2, 1.2]
+        [-1.2, -1.2], [1.2, -1.2], [1.2, -0.25], [1.35, -0.25], [1.5, -0.1], [1.65, -0.25],
+        [1.85, -0.25], [2, -0.1], [2.15, -0.25], [2.35, -0.25], [2.5, -0.1], [2.65, -0.25],
+        [2.85, -0.25], [3, -0.1], [3.15, -0.25], [3.35, -0.25], [3.5, -0.1], [3.65, -0.25],
+        [3.85, -0.25], [4, -0.1], [4.15, -0.25], [4.3, -0.25], [4.3, 0.25], [4.25, 0.25],
+        [4.1, 0.1], [3.95, 0.25], [3.75, 0.25], [3.6, 0.1], [3.45, 0.25], [3.25, 0.25],
+        [3.1, 0.1], [2.95, 0.25], [2.75, 0.25], [2.6, 0.1], [2.45, 0.25], [2.25, 0.25],
+        [2.1, 0.1], [1.95, 0.25], [1.75, 0.25], [1.6, 0.1], [1.45, 0.25], [1.2, 0.25],
+        [1.2, 1.2], [-1.2, 1.2]
     ]
-    damping: 0.02                   # tau, first guess
+    damping: 0.02                   # tau
     drain:
-      region: [[4.05, -0.31], [4.3, -0.31], [4.3, 0.31], [4.05, 0.31]]   # last 0.25 m of the channel
-      rate: 1.0                     # first guess (outflow capacity; above the high regime's inflow)
+      region: [[4.05, -0.26], [4.3, -0.26], [4.3, 0.26], [4.05, 0.26]]   # last 0.25 m of the channel
+      level: 0.25                   # the channel's end holds the still-water level: what flows in, flows out
 
 emitters:
   top:
@@ -93,26 +94,26 @@ emitters:
     # Intensity: --set emitters.top.rate=...  (low 0.05, high 0.4 kg/s).
     module: film
     shape: segment
-    a: [-0.05, -0.25, 2.85]
-    b: [-0.05, 0.25, 2.85]
-    rate: 0.4                     # kg/s, first guess
-    particle_mass: 0.0001           # kg, first guess (the same in both regimes)
-    velocity: [0.928477, 0, -0.371391]   # direction: down the notch flank
-    speed_spread: 0.2               # first guess
+    a: [0.1, -0.15, 2.8]
+    b: [0.1, 0.15, 2.8]
+    rate: 0.4                     # kg/s
+    particle_mass: 0.0001           # kg (the same in both regimes)
+    velocity: [0.707107, 0, -0.707107]   # direction: down the notch flank
+    speed_spread: 0.2
     start: 0
     stop: .inf
     # a 0.5 m x 4 mm slot: exit speed = rate / (1000 * 0.002) = 0.2 m/s
-    outlet_area: 0.002              # m^2, first guess
+    outlet_area: 0.002              # m^2
   # The lower middle edge (apex of the -x notch) can emit too; left out so
   # that emitters.top.rate stays the one intensity knob:
   # top_lower:
   #   module: film
   #   shape: segment
-  #   a: [-0.05, -0.25, 2.65]
-  #   b: [-0.05, 0.25, 2.65]
+  #   a: [-0.1, -0.15, 2.7]
+  #   b: [-0.1, 0.15, 2.7]
   #   rate: 0.4
   #   particle_mass: 0.0001
-  #   velocity: [-0.928477, 0, -0.371391]
+  #   velocity: [-0.707107, 0, -0.707107]
   #   speed_spread: 0.2
   #   outlet_area: 0.002
 
@@ -131,5 +132,5 @@ output:
       fov: 40                       # vertical, degrees
   spray_vdb:
     voxel: 0.005                    # m
-    radius_scale: 1.5               # first guess
+    radius_scale: 1.5
     mesh: false
