@@ -1,8 +1,8 @@
-# fountain_add_plugin(NAME SOURCES... [LINK targets...])
+# fountain_add_plugin(NAME SOURCES... [LINK targets...] [NO_INSTALL])
 # A Fountain plugin: a MODULE library named NAME.so (no lib prefix), hidden
 # visibility so only the entry symbol `fountain_plugin_entry` is exported.
 function(fountain_add_plugin name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
+  cmake_parse_arguments(ARG "NO_INSTALL" "" "SOURCES;LINK" ${ARGN})
   add_library(${name} MODULE ${ARG_SOURCES} ${ARG_UNPARSED_ARGUMENTS})
   set_target_properties(${name} PROPERTIES
     PREFIX ""
@@ -20,7 +20,11 @@ function(fountain_add_plugin name)
   if(NOT APPLE)
     target_link_options(${name} PRIVATE -Wl,--no-undefined)
   endif()
+  # Inside Fountain's own tree: next to the engine, and installed with it.
   if(DEFINED FOUNTAIN_PLUGIN_OUTPUT_DIR)
     set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FOUNTAIN_PLUGIN_OUTPUT_DIR})
+    if(NOT ARG_NO_INSTALL)
+      install(TARGETS ${name} LIBRARY DESTINATION ${FOUNTAIN_PLUGIN_INSTALL_DIR})
+    endif()
   endif()
 endfunction()

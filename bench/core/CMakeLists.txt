@@ -6,7 +6,7 @@ if(NOT TARGET fountain_core)
 endif()
 
 set(BENCH_CORE_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-fountain_add_plugin(bench_null_plugin bench_null_plugin.cpp)
+fountain_add_plugin(bench_null_plugin bench_null_plugin.cpp NO_INSTALL)
 set_target_properties(bench_null_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${BENCH_CORE_PLUGIN_DIR})
 
 add_executable(bench_core bench_core.cpp)

@@ -19,4 +19,3 @@ target_include_directories(fountain_surface_impl PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(fountain_surface_impl PUBLIC fountain_sdk Eigen3::Eigen TBB::tbb PkgConfig::BULLET)
 
 fountain_add_plugin(fountain_surface SOURCES src/plugin_entry.cpp LINK fountain_surface_impl)
-install(TARGETS fountain_surface LIBRARY DESTINATION ${FOUNTAIN_PLUGIN_INSTALL_DIR})

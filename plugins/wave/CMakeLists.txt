@@ -14,4 +14,3 @@ set_target_properties(fountain_wave_impl PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON)
 
 fountain_add_plugin(fountain_wave SOURCES src/plugin.cpp LINK fountain_wave_impl)
-install(TARGETS fountain_wave LIBRARY DESTINATION ${FOUNTAIN_PLUGIN_INSTALL_DIR})

@@ -102,3 +102,37 @@ TEST(SceneValidation, MissingSceneFile) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SceneValidation, OverrideCanIndexAList) {
+    Options o = test::test_options();
+    o.overrides = {"simulation.gravity=[0, 0, -9.81]", "simulation.gravity[2]=-1.62"};
+    auto sim = Simulation::load(test::scene("good.yaml"), o);
+    double pos[3] = {0, 0, 0}, vel[3] = {0, 0, 0}, mass[1] = {0.001};
+    sim->emit("air", 1, pos, vel, mass);  // at rest: one step gives g dt
+    sim->step();
+    EXPECT_NEAR(sim->module("air")->particles()->velocity()[2], -1.62 * 0.01, 1e-12);
+    o.overrides = {"simulation.gravity[7]=1"};
+    EXPECT_THROW(Simulation::load(test::scene("good.yaml"), o), SceneError);
+}
+
+TEST(SceneValidation, OverriddenValueErrorSaysSo) {
+    Options o = test::test_options();
+    o.overrides = {"modules.air.extra.gain=99"};
+    try {
+        Simulation::load(test::scene("good.yaml"), o);
+        FAIL();
+    } catch (const SceneError& e) {
+        EXPECT_EQ(e.line, 0);
+        EXPECT_NE(e.message.find("modules.air.extra.gain"), std::string::npos) << e.what();
+        EXPECT_NE(e.message.find("--set"), std::string::npos) << e.what();
+    }
+}
+
+TEST(SceneValidation, OutputDirIsRelativeToTheSceneFile) {
+    auto sim = Simulation::load(test::scene("good.yaml"), test::test_options());
+    EXPECT_EQ(sim->output().dir, (std::filesystem::path(FOUNTAIN_TEST_SCENE_DIR) / "out").lexically_normal().string());
+}
+
+}  // namespace

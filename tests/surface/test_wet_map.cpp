@@ -2,6 +2,7 @@
 // earlier water left than over dry stone, by the configured friction factor.
 #include "film_harness.hpp"
 #include "geometry/primitives.hpp"
+#include "wet_map.hpp"
 
 #include <gtest/gtest.h>
 
@@ -65,6 +66,49 @@ TEST(WetMap, FilmRunsFasterOverWetTexels) {
     const double dry = v_dry * (1 - std::exp(-k * t_end / m));
     EXPECT_NEAR(film.velocity(0).norm(), expected_wet, 0.02 * expected_wet);
     EXPECT_GT(film.velocity(0).norm(), 1.5 * dry);
+}
+
+}  // namespace
+
+namespace {
+
+// Flow-based trail: under a steady flow q per unit width a texel's trail
+// settles at q / saturation_flow, so the friction factor follows the flow.
+double settled_trail(double flow_per_width) {
+    const double area = 0.02, rate = 2.0, q_sat = 2.0, dt = 1.0 / 240, m = 1e-4;
+    const uint32_t res = 8;
+    fountain::surface::WetMap wm(1, res, rate, 0.25, q_sat, {area});
+    const double width = std::sqrt(2 * area) / res;
+    const uint32_t texel = wm.texel(0, 0.3, 0.3);
+    double owed = 0;  // mass due through the texel, fed as whole particles
+    for (int n = 0; n < 240 * 10; ++n) {
+        wm.dry(dt);
+        owed += flow_per_width * width * dt;
+        std::vector<uint32_t> trail;
+        while (owed >= m) {
+            trail.push_back(texel);
+            owed -= m;
+        }
+        std::vector<double> mass(trail.size(), m);
+        wm.wet({}, trail, mass.data());
+    }
+    return wm.trail()[texel];
+}
+
+TEST(WetMap, FlowBasedTrailFollowsTheFlowPerWidth) {
+    double low = settled_trail(0.2), high = settled_trail(1.0);
+    EXPECT_NEAR(low, 0.2 / 2.0, 0.01);
+    EXPECT_NEAR(high, 1.0 / 2.0, 0.03);
+    fountain::surface::WetMap wm(1, 8, 2.0, 0.25, 2.0, {0.02});
+    EXPECT_DOUBLE_EQ(wm.friction_factor(0), 1.0);  // dry
+}
+
+TEST(WetMap, FlowBasedTrailSaturatesAtOne) {
+    fountain::surface::WetMap wm(1, 8, 2.0, 0.25, 2.0, {0.02});
+    std::vector<uint32_t> trail(1000, 0);
+    std::vector<double> mass(1000, 1.0);
+    wm.wet({}, trail, mass.data());
+    EXPECT_NEAR(wm.friction_factor(0), 0.25, 1e-12);
 }
 
 }  // namespace

@@ -119,9 +119,16 @@ std::string location_string(const std::string& file, const YAML::Mark& mark) {
     return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
 }
 
+bool has_location(const YAML::Mark& m) {
+    // Values parsed from a default or a --set string carry 0:0 (the start of
+    // their own little document), not a place in the scene file; so does
+    // the scene's root, which needs no location of its own.
+    return !m.is_null() && !(m.line == 0 && m.column == 0);
+}
+
 void fail_at(const std::string& file, const YAML::Node& node, const std::string& message, const YAML::Mark& fallback) {
     YAML::Mark m = node.IsDefined() ? node.Mark() : YAML::Mark::null_mark();
-    if (m.is_null()) m = fallback;
+    if (!has_location(m)) m = fallback;
     if (m.is_null()) throw SceneError(file, 0, 0, message);
     throw SceneError(file, m.line + 1, m.column + 1, message);
 }
@@ -160,9 +167,33 @@ void apply_override(YAML::Node& root, const std::string& assignment) {
     }
     YAML::Node cur = root;
     for (size_t k = 0; k < keys.size(); ++k) {
-        const std::string& key = keys[k];
+        std::string key = keys[k];
         if (key.empty()) throw std::invalid_argument("--set " + assignment + ": empty key in the path");
         bool last = k + 1 == keys.size();
+        // "name[i]": element i of an existing list.
+        size_t bracket = key.find('[');
+        if (bracket != std::string::npos) {
+            std::string name = key.substr(0, bracket), idx = key.substr(bracket);
+            YAML::Node list = name.empty() ? cur : YAML::Node(cur[name]);
+            while (!idx.empty()) {
+                size_t close = idx.find(']');
+                std::string n = close == std::string::npos ? "" : idx.substr(1, close - 1);
+                if (close == std::string::npos || !parse_integer(n) || !list.IsSequence() ||
+                    std::stol(n) < 0 || static_cast<size_t>(std::stol(n)) >= list.size())
+                    throw std::invalid_argument("--set " + assignment + ": '" + key +
+                                                "' does not name an element of an existing list");
+                size_t i = static_cast<size_t>(std::stol(n));
+                idx = idx.substr(close + 1);
+                if (idx.empty() && last) {
+                    list[i] = value;
+                    return;
+                }
+                YAML::Node next = list[i];
+                list.reset(next);
+            }
+            cur.reset(list);
+            continue;
+        }
         if (!cur.IsMap() && cur.IsDefined() && !cur.IsNull())
             throw std::invalid_argument("--set " + assignment + ": '" + key + "' is below a value that is not a mapping");
         if (last) {

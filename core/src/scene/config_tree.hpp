@@ -25,6 +25,8 @@ YAML::Node find_path(const YAML::Node& root, const std::string& path);
 [[noreturn]] void fail_at(const std::string& file, const YAML::Node& node, const std::string& message,
                           const YAML::Mark& fallback = YAML::Mark::null_mark());
 std::string location_string(const std::string& file, const YAML::Mark& mark);
+// Whether a mark points into the scene file (not a default or a --set value).
+bool has_location(const YAML::Mark& mark);
 
 // Typed reads that fail with a located SceneError.
 double as_number(const std::string& file, const YAML::Node& node, const std::string& what);

@@ -356,7 +356,9 @@ void parse_output(SceneDesc& s, YAML::Node root) {
     }
     output_schema().validate(o, f, "output");
     OutputSettings& out = s.output;
-    out.dir = o["dir"].Scalar();
+    // Like every path in the scene, relative to the scene's folder.
+    std::filesystem::path dir(o["dir"].Scalar());
+    out.dir = (dir.is_relative() ? std::filesystem::path(s.dir) / dir : dir).lexically_normal().string();
     out.every = static_cast<int>(as_number(f, o["every"], "every"));
     YAML::Node p = o["preview"];
     if (p.IsMap()) {

@@ -87,15 +87,21 @@ size_t ParticleStore::append(size_t n) {
 }
 
 void ParticleStore::compact(const uint8_t* keep) {
-    size_t out = 0;
-    for (size_t i = 0; i < size_; ++i) {
-        if (!keep[i]) continue;
-        if (out != i)
+    // Move whole runs of kept particles, one memmove per run and channel:
+    // removals are rare and clustered, so this is close to a memcpy.
+    size_t out = 0, i = 0;
+    while (i < size_) {
+        while (i < size_ && !keep[i]) ++i;
+        size_t start = i;
+        while (i < size_ && keep[i]) ++i;
+        size_t run = i - start;
+        if (run == 0) break;
+        if (out != start)
             for (ChannelBuffer& c : channels_) {
-                size_t s = c.stride();
-                std::memcpy(c.data.get() + out * s, c.data.get() + i * s, s);
+                size_t st = c.stride();
+                std::memmove(c.data.get() + out * st, c.data.get() + start * st, run * st);
             }
-        ++out;
+        out += run;
     }
     size_ = out;
 }

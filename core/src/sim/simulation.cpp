@@ -92,6 +92,7 @@ struct Simulation::Impl {
     int steps_per_frame = 1;
     std::vector<uint8_t> keep;
     std::vector<uint32_t> claims;
+    std::vector<std::vector<uint32_t>> per_port;  // scratch of route_exits
     EmittedBatch emitted_batch;
 
     Module* find(const std::string& name) const {
@@ -190,7 +191,7 @@ const char* host_config_location(void* ctx, const char* path) {
     auto* c = ctx_of(ctx);
     YAML::Node n = find_path(c->config, path ? path : "");
     YAML::Mark m = n.IsDefined() ? n.Mark() : YAML::Mark::null_mark();
-    if (m.is_null()) m = c->config.Mark();
+    if (!has_location(m)) m = c->config.Mark();
     c->strings.push_back(m.is_null() ? std::string() : location_string(c->sim->scene.file, m));
     return c->strings.back().c_str();
 }
@@ -346,7 +347,8 @@ void Simulation::Impl::route_exits(Module& m) {
     const uint32_t* fate = s.fate();
     const uint32_t ports = m.desc_.port_count;
     keep.assign(s.size(), 1);
-    std::vector<std::vector<uint32_t>> per_port(ports);
+    per_port.resize(ports);
+    for (auto& v : per_port) v.clear();
     const double* mass = s.mass();
     size_t unwired = 0;
     for (size_t i = 0; i < s.size(); ++i) {
@@ -488,7 +490,14 @@ std::unique_ptr<Simulation> Simulation::from_yaml(const std::string& text, const
         }
     }
     if (options.seed && root.IsMap()) root["simulation"]["seed"] = *options.seed;
-    I.scene = parse_scene(root, file, base_dir);
+    try {
+        I.scene = parse_scene(root, file, base_dir);
+    } catch (const SceneError& e) {
+        // A value set with --set has no place in the file to point at.
+        if (e.line == 0 && !options.overrides.empty())
+            throw SceneError(e.file, 0, 0, e.message + " (a value given with --set?)");
+        throw;
+    }
     SceneDesc& S = I.scene;
     if (options.threads > 0)
         I.threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -507,7 +516,7 @@ std::unique_ptr<Simulation> Simulation::from_yaml(const std::string& text, const
             mesh->restitution = g.restitution;
             mesh->friction = g.friction;
             mesh->sink = g.sink;
-            for (const std::string& w : mesh->report.warnings) spdlog::warn("geometry '{}': {}", g.name, w);
+            for (const std::string& w : mesh->report.warnings) spdlog::warn("{}", w);
             I.meshes.push_back(std::move(mesh));
         } catch (const geometry::GeometryError& e) {
             fail_at(file, g.node["mesh"], fmt::format("geometry.{}: {}", g.name, e.what()));
