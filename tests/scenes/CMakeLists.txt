@@ -1,0 +1,12 @@
+# Scene-level regressions with the built-in plugins: the reference fountain
+# in both regimes, and determinism across thread counts.
+if(NOT TARGET fountain_core OR NOT TARGET fountain_surface OR NOT TARGET fountain_spray OR NOT TARGET fountain_wave)
+  return()
+endif()
+foreach(t test_wedge_fountain test_scene_determinism)
+  add_executable(scenes_${t} ${t}.cpp)
+  target_link_libraries(scenes_${t} PRIVATE fountain_core GTest::gtest_main)
+  target_compile_definitions(scenes_${t} PRIVATE FOUNTAIN_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  add_dependencies(scenes_${t} fountain_surface fountain_spray fountain_wave)
+  gtest_discover_tests(scenes_${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+endforeach()
