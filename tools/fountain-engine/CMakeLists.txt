@@ -1,5 +1,5 @@
 # Output views of a running simulation (shared by the CLI and Python).
-add_library(fountain_frames STATIC snapshot_of.cpp)
+add_library(fountain_frames STATIC snapshot_of.cpp stats_file.cpp)
 target_include_directories(fountain_frames PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tools/output)
 target_link_libraries(fountain_frames PUBLIC fountain_core)
 if(TARGET fountain_output)

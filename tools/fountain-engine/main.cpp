@@ -1,5 +1,7 @@
 // fountain-engine: run a scene, validate it, or list the plugins.
 #include "snapshot_of.hpp"
+#include "stats_file.hpp"
+#include "output_error.hpp"
 #include "sim/simulation.hpp"
 
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
@@ -40,30 +42,6 @@ std::string format_duration(double seconds) {
     int s = static_cast<int>(seconds + 0.5);
     return s >= 60 ? fmt::format("{}m{:02d}s", s / 60, s % 60) : fmt::format("{}s", s);
 }
-
-// stats.jsonl under a temporary name, renamed when the run completes.
-class StatsFile {
-public:
-    explicit StatsFile(const fs::path& dir) : final_(dir / "stats.jsonl"), temp_(dir / "stats.jsonl.part") {
-        out_.open(temp_, std::ios::binary | std::ios::trunc);
-        if (!out_) throw std::runtime_error("cannot write " + temp_.string());
-    }
-    void write(const std::string& line) {
-        out_ << line << '\n';
-        if (!out_) throw std::runtime_error("writing " + temp_.string() + " failed (disk full?)");
-    }
-    void commit() {
-        out_.close();
-        if (!out_) throw std::runtime_error("writing " + temp_.string() + " failed (disk full?)");
-        std::error_code ec;
-        fs::rename(temp_, final_, ec);
-        if (ec) throw std::runtime_error("cannot rename " + temp_.string() + ": " + ec.message());
-    }
-
-private:
-    fs::path final_, temp_;
-    std::ofstream out_;
-};
 
 int list_plugins(const fountain::Options& opt, bool json) {
     nlohmann::json types = fountain::module_types_json(opt);
@@ -160,7 +138,7 @@ int main(int argc, char** argv) {
             std::cerr << "error: cannot create the output folder " << out << ": " << ec.message() << "\n";
             return kOutput;
         }
-        StatsFile stats(out);
+        fountain::StatsFile stats(out);
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
         fountain::output::FrameWriter writer(sim->output(), out);
 #endif
@@ -207,11 +185,9 @@ int main(int argc, char** argv) {
     } catch (const fountain::PluginError& e) {
         std::cerr << "error: " << e.what() << "\n";
         return kPlugin;
-#ifdef FOUNTAIN_HAVE_FRAME_WRITER
     } catch (const fountain::output::OutputError& e) {
         std::cerr << "error: " << e.what() << "\n";
         return kOutput;
-#endif
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << "\n";
         return kRuntime;

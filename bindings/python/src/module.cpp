@@ -4,6 +4,7 @@
 #include "scene_dict.hpp"
 #include "sim/simulation.hpp"
 #include "snapshot_of.hpp"
+#include "stats_file.hpp"
 
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
 #include "frame_writer.hpp"
@@ -144,31 +145,6 @@ py::dtype dtype_of(uint32_t scalar) {
 void set_readonly(py::array& a) { py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_; }
 
 std::string fspath(py::handle p) { return py::module_::import("os").attr("fspath")(p).cast<std::string>(); }
-
-// stats.jsonl under a temporary name, renamed when the run completes (as
-// the CLI writes it).
-class StatsFile {
-public:
-    explicit StatsFile(const fs::path& dir) : final_(dir / "stats.jsonl"), temp_(dir / "stats.jsonl.part") {
-        out_.open(temp_, std::ios::binary | std::ios::trunc);
-        if (!out_) throw fountain::output::OutputError("cannot write " + temp_.string());
-    }
-    void write(const std::string& line) {
-        out_ << line << '\n';
-        if (!out_) throw fountain::output::OutputError("writing " + temp_.string() + " failed (disk full?)");
-    }
-    void commit() {
-        out_.close();
-        if (!out_) throw fountain::output::OutputError("writing " + temp_.string() + " failed (disk full?)");
-        std::error_code ec;
-        fs::rename(temp_, final_, ec);
-        if (ec) throw fountain::output::OutputError("cannot rename " + temp_.string() + ": " + ec.message());
-    }
-
-private:
-    fs::path final_, temp_;
-    std::ofstream out_;
-};
 
 class PySimulation;
 
@@ -318,7 +294,7 @@ public:
         Busy busy(*this, "run");
         int total = frames ? *frames : std::max(0, sim_->frame_count() - sim_->frame());
         if (total < 0) throw py::value_error("frames must be >= 0");
-        std::unique_ptr<StatsFile> stats;
+        std::unique_ptr<fountain::StatsFile> stats;
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
         std::unique_ptr<output::FrameWriter> writer;
 #endif
@@ -329,7 +305,7 @@ public:
             fs::create_directories(dir, ec);
             if (ec || !fs::is_directory(dir))
                 throw output::OutputError("cannot create the output folder " + dir.string() + ": " + ec.message());
-            stats = std::make_unique<StatsFile>(dir);
+            stats = std::make_unique<fountain::StatsFile>(dir);
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
             writer = std::make_unique<output::FrameWriter>(sim_->output(), dir);
 #endif

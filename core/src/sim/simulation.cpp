@@ -133,6 +133,8 @@ struct Simulation::Impl {
     void route_exits(Module& m);
     void run_claims();
     void emit_from_emitters();
+    // Everything from the parsed YAML to created modules and wired transitions.
+    void build(YAML::Node root, const std::string& file, const std::string& base_dir);
 };
 
 // ---------------------------------------------------------------------------
@@ -491,13 +493,19 @@ std::unique_ptr<Simulation> Simulation::from_yaml(const std::string& text, const
     }
     if (options.seed && root.IsMap()) root["simulation"]["seed"] = *options.seed;
     try {
-        I.scene = parse_scene(root, file, base_dir);
+        sim->impl_->build(root, file, base_dir);
     } catch (const SceneError& e) {
         // A value set with --set has no place in the file to point at.
         if (e.line == 0 && !options.overrides.empty())
             throw SceneError(e.file, 0, 0, e.message + " (a value given with --set?)");
         throw;
     }
+    return sim;
+}
+
+void Simulation::Impl::build(YAML::Node root, const std::string& file, const std::string& base_dir) {
+    Impl& I = *this;
+    I.scene = parse_scene(root, file, base_dir);
     SceneDesc& S = I.scene;
     if (options.threads > 0)
         I.threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -738,7 +746,6 @@ std::unique_ptr<Simulation> Simulation::from_yaml(const std::string& text, const
     }
 
     I.steps_per_frame = std::max(1, static_cast<int>(std::lround(1.0 / (S.frame_rate * S.dt))));
-    return sim;
 }
 
 // ---------------------------------------------------------------------------
