@@ -126,10 +126,10 @@ output:
   preview:
     size: [960, 540]
     camera:
-      eye: [-1.0, -6.6, 3.3]
-      target: [1.45, 0, 1.05]
+      eye: [4.2, -5.4, 2.8]            # looks at the notched +x face and the channel
+      target: [0.9, 0, 1.15]
       up: [0, 0, 1]
-      fov: 40                       # vertical, degrees
+      fov: 42                       # vertical, degrees
   spray_vdb:
     voxel: 0.005                    # m
     radius_scale: 1.5
