@@ -48,3 +48,38 @@ TEST(ParticleStore, RejectsBadChannels) {
 }
 
 }  // namespace
+
+namespace {
+
+// remove(): holes take the last staying particles; the same indices always
+// give the same order.
+TEST(ParticleStore, RemoveFillsHolesFromTheEnd) {
+    auto make = [] {
+        ParticleStore s;
+        s.append(8);
+        for (size_t i = 0; i < 8; ++i) {
+            s.id()[i] = i;
+            s.mass()[i] = 1.0 + double(i);
+        }
+        return s;
+    };
+    auto ids = [](const ParticleStore& s) { return std::vector<uint64_t>(s.id(), s.id() + s.size()); };
+    ParticleStore a = make();
+    a.remove({1, 3, 7});
+    EXPECT_EQ(ids(a), (std::vector<uint64_t>{0, 6, 2, 5, 4}));
+    EXPECT_DOUBLE_EQ(a.mass()[1], 7.0);  // every channel moved with the id
+    ParticleStore b = make();
+    b.remove({0, 1, 2, 3, 4, 5, 6, 7});
+    EXPECT_EQ(b.size(), 0u);
+    ParticleStore c = make();
+    c.remove({6, 7});
+    EXPECT_EQ(ids(c), (std::vector<uint64_t>{0, 1, 2, 3, 4, 5}));
+    ParticleStore d = make();
+    d.remove({});
+    EXPECT_EQ(d.size(), 8u);
+    ParticleStore e = make();
+    e.remove({0, 5, 6});
+    EXPECT_EQ(ids(e), (std::vector<uint64_t>{7, 1, 2, 3, 4}));
+}
+
+}  // namespace

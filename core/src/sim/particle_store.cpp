@@ -106,6 +106,30 @@ void ParticleStore::compact(const uint8_t* keep) {
     size_ = out;
 }
 
+void ParticleStore::remove(const std::vector<size_t>& removed) {
+    if (removed.empty()) return;
+    size_t end = size_;       // particles at [end, size_) are gone or moved
+    size_t tail = removed.size();  // removed[tail - 1] is the last removed not yet passed from the end
+    for (size_t r = 0; r < removed.size(); ++r) {
+        size_t hole = removed[r];
+        if (hole >= end) break;  // the rest were at the end already
+        // The last particle that stays: skip removed ones at the end.
+        while (end > hole && tail > r && removed[tail - 1] == end - 1) {
+            --end;
+            --tail;
+        }
+        if (end <= hole) break;
+        size_t last = end - 1;
+        if (last != hole)
+            for (ChannelBuffer& c : channels_) {
+                size_t st = c.stride();
+                std::memcpy(c.data.get() + hole * st, c.data.get() + last * st, st);
+            }
+        --end;
+    }
+    size_ -= removed.size();
+}
+
 void ParticleStore::reset_fate() {
     if (fate_.size() < size_) fate_.resize(std::max(size_, fate_.size() * 2));
     std::memset(fate_.data(), 0, size_ * sizeof(uint32_t));

@@ -3,7 +3,9 @@
 // Every channel lives in its own reference-counted buffer. Growing past the
 // capacity allocates new buffers and copies; the old ones stay alive as long
 // as someone (a Python view) holds their shared_ptr, so a view taken earlier
-// never reads freed memory. Removal is flag-then-compact, stable in order.
+// never reads freed memory. Removal fills the holes with the last particles,
+// so it costs what leaves, not what stays; the order it leaves is a pure
+// function of the removed indices (deterministic), not the original order.
 #pragma once
 
 #include <fountain/plugin.h>
@@ -58,7 +60,10 @@ public:
     // Append n particles with every channel at its default; returns the
     // index of the first. Pointers taken before may be invalidated.
     size_t append(size_t n);
-    // Keep the particles whose keep[i] is non-zero, in order.
+    // Remove the particles at the given ascending indices: each hole takes
+    // the last particle that stays.
+    void remove(const std::vector<size_t>& removed);
+    // Keep the particles whose keep[i] is non-zero, in their order.
     void compact(const uint8_t* keep);
     void clear() { size_ = 0; }
 

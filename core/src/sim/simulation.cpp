@@ -90,9 +90,9 @@ struct Simulation::Impl {
     double time = 0;
     int frame = 0;
     int steps_per_frame = 1;
-    std::vector<uint8_t> keep;
     std::vector<uint32_t> claims;
-    std::vector<std::vector<uint32_t>> per_port;  // scratch of route_exits
+    std::vector<std::vector<size_t>> per_port;  // scratch of route_exits: leavers per exit port
+    std::vector<size_t> removed;                 // scratch: indices leaving a store
     EmittedBatch emitted_batch;
 
     Module* find(const std::string& name) const {
@@ -128,7 +128,7 @@ struct Simulation::Impl {
     void insert(Module& target, size_t n, const double* pos, const double* vel, const double* mass, const double* prev,
                 const uint64_t* ids, const uint32_t* tags, uint32_t origin, const std::string& source,
                 const std::vector<std::pair<size_t, std::vector<std::byte>>>* extras = nullptr);
-    void stage_from_store(Transition& t, ParticleStore& src, const uint32_t* marks, bool use_tags);
+    void stage_from_store(Transition& t, ParticleStore& src, const std::vector<size_t>& which, const uint32_t* tags);
     void flush_staged();
     void route_exits(Module& m);
     void run_claims();
@@ -306,22 +306,30 @@ void Simulation::Impl::insert(Module& target, size_t n, const double* pos, const
     }
 }
 
-// Copy the marked particles of `src` (marks[i] != 0) into a batch for t.to.
-void Simulation::Impl::stage_from_store(Transition& t, ParticleStore& src, const uint32_t* marks, bool use_tags) {
+// Copy the listed particles of `src` (ascending indices; tags[k] for the
+// k-th, or none) into a batch for t.to.
+void Simulation::Impl::stage_from_store(Transition& t, ParticleStore& src, const std::vector<size_t>& which,
+                                        const uint32_t* tags) {
+    if (which.empty()) return;
     Batch b;
     b.target = t.to;
     b.source = t.from->name_;
+    const size_t n = which.size();
+    b.position.reserve(3 * n);
+    b.velocity.reserve(3 * n);
+    b.prev.reserve(3 * n);
+    b.mass.reserve(n);
+    b.id.reserve(n);
     for (const auto& sc : t.shared_channels) b.extras.push_back({sc.first, {}});
     const double *p = src.position(), *v = src.velocity(), *m = src.mass(), *pp = src.position_prev();
     const uint64_t* id = src.id();
-    for (size_t i = 0; i < src.size(); ++i) {
-        if (!marks[i]) continue;
+    for (size_t i : which) {
         b.position.insert(b.position.end(), p + 3 * i, p + 3 * i + 3);
         b.velocity.insert(b.velocity.end(), v + 3 * i, v + 3 * i + 3);
         b.prev.insert(b.prev.end(), pp + 3 * i, pp + 3 * i + 3);
         b.mass.push_back(m[i]);
         b.id.push_back(id[i]);
-        if (use_tags) b.tags.push_back(marks[i]);
+        if (tags) b.tags.push_back(tags[i]);
         for (size_t k = 0; k < t.shared_channels.size(); ++k) {
             size_t sc = t.shared_channels[k].second;
             size_t stride = src.channel(sc).stride();
@@ -331,7 +339,7 @@ void Simulation::Impl::stage_from_store(Transition& t, ParticleStore& src, const
         t.stats.count += 1;
         t.stats.mass += m[i];
     }
-    if (b.size()) staged.push_back(std::move(b));
+    staged.push_back(std::move(b));
 }
 
 void Simulation::Impl::flush_staged() {
@@ -343,12 +351,14 @@ void Simulation::Impl::flush_staged() {
                b.tags.empty() ? nullptr : b.tags.data(), b.origin, b.source, &b.extras);
 }
 
+// One scan of the fates; everything after it is proportional to the
+// particles that leave, not to the module's size.
 void Simulation::Impl::route_exits(Module& m) {
     ParticleStore& s = *m.store_;
     if (s.fate_count() == 0 || s.size() == 0) return;
     const uint32_t* fate = s.fate();
     const uint32_t ports = m.desc_.port_count;
-    keep.assign(s.size(), 1);
+    removed.clear();
     per_port.resize(ports);
     for (auto& v : per_port) v.clear();
     const double* mass = s.mass();
@@ -356,15 +366,14 @@ void Simulation::Impl::route_exits(Module& m) {
     for (size_t i = 0; i < s.size(); ++i) {
         uint32_t f = fate[i];
         if (f == FTN_FATE_STAY) continue;
-        keep[i] = 0;
+        removed.push_back(i);
         if (f == FTN_FATE_DRAINED) {
             drained += mass[i];
         } else if (f == FTN_FATE_CULLED) {
             culled += mass[i];
         } else if (f >= 1 && f <= ports) {
             if (m.host_->exits[f - 1]) {
-                if (per_port[f - 1].empty()) per_port[f - 1].assign(s.size(), 0);
-                per_port[f - 1][i] = 1;
+                per_port[f - 1].push_back(i);
             } else {
                 culled += mass[i];
                 ++unwired;
@@ -379,9 +388,8 @@ void Simulation::Impl::route_exits(Module& m) {
         spdlog::warn("module '{}': {} particles left through a port no transition uses; they are culled", m.name_,
                      unwired);
     }
-    for (uint32_t k = 0; k < ports; ++k)
-        if (!per_port[k].empty()) stage_from_store(*m.host_->exits[k], s, per_port[k].data(), false);
-    s.compact(keep.data());
+    for (uint32_t k = 0; k < ports; ++k) stage_from_store(*m.host_->exits[k], s, per_port[k], nullptr);
+    s.remove(removed);
 }
 
 void Simulation::Impl::run_claims() {
@@ -406,19 +414,19 @@ void Simulation::Impl::run_claims() {
         if (t.to->desc_.claim(t.to->instance_, &info, &view, claims.data(), &claimed, err, sizeof err) != FTN_OK)
             module_failed(*t.to, "claim", err);
         if (claimed == 0) continue;
+        removed.clear();
+        for (size_t i = 0; i < src.size(); ++i)
+            if (claims[i]) removed.push_back(i);
         if (t.to->has_particles()) {
-            stage_from_store(t, src, claims.data(), true);
+            stage_from_store(t, src, removed, claims.data());
         } else {  // a field absorbed them inside claim()
             const double* m = src.mass();
-            for (size_t i = 0; i < src.size(); ++i)
-                if (claims[i]) {
-                    t.stats.count += 1;
-                    t.stats.mass += m[i];
-                }
+            for (size_t i : removed) {
+                t.stats.count += 1;
+                t.stats.mass += m[i];
+            }
         }
-        keep.resize(src.size());
-        for (size_t i = 0; i < src.size(); ++i) keep[i] = claims[i] == 0;
-        src.compact(keep.data());
+        src.remove(removed);
     }
 }
 

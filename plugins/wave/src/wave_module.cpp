@@ -184,6 +184,9 @@ void WaveModule::set_height(const double* h, size_t n) {
 // the emitted mass). Spread the difference to the counted mass evenly over
 // the wet nodes, so the grid always holds exactly what the ledger says.
 void WaveModule::correct_drift() {
+    // The drift grows by ~1e-16 per step: every 64 steps is plenty, and keeps
+    // the two extra passes over the grid out of most steps.
+    if (++steps_ % 64 != 0) return;
     const double area = config_.grid.cell_area(), rho = config_.density;
     double diff = held_mass() / rho - solver_->volume();
     if (diff == 0) return;

@@ -71,6 +71,7 @@ private:
     // Mass at the last set_height/create: the ledger's held is this plus the
     // counted inflows and outflows, exact whatever the solver's rounding.
     double initial_mass_ = 0;
+    uint64_t steps_ = 0;
     double held_mass() const { return initial_mass_ + absorbed_ - drained_ - splashed_ - overflowed_; }
     void correct_drift();
     uint64_t seed_ = 0;
