@@ -18,7 +18,12 @@ function(fountain_add_plugin name)
     target_link_libraries(${name} PRIVATE ${ARG_LINK})
   endif()
   if(NOT APPLE)
-    target_link_options(${name} PRIVATE -Wl,--no-undefined)
+    # Export the entry symbol and nothing else (template instantiations of
+    # the standard library would otherwise leak out as weak symbols).
+    set(map ${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
+    file(WRITE ${map} "{ global: fountain_plugin_entry; local: *; };\n")
+    target_link_options(${name} PRIVATE -Wl,--no-undefined -Wl,--version-script=${map})
+    set_property(TARGET ${name} APPEND PROPERTY LINK_DEPENDS ${map})
   endif()
   # Inside Fountain's own tree: next to the engine, and installed with it.
   if(DEFINED FOUNTAIN_PLUGIN_OUTPUT_DIR)

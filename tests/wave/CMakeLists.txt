@@ -1,5 +1,8 @@
 # Wave heightfield tests: the solver, regions and footprints, and the
 # module driven through a fake host (class API and C ABI).
+if(NOT TARGET fountain_wave)
+  return()
+endif()
 add_library(wave_fake_host STATIC fake_host.cpp)
 target_link_libraries(wave_fake_host PUBLIC fountain_wave_impl)
 

@@ -428,8 +428,9 @@ typedef struct ftn_heightfield_api {
 
 /* "fountain.wetmap/1": one res x res grey texture per triangle of a mesh,
  * texel (a, b) of triangle t at texels[(t * res + b) * res + a], covering
- * barycentric u = (a + 0.5) / res, v = (b + 0.5) / res (texels with
- * u + v > 1 are unused). 0 dry, 1 wet. */
+ * barycentric u = (a + 0.5) / res, v = (b + 0.5) / res of the point
+ * P = A + u (B - A) + v (C - A), A B C the triangle's vertices in order
+ * (texels with u + v > 1 are unused). 0 dry, 1 wet. */
 #define FTN_CAP_WETMAP "fountain.wetmap/1"
 typedef struct ftn_wetmap {
     uint32_t struct_size;

@@ -85,8 +85,10 @@ const Schema& geometry_schema() {
         elems("rotate_deg"),
         entry("scale", FTN_TYPE_NUMBER | FTN_TYPE_LIST, "1", "", "uniform factor or [sx, sy, sz], applied first"),
         elems("scale"),
-        ranged(entry("restitution", FTN_TYPE_NUMBER, "0.2", "", "bounce: normal speed kept"), 0, 1),
-        ranged(entry("friction", FTN_TYPE_NUMBER, "0.3", "", "bounce: tangential speed lost"), 0, 1),
+        ranged(entry("restitution", FTN_TYPE_NUMBER, "0.2", "", "bounce: fraction of the normal speed kept"), 0, 1),
+        ranged(entry("friction", FTN_TYPE_NUMBER, "0.3", "",
+                     "bounce: Coulomb coefficient (tangential impulse at most friction x normal impulse)"),
+               0, 1000),
         entry("sink", FTN_TYPE_BOOL, "false", "", "water that hits it is drained"),
         ranged(entry("weld_tolerance", FTN_TYPE_NUMBER, "1e-7", "m", "vertices closer than this are merged"), 0, 1),
     });
