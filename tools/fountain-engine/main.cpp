@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
         }
         fountain::StatsFile stats(out);
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
-        fountain::output::FrameWriter writer(sim->output(), out);
+        fountain::output::FrameWriter writer(fountain::effective_output(*sim), out);
 #endif
         int total = frames >= 0 ? frames : sim->frame_count();
         bool tty = isatty(STDERR_FILENO) && !quiet;

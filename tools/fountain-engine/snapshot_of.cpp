@@ -1,5 +1,9 @@
 #include "snapshot_of.hpp"
 
+#if defined(FOUNTAIN_WITH_FRAME_WRITER)
+#include "frame_writer.hpp"
+#endif
+
 namespace fountain {
 
 output::Snapshot snapshot_of(const Simulation& sim) {
@@ -37,6 +41,16 @@ output::Snapshot snapshot_of(const Simulation& sim) {
         }
     }
     return snap;
+}
+
+OutputSettings effective_output(const Simulation& sim) {
+    OutputSettings s = sim.output();
+#if defined(FOUNTAIN_WITH_FRAME_WRITER)
+    if (!s.preview.requested && !output::build_has_preview()) s.preview.enabled = false;
+#else
+    if (!s.preview.requested) s.preview.enabled = false;
+#endif
+    return s;
 }
 
 }  // namespace fountain

@@ -307,7 +307,7 @@ public:
                 throw output::OutputError("cannot create the output folder " + dir.string() + ": " + ec.message());
             stats = std::make_unique<fountain::StatsFile>(dir);
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
-            writer = std::make_unique<output::FrameWriter>(sim_->output(), dir);
+            writer = std::make_unique<output::FrameWriter>(fountain::effective_output(*sim_), dir);
 #endif
         }
         for (int f = 0; f < total; ++f) {

@@ -13,6 +13,7 @@ struct PreviewSettings {
     double eye[3] = {0, 0, 0}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
     double fov = 40;          // vertical, degrees
     bool video = false;       // OUT/preview.mp4 when ffmpeg is installed
+    bool requested = false;   // the scene names `preview` itself (not just the default)
 };
 
 struct SprayVdbSettings {

@@ -356,6 +356,7 @@ void parse_output(SceneDesc& s, YAML::Node root) {
         root["output"] = YAML::Node(YAML::NodeType::Map);
         o = root["output"];
     }
+    const bool preview_named = o.IsMap() && o["preview"].IsDefined();
     output_schema().validate(o, f, "output");
     OutputSettings& out = s.output;
     // Like every path in the scene, relative to the scene's folder.
@@ -402,6 +403,7 @@ void parse_output(SceneDesc& s, YAML::Node root) {
     } else {
         out.spray_vdb.enabled = v.as<bool>();
     }
+    out.preview.requested = preview_named;
     out.particles = o["particles"].as<bool>();
     out.pool_mesh = o["pool_mesh"].as<bool>();
     out.wetmap = o["wetmap"].as<bool>();
