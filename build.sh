@@ -14,7 +14,7 @@ BUILD=${FOUNTAIN_BUILD_DIR:-$ROOT/build}
 JOBS=${FOUNTAIN_JOBS:-$(nproc)}
 
 APT_PACKAGES=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ca-certificates
   libeigen3-dev libbullet-dev libopenvdb-dev libboost-iostreams-dev
   libassimp-dev libosmesa6-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   libfmt-dev nlohmann-json3-dev libpng-dev libtbb-dev libgtest-dev
