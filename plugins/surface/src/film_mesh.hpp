@@ -16,7 +16,9 @@ namespace fountain::surface {
 
 using Vec3 = Eigen::Vector3d;
 
-struct FilmTriangle {
+// 64-byte aligned (192 B, three whole cache lines) so the step's prefetch
+// of a particle's triangle covers the record exactly.
+struct alignas(64) FilmTriangle {
     Vec3 a;       // vertex A
     Vec3 e1, e2;  // B - A, C - A
     Vec3 n;       // unit normal from the winding (the film's outer side)

@@ -42,8 +42,9 @@ StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState&
     double k = c.params->friction * c.wet->friction_factor(c.wet->texel(s.tri, s.u, s.v));
     double x = k * c.dt * adh.inv_mass;
     if (x > 1e-12) {
-        double decay = std::exp(-x);
-        s.vel = s.vel * decay + acc * (c.dt * (-std::expm1(-x) / x));
+        // One expm1 gives both factors: e^{-x} = 1 + expm1(-x) is as exact as exp.
+        double em1 = std::expm1(-x);
+        s.vel = s.vel * (1.0 + em1) + acc * (c.dt * (-em1 / x));
     } else {
         s.vel += acc * c.dt;
     }

@@ -15,9 +15,6 @@ constexpr double kGrad[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}
                                  {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
                                  {1, 1, 0},  {0, -1, 1}, {-1, 1, 0}, {0, -1, -1}};
 
-inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
-inline double lerp(double t, double a, double b) { return a + t * (b - a); }
-
 }  // namespace
 
 GradientNoise::GradientNoise(uint64_t seed) {
@@ -28,33 +25,16 @@ GradientNoise::GradientNoise(uint64_t seed) {
         std::swap(p[i], p[j]);
     }
     for (int i = 0; i < 512; ++i) perm_[i] = p[i & 255];
-}
-
-Eigen::Vector3d GradientNoise::operator()(const Eigen::Vector3d& q) const {
-    double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-    int X = int(int64_t(fx) & 255), Y = int(int64_t(fy) & 255), Z = int(int64_t(fz) & 255);
-    double x = q.x() - fx, y = q.y() - fy, z = q.z() - fz;
-    double u = fade(x), v = fade(y), w = fade(z);
-
-    const uint8_t* P = perm_.data();
-    // Hash of the 8 cell corners, corner bit order (dx, dy, dz).
-    int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
-    int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
-    const int h[8] = {P[AA], P[BA], P[AB], P[BB], P[AA + 1], P[BA + 1], P[AB + 1], P[BB + 1]};
-
-    Eigen::Vector3d out;
-    for (int c = 0; c < 3; ++c) {
-        double g[8];
-        for (int k = 0; k < 8; ++k) {
-            // Each component draws its gradient from a different slot of the table.
-            const double* d = kGrad[P[(h[k] + 85 * c) & 255] & 15];
-            double dx = x - (k & 1), dy = y - ((k >> 1) & 1), dz = z - ((k >> 2) & 1);
-            g[k] = d[0] * dx + d[1] * dy + d[2] * dz;
-        }
-        out[c] = lerp(w, lerp(v, lerp(u, g[0], g[1]), lerp(u, g[2], g[3])),
-                      lerp(v, lerp(u, g[4], g[5]), lerp(u, g[6], g[7])));
-    }
-    return out;
+    // Component c of corner hash h uses gradient kGrad[perm[(h + 85 c) & 255] & 15];
+    // at corner k its term along axis a is +-(offset a - bit a of k).
+    for (int h = 0; h < 256; ++h)
+        for (int k = 0; k < 8; ++k)
+            for (int c = 0; c < 3; ++c) {
+                const double* g = kGrad[perm_[(h + 85 * c) & 255] & 15];
+                int n = 0;
+                for (int a = 0; a < 3; ++a)
+                    if (g[a] != 0) pick_[h][k][2 * c + n++] = uint8_t(a + (g[a] > 0 ? 0 : 3) + 6 * ((k >> a) & 1));
+            }
 }
 
 }  // namespace fountain::surface

@@ -126,8 +126,7 @@ void SurfaceModule::snap(const Vec3& p, FilmState& s) const {
 void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     const size_t n = ps.size();
     wet_->dry(info.dt);
-    wet_texels_.assign(n, FTN_NONE);
-    trail_texels_.assign(n, FTN_NONE);
+    trail_texels_.resize(n);  // every entry is written below
     if (n == 0) {
         ps.set_fate_count(0);
         return;
@@ -141,44 +140,61 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     uint32_t* tri = ps.channel<uint32_t>(kTriangleChannel);
     double* uv = ps.channel<double>(kUvChannel);
     const uint32_t ntri = mesh_->triangle_count();
+    WetMap& wet = *wet_;
+    uint32_t* trail = trail_texels_.data();
 
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kBlock), [&](const tbb::blocked_range<size_t>& r) {
-        Adhesion adh;
-        double adh_mass = -1;  // masses repeat: reuse the cube root
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            // Particles sit on random triangles: fetch a later one's triangle
-            // and trail texel early, so the loop is not bound by memory latency.
-            if (size_t j = i + kPrefetch; j < r.end() && tri[j] < ntri) {
-                __builtin_prefetch(&mesh_->tri(tri[j]));
-                __builtin_prefetch(reinterpret_cast<const char*>(&mesh_->tri(tri[j])) + 64);
-                __builtin_prefetch(&wet_->trail()[wet_->texel(tri[j], uv[2 * j], uv[2 * j + 1])]);
+    // The fates are counted in the same pass (integer sums: exact for any split).
+    const size_t leaving = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, kBlock), size_t(0),
+        [&](const tbb::blocked_range<size_t>& r, size_t left) {
+            Adhesion adh;
+            double adh_mass = -1;  // masses repeat: reuse the cube root
+            for (size_t i = r.begin(); i != r.end(); ++i) {
+                // Particles sit on random triangles: fetch a later one's triangle
+                // and trail texel early, so the loop is not bound by memory latency.
+                if (size_t j = i + kPrefetch; j < r.end() && tri[j] < ntri) {
+                    const char* t = reinterpret_cast<const char*>(&mesh_->tri(tri[j]));
+                    static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
+                    __builtin_prefetch(t);
+                    __builtin_prefetch(t + 64);
+                    __builtin_prefetch(t + 128);
+                    const uint32_t k = wet.texel(tri[j], uv[2 * j], uv[2 * j + 1]);
+                    __builtin_prefetch(&wet.trail()[k]);
+                    __builtin_prefetch(&wet.texels()[k], 1);
+                }
+                Vec3 p0 = load(pos, i);
+                store(prev, i, p0);
+                double m = mass[i];
+                if (!(m > 0) || !std::isfinite(m))
+                    throw sdk::Error("surface: particle " + std::to_string(ps.id() ? ps.id()[i] : i) +
+                                     " has mass " + std::to_string(m) + " (must be positive)");
+                if (m != adh_mass) adh = Adhesion::of(m, params_.adhesion, params_.density), adh_mass = m;
+                FilmState s{tri[i], uv[2 * i], uv[2 * i + 1], load(vel, i)};
+                if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
+                else clamp_uv(s.u, s.v);
+                const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
+                StepResult res = step_particle(c, adh, s);
+                Vec3 p = mesh_->point(s.tri, s.u, s.v);
+                store(pos, i, p);
+                store(vel, i, s.vel);
+                tri[i] = s.tri;
+                uv[2 * i] = s.u;
+                uv[2 * i + 1] = s.v;
+                uint32_t here = FTN_NONE;
+                if (res.fate == FilmFate::Detach) fate[i] = FTN_FATE_PORT(kDetachPort);
+                else if (!inside(p, info.bounds_min, info.bounds_max)) fate[i] = FTN_FATE_CULLED;
+                else here = wet.texel(s.tri, s.u, s.v);
+                // The visible map is not read during the step and every write
+                // stores 1, so it is set here, in any order.
+                if (here != FTN_NONE) wet.set_visible(here);
+                trail[i] = here != texel0 ? texel0 : FTN_NONE;  // moved on: leaves a trail
+                left += fate[i] != FTN_FATE_STAY;
             }
-            Vec3 p0 = load(pos, i);
-            store(prev, i, p0);
-            double m = mass[i];
-            if (!(m > 0) || !std::isfinite(m))
-                throw sdk::Error("surface: particle " + std::to_string(ps.id() ? ps.id()[i] : i) +
-                                 " has mass " + std::to_string(m) + " (must be positive)");
-            if (m != adh_mass) adh = Adhesion::of(m, params_.adhesion, params_.density), adh_mass = m;
-            FilmState s{tri[i], uv[2 * i], uv[2 * i + 1], load(vel, i)};
-            if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
-            else clamp_uv(s.u, s.v);
-            const uint32_t texel0 = wet_->texel(s.tri, s.u, s.v);
-            StepResult res = step_particle(c, adh, s);
-            Vec3 p = mesh_->point(s.tri, s.u, s.v);
-            store(pos, i, p);
-            store(vel, i, s.vel);
-            tri[i] = s.tri;
-            uv[2 * i] = s.u;
-            uv[2 * i + 1] = s.v;
-            if (res.fate == FilmFate::Detach) fate[i] = FTN_FATE_PORT(kDetachPort);
-            else if (!inside(p, info.bounds_min, info.bounds_max)) fate[i] = FTN_FATE_CULLED;
-            else wet_texels_[i] = wet_->texel(s.tri, s.u, s.v);
-            if (wet_texels_[i] != texel0) trail_texels_[i] = texel0;  // moved on: leaves a trail
-        }
-    });
-    wet_->wet(wet_texels_, trail_texels_, mass);
-    ps.set_fate_count(parallel_count(n, [&](size_t i) { return fate[i] != FTN_FATE_STAY; }));
+            return left;
+        },
+        std::plus<size_t>());
+    wet.wet({}, trail_texels_, mass);
+    ps.set_fate_count(leaving);
 }
 
 void SurfaceModule::insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count) {

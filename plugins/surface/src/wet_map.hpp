@@ -18,6 +18,7 @@
 
 #include <fountain/plugin.h>
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -51,6 +52,11 @@ public:
     const std::vector<float>& trail() const { return trail_; }
     std::vector<float>& trail() { return trail_; }
 
+    // Sets one texel of the visible map wet (safe from several threads: all
+    // writers store 1).
+    void set_visible(uint32_t texel) {
+        std::atomic_ref<float>(texels_[texel]).store(1.0f, std::memory_order_relaxed);
+    }
     // One step of drying over all texels (parallel, independent texels).
     void dry(double dt);
     // Sets the listed texels of the visible map wet and feeds the trail
