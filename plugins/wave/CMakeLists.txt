@@ -13,4 +13,12 @@ set_target_properties(fountain_wave_impl PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 
+# The solver's line loops select wet/dry face coefficients without branches;
+# GCC and Clang if-convert (and so vectorise) them only when they may assume
+# no floating-point traps. Values are unchanged (no reassociation, no
+# contraction); only the hot TU gets it.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
+endif()
+
 fountain_add_plugin(fountain_wave SOURCES src/plugin.cpp LINK fountain_wave_impl)

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+
 
 namespace fountain::wave {
 namespace {
@@ -16,16 +18,38 @@ namespace {
 // each step of the recurrence reads contiguous memory (and vectorises).
 constexpr size_t kRows = 8;
 constexpr size_t kCols = 256;
+static_assert(kRows % 2 == 0);
 
 // Both written without branches so the line loops vectorise.
+// Two doubles per vector (GCC/Clang vector extension; SSE2 on x86-64, a
+// pair of scalars elsewhere): element-wise IEEE operations, no reordering.
+typedef double v2d __attribute__((vector_size(16)));
+inline v2d load2(const double* p) {
+    v2d v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
+
+// Depth of water at a node (0 outside the mask; the mask is 0/1).
 inline double depth_of(double h, double b, uint8_t m) { return static_cast<double>(m) * std::max(h - b, 0.0); }
 
-// e across the face between nodes a and b (0 if walled or upstream dry).
+// e across the face between nodes a and b: k (d_a + d_b), or 0 if walled
+// (a node outside the mask) or if the upstream node is dry. The upstream
+// node is the one with the higher surface (if level, the deeper). The
+// selections are 0/1 multipliers of finite values >= 0, so the products are
+// exactly the selected values; without branches the line loops vectorise
+// (GCC needs -fno-trapping-math for it, see CMakeLists.txt).
 inline double face(double k, double ha, double da, uint8_t ma, double hb, double db, uint8_t mb) {
-    // The upstream depth: of the higher surface, the larger of both if level.
-    double up = std::max(ha >= hb ? da : 0.0, hb >= ha ? db : 0.0);
-    double e = up > 0 ? k * (da + db) : 0.0;
+    double up = std::max(da * static_cast<double>(ha >= hb), db * static_cast<double>(hb >= ha));
+    double e = k * (da + db) * static_cast<double>(up > 0);
     return e * static_cast<double>(ma & mb);
+}
+// The same with the masks as 0.0/1.0 (e * ma * mb = e * (ma & mb) exactly).
+inline double face(double k, double ha, double da, double ma, double hb, double db, double mb) {
+    double up = std::max(da * static_cast<double>(ha >= hb), db * static_cast<double>(hb >= ha));
+    double e = k * (da + db) * static_cast<double>(up > 0);
+    return e * ma * mb;
 }
 
 }  // namespace
@@ -33,6 +57,7 @@ inline double face(double k, double ha, double da, uint8_t ma, double hb, double
 Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t> mask, double gravity,
                double level)
     : grid_(grid), g_(gravity), b_(ground.begin(), ground.end()), m_(mask.begin(), mask.end()) {
+    for (uint8_t& m : m_) m = m ? 1 : 0;  // 0/1, as the line loops assume
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
     hp_ = h_;
@@ -54,53 +79,155 @@ void Solver::step(double dt, double tau) {
 }
 
 // Rows: RHS from h(n-1), h(n-2); the result h* overwrites h(n-2) in hp_.
+// Per group of kRows rows, three tight passes over a scratch laid out
+// node-major (`i * kRows + r`), so that every pass vectorises:
+//   1. per row, contiguous in i: depth, the face coefficients e and the RHS;
+//   2. the forward Thomas recurrence, across the kRows rows at once;
+//   3. the back substitution, across the rows at once.
+// Same operations in the same order as a plain per-row Thomas solve, so the
+// result is bit-identical to it.
+namespace {
+
+struct RowArgs {
+    size_t nx, ny;
+    double kx, keep;
+    const double* H;
+    const double* B;
+    const uint8_t* M;
+    double* P;
+    double* scratch;  // (3 kRows + 2) nx
+};
+
+void row_group(const RowArgs& a, size_t g) {
+    const size_t nx = a.nx, ny = a.ny;
+    const double kx = a.kx, keep = a.keep;
+    const double* __restrict H = a.H;
+    const double* __restrict B = a.B;
+    const uint8_t* __restrict M = a.M;
+    double* __restrict P = a.P;
+    double* __restrict E = a.scratch;        // e_{i+1/2} of row r at i * kRows + r
+    double* __restrict Q = E + kRows * nx;   // Thomas q
+    double* __restrict D = Q + kRows * nx;   // RHS, then d' in place
+    double* __restrict dep = D + kRows * nx; // depth along the row being set up
+    double* __restrict open = dep + nx;      // its mask as 0/1
+    const size_t j0 = g * kRows, rows = std::min(kRows, ny - j0);
+    for (size_t r = 0; r < kRows; ++r) {
+        if (r >= rows) {  // padding lines of a short group: identity systems
+            for (size_t i = 0; i < nx; ++i) E[i * kRows + r] = 0, D[i * kRows + r] = 0;
+            continue;
+        }
+        const double* __restrict h = H + (j0 + r) * nx;
+        const double* __restrict b = B + (j0 + r) * nx;
+        const uint8_t* __restrict m = M + (j0 + r) * nx;
+        const double* __restrict p = P + (j0 + r) * nx;
+        for (size_t i = 0; i < nx; ++i) {
+            dep[i] = depth_of(h[i], b[i], m[i]);
+            open[i] = static_cast<double>(m[i]);
+            D[i * kRows + r] = h[i] + keep * (h[i] - p[i]);
+        }
+        for (size_t i = 0; i + 1 < nx; ++i)
+            E[i * kRows + r] = face(kx, h[i], dep[i], open[i], h[i + 1], dep[i + 1], open[i + 1]);
+        E[(nx - 1) * kRows + r] = 0;
+    }
+    // kRows independent recurrences, two per vector.
+    constexpr size_t kV = kRows / 2;
+    v2d qp[kV] = {}, dpp[kV] = {}, el[kV] = {};
+    for (size_t i = 0; i < nx; ++i) {
+        const double* e = E + i * kRows;
+        double* q = Q + i * kRows;
+        double* d = D + i * kRows;
+        for (size_t v = 0; v < kV; ++v) {
+            v2d er = load2(e + 2 * v), rhs = load2(d + 2 * v);
+            v2d mm = 1 / (1 + el[v] + er - el[v] * qp[v]);
+            qp[v] = er * mm;
+            dpp[v] = (rhs + el[v] * dpp[v]) * mm;
+            store2(q + 2 * v, qp[v]);
+            store2(d + 2 * v, dpp[v]);
+            el[v] = er;
+        }
+    }
+    double x[kRows] = {};
+    for (size_t i = nx; i-- > 0;) {
+        const double* __restrict q = Q + i * kRows;
+        const double* __restrict d = D + i * kRows;
+        for (size_t r = 0; r < kRows; ++r) x[r] = d[r] + q[r] * x[r];
+        if (rows == kRows)
+            for (size_t r = 0; r < kRows; ++r) P[(j0 + r) * nx + i] = x[r];
+        else
+            for (size_t r = 0; r < rows; ++r) P[(j0 + r) * nx + i] = x[r];
+    }
+}
+
+struct ColArgs {
+    size_t nx, ny;
+    double ky;
+    const double* H;
+    const double* B;
+    const uint8_t* M;
+    double* P;
+    double* q;  // kCols ny
+};
+
+// One block of up to kCols adjacent columns, top to bottom and back; returns
+// whether a node of the block went below the ground.
+bool column_block(const ColArgs& a, size_t blk) {
+    const size_t nx = a.nx, ny = a.ny;
+    const double ky = a.ky;
+    const double* __restrict H = a.H;
+    const double* __restrict B = a.B;
+    const uint8_t* __restrict M = a.M;
+    double* __restrict P = a.P;
+    double* __restrict q = a.q;
+    size_t i0 = blk * kCols, w = std::min(kCols, nx - i0);
+    alignas(64) double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
+    for (size_t c = 0; c < w; ++c) {
+        el[c] = 0, qp[c] = 0, dpp[c] = 0;
+        dn[c] = depth_of(H[i0 + c], B[i0 + c], M[i0 + c]);
+    }
+    for (size_t j = 0; j < ny; ++j) {
+        const size_t o = j * nx + i0, on = j + 1 < ny ? o + nx : o;  // last row: no face above
+        const double open = j + 1 < ny ? 1.0 : 0.0;
+        double* __restrict qj = q + j * kCols;
+        for (size_t c = 0; c < w; ++c) {
+            double h = H[o + c], d = dn[c];
+            dn[c] = depth_of(H[on + c], B[on + c], M[on + c]);
+            double er = open * face(ky, h, d, M[o + c], H[on + c], dn[c], M[on + c]);
+            double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
+            qp[c] = er * m;
+            dpp[c] = (P[o + c] + el[c] * dpp[c]) * m;
+            qj[c] = qp[c];
+            P[o + c] = dpp[c];
+            el[c] = er;
+        }
+    }
+    alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
+    for (size_t j = ny; j-- > 0;) {
+        const size_t o = j * nx + i0;
+        const double* __restrict qj = q + j * kCols;
+        for (size_t c = 0; c < w; ++c) {
+            x[c] = P[o + c] + qj[c] * x[c];
+            P[o + c] = x[c];
+            double d = (x[c] - B[o + c]) * static_cast<double>(M[o + c]);
+            lowest[c] = d < lowest[c] ? d : lowest[c];
+        }
+    }
+    return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
+}
+
+}  // namespace
+
 void Solver::sweep_rows(double kx, double tau) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    const double* H = h_.data();
-    const double* B = b_.data();
-    const uint8_t* M = m_.data();
-    double* P = hp_.data();
+    RowArgs a{nx, ny, kx, 1 - tau, h_.data(), b_.data(), m_.data(), hp_.data(), nullptr};
     size_t groups = (ny + kRows - 1) / kRows;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, groups, 1),
-        [&](const tbb::blocked_range<size_t>& range) {
+        [this, a](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(2 * kRows * nx);
-            double* q = s.data();
-            double* dp = q + kRows * nx;
-            for (size_t g = range.begin(); g != range.end(); ++g) {
-                size_t j0 = g * kRows, rows = std::min(kRows, ny - j0);
-                double el[kRows], qp[kRows], dpp[kRows], dn[kRows];
-                for (size_t r = 0; r < rows; ++r) {
-                    size_t o = (j0 + r) * nx;
-                    el[r] = 0, qp[r] = 0, dpp[r] = 0;
-                    dn[r] = depth_of(H[o], B[o], M[o]);
-                }
-                for (size_t i = 0; i < nx; ++i) {
-                    for (size_t r = 0; r < rows; ++r) {
-                        size_t c = (j0 + r) * nx + i;
-                        double h = H[c], d = dn[r], er = 0;
-                        if (i + 1 < nx) {
-                            dn[r] = depth_of(H[c + 1], B[c + 1], M[c + 1]);
-                            er = face(kx, h, d, M[c], H[c + 1], dn[r], M[c + 1]);
-                        }
-                        double rhs = h + (1 - tau) * (h - P[c]);
-                        double m = 1 / (1 + el[r] + er - el[r] * qp[r]);
-                        qp[r] = er * m;
-                        dpp[r] = (rhs + el[r] * dpp[r]) * m;
-                        q[i * kRows + r] = qp[r];
-                        dp[i * kRows + r] = dpp[r];
-                        el[r] = er;
-                    }
-                }
-                for (size_t r = 0; r < rows; ++r) {
-                    double x = 0;
-                    for (size_t i = nx; i-- > 0;) {
-                        x = dp[i * kRows + r] + q[i * kRows + r] * x;
-                        P[(j0 + r) * nx + i] = x;
-                    }
-                }
-            }
+            s.resize(std::max(s.size(), (3 * kRows + 2) * a.nx));
+            RowArgs t = a;
+            t.scratch = s.data();
+            for (size_t g = range.begin(); g != range.end(); ++g) row_group(t, g);
         },
         tbb::simple_partitioner());
 }
@@ -108,56 +235,19 @@ void Solver::sweep_rows(double kx, double tau) {
 // Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
 // The forward sweep overwrites the RHS with d' in place, so only q (one
 // double per node of the block) lives in scratch; wide blocks make each
-// visit of a row's memory page do kCols nodes of work.
+// visit of a row's memory page do kCols nodes of work. Each block's loops
+// run over contiguous columns and vectorise.
 void Solver::sweep_columns(double ky) {
-    const size_t nx = grid_.nx, ny = grid_.ny;
-    const double* __restrict H = h_.data();
-    const double* __restrict B = b_.data();
-    const uint8_t* __restrict M = m_.data();
-    double* __restrict P = hp_.data();
+    ColArgs a{grid_.nx, grid_.ny, ky, h_.data(), b_.data(), m_.data(), hp_.data(), nullptr};
     size_t blocks = negative_.size();
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, blocks, 1),
-        [&, H, B, M, P](const tbb::blocked_range<size_t>& range) {
+        [this, a](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), kCols * ny));
-            double* q = s.data();
-            for (size_t blk = range.begin(); blk != range.end(); ++blk) {
-                size_t i0 = blk * kCols, w = std::min(kCols, nx - i0);
-                double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
-                for (size_t c = 0; c < w; ++c) {
-                    el[c] = 0, qp[c] = 0, dpp[c] = 0;
-                    dn[c] = depth_of(H[i0 + c], B[i0 + c], M[i0 + c]);
-                }
-                for (size_t j = 0; j < ny; ++j) {
-                    const size_t o = j * nx + i0, on = j + 1 < ny ? o + nx : o;  // last row: no face above
-                    const double open = j + 1 < ny ? 1.0 : 0.0;
-                    double* qj = q + j * kCols;
-                    for (size_t c = 0; c < w; ++c) {
-                        double h = H[o + c], d = dn[c];
-                        dn[c] = depth_of(H[on + c], B[on + c], M[on + c]);
-                        double er = open * face(ky, h, d, M[o + c], H[on + c], dn[c], M[on + c]);
-                        double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
-                        qp[c] = er * m;
-                        dpp[c] = (P[o + c] + el[c] * dpp[c]) * m;
-                        qj[c] = qp[c];
-                        P[o + c] = dpp[c];
-                        el[c] = er;
-                    }
-                }
-                double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
-                for (size_t j = ny; j-- > 0;) {
-                    const size_t o = j * nx + i0;
-                    const double* qj = q + j * kCols;
-                    for (size_t c = 0; c < w; ++c) {
-                        x[c] = P[o + c] + qj[c] * x[c];
-                        P[o + c] = x[c];
-                        double d = (x[c] - B[o + c]) * static_cast<double>(M[o + c]);
-                        lowest[c] = d < lowest[c] ? d : lowest[c];
-                    }
-                }
-                negative_[blk] = std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
-            }
+            s.resize(std::max(s.size(), kCols * a.ny));
+            ColArgs t = a;
+            t.q = s.data();
+            for (size_t blk = range.begin(); blk != range.end(); ++blk) negative_[blk] = column_block(t, blk);
         },
         tbb::simple_partitioner());
 }
