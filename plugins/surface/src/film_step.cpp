@@ -19,7 +19,7 @@ Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p) {
     return n + prm.roughness_amplitude * (*c.noise)(p / prm.roughness_scale);
 }
 
-StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s) {
+StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
@@ -39,15 +39,21 @@ StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState&
 
     // Friction -k_r v, lowered on wet texels, integrated exactly for a
     // constant acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m.
-    double k = c.params->friction * c.wet->friction_factor(c.wet->texel(s.tri, s.u, s.v));
-    double x = k * c.dt * adh.inv_mass;
-    if (x > 1e-12) {
-        // One expm1 gives both factors: e^{-x} = 1 + expm1(-x) is as exact as exp.
-        double em1 = std::expm1(-x);
-        s.vel = s.vel * (1.0 + em1) + acc * (c.dt * (-em1 / x));
-    } else {
-        s.vel += acc * c.dt;
+    const double factor = c.wet->friction_factor(c.wet->texel(s.tri, s.u, s.v));
+    if (factor != fc.factor || adh.inv_mass != fc.mass) {
+        double k = c.params->friction * factor;
+        double x = k * c.dt * adh.inv_mass;
+        fc.factor = factor, fc.mass = adh.inv_mass;
+        if (x > 1e-12) {
+            // One expm1 gives both factors: e^{-x} = 1 + expm1(-x) is as exact as exp.
+            double em1 = std::expm1(-x);
+            fc.decay = 1.0 + em1, fc.gain = c.dt * (-em1 / x), fc.frictionless = false;
+        } else {
+            fc.frictionless = true;  // v' = v + a dt
+        }
     }
+    if (!fc.frictionless) s.vel = s.vel * fc.decay + acc * fc.gain;
+    else s.vel += acc * c.dt;
 
     EdgeHold hold{adh.accel, adh.radius, c.gravity, c.sharp_cos};
     WalkEnd end = walk(mesh, hold, c.params->max_crossings, c.dt, s, &out.crossings);

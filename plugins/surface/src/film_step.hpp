@@ -18,6 +18,16 @@ struct Adhesion {
     static Adhesion of(double mass, double k_a, double density);
 };
 
+// The friction step's two factors e^{-x} and dt (1 - e^{-x}) / x for the
+// last (mass, friction factor) seen: most texels are fully dry or fully wet,
+// so consecutive particles of one mass mostly share them. Same values as
+// computing them afresh.
+struct FrictionCache {
+    double mass = -1, factor = -1;
+    double decay = 1, gain = 0;
+    bool frictionless = true;
+};
+
 struct StepConstants {
     const FilmMesh* mesh = nullptr;
     const FilmParams* params = nullptr;
@@ -37,8 +47,8 @@ struct StepResult {
 
 // Advances `s` (mass m) by one step. On Detach the state holds where and with
 // which velocity the particle leaves. `adh` is Adhesion::of(m, ...), passed
-// in so callers can reuse it for equal masses.
-StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s);
+// in so callers can reuse it for equal masses; `fc` is the caller's (per thread).
+StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc);
 
 // The roughness-perturbed normal of §2.4 at p (unit normal n when off).
 Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p);

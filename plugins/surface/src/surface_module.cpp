@@ -149,6 +149,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
         [&](const tbb::blocked_range<size_t>& r, size_t left) {
             Adhesion adh;
             double adh_mass = -1;  // masses repeat: reuse the cube root
+            FrictionCache friction;
             for (size_t i = r.begin(); i != r.end(); ++i) {
                 // Particles sit on random triangles: fetch a later one's triangle
                 // and trail texel early, so the loop is not bound by memory latency.
@@ -173,7 +174,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
                 if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
                 else clamp_uv(s.u, s.v);
                 const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
-                StepResult res = step_particle(c, adh, s);
+                StepResult res = step_particle(c, adh, s, friction);
                 Vec3 p = mesh_->point(s.tri, s.u, s.v);
                 store(pos, i, p);
                 store(vel, i, s.vel);
