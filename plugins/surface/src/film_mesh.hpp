@@ -3,6 +3,8 @@
 // the adjacency needed to walk across edges.
 #pragma once
 
+#include "huge_pages.hpp"
+
 #include <fountain/plugin.h>
 
 #include <Eigen/Core>
@@ -59,7 +61,7 @@ public:
 
 private:
     std::string name_;
-    std::vector<FilmTriangle> tris_;
+    std::vector<FilmTriangle, HugePageAllocator<FilmTriangle>> tris_;
     std::vector<double> vertices_;
     std::vector<uint32_t> indices_;
     double mean_edge_ = 0.0;

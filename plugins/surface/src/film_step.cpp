@@ -13,6 +13,24 @@ Adhesion Adhesion::of(double mass, double k_a, double density) {
     return a;
 }
 
+namespace {
+
+// e^{-x} and (1 - e^{-x}) / x (returned in `ratio`) to rounding. The usual
+// per-step x = k dt / m is small: there a Taylor series of the ratio (error
+// below x^8 / 9! < 3e-18 for x < 1/32) replaces the libm call and the division.
+inline double decay_factors(double x, double& ratio) {
+    if (x < 1.0 / 32) {
+        // (1 - e^{-x}) / x = sum_n (-x)^n / (n + 1)!, n = 0..7
+        ratio = 1 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120 - x * (1.0 / 720 - x * (1.0 / 5040 - x * (1.0 / 40320)))))));
+        return 1 - x * ratio;
+    }
+    double em1 = std::expm1(-x);  // e^{-x} = 1 + expm1(-x) is as exact as exp
+    ratio = -em1 / x;
+    return 1.0 + em1;
+}
+
+}  // namespace
+
 Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p) {
     const FilmParams& prm = *c.params;
     if (prm.roughness_amplitude <= 0) return n;
@@ -45,9 +63,9 @@ StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState&
         double x = k * c.dt * adh.inv_mass;
         fc.factor = factor, fc.mass = adh.inv_mass;
         if (x > 1e-12) {
-            // One expm1 gives both factors: e^{-x} = 1 + expm1(-x) is as exact as exp.
-            double em1 = std::expm1(-x);
-            fc.decay = 1.0 + em1, fc.gain = c.dt * (-em1 / x), fc.frictionless = false;
+            fc.decay = decay_factors(x, fc.gain);
+            fc.gain *= c.dt;
+            fc.frictionless = false;
         } else {
             fc.frictionless = true;  // v' = v + a dt
         }

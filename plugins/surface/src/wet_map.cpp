@@ -25,13 +25,13 @@ WetMap::WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate,
 
 namespace {
 
-void scale(std::vector<float>& a, float keep) {
+void scale(WetMap::Layer& a, float keep) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, a.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) a[i] *= keep;
     });
 }
 
-void set_wet(std::vector<float>& a, const std::vector<uint32_t>& list) {
+void set_wet(WetMap::Layer& a, const std::vector<uint32_t>& list) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, list.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i)
             if (list[i] != FTN_NONE) std::atomic_ref<float>(a[list[i]]).store(1.0f, std::memory_order_relaxed);

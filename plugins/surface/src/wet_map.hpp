@@ -16,6 +16,8 @@
 // interact directly.
 #pragma once
 
+#include "huge_pages.hpp"
+
 #include <fountain/plugin.h>
 
 #include <atomic>
@@ -26,6 +28,8 @@ namespace fountain::surface {
 
 class WetMap {
 public:
+    using Layer = std::vector<float, HugePageAllocator<float>>;
+
     // triangle_areas (m^2, one per triangle) and saturation_flow are needed
     // only for the flow-based trail (saturation_flow > 0).
     WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate, double wet_friction_factor,
@@ -33,8 +37,8 @@ public:
 
     uint32_t resolution() const { return res_; }
     uint32_t triangle_count() const { return tris_; }
-    const std::vector<float>& texels() const { return texels_; }
-    std::vector<float>& texels() { return texels_; }
+    const Layer& texels() const { return texels_; }
+    Layer& texels() { return texels_; }
 
     // Index of the texel holding (u, v) of triangle t; (u, v) in the closed triangle.
     uint32_t texel(uint32_t t, double u, double v) const {
@@ -49,8 +53,8 @@ public:
         float w = trail_[texel] < 1.0f ? trail_[texel] : 1.0f;
         return 1.0 - (1.0 - wet_factor_) * double(w);
     }
-    const std::vector<float>& trail() const { return trail_; }
-    std::vector<float>& trail() { return trail_; }
+    const Layer& trail() const { return trail_; }
+    Layer& trail() { return trail_; }
 
     // Sets one texel of the visible map wet (safe from several threads: all
     // writers store 1).
@@ -68,7 +72,7 @@ public:
 private:
     uint32_t tris_, res_;
     double rate_, wet_factor_;
-    std::vector<float> texels_, trail_;
+    Layer texels_, trail_;
     std::vector<double> trail_gain_;  // per triangle: trail added per kg; empty: binary
 };
 
