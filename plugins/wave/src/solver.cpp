@@ -31,8 +31,11 @@ inline v2d load2(const double* p) {
 }
 inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
 
-// Depth of water at a node (0 outside the mask; the mask is 0/1).
-inline double depth_of(double h, double b, uint8_t m) { return static_cast<double>(m) * std::max(h - b, 0.0); }
+// Depth of water at a node as the faces use it: max(h - b, 0), without the
+// mask. face() multiplies by both nodes' masks, so a masked-out node's depth
+// never reaches a nonzero e (e * 0 = 0 for finite values), and for two
+// masked-in nodes this is their depth: the same e as with masked depths.
+inline double raw_depth(double h, double b) { return std::max(h - b, 0.0); }
 
 // e across the face between nodes a and b: k (d_a + d_b), or 0 if walled
 // (a node outside the mask) or if the upstream node is dry. The upstream
@@ -88,32 +91,25 @@ void Solver::step(double dt, double tau) {
 // result is bit-identical to it.
 namespace {
 
-struct RowArgs {
-    size_t nx, ny;
-    double kx, keep;
-    const double* H;
-    const double* B;
-    const uint8_t* M;
-    double* P;
-    double* scratch;  // (3 kRows + 2) nx
-};
-
-void row_group(const RowArgs& a, size_t g) {
-    const size_t nx = a.nx, ny = a.ny;
-    const double kx = a.kx, keep = a.keep;
-    const double* __restrict H = a.H;
-    const double* __restrict B = a.B;
-    const uint8_t* __restrict M = a.M;
-    double* __restrict P = a.P;
-    double* __restrict E = a.scratch;        // e_{i+1/2} of row r at i * kRows + r
-    double* __restrict Q = E + kRows * nx;   // Thomas q
-    double* __restrict D = Q + kRows * nx;   // RHS, then d' in place
-    double* __restrict dep = D + kRows * nx; // depth along the row being set up
-    double* __restrict open = dep + nx;      // its mask as 0/1
+// Restrict-qualified parameters (not locals): GCC then proves the line
+// loops free of aliasing and vectorises them without runtime checks.
+void row_group(size_t nx, size_t ny, double kx, double keep, const double* __restrict H, const double* __restrict B,
+               const uint8_t* __restrict M, double* __restrict P, double* __restrict scratch, size_t g) {
+    const size_t nxp = (nx + 1) & ~size_t(1);  // rows padded to even length
+    double* __restrict E = scratch;         // e_{i+1/2} of row r at r * nxp + i
+    double* __restrict R = E + kRows * nxp;   // RHS of row r at r * nxp + i
+    double* __restrict Q = R + kRows * nxp;   // Thomas q at i * kRows + r
+    double* __restrict D = Q + kRows * nxp;   // Thomas d' at i * kRows + r
+    double* __restrict dep = D + kRows * nxp; // depth along the row being set up
+    double* __restrict open = dep + nxp;      // its mask as 0/1
     const size_t j0 = g * kRows, rows = std::min(kRows, ny - j0);
+    // 1. Per row, contiguous: faces and RHS. A padding node (odd nx) and the
+    // padding rows of a short group are identity systems (e = 0, RHS 0).
     for (size_t r = 0; r < kRows; ++r) {
-        if (r >= rows) {  // padding lines of a short group: identity systems
-            for (size_t i = 0; i < nx; ++i) E[i * kRows + r] = 0, D[i * kRows + r] = 0;
+        double* __restrict er = E + r * nxp;
+        double* __restrict rr = R + r * nxp;
+        if (r >= rows) {
+            for (size_t i = 0; i < nxp; ++i) er[i] = 0, rr[i] = 0;
             continue;
         }
         const double* __restrict h = H + (j0 + r) * nx;
@@ -121,36 +117,47 @@ void row_group(const RowArgs& a, size_t g) {
         const uint8_t* __restrict m = M + (j0 + r) * nx;
         const double* __restrict p = P + (j0 + r) * nx;
         for (size_t i = 0; i < nx; ++i) {
-            dep[i] = depth_of(h[i], b[i], m[i]);
+            dep[i] = raw_depth(h[i], b[i]);
             open[i] = static_cast<double>(m[i]);
-            D[i * kRows + r] = h[i] + keep * (h[i] - p[i]);
+            rr[i] = h[i] + keep * (h[i] - p[i]);
         }
-        for (size_t i = 0; i + 1 < nx; ++i)
-            E[i * kRows + r] = face(kx, h[i], dep[i], open[i], h[i + 1], dep[i + 1], open[i + 1]);
-        E[(nx - 1) * kRows + r] = 0;
+        for (size_t i = 0; i + 1 < nx; ++i) er[i] = face(kx, h[i], dep[i], open[i], h[i + 1], dep[i + 1], open[i + 1]);
+        for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
+        if (nxp > nx) rr[nx] = 0;
     }
-    // kRows independent recurrences, two per vector.
+    // 2. Forward recurrence, rows 2v and 2v + 1 in one vector: a 2x2
+    // transpose of two nodes of the two rows gives both rows at node i and
+    // at node i + 1.
     constexpr size_t kV = kRows / 2;
     v2d qp[kV] = {}, dpp[kV] = {}, el[kV] = {};
-    for (size_t i = 0; i < nx; ++i) {
-        const double* e = E + i * kRows;
-        double* q = Q + i * kRows;
-        double* d = D + i * kRows;
+    for (size_t i = 0; i < nxp; i += 2) {
         for (size_t v = 0; v < kV; ++v) {
-            v2d er = load2(e + 2 * v), rhs = load2(d + 2 * v);
-            v2d mm = 1 / (1 + el[v] + er - el[v] * qp[v]);
-            qp[v] = er * mm;
-            dpp[v] = (rhs + el[v] * dpp[v]) * mm;
-            store2(q + 2 * v, qp[v]);
-            store2(d + 2 * v, dpp[v]);
-            el[v] = er;
+            v2d ea = load2(E + 2 * v * nxp + i), eb = load2(E + (2 * v + 1) * nxp + i);
+            v2d ra = load2(R + 2 * v * nxp + i), rb = load2(R + (2 * v + 1) * nxp + i);
+            v2d e0 = __builtin_shufflevector(ea, eb, 0, 2), e1 = __builtin_shufflevector(ea, eb, 1, 3);
+            v2d r0 = __builtin_shufflevector(ra, rb, 0, 2), r1 = __builtin_shufflevector(ra, rb, 1, 3);
+            v2d mm = 1 / (1 + el[v] + e0 - el[v] * qp[v]);
+            qp[v] = e0 * mm;
+            dpp[v] = (r0 + el[v] * dpp[v]) * mm;
+            store2(Q + i * kRows + 2 * v, qp[v]);
+            store2(D + i * kRows + 2 * v, dpp[v]);
+            el[v] = e0;
+            mm = 1 / (1 + el[v] + e1 - el[v] * qp[v]);
+            qp[v] = e1 * mm;
+            dpp[v] = (r1 + el[v] * dpp[v]) * mm;
+            store2(Q + (i + 1) * kRows + 2 * v, qp[v]);
+            store2(D + (i + 1) * kRows + 2 * v, dpp[v]);
+            el[v] = e1;
         }
     }
+    // 3. Back substitution across the rows (from the padding node: x = 0
+    // there, so node nx - 1 starts from 0 as in a plain solve).
     double x[kRows] = {};
-    for (size_t i = nx; i-- > 0;) {
+    for (size_t i = nxp; i-- > 0;) {
         const double* __restrict q = Q + i * kRows;
         const double* __restrict d = D + i * kRows;
         for (size_t r = 0; r < kRows; ++r) x[r] = d[r] + q[r] * x[r];
+        if (i >= nx) continue;
         if (rows == kRows)
             for (size_t r = 0; r < kRows; ++r) P[(j0 + r) * nx + i] = x[r];
         else
@@ -158,47 +165,58 @@ void row_group(const RowArgs& a, size_t g) {
     }
 }
 
-struct ColArgs {
-    size_t nx, ny;
-    double ky;
-    const double* H;
-    const double* B;
-    const uint8_t* M;
-    double* P;
-    double* q;  // kCols ny
-};
-
 // One block of up to kCols adjacent columns, top to bottom and back; returns
 // whether a node of the block went below the ground.
-bool column_block(const ColArgs& a, size_t blk) {
-    const size_t nx = a.nx, ny = a.ny;
-    const double ky = a.ky;
-    const double* __restrict H = a.H;
-    const double* __restrict B = a.B;
-    const uint8_t* __restrict M = a.M;
-    double* __restrict P = a.P;
-    double* __restrict q = a.q;
+bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
+                  const uint8_t* __restrict M, double* __restrict P, double* __restrict q, size_t blk) {
     size_t i0 = blk * kCols, w = std::min(kCols, nx - i0);
-    alignas(64) double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
+    double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
     for (size_t c = 0; c < w; ++c) {
         el[c] = 0, qp[c] = 0, dpp[c] = 0;
-        dn[c] = depth_of(H[i0 + c], B[i0 + c], M[i0 + c]);
+        dn[c] = raw_depth(H[i0 + c], B[i0 + c]);
     }
-    for (size_t j = 0; j < ny; ++j) {
-        const size_t o = j * nx + i0, on = j + 1 < ny ? o + nx : o;  // last row: no face above
-        const double open = j + 1 < ny ? 1.0 : 0.0;
-        double* __restrict qj = q + j * kCols;
-        for (size_t c = 0; c < w; ++c) {
-            double h = H[o + c], d = dn[c];
-            dn[c] = depth_of(H[on + c], B[on + c], M[on + c]);
-            double er = open * face(ky, h, d, M[o + c], H[on + c], dn[c], M[on + c]);
-            double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
-            qp[c] = er * m;
-            dpp[c] = (P[o + c] + el[c] * dpp[c]) * m;
-            qj[c] = qp[c];
-            P[o + c] = dpp[c];
-            el[c] = er;
-        }
+    // Forward recurrence, two rows per pass over the block so the state
+    // stays in registers between them: row j's face to row j + 1 (none past
+    // the last row), q, and d' over the RHS in P.
+    for (size_t j = 0; j < ny; j += 2) {
+        const size_t o0 = j * nx + i0, o1 = o0 + nx;
+        const bool two = j + 1 < ny;                              // rows j and j + 1
+        const size_t o2 = j + 2 < ny ? o1 + nx : (two ? o1 : o0);  // row above the last one done
+        const double open0 = two ? 1.0 : 0.0, open1 = j + 2 < ny ? 1.0 : 0.0;
+        double* __restrict q0 = q + j * kCols;
+        double* __restrict q1 = q0 + kCols;
+        if (two)
+            for (size_t c = 0; c < w; ++c) {
+                double elc = el[c], qpc = qp[c], dppc = dpp[c];
+                double h0 = H[o0 + c], d0 = dn[c];
+                double h1 = H[o1 + c], d1 = raw_depth(h1, B[o1 + c]);
+                double er = open0 * face(ky, h0, d0, M[o0 + c], h1, d1, M[o1 + c]);
+                double m = 1 / (1 + elc + er - elc * qpc);
+                qpc = er * m;
+                dppc = (P[o0 + c] + elc * dppc) * m;
+                q0[c] = qpc;
+                P[o0 + c] = dppc;
+                elc = er;
+                double h2 = H[o2 + c], d2 = raw_depth(h2, B[o2 + c]);
+                er = open1 * face(ky, h1, d1, M[o1 + c], h2, d2, M[o2 + c]);
+                m = 1 / (1 + elc + er - elc * qpc);
+                qpc = er * m;
+                dppc = (P[o1 + c] + elc * dppc) * m;
+                q1[c] = qpc;
+                P[o1 + c] = dppc;
+                el[c] = er, qp[c] = qpc, dpp[c] = dppc, dn[c] = d2;
+            }
+        else
+            for (size_t c = 0; c < w; ++c) {  // the last row alone: no face above
+                double h0 = H[o0 + c], d0 = dn[c];
+                double er = open0 * face(ky, h0, d0, M[o0 + c], h0, d0, M[o0 + c]);
+                double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
+                qp[c] = er * m;
+                dpp[c] = (P[o0 + c] + el[c] * dpp[c]) * m;
+                q0[c] = qp[c];
+                P[o0 + c] = dpp[c];
+                el[c] = er;
+            }
     }
     alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
     for (size_t j = ny; j-- > 0;) {
@@ -218,16 +236,18 @@ bool column_block(const ColArgs& a, size_t blk) {
 
 void Solver::sweep_rows(double kx, double tau) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    RowArgs a{nx, ny, kx, 1 - tau, h_.data(), b_.data(), m_.data(), hp_.data(), nullptr};
+    const double* H = h_.data();
+    const double* B = b_.data();
+    const uint8_t* M = m_.data();
+    double* P = hp_.data();
+    const double keep = 1 - tau;
     size_t groups = (ny + kRows - 1) / kRows;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, groups, 1),
-        [this, a](const tbb::blocked_range<size_t>& range) {
+        [this, nx, ny, kx, keep, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), (3 * kRows + 2) * a.nx));
-            RowArgs t = a;
-            t.scratch = s.data();
-            for (size_t g = range.begin(); g != range.end(); ++g) row_group(t, g);
+            s.resize(std::max(s.size(), (4 * kRows + 2) * (nx + 1)));
+            for (size_t g = range.begin(); g != range.end(); ++g) row_group(nx, ny, kx, keep, H, B, M, P, s.data(), g);
         },
         tbb::simple_partitioner());
 }
@@ -238,16 +258,19 @@ void Solver::sweep_rows(double kx, double tau) {
 // visit of a row's memory page do kCols nodes of work. Each block's loops
 // run over contiguous columns and vectorise.
 void Solver::sweep_columns(double ky) {
-    ColArgs a{grid_.nx, grid_.ny, ky, h_.data(), b_.data(), m_.data(), hp_.data(), nullptr};
+    const size_t nx = grid_.nx, ny = grid_.ny;
+    const double* H = h_.data();
+    const double* B = b_.data();
+    const uint8_t* M = m_.data();
+    double* P = hp_.data();
     size_t blocks = negative_.size();
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, blocks, 1),
-        [this, a](const tbb::blocked_range<size_t>& range) {
+        [this, nx, ny, ky, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), kCols * a.ny));
-            ColArgs t = a;
-            t.q = s.data();
-            for (size_t blk = range.begin(); blk != range.end(); ++blk) negative_[blk] = column_block(t, blk);
+            s.resize(std::max(s.size(), kCols * ny));
+            for (size_t blk = range.begin(); blk != range.end(); ++blk)
+                negative_[blk] = column_block(nx, ny, ky, H, B, M, P, s.data(), blk);
         },
         tbb::simple_partitioner());
 }
