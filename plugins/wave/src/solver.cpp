@@ -150,18 +150,29 @@ void row_group(size_t nx, size_t ny, double kx, double keep, const double* __res
             el[v] = e1;
         }
     }
-    // 3. Back substitution across the rows (from the padding node: x = 0
-    // there, so node nx - 1 starts from 0 as in a plain solve).
-    double x[kRows] = {};
-    for (size_t i = nxp; i-- > 0;) {
-        const double* __restrict q = Q + i * kRows;
-        const double* __restrict d = D + i * kRows;
-        for (size_t r = 0; r < kRows; ++r) x[r] = d[r] + q[r] * x[r];
-        if (i >= nx) continue;
-        if (rows == kRows)
-            for (size_t r = 0; r < kRows; ++r) P[(j0 + r) * nx + i] = x[r];
-        else
-            for (size_t r = 0; r < rows; ++r) P[(j0 + r) * nx + i] = x[r];
+    // 3. Back substitution, two nodes per step, transposed back so that each
+    // row's pair of results is one contiguous store (from the padding node:
+    // x = 0 there, so node nx - 1 starts from 0 as in a plain solve).
+    v2d x[kV] = {};
+    for (size_t i = nxp; i != 0;) {
+        i -= 2;
+        const bool full = rows == kRows && i + 1 < nx;
+        for (size_t v = 0; v < kV; ++v) {
+            v2d xa = load2(D + (i + 1) * kRows + 2 * v) + load2(Q + (i + 1) * kRows + 2 * v) * x[v];
+            v2d xb = load2(D + i * kRows + 2 * v) + load2(Q + i * kRows + 2 * v) * xa;
+            x[v] = xb;
+            v2d lo = __builtin_shufflevector(xb, xa, 0, 2), hi = __builtin_shufflevector(xb, xa, 1, 3);
+            if (full) {
+                store2(P + (j0 + 2 * v) * nx + i, lo);
+                store2(P + (j0 + 2 * v + 1) * nx + i, hi);
+                continue;
+            }
+            for (size_t k = 0; k < 2; ++k) {
+                if (i + k >= nx) continue;
+                if (2 * v < rows) P[(j0 + 2 * v) * nx + i + k] = lo[k];
+                if (2 * v + 1 < rows) P[(j0 + 2 * v + 1) * nx + i + k] = hi[k];
+            }
+        }
     }
 }
 
