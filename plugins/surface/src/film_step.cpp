@@ -34,10 +34,10 @@ inline double decay_factors(double x, double& ratio) {
 Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p) {
     const FilmParams& prm = *c.params;
     if (prm.roughness_amplitude <= 0) return n;
-    return n + prm.roughness_amplitude * (*c.noise)(p / prm.roughness_scale);
+    return n + prm.roughness_amplitude * (*c.noise)(p * c.inv_roughness_scale);
 }
 
-StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc) {
+StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc, uint32_t texel) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
@@ -57,7 +57,7 @@ StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState&
 
     // Friction -k_r v, lowered on wet texels, integrated exactly for a
     // constant acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m.
-    const double factor = c.wet->friction_factor(c.wet->texel(s.tri, s.u, s.v));
+    const double factor = c.wet->friction_factor(texel);
     if (factor != fc.factor || adh.inv_mass != fc.mass) {
         double k = c.params->friction * factor;
         double x = k * c.dt * adh.inv_mass;

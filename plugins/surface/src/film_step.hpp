@@ -36,6 +36,7 @@ struct StepConstants {
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
     double sharp_cos = 0;
+    double inv_roughness_scale = 0;  // 1 / roughness.scale (a product in the hot loop, not a division)
 };
 
 enum class FilmFate { Stay, Detach };
@@ -47,8 +48,9 @@ struct StepResult {
 
 // Advances `s` (mass m) by one step. On Detach the state holds where and with
 // which velocity the particle leaves. `adh` is Adhesion::of(m, ...), passed
-// in so callers can reuse it for equal masses; `fc` is the caller's (per thread).
-StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc);
+// in so callers can reuse it for equal masses; `fc` is the caller's (per thread);
+// `texel` is c.wet->texel of the particle's start.
+StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc, uint32_t texel);
 
 // The roughness-perturbed normal of §2.4 at p (unit normal n when off).
 Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p);

@@ -111,6 +111,7 @@ StepConstants SurfaceModule::constants(const double gravity[3], double dt) const
     c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
     c.dt = dt;
     c.sharp_cos = sharp_cos_;
+    c.inv_roughness_scale = 1.0 / params_.roughness_scale;
     return c;
 }
 
@@ -174,7 +175,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
                 if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
                 else clamp_uv(s.u, s.v);
                 const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
-                StepResult res = step_particle(c, adh, s, friction);
+                StepResult res = step_particle(c, adh, s, friction, texel0);
                 Vec3 p = mesh_->point(s.tri, s.u, s.v);
                 store(pos, i, p);
                 store(vel, i, s.vel);

@@ -45,7 +45,10 @@ public:
         int a = int(u * res_), b = int(v * res_);
         a = a < 0 ? 0 : (a >= int(res_) ? int(res_) - 1 : a);
         b = b < 0 ? 0 : (b >= int(res_) ? int(res_) - 1 : b);
-        if (a + b >= int(res_)) (a > b ? a : b) -= 1;  // on the diagonal: the used texel beside it
+        // On the diagonal: the used texel beside it (branch-free: it is hit at random).
+        const int over = a + b >= int(res_), a_big = a > b;
+        a -= over & a_big;
+        b -= over & (a_big ^ 1);
         return (t * res_ + uint32_t(b)) * res_ + uint32_t(a);
     }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
