@@ -48,12 +48,6 @@ inline double face(double k, double ha, double da, uint8_t ma, double hb, double
     double e = k * (da + db) * static_cast<double>(up > 0);
     return e * static_cast<double>(ma & mb);
 }
-// The same with the masks as 0.0/1.0 (e * ma * mb = e * (ma & mb) exactly).
-inline double face(double k, double ha, double da, double ma, double hb, double db, double mb) {
-    double up = std::max(da * static_cast<double>(ha >= hb), db * static_cast<double>(hb >= ha));
-    double e = k * (da + db) * static_cast<double>(up > 0);
-    return e * ma * mb;
-}
 
 }  // namespace
 
@@ -100,8 +94,6 @@ void row_group(size_t nx, size_t ny, double kx, double keep, const double* __res
     double* __restrict R = E + kRows * nxp;   // RHS of row r at r * nxp + i
     double* __restrict Q = R + kRows * nxp;   // Thomas q at i * kRows + r
     double* __restrict D = Q + kRows * nxp;   // Thomas d' at i * kRows + r
-    double* __restrict dep = D + kRows * nxp; // depth along the row being set up
-    double* __restrict open = dep + nxp;      // its mask as 0/1
     const size_t j0 = g * kRows, rows = std::min(kRows, ny - j0);
     // 1. Per row, contiguous: faces and RHS. A padding node (odd nx) and the
     // padding rows of a short group are identity systems (e = 0, RHS 0).
@@ -116,12 +108,11 @@ void row_group(size_t nx, size_t ny, double kx, double keep, const double* __res
         const double* __restrict b = B + (j0 + r) * nx;
         const uint8_t* __restrict m = M + (j0 + r) * nx;
         const double* __restrict p = P + (j0 + r) * nx;
-        for (size_t i = 0; i < nx; ++i) {
-            dep[i] = raw_depth(h[i], b[i]);
-            open[i] = static_cast<double>(m[i]);
+        for (size_t i = 0; i + 1 < nx; ++i) {
+            er[i] = face(kx, h[i], raw_depth(h[i], b[i]), m[i], h[i + 1], raw_depth(h[i + 1], b[i + 1]), m[i + 1]);
             rr[i] = h[i] + keep * (h[i] - p[i]);
         }
-        for (size_t i = 0; i + 1 < nx; ++i) er[i] = face(kx, h[i], dep[i], open[i], h[i + 1], dep[i + 1], open[i + 1]);
+        rr[nx - 1] = h[nx - 1] + keep * (h[nx - 1] - p[nx - 1]);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         if (nxp > nx) rr[nx] = 0;
     }
@@ -257,7 +248,7 @@ void Solver::sweep_rows(double kx, double tau) {
         tbb::blocked_range<size_t>(0, groups, 1),
         [this, nx, ny, kx, keep, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), (4 * kRows + 2) * (nx + 1)));
+            s.resize(std::max(s.size(), 4 * kRows * (nx + 1)));
             for (size_t g = range.begin(); g != range.end(); ++g) row_group(nx, ny, kx, keep, H, B, M, P, s.data(), g);
         },
         tbb::simple_partitioner());
