@@ -17,7 +17,12 @@ namespace {
 // go in groups of kRows; columns in blocks of kCols adjacent columns, so
 // each step of the recurrence reads contiguous memory (and vectorises).
 constexpr size_t kRows = 8;
-constexpr size_t kCols = 256;
+constexpr size_t kCols = 512;  // widest column block
+// Column block width: wide blocks visit each row's memory in long runs (the
+// step is memory-bound there), but at least two blocks where the grid
+// allows, for two threads. Each column's arithmetic is the same for any
+// width, so results do not depend on it.
+inline size_t column_width(size_t nx) { return std::clamp<size_t>(((nx + 1) / 2 + 7) / 8 * 8, 256, kCols); }
 static_assert(kRows % 2 == 0);
 
 // Both written without branches so the line loops vectorise.
@@ -58,7 +63,7 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
     hp_ = h_;
-    negative_.assign((grid_.nx + kCols - 1) / kCols, 0);
+    negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
 }
 
 void Solver::set_surface(const double* h) {
@@ -167,11 +172,11 @@ void row_group(size_t nx, size_t ny, double kx, double keep, const double* __res
     }
 }
 
-// One block of up to kCols adjacent columns, top to bottom and back; returns
+// One block of up to column_width(nx) adjacent columns, top to bottom and back; returns
 // whether a node of the block went below the ground.
 bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
                   const uint8_t* __restrict M, double* __restrict P, double* __restrict q, size_t blk) {
-    size_t i0 = blk * kCols, w = std::min(kCols, nx - i0);
+    const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
     for (size_t c = 0; c < w; ++c) {
         el[c] = 0, qp[c] = 0, dpp[c] = 0;
@@ -185,8 +190,8 @@ bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, c
         const bool two = j + 1 < ny;                              // rows j and j + 1
         const size_t o2 = j + 2 < ny ? o1 + nx : (two ? o1 : o0);  // row above the last one done
         const double open0 = two ? 1.0 : 0.0, open1 = j + 2 < ny ? 1.0 : 0.0;
-        double* __restrict q0 = q + j * kCols;
-        double* __restrict q1 = q0 + kCols;
+        double* __restrict q0 = q + j * cw;
+        double* __restrict q1 = q0 + cw;
         if (two)
             for (size_t c = 0; c < w; ++c) {
                 double elc = el[c], qpc = qp[c], dppc = dpp[c];
@@ -223,7 +228,7 @@ bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, c
     alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
     for (size_t j = ny; j-- > 0;) {
         const size_t o = j * nx + i0;
-        const double* __restrict qj = q + j * kCols;
+        const double* __restrict qj = q + j * cw;
         for (size_t c = 0; c < w; ++c) {
             x[c] = P[o + c] + qj[c] * x[c];
             P[o + c] = x[c];
@@ -257,7 +262,7 @@ void Solver::sweep_rows(double kx, double tau) {
 // Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
 // The forward sweep overwrites the RHS with d' in place, so only q (one
 // double per node of the block) lives in scratch; wide blocks make each
-// visit of a row's memory page do kCols nodes of work. Each block's loops
+// visit of a row's memory page do up to kCols nodes of work. Each block's loops
 // run over contiguous columns and vectorise.
 void Solver::sweep_columns(double ky) {
     const size_t nx = grid_.nx, ny = grid_.ny;
@@ -270,7 +275,7 @@ void Solver::sweep_columns(double ky) {
         tbb::blocked_range<size_t>(0, blocks, 1),
         [this, nx, ny, ky, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), kCols * ny));
+            s.resize(std::max(s.size(), column_width(nx) * ny));
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
                 negative_[blk] = column_block(nx, ny, ky, H, B, M, P, s.data(), blk);
         },
