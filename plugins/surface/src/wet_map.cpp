@@ -25,16 +25,13 @@ WetMap::WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate,
 
 namespace {
 
-void scale(WetMap::Layer& a, float keep) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, a.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) a[i] *= keep;
-    });
-}
-
 void set_wet(WetMap::Layer& a, const std::vector<uint32_t>& list) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, list.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i)
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+            // Random texels: fetch a later one's line early.
+            if (size_t j = i + 16; j < r.end() && list[j] != FTN_NONE) __builtin_prefetch(&a[list[j]], 1);
             if (list[i] != FTN_NONE) std::atomic_ref<float>(a[list[i]]).store(1.0f, std::memory_order_relaxed);
+        }
     });
 }
 
@@ -43,8 +40,11 @@ void set_wet(WetMap::Layer& a, const std::vector<uint32_t>& list) {
 void WetMap::dry(double dt) {
     if (rate_ <= 0) return;
     const float keep = float(std::exp(-rate_ * dt));
-    scale(texels_, keep);
-    scale(trail_, keep);
+    // Both layers in one pass (same products).
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, texels_.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) texels_[i] *= keep;
+        for (size_t i = r.begin(); i != r.end(); ++i) trail_[i] *= keep;
+    });
 }
 
 void WetMap::wet(const std::vector<uint32_t>& visible, const std::vector<uint32_t>& trail, const double* mass) {
