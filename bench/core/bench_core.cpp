@@ -18,13 +18,14 @@
 //               particle step, and the host's share of it.
 //   Stats       Simulation::stats() (ledger + per-module masses) at 100k,
 //               which the CLI calls once per frame (every 10 steps).
-//   Store/*     the ParticleStore passes the host runs per step, and a
-//               prototype of a faster compaction (Store_CompactByRuns).
+//   Store/*     the ParticleStore passes the host runs per step, including
+//               the store's removal (Store_Remove).
 //
 //   bench_core --benchmark_counters_tabular=true
 #include "sim/particle_store.hpp"
 #include "sim/simulation.hpp"
 
+#include <algorithm>
 #include <fountain/random.h>
 
 #include <benchmark/benchmark.h>
@@ -248,56 +249,21 @@ void Store_ResetFate(benchmark::State& state) {
     }
 }
 
-// 417 of 100k removed at spread-out indices (the steady-state loss per step).
-void Store_Compact(benchmark::State& state) {
+// 417 of 100k removed at spread-out indices (the steady-state loss per step),
+// as route_exits removes them: holes filled from the end.
+void Store_Remove(benchmark::State& state) {
     auto s = make_store();
-    std::vector<uint8_t> keep(kN + 1000, 1);
     const size_t gone = static_cast<size_t>(kN * kDt / kLifetime);
+    std::vector<size_t> removed;
     for (auto _ : state) {
         state.PauseTiming();
         s.append(kN - s.size());
-        std::fill(keep.begin(), keep.end(), 1);
-        for (size_t j = 0; j < gone; ++j) keep[(j * 7919 * 13) % kN] = 0;
+        removed.clear();
+        for (size_t j = 0; j < gone; ++j) removed.push_back((j * 7919 * 13) % kN);
+        std::sort(removed.begin(), removed.end());
+        removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
         state.ResumeTiming();
-        s.compact(keep.data());
-    }
-}
-
-// What Store_Compact could cost: the same stable compaction done per
-// channel with one memmove per run of kept particles, starting at the first
-// removed index (a prototype on the store's buffers, for comparison only).
-void compact_by_runs(fountain::ParticleStore& s, const uint8_t* keep) {
-    const size_t n = s.size();
-    std::vector<std::pair<size_t, size_t>> runs;  // [begin, end) of kept particles after the first gap
-    size_t i = 0;
-    while (i < n && keep[i]) ++i;
-    const size_t first = i;
-    while (i < n) {
-        while (i < n && !keep[i]) ++i;
-        size_t j = i;
-        while (j < n && keep[j]) ++j;
-        if (j > i) runs.push_back({i, j});
-        i = j;
-    }
-    for (size_t c = 0; c < s.channel_count(); ++c) {
-        const size_t stride = s.channel(c).stride();
-        auto* d = static_cast<std::byte*>(s.data(c));
-        size_t out = first;
-        for (auto [b, e] : runs) {
-            std::memmove(d + out * stride, d + b * stride, (e - b) * stride);
-            out += e - b;
-        }
-    }
-}
-
-void Store_CompactByRuns(benchmark::State& state) {
-    auto s = make_store();
-    std::vector<uint8_t> keep(kN, 1);
-    const size_t gone = static_cast<size_t>(kN * kDt / kLifetime);
-    for (size_t j = 0; j < gone; ++j) keep[(j * 7919 * 13) % kN] = 0;
-    for (auto _ : state) {
-        compact_by_runs(s, keep.data());  // the store keeps its size: the same work every time
-        benchmark::ClobberMemory();
+        s.remove(removed);
     }
 }
 
@@ -315,8 +281,7 @@ BENCHMARK(Host_Entry)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(Spray)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(Stats)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(Store_ResetFate)->Unit(benchmark::kMicrosecond);
-BENCHMARK(Store_Compact)->Unit(benchmark::kMicrosecond);
-BENCHMARK(Store_CompactByRuns)->Unit(benchmark::kMicrosecond);
+BENCHMARK(Store_Remove)->Unit(benchmark::kMicrosecond);
 BENCHMARK(Store_TotalMass)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

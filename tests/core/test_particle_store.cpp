@@ -1,4 +1,4 @@
-// Host-owned particle storage: defaults, compaction order, and old buffers
+// Host-owned particle storage: defaults, removal order, and old buffers
 // kept alive while someone holds them.
 #include "sim/particle_store.hpp"
 
@@ -8,7 +8,7 @@ using namespace fountain;
 
 namespace {
 
-TEST(ParticleStore, AppendFillsDefaultsAndCompactKeepsOrder) {
+TEST(ParticleStore, AppendFillsDefaultsAndRemoveKeepsTheRest) {
     ftn_channel_desc tri{sizeof(ftn_channel_desc), "triangle", FTN_U32, 1, 4294967295.0, ""};
     ParticleStore s({tri});
     size_t first = s.append(5);
@@ -19,12 +19,11 @@ TEST(ParticleStore, AppendFillsDefaultsAndCompactKeepsOrder) {
         s.mass()[i] = double(i);
         s.id()[i] = 10 + i;
     }
-    uint8_t keep[5] = {1, 0, 1, 0, 1};
-    s.compact(keep);
+    s.remove({1, 3});
     ASSERT_EQ(s.size(), 3u);
     EXPECT_EQ(s.id()[0], 10u);
-    EXPECT_EQ(s.id()[1], 12u);
-    EXPECT_EQ(s.id()[2], 14u);
+    EXPECT_EQ(s.id()[1], 14u);  // the last particle filled the first hole
+    EXPECT_EQ(s.id()[2], 12u);
     EXPECT_DOUBLE_EQ(s.total_mass(), 0 + 2 + 4);
 }
 

@@ -86,26 +86,6 @@ size_t ParticleStore::append(size_t n) {
     return first;
 }
 
-void ParticleStore::compact(const uint8_t* keep) {
-    // Move whole runs of kept particles, one memmove per run and channel:
-    // removals are rare and clustered, so this is close to a memcpy.
-    size_t out = 0, i = 0;
-    while (i < size_) {
-        while (i < size_ && !keep[i]) ++i;
-        size_t start = i;
-        while (i < size_ && keep[i]) ++i;
-        size_t run = i - start;
-        if (run == 0) break;
-        if (out != start)
-            for (ChannelBuffer& c : channels_) {
-                size_t st = c.stride();
-                std::memmove(c.data.get() + out * st, c.data.get() + start * st, run * st);
-            }
-        out += run;
-    }
-    size_ = out;
-}
-
 void ParticleStore::remove(const std::vector<size_t>& removed) {
     if (removed.empty()) return;
     size_t end = size_;       // particles at [end, size_) are gone or moved

@@ -63,8 +63,6 @@ public:
     // Remove the particles at the given ascending indices: each hole takes
     // the last particle that stays.
     void remove(const std::vector<size_t>& removed);
-    // Keep the particles whose keep[i] is non-zero, in their order.
-    void compact(const uint8_t* keep);
     void clear() { size_ = 0; }
 
     // A view for the ABI; fate/fate_count/channels point into this store's
