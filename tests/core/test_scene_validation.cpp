@@ -136,3 +136,20 @@ TEST(SceneValidation, OutputDirIsRelativeToTheSceneFile) {
 }
 
 }  // namespace
+
+namespace {
+
+// Whether the scene itself names `preview` (a build without the renderer
+// drops only the default one).
+TEST(SceneValidation, PreviewRequestedOnlyWhenNamed) {
+    auto named = Simulation::load(test::scene("good.yaml"), test::test_options());  // output: {preview: false}
+    EXPECT_TRUE(named->output().preview.requested);
+    EXPECT_FALSE(named->output().preview.enabled);
+    Options o = test::test_options();
+    auto plain = Simulation::from_yaml("fountain: 1\nmodules:\n  air: {type: test_ballistic}\n", "plain.yaml",
+                                       FOUNTAIN_TEST_SCENE_DIR, o);
+    EXPECT_FALSE(plain->output().preview.requested);
+    EXPECT_TRUE(plain->output().preview.enabled);  // the default: previews on
+}
+
+}  // namespace
