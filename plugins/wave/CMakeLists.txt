@@ -18,7 +18,7 @@ set_target_properties(fountain_wave_impl PROPERTIES
 # no floating-point traps. Values are unchanged (no reassociation, no
 # contraction); only the hot TU gets it.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
+  set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off;-Wno-psabi")
 endif()
 
 fountain_add_plugin(fountain_wave SOURCES src/plugin.cpp LINK fountain_wave_impl)

@@ -16,25 +16,16 @@ namespace {
 // so several independent lines are interleaved to keep the FPU busy. Rows
 // go in groups of kRows; columns in blocks of kCols adjacent columns, so
 // each step of the recurrence reads contiguous memory (and vectorises).
-constexpr size_t kRows = 8;
+constexpr size_t kRows = 16;
 constexpr size_t kCols = 512;  // widest column block
 // Column block width: wide blocks visit each row's memory in long runs (the
 // step is memory-bound there), but at least two blocks where the grid
 // allows, for two threads. Each column's arithmetic is the same for any
 // width, so results do not depend on it.
 inline size_t column_width(size_t nx) { return std::clamp<size_t>(((nx + 1) / 2 + 7) / 8 * 8, 256, kCols); }
-static_assert(kRows % 2 == 0);
+static_assert(kRows % 4 == 0);
 
 // Both written without branches so the line loops vectorise.
-// Two doubles per vector (GCC/Clang vector extension; SSE2 on x86-64, a
-// pair of scalars elsewhere): element-wise IEEE operations, no reordering.
-typedef double v2d __attribute__((vector_size(16)));
-inline v2d load2(const double* p) {
-    v2d v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-inline void store2(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
 
 // Depth of water at a node as the faces use it: max(h - b, 0), without the
 // mask. face() multiplies by both nodes' masks, so a masked-out node's depth
@@ -90,18 +81,42 @@ void Solver::step(double dt, double tau) {
 // result is bit-identical to it.
 namespace {
 
+// Four doubles per vector for the row recurrence: 256-bit with AVX, pairs
+// of SSE2 operations in the default build. Element-wise IEEE operations, so
+// every clone gives the same bits.
+typedef double v4d __attribute__((vector_size(32)));
+inline v4d load4(const double* p) {
+    v4d v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+inline void store4(double* p, v4d v) { std::memcpy(p, &v, sizeof v); }
+// 4x4 transpose: rows a..d (four nodes each) to four nodes (four rows each).
+inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
+    v4d ab0 = __builtin_shufflevector(a, b, 0, 4, 2, 6), ab1 = __builtin_shufflevector(a, b, 1, 5, 3, 7);
+    v4d cd0 = __builtin_shufflevector(c, d, 0, 4, 2, 6), cd1 = __builtin_shufflevector(c, d, 1, 5, 3, 7);
+    a = __builtin_shufflevector(ab0, cd0, 0, 1, 4, 5);
+    b = __builtin_shufflevector(ab1, cd1, 0, 1, 4, 5);
+    c = __builtin_shufflevector(ab0, cd0, 2, 3, 6, 7);
+    d = __builtin_shufflevector(ab1, cd1, 2, 3, 6, 7);
+}
+
 // Restrict-qualified parameters (not locals): GCC then proves the line
 // loops free of aliasing and vectorises them without runtime checks.
-void row_group(size_t nx, size_t ny, double kx, double keep, const double* __restrict H, const double* __restrict B,
-               const uint8_t* __restrict M, double* __restrict P, double* __restrict scratch, size_t g) {
-    const size_t nxp = (nx + 1) & ~size_t(1);  // rows padded to even length
+// Cloned for AVX-512 and AVX2 (chosen at load time): wider vectors, more
+// registers, same results.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void row_group(
+    size_t nx, size_t ny, double kx, double keep, const double* __restrict H, const double* __restrict B,
+    const uint8_t* __restrict M, double* __restrict P, double* __restrict scratch, size_t g) {
+    constexpr size_t kV = kRows / 4;             // vectors of four rows
+    const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
     double* __restrict E = scratch;         // e_{i+1/2} of row r at r * nxp + i
     double* __restrict R = E + kRows * nxp;   // RHS of row r at r * nxp + i
     double* __restrict Q = R + kRows * nxp;   // Thomas q at i * kRows + r
     double* __restrict D = Q + kRows * nxp;   // Thomas d' at i * kRows + r
     const size_t j0 = g * kRows, rows = std::min(kRows, ny - j0);
-    // 1. Per row, contiguous: faces and RHS. A padding node (odd nx) and the
-    // padding rows of a short group are identity systems (e = 0, RHS 0).
+    // 1. Per row, contiguous: faces and RHS. Padding nodes and the padding
+    // rows of a short group are identity systems (e = 0, RHS 0).
     for (size_t r = 0; r < kRows; ++r) {
         double* __restrict er = E + r * nxp;
         double* __restrict rr = R + r * nxp;
@@ -119,62 +134,59 @@ void row_group(size_t nx, size_t ny, double kx, double keep, const double* __res
         }
         rr[nx - 1] = h[nx - 1] + keep * (h[nx - 1] - p[nx - 1]);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
-        if (nxp > nx) rr[nx] = 0;
+        for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
-    // 2. Forward recurrence, rows 2v and 2v + 1 in one vector: a 2x2
-    // transpose of two nodes of the two rows gives both rows at node i and
-    // at node i + 1.
-    constexpr size_t kV = kRows / 2;
-    v2d qp[kV] = {}, dpp[kV] = {}, el[kV] = {};
-    for (size_t i = 0; i < nxp; i += 2) {
+    // 2. Forward recurrence on four rows per vector: a 4x4 transpose of four
+    // nodes of four rows gives the four rows at each of the four nodes.
+    v4d qp[kV] = {}, dpp[kV] = {}, el[kV] = {};
+    for (size_t i = 0; i < nxp; i += 4) {
         for (size_t v = 0; v < kV; ++v) {
-            v2d ea = load2(E + 2 * v * nxp + i), eb = load2(E + (2 * v + 1) * nxp + i);
-            v2d ra = load2(R + 2 * v * nxp + i), rb = load2(R + (2 * v + 1) * nxp + i);
-            v2d e0 = __builtin_shufflevector(ea, eb, 0, 2), e1 = __builtin_shufflevector(ea, eb, 1, 3);
-            v2d r0 = __builtin_shufflevector(ra, rb, 0, 2), r1 = __builtin_shufflevector(ra, rb, 1, 3);
-            v2d mm = 1 / (1 + el[v] + e0 - el[v] * qp[v]);
-            qp[v] = e0 * mm;
-            dpp[v] = (r0 + el[v] * dpp[v]) * mm;
-            store2(Q + i * kRows + 2 * v, qp[v]);
-            store2(D + i * kRows + 2 * v, dpp[v]);
-            el[v] = e0;
-            mm = 1 / (1 + el[v] + e1 - el[v] * qp[v]);
-            qp[v] = e1 * mm;
-            dpp[v] = (r1 + el[v] * dpp[v]) * mm;
-            store2(Q + (i + 1) * kRows + 2 * v, qp[v]);
-            store2(D + (i + 1) * kRows + 2 * v, dpp[v]);
-            el[v] = e1;
+            const size_t r0 = 4 * v;
+            v4d e[4] = {load4(E + r0 * nxp + i), load4(E + (r0 + 1) * nxp + i), load4(E + (r0 + 2) * nxp + i),
+                        load4(E + (r0 + 3) * nxp + i)};
+            v4d rh[4] = {load4(R + r0 * nxp + i), load4(R + (r0 + 1) * nxp + i), load4(R + (r0 + 2) * nxp + i),
+                         load4(R + (r0 + 3) * nxp + i)};
+            transpose4(e[0], e[1], e[2], e[3]);
+            transpose4(rh[0], rh[1], rh[2], rh[3]);
+            for (size_t k = 0; k < 4; ++k) {
+                v4d mm = 1 / (1 + el[v] + e[k] - el[v] * qp[v]);
+                qp[v] = e[k] * mm;
+                dpp[v] = (rh[k] + el[v] * dpp[v]) * mm;
+                store4(Q + (i + k) * kRows + r0, qp[v]);
+                store4(D + (i + k) * kRows + r0, dpp[v]);
+                el[v] = e[k];
+            }
         }
     }
-    // 3. Back substitution, two nodes per step, transposed back so that each
-    // row's pair of results is one contiguous store (from the padding node:
-    // x = 0 there, so node nx - 1 starts from 0 as in a plain solve).
-    v2d x[kV] = {};
+    // 3. Back substitution, four nodes per step, transposed back so that each
+    // row's four results are one contiguous store (from the padding: x = 0
+    // past the last node, as in a plain solve).
+    v4d x[kV] = {};
     for (size_t i = nxp; i != 0;) {
-        i -= 2;
-        const bool full = rows == kRows && i + 1 < nx;
+        i -= 4;
+        const bool full = rows == kRows && i + 3 < nx;
         for (size_t v = 0; v < kV; ++v) {
-            v2d xa = load2(D + (i + 1) * kRows + 2 * v) + load2(Q + (i + 1) * kRows + 2 * v) * x[v];
-            v2d xb = load2(D + i * kRows + 2 * v) + load2(Q + i * kRows + 2 * v) * xa;
-            x[v] = xb;
-            v2d lo = __builtin_shufflevector(xb, xa, 0, 2), hi = __builtin_shufflevector(xb, xa, 1, 3);
+            const size_t r0 = 4 * v;
+            v4d xs[4];
+            for (size_t k = 4; k-- > 0;) {
+                x[v] = load4(D + (i + k) * kRows + r0) + load4(Q + (i + k) * kRows + r0) * x[v];
+                xs[k] = x[v];
+            }
+            transpose4(xs[0], xs[1], xs[2], xs[3]);  // now xs[t] = row r0 + t at nodes i..i+3
             if (full) {
-                store2(P + (j0 + 2 * v) * nx + i, lo);
-                store2(P + (j0 + 2 * v + 1) * nx + i, hi);
+                for (size_t t = 0; t < 4; ++t) store4(P + (j0 + r0 + t) * nx + i, xs[t]);
                 continue;
             }
-            for (size_t k = 0; k < 2; ++k) {
-                if (i + k >= nx) continue;
-                if (2 * v < rows) P[(j0 + 2 * v) * nx + i + k] = lo[k];
-                if (2 * v + 1 < rows) P[(j0 + 2 * v + 1) * nx + i + k] = hi[k];
-            }
+            for (size_t t = 0; t < 4; ++t)
+                for (size_t k = 0; k < 4; ++k)
+                    if (r0 + t < rows && i + k < nx) P[(j0 + r0 + t) * nx + i + k] = xs[t][k];
         }
     }
 }
 
 // One block of up to column_width(nx) adjacent columns, top to bottom and back; returns
 // whether a node of the block went below the ground.
-bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
+__attribute__((target_clones("avx512f", "avx2", "default"))) bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
                   const uint8_t* __restrict M, double* __restrict P, double* __restrict q, size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
@@ -253,7 +265,7 @@ void Solver::sweep_rows(double kx, double tau) {
         tbb::blocked_range<size_t>(0, groups, 1),
         [this, nx, ny, kx, keep, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), 4 * kRows * (nx + 1)));
+            s.resize(std::max(s.size(), 4 * kRows * (nx + 3)));
             for (size_t g = range.begin(); g != range.end(); ++g) row_group(nx, ny, kx, keep, H, B, M, P, s.data(), g);
         },
         tbb::simple_partitioner());
