@@ -22,6 +22,10 @@ constexpr size_t kCols = 512;  // widest column block
 // step is memory-bound there), but at least two blocks where the grid
 // allows, for two threads. Each column's arithmetic is the same for any
 // width, so results do not depend on it.
+// Row scratch stride: one cache line more than the padded row, so that the
+// sixteen rows of E and R that the forward pass reads together fall in
+// different L1 sets (at a multiple of 4 KiB they share one and thrash it).
+inline size_t row_stride(size_t nx) { return ((nx + 3) & ~size_t(3)) + 8; }
 inline size_t column_width(size_t nx) { return std::clamp<size_t>(((nx + 1) / 2 + 7) / 8 * 8, 256, kCols); }
 static_assert(kRows % 4 == 0);
 
@@ -110,16 +114,17 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void row_group(
     const uint8_t* __restrict M, double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
-    double* __restrict E = scratch;         // e_{i+1/2} of row r at r * nxp + i
-    double* __restrict R = E + kRows * nxp;   // RHS of row r at r * nxp + i
-    double* __restrict Q = R + kRows * nxp;   // Thomas q at i * kRows + r
-    double* __restrict D = Q + kRows * nxp;   // Thomas d' at i * kRows + r
+    const size_t ls = row_stride(nx);          // scratch row stride, see row_stride()
+    double* __restrict E = scratch;         // e_{i+1/2} of row r at r * ls + i
+    double* __restrict R = E + kRows * ls;    // RHS of row r at r * ls + i
+    double* __restrict Q = R + kRows * ls;    // Thomas q at i * kRows + r
+    double* __restrict D = Q + kRows * nxp;   // Thomas d' at i * kRows + r, then the solution x
     const size_t j0 = g * kRows, rows = std::min(kRows, ny - j0);
     // 1. Per row, contiguous: faces and RHS. Padding nodes and the padding
     // rows of a short group are identity systems (e = 0, RHS 0).
     for (size_t r = 0; r < kRows; ++r) {
-        double* __restrict er = E + r * nxp;
-        double* __restrict rr = R + r * nxp;
+        double* __restrict er = E + r * ls;
+        double* __restrict rr = R + r * ls;
         if (r >= rows) {
             for (size_t i = 0; i < nxp; ++i) er[i] = 0, rr[i] = 0;
             continue;
@@ -142,10 +147,10 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void row_group(
     for (size_t i = 0; i < nxp; i += 4) {
         for (size_t v = 0; v < kV; ++v) {
             const size_t r0 = 4 * v;
-            v4d e[4] = {load4(E + r0 * nxp + i), load4(E + (r0 + 1) * nxp + i), load4(E + (r0 + 2) * nxp + i),
-                        load4(E + (r0 + 3) * nxp + i)};
-            v4d rh[4] = {load4(R + r0 * nxp + i), load4(R + (r0 + 1) * nxp + i), load4(R + (r0 + 2) * nxp + i),
-                         load4(R + (r0 + 3) * nxp + i)};
+            v4d e[4] = {load4(E + r0 * ls + i), load4(E + (r0 + 1) * ls + i), load4(E + (r0 + 2) * ls + i),
+                        load4(E + (r0 + 3) * ls + i)};
+            v4d rh[4] = {load4(R + r0 * ls + i), load4(R + (r0 + 1) * ls + i), load4(R + (r0 + 2) * ls + i),
+                         load4(R + (r0 + 3) * ls + i)};
             transpose4(e[0], e[1], e[2], e[3]);
             transpose4(rh[0], rh[1], rh[2], rh[3]);
             for (size_t k = 0; k < 4; ++k) {
@@ -158,22 +163,24 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void row_group(
             }
         }
     }
-    // 3. Back substitution, four nodes per step, transposed back so that each
-    // row's four results are one contiguous store (from the padding: x = 0
-    // past the last node, as in a plain solve).
+    // 3. Back substitution across the rows at once, the solution over d'
+    // (from the padding: x = 0 past the last node, as in a plain solve).
     v4d x[kV] = {};
-    for (size_t i = nxp; i != 0;) {
-        i -= 4;
-        const bool full = rows == kRows && i + 3 < nx;
+    for (size_t i = nxp; i-- > 0;)
         for (size_t v = 0; v < kV; ++v) {
-            const size_t r0 = 4 * v;
-            v4d xs[4];
-            for (size_t k = 4; k-- > 0;) {
-                x[v] = load4(D + (i + k) * kRows + r0) + load4(Q + (i + k) * kRows + r0) * x[v];
-                xs[k] = x[v];
-            }
-            transpose4(xs[0], xs[1], xs[2], xs[3]);  // now xs[t] = row r0 + t at nodes i..i+3
-            if (full) {
+            x[v] = load4(D + i * kRows + 4 * v) + load4(Q + i * kRows + 4 * v) * x[v];
+            store4(D + i * kRows + 4 * v, x[v]);
+        }
+    // 4. Out to the rows, four at a time (four write streams, not sixteen
+    // lines of one cache set), transposed back to contiguous stores.
+    for (size_t v = 0; v < kV; ++v) {
+        const size_t r0 = 4 * v;
+        if (r0 >= rows) break;
+        for (size_t i = 0; i < nxp; i += 4) {
+            v4d xs[4] = {load4(D + i * kRows + r0), load4(D + (i + 1) * kRows + r0), load4(D + (i + 2) * kRows + r0),
+                         load4(D + (i + 3) * kRows + r0)};
+            transpose4(xs[0], xs[1], xs[2], xs[3]);  // xs[t] = row r0 + t at nodes i..i+3
+            if (r0 + 4 <= rows && i + 4 <= nx) {
                 for (size_t t = 0; t < 4; ++t) store4(P + (j0 + r0 + t) * nx + i, xs[t]);
                 continue;
             }
@@ -265,7 +272,7 @@ void Solver::sweep_rows(double kx, double tau) {
         tbb::blocked_range<size_t>(0, groups, 1),
         [this, nx, ny, kx, keep, H, B, M, P](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), 4 * kRows * (nx + 3)));
+            s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
             for (size_t g = range.begin(); g != range.end(); ++g) row_group(nx, ny, kx, keep, H, B, M, P, s.data(), g);
         },
         tbb::simple_partitioner());
