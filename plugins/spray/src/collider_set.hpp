@@ -60,11 +60,21 @@ public:
     const std::string& name(size_t i) const { return entries_[i]->name; }
     const Material& material(size_t i) const { return entries_[i]->material; }
     const OccupancyGrid& grid(size_t i) const { return entries_[i]->grid; }
+    // The union of the colliders' bounds (empty: lo > hi, when there are none).
+    const Eigen::Vector3d& lo() const { return lo_; }
+    const Eigen::Vector3d& hi() const { return hi_; }
+
+    // Whether the segment a->b's bounds meet the union of the colliders'
+    // bounds: the first, cheapest test, which most free flight fails.
+    bool near_bounds(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+        return !((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any());
+    }
 
     // Broad phase: false when the segment a->b cannot touch any collider.
     bool may_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        if (!near_bounds(a, b)) return false;
         const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
-        if ((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any()) return false;
         for (const auto& e : entries_)
             if (e->grid.may_touch(lo, hi)) return true;
         return false;

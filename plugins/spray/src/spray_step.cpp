@@ -1,5 +1,7 @@
 #include "spray_step.hpp"
 
+#include "free_flight.hpp"
+
 #include <fountain/plugin.h>
 
 #include <tbb/blocked_range.h>
@@ -108,47 +110,74 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
     }
 }
 
+void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c) const {
+    double* xp = a.position + 3 * i;
+    double* vp = a.velocity + 3 * i;
+    Vec3 x(xp[0], xp[1], xp[2]), v(vp[0], vp[1], vp[2]);
+    a.position_prev[3 * i] = x[0];
+    a.position_prev[3 * i + 1] = x[1];
+    a.position_prev[3 * i + 2] = x[2];
+    // NaN and inf survive the sum; one test covers all seven values.
+    if (!std::isfinite(x.sum() + v.sum() + a.mass[i])) {
+        c.bad = std::min(c.bad, i);
+        return;
+    }
+    uint32_t fate = advance(x, v, sp.dt, sp.gravity, c.casts, c.hits);
+    a.age[i] += sp.dt;
+    if (fate == FTN_FATE_DRAINED) {
+        ++c.drained;
+    } else if (outside(x, sp)) {
+        fate = FTN_FATE_CULLED;
+        ++c.bounds;
+    } else if (sp.max_age > 0.0 && a.age[i] > sp.max_age) {
+        fate = FTN_FATE_CULLED;
+        ++c.age;
+    }
+    if (fate != FTN_FATE_STAY) a.fate[i] = fate;
+    xp[0] = x[0], xp[1] = x[1], xp[2] = x[2];
+    vp[0] = v[0], vp[1] = v[1], vp[2] = v[2];
+}
+
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
+    const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
+    const FreeFlight4 fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
     const size_t grain = 4096;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, a.count, grain),
         [&](const tbb::blocked_range<size_t>& r) {
-            size_t n_drained = 0, n_bounds = 0, n_age = 0, n_casts = 0, n_hits = 0, bad = StepTally::none;
-            for (size_t i = r.begin(); i != r.end(); ++i) {
-                double* xp = a.position + 3 * i;
-                double* vp = a.velocity + 3 * i;
-                Vec3 x(xp[0], xp[1], xp[2]), v(vp[0], vp[1], vp[2]);
-                a.position_prev[3 * i] = x[0];
-                a.position_prev[3 * i + 1] = x[1];
-                a.position_prev[3 * i + 2] = x[2];
-                // NaN and inf survive the sum; one test covers all seven values.
-                if (!std::isfinite(x.sum() + v.sum() + a.mass[i])) {
-                    bad = std::min(bad, i);
-                    continue;
+            Counts c;
+            size_t i = r.begin();
+            // Without drag, four at a time through the vectorised flight;
+            // those near a collider (or not finite) take the full path.
+            for (; !drag && i + 4 <= r.end(); i += 4) {
+                double v_old[12];
+                const unsigned m = fly(a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i);
+                for (size_t p = 0; p < 4; ++p) {
+                    const size_t k = i + p;
+                    if (m >> p & 1u) {
+                        for (int d = 0; d < 3; ++d) {
+                            a.position[3 * k + d] = a.position_prev[3 * k + d];
+                            a.velocity[3 * k + d] = v_old[3 * p + d];
+                        }
+                        step_one(sp, a, k, c);
+                        continue;
+                    }
+                    a.age[k] += sp.dt;
+                    if (sp.max_age > 0.0 && a.age[k] > sp.max_age) {
+                        a.fate[k] = FTN_FATE_CULLED;
+                        ++c.age;
+                    }
                 }
-                uint32_t fate = advance(x, v, sp.dt, sp.gravity, n_casts, n_hits);
-                a.age[i] += sp.dt;
-                if (fate == FTN_FATE_DRAINED) {
-                    ++n_drained;
-                } else if (outside(x, sp)) {
-                    fate = FTN_FATE_CULLED;
-                    ++n_bounds;
-                } else if (sp.max_age > 0.0 && a.age[i] > sp.max_age) {
-                    fate = FTN_FATE_CULLED;
-                    ++n_age;
-                }
-                if (fate != FTN_FATE_STAY) a.fate[i] = fate;
-                xp[0] = x[0], xp[1] = x[1], xp[2] = x[2];
-                vp[0] = v[0], vp[1] = v[1], vp[2] = v[2];
             }
-            drained += n_drained;
-            culled_bounds += n_bounds;
-            culled_age += n_age;
-            casts += n_casts;
-            hits += n_hits;
+            for (; i < r.end(); ++i) step_one(sp, a, i, c);
+            drained += c.drained;
+            culled_bounds += c.bounds;
+            culled_age += c.age;
+            casts += c.casts;
+            hits += c.hits;
             size_t cur = first_bad.load();
-            while (bad < cur && !first_bad.compare_exchange_weak(cur, bad)) {
+            while (c.bad < cur && !first_bad.compare_exchange_weak(cur, c.bad)) {
             }
         },
         tbb::simple_partitioner());

@@ -58,6 +58,12 @@ public:
     uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits) const;
 
 private:
+    struct Counts {
+        size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, bad = StepTally::none;
+    };
+    // The full path of particle i: finite check, advance(), fates.
+    void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c) const;
+
     const ColliderSet& colliders_;
     CollisionParams p_;
 };
