@@ -1,6 +1,7 @@
 // Surface film step throughput: 100k and 1M particles on a 10,000-triangle
 // torus, gravity + friction + roughness on, about one edge crossing every
-// 10 steps, on 1 and 2 threads. Driven through the C descriptor (film_harness).
+// 10 steps, on 1 and 2 threads. Driven through the C descriptor (film_harness),
+// which, like the host, compacts the particle arrays only when some leave.
 //   build-surface/bin/bench_surface
 #include "film_harness.hpp"
 #include "geometry/primitives.hpp"
@@ -37,10 +38,16 @@ void BM_SurfaceStep(benchmark::State& state) {
     std::vector<uint32_t> before(count);
     size_t crossed = 0, steps = 0;
     for (auto _ : state) {
+        // The crossing count is the benchmark's own bookkeeping (two serial
+        // passes over the triangles): kept out of the timed step.
+        state.PauseTiming();
         for (size_t i = 0; i < count; ++i) before[i] = film.triangle(i);
+        state.ResumeTiming();
         film.step();
+        state.PauseTiming();
         ++steps;
         for (size_t i = 0; i < count; ++i) crossed += film.triangle(i) != before[i];
+        state.ResumeTiming();
     }
     state.SetItemsProcessed(int64_t(steps * count));
     state.counters["steps_per_crossing"] = double(steps * count) / double(crossed ? crossed : 1);

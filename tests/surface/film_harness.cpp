@@ -88,9 +88,15 @@ void Film::step() {
     char err[512] = "";
     if (desc_->step(instance_, &info, &p, err, sizeof err) != FTN_OK)
         throw std::runtime_error(std::string("step failed: ") + err);
-    // Compact: move leavers out, in order (as the host does).
+    ++step_;
+    time_ += dt_;
+    // Compact: move leavers out, in order. As the host does, nothing is
+    // scanned when the module reports no fates, and particles before the
+    // first leaver stay where they are.
+    if (last_fate_count_ == 0) return;
     size_t w = 0;
-    for (size_t i = 0; i < mass_.size(); ++i) {
+    while (w < mass_.size() && fate_[w] == 0) ++w;
+    for (size_t i = w; i < mass_.size(); ++i) {
         if (fate_[i] != 0) {
             left_.push_back({id_[i], fate_[i], position(i), velocity(i), mass_[i]});
             continue;
@@ -109,8 +115,6 @@ void Film::step() {
     }
     pos_.resize(3 * w), vel_.resize(3 * w), prev_.resize(3 * w), uv_.resize(2 * w);
     mass_.resize(w), id_.resize(w), tri_.resize(w), fate_.resize(w);
-    ++step_;
-    time_ += dt_;
 }
 
 void Film::clear() {
