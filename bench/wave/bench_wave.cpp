@@ -45,6 +45,8 @@ BENCHMARK(BM_WaveStep)
 
 // a[i] = b[i] + s c[i] over n^2 doubles: 24 bytes per element (STREAM
 // counts no write-allocate). Blocks of 64 Ki elements across TBB threads.
+// 1024^2 and 2048^2 are the grids' own working sets (they fit this
+// machine's 480 MiB L3); 8192^2 (1.5 GiB) measures main memory.
 void BM_Triad(benchmark::State& state) {
     const size_t n = static_cast<size_t>(state.range(0)), cells = n * n;
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(1)));
@@ -60,7 +62,7 @@ void BM_Triad(benchmark::State& state) {
     state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * cells * 24));
 }
 BENCHMARK(BM_Triad)
-    ->ArgsProduct({{1024, 2048}, {1, 2}})
+    ->ArgsProduct({{1024, 2048, 8192}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
