@@ -33,6 +33,36 @@ TEST(Registry, DefaultWiringFollowsPortPeers) {
     EXPECT_EQ(names, (std::vector<std::string>{"upper->lower", "upper->pool", "lower->upper", "lower->pool"}));
 }
 
+// create() hears which geometry the targets of its transitions own, through
+// exit ports as through entry ports (the wave's overflow needs the film's
+// mesh); the test module refuses to be created if the list is not as stated.
+TEST(Registry, CreateIsHandedTheGeometryOfEveryTarget) {
+    const std::string scene = R"(
+fountain: 1
+simulation: {dt: 0.01, frame_rate: 10, duration: 1}
+geometry:
+  floor: {mesh: ../data/tri.obj}
+modules:
+  upper: {type: test_ballistic, expect_handover: floor}
+  lower: {type: test_ballistic, geometry: floor, expect_handover: LOWER}
+transitions:
+  - {from: upper, to: lower, on: out}
+  - {from: lower, to: upper, on: out}
+)";
+    auto with = [&](const std::string& lower) {
+        std::string s = scene;
+        s.replace(s.find("LOWER"), 5, lower);
+        return s;
+    };
+    EXPECT_NO_THROW(make(with("'-'")));  // lower's target owns nothing
+    try {
+        make(with("floor"));
+        FAIL() << "lower was handed geometry its target does not own";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("handed over geometries '', expected 'floor'"), std::string::npos) << e.what();
+    }
+}
+
 TEST(Registry, ExitHandOverMovesParticlesWithIdsAndSharedChannels) {
     auto sim = make(kTwoStage);
     for (int i = 0; i < 50; ++i) sim->step();

@@ -3,6 +3,7 @@
 #include <fountain/module.hpp>
 
 #include <cmath>
+#include <string>
 
 namespace {
 
@@ -26,14 +27,23 @@ struct Ballistic {
             Param::vector("extra.offset", 2, "[0, 0]", "m", "two numbers"),
             Param::make("extra.offset[]", FTN_TYPE_NUMBER, ""),
             Param::string("label", "a free string").defaults("none"),
+            Param::string("geometry", "a geometry this module owns (hand-over tests)").defaults("none"),
+            Param::string("expect_handover", "comma-separated geometry names create() must be handed, "
+                                             "'-' for none, 'any' to skip the check")
+                .defaults("any"),
         };
         i.channels = {{"age", FTN_F64, 1, 0.0, "seconds since insertion"}};
         i.ports = {{"out", FTN_PORT_EXIT, "test_ballistic", "below exit_height"}};
         return i;
     }
 
-    Ballistic(const fountain::sdk::Host& host, const ftn_create_info&) {
+    Ballistic(const fountain::sdk::Host& host, const ftn_create_info& info) {
         if (host.boolean("fail_create")) throw fountain::sdk::Error("intentional failure at " + host.where("fail_create"));
+        std::string expected = host.string("expect_handover"), got;
+        for (uint32_t k = 0; k < info.handover_geometry_count; ++k)
+            got += (k ? "," : "") + std::string(info.handover_geometries[k]);
+        if (expected != "any" && (expected == "-" ? std::string() : expected) != got)
+            throw fountain::sdk::Error("handed over geometries '" + got + "', expected '" + expected + "'");
         exit_height = host.number("exit_height");
         frozen = host.boolean("frozen");
     }
