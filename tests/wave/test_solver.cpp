@@ -1,6 +1,7 @@
 // The Kass-Miller solver against numbers: wave speed sqrt(g d), volume
 // conservation, reflection at a masked wall (against the mirror image),
-// wet/dry without negative depth, thread-count independence.
+// wet/dry without negative depth, thread-count independence, and the
+// vectorised kernels against a plain Thomas solve, bit for bit.
 #include "solver.hpp"
 
 #include <gtest/gtest.h>
@@ -155,6 +156,83 @@ TEST(Solver, BitIdenticalForOneAndTwoThreads) {
     };
     std::vector<double> one = run(1), two = run(2);
     EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(double)), 0);
+}
+
+// The solver's vectorised, cloned kernels (AVX-512, AVX2 or baseline, as
+// the CPU allows) against a plain per-line Thomas solve written directly
+// from the equations: the same IEEE operations in the same order, so the
+// same bits, on odd sizes (padding), with a mask (walls) and a ground that
+// varies. All wet, so the negative-depth fix (tested above) stays out.
+std::vector<double> plain_step(const Grid& g, const std::vector<double>& h, const std::vector<double>& hp,
+                               const std::vector<double>& b, const std::vector<uint8_t>& m, double dt, double tau) {
+    auto e = [](double k, double ha, double hb, double ba, double bb, uint8_t ma, uint8_t mb) {
+        double da = std::max(ha - ba, 0.0), db = std::max(hb - bb, 0.0);
+        double up = std::max(ha >= hb ? da : 0.0, hb >= ha ? db : 0.0);  // the upstream node's depth
+        return up > 0 && ma && mb ? k * (da + db) : 0.0;
+    };
+    // Solves -e[i-1] x[i-1] + (1 + e[i-1] + e[i]) x[i] - e[i] x[i+1] = r[i].
+    auto thomas = [](const std::vector<double>& ef, std::vector<double> r) {
+        size_t n = r.size();
+        std::vector<double> q(n);
+        double el = 0, qp = 0, dp = 0;
+        for (size_t i = 0; i < n; ++i) {
+            double mm = 1 / (1 + el + ef[i] - el * qp);
+            qp = q[i] = ef[i] * mm;
+            dp = r[i] = (r[i] + el * dp) * mm;
+            el = ef[i];
+        }
+        for (size_t i = n - 1; i-- > 0;) r[i] = r[i] + q[i] * r[i + 1];  // the last node keeps x = d'
+        return r;
+    };
+    const size_t nx = g.nx, ny = g.ny;
+    const double kx = kG * dt * dt / (2 * g.dx * g.dx), ky = kG * dt * dt / (2 * g.dy * g.dy);
+    std::vector<double> star(g.cells()), out(g.cells());
+    for (size_t j = 0; j < ny; ++j) {
+        std::vector<double> ef(nx, 0.0), r(nx);
+        for (size_t i = 0; i < nx; ++i) {
+            size_t c = j * nx + i;
+            if (i + 1 < nx) ef[i] = e(kx, h[c], h[c + 1], b[c], b[c + 1], m[c], m[c + 1]);
+            r[i] = h[c] + (1 - tau) * (h[c] - hp[c]);
+        }
+        std::vector<double> x = thomas(ef, r);
+        for (size_t i = 0; i < nx; ++i) star[j * nx + i] = x[i];
+    }
+    for (size_t i = 0; i < nx; ++i) {
+        std::vector<double> ef(ny, 0.0), r(ny);
+        for (size_t j = 0; j < ny; ++j) {
+            size_t c = j * nx + i;
+            if (j + 1 < ny) ef[j] = e(ky, h[c], h[c + nx], b[c], b[c + nx], m[c], m[c + nx]);
+            r[j] = star[c];
+        }
+        std::vector<double> x = thomas(ef, r);
+        for (size_t j = 0; j < ny; ++j) out[j * nx + i] = x[j];
+    }
+    return out;
+}
+
+TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
+    for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}}) {
+        Grid g = make_grid(nx, ny, 0.02);
+        std::vector<double> b(g.cells());
+        std::vector<uint8_t> m(g.cells());
+        for (size_t c = 0; c < b.size(); ++c) {
+            double x = g.x(c % nx) / g.x(nx - 1), y = g.y(c / nx) / g.y(ny - 1);
+            b[c] = 0.05 * x + 0.02 * std::sin(9 * y);
+            m[c] = (x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5) < 0.2;  // a round basin
+        }
+        Solver s(g, b, m, kG, 0.3);
+        set_bump(s, 0.3, [&](double x, double y) { return gaussian(x, y, g.x(nx / 3), g.y(ny / 2), 0.03, 0.1); });
+        std::vector<double> h(s.height(), s.height() + g.cells()), hp = h;
+        for (int k = 0; k < 20; ++k) {
+            std::vector<double> next = plain_step(g, h, hp, b, m, 0.01, 0.02);
+            for (size_t c = 0; c < next.size(); ++c)
+                if (!m[c]) next[c] = b[c];  // outside the mask: identity rows keep the ground
+            hp = h, h = next;
+            s.step(0.01, 0.02);
+        }
+        ASSERT_EQ(s.refilled(), 0u);
+        EXPECT_EQ(std::memcmp(h.data(), s.height(), h.size() * sizeof(double)), 0) << nx << " x " << ny;
+    }
 }
 
 }  // namespace
