@@ -1,6 +1,7 @@
 # The spray plugin: physics in a static library (linked by the plugin, the
 # tests and the benchmark), the plugin itself only exports the entry.
 add_library(fountain_spray_impl STATIC
+  src/cell_slab.cpp       # per-cell bound of the mesh's pieces
   src/occupancy_grid.cpp  # broad phase cells per collider
   src/collider_set.cpp    # Bullet world, BVH shapes, segment casts
   src/spray_config.cpp    # parameter schema and reading

@@ -74,15 +74,16 @@ public:
     // Broad phase: false when the segment a->b cannot touch any collider.
     bool may_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
         if (!near_bounds(a, b)) return false;
-        const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
         for (const auto& e : entries_)
-            if (e->grid.may_touch(lo, hi)) return true;
+            if (e->grid.may_touch(a, b)) return true;
         return false;
     }
 
     // The first hit along a->b (strict crossing of a triangle's plane), or
-    // false. Thread-safe.
-    bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit) const;
+    // false. Only colliders whose broad phase lets the segment through are
+    // queried; `queries`, if given, is increased by their number.
+    // Thread-safe.
+    bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit, size_t* queries = nullptr) const;
 
 private:
     struct Entry {

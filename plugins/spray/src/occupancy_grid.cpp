@@ -13,68 +13,159 @@ using V3 = Eigen::Vector3d;
 
 V3 vertex(const ftn_mesh& m, uint32_t v) { return {m.vertices[3 * v], m.vertices[3 * v + 1], m.vertices[3 * v + 2]}; }
 
-// Separating-axis test: does triangle (a, b, c), given relative to a box's
-// centre, overlap the box of half-size h? Axes: the box's three, the
-// triangle's normal and the nine edge-axis cross products.
-bool triangle_overlaps_box(const V3& a, const V3& b, const V3& c, const V3& h) {
-    const V3 e[3] = {b - a, c - b, a - c};
-    for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) {
-            V3 axis = V3::Zero();
-            axis[(k + 1) % 3] = -e[i][(k + 2) % 3];  // unit_k x e_i
-            axis[(k + 2) % 3] = e[i][(k + 1) % 3];
-            const double pa = axis.dot(a), pb = axis.dot(b), pc = axis.dot(c);
-            const double r = h.dot(axis.cwiseAbs());
-            if (std::min({pa, pb, pc}) > r || std::max({pa, pb, pc}) < -r) return false;
-        }
-    const V3 n = e[0].cross(e[1]);
-    return std::abs(n.dot(a)) <= h.dot(n.cwiseAbs());  // the box axes were checked by the caller's AABB walk
-}
+// How much larger than the mesh's triangles the grid takes them: Bullet
+// accepts hits with barycentric coordinates down to -1e-4 (scale 1 + 3e-4).
+constexpr double kEnlarge = 1e-3;
 
 }  // namespace
 
 OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
-    lo_ = Eigen::Vector3d::Constant(INFINITY);
-    hi_ = Eigen::Vector3d::Constant(-INFINITY);
-    for (uint32_t v = 0; v < mesh.vertex_count; ++v) {
-        lo_ = lo_.cwiseMin(vertex(mesh, v));
-        hi_ = hi_.cwiseMax(vertex(mesh, v));
+    // The triangles, enlarged about their centroids.
+    const uint32_t nt = mesh.triangle_count;
+    std::vector<V3> tri(size_t(3) * nt);
+    for (uint32_t t = 0; t < nt; ++t) {
+        V3 p[3];
+        for (int k = 0; k < 3; ++k) p[k] = vertex(mesh, mesh.triangles[3 * t + k]);
+        const V3 g = (p[0] + p[1] + p[2]) / 3.0;
+        for (int k = 0; k < 3; ++k) tri[3 * t + k] = g + (1.0 + kEnlarge) * (p[k] - g);
+    }
+    lo_ = V3::Constant(INFINITY);
+    hi_ = V3::Constant(-INFINITY);
+    for (const V3& p : tri) {
+        lo_ = lo_.cwiseMin(p);
+        hi_ = hi_.cwiseMax(p);
     }
     const double extent = (hi_ - lo_).maxCoeff();
     // Inflate so that points on the surface are never lost to rounding.
-    const double margin = 1e-6 * extent + 1e-9;
-    lo_.array() -= margin;
-    hi_.array() += margin;
-    const Eigen::Vector3d size = hi_ - lo_;
-    double cell = size.maxCoeff() / 512.0;
-    while ((size / cell).array().ceil().prod() > double(max_total)) cell *= 1.25;
-    inv_cell_ = 1.0 / cell;
+    margin_ = 1e-6 * extent + 1e-9;
+    lo_.array() -= margin_;
+    hi_.array() += margin_;
+    const V3 size = hi_ - lo_;
+    cell_ = size.maxCoeff() / 512.0;
+    while ((size / cell_).array().ceil().prod() > double(max_total)) cell_ *= 1.25;
+    inv_cell_ = 1.0 / cell_;
     for (int a = 0; a < 3; ++a) n_[a] = std::max(int(std::ceil(size[a] * inv_cell_)), 1);
     const size_t total = size_t(n_.x()) * n_.y() * n_.z();
-    bits_.assign((total + 63) / 64, 0);
-    // Inflated half-size of a cell for the overlap test.
-    const V3 half = V3::Constant(0.5 * cell + margin);
 
-    for (uint32_t t = 0; t < mesh.triangle_count; ++t) {
-        const V3 a = vertex(mesh, mesh.triangles[3 * t]), b = vertex(mesh, mesh.triangles[3 * t + 1]),
-                 c = vertex(mesh, mesh.triangles[3 * t + 2]);
-        const V3 tlo = a.cwiseMin(b).cwiseMin(c).array() - margin, thi = a.cwiseMax(b).cwiseMax(c).array() + margin;
-        const Eigen::Array3i c0 = cell_of(tlo), c1 = cell_of(thi);
+    auto cell_box = [&](size_t id, V3& blo, V3& bhi) {
+        const int i = int(id % n_.x()), j = int(id / n_.x() % n_.y()), k = int(id / n_.x() / n_.y());
+        blo = corner(i, j, k).array() - margin_;
+        bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
+    };
+    const double slab_margin = 1e-9 * extent + 1e-12;  // rounding is ~1e-16 of the coordinates
+    // The slab of some of the triangles' pieces in cell `id`, along n.
+    auto measure = [&](size_t id, const V3& n, const uint32_t* t, size_t count) {
+        V3 blo, bhi;
+        cell_box(id, blo, bhi);
+        CellSlabBuilder slab(n, 0.5 * (blo + bhi));
+        for (size_t p = 0; p < count; ++p)
+            slab.add(clip_to_box(tri[3 * t[p]], tri[3 * t[p] + 1], tri[3 * t[p] + 2], blo, bhi));
+        return slab.finish(slab_margin);
+    };
+    auto normal = [&](uint32_t t) {
+        const V3 cr = (tri[3 * t + 1] - tri[3 * t]).cross(tri[3 * t + 2] - tri[3 * t]);
+        const double len = cr.norm();
+        return len > 0 && std::isfinite(len) ? V3(cr / len) : V3(0, 0, 1);
+    };
+
+    // (cell, triangle) for every triangle piece inside an inflated cell.
+    std::vector<uint64_t> pairs;
+    for (uint32_t t = 0; t < nt; ++t) {
+        const V3 &a = tri[3 * t], &b = tri[3 * t + 1], &c = tri[3 * t + 2];
+        const V3 n = normal(t);
+        const Eigen::Array3i c0 = cell_of(a.cwiseMin(b).cwiseMin(c).array() - margin_),
+                             c1 = cell_of(a.cwiseMax(b).cwiseMax(c).array() + margin_);
         for (int k = c0.z(); k <= c1.z(); ++k)
             for (int j = c0.y(); j <= c1.y(); ++j)
                 for (int i = c0.x(); i <= c1.x(); ++i) {
-                    const size_t id = index(i, j, k);
-                    if (marked(id)) continue;
-                    const V3 centre = lo_ + (Eigen::Array3d(i, j, k) + 0.5).matrix() * cell;
-                    if (triangle_overlaps_box(a - centre, b - centre, c - centre, half)) mark(id);
+                    V3 blo, bhi;
+                    cell_box(index(i, j, k), blo, bhi);
+                    // Cheap rejection first: the box lies off the triangle's plane.
+                    const V3 centre = 0.5 * (blo + bhi), half = 0.5 * (bhi - blo);
+                    if (std::abs(n.dot(centre - a)) > half.dot(n.cwiseAbs()) * (1 + 1e-9) + slab_margin) continue;
+                    if (clip_to_box(a, b, c, blo, bhi).size > 0) pairs.push_back(uint64_t(index(i, j, k)) << 32 | t);
                 }
+    }
+    std::sort(pairs.begin(), pairs.end());
+
+    // Per marked cell: a slab per piece, each along its triangle's normal
+    // (as thin as rounding allows); a cell with more pieces than that gets
+    // one slab along their mean normal (signs aligned, weighted by area).
+    bits_.assign((total + 63) / 64, 0);
+    std::vector<uint32_t> group;
+    for (size_t g = 0; g < pairs.size();) {
+        const size_t id = size_t(pairs[g] >> 32);
+        group.clear();
+        for (; g < pairs.size() && size_t(pairs[g] >> 32) == id; ++g) group.push_back(uint32_t(pairs[g]));
+        first_.push_back(uint32_t(slabs_.size()));
+        if (group.size() <= kSlabsPerCell) {
+            for (uint32_t t : group) slabs_.push_back(measure(id, normal(t), &t, 1));
+        } else {
+            V3 n = V3::Zero();
+            const V3 ref = normal(group[0]);
+            for (uint32_t t : group) {
+                const V3 cr = (tri[3 * t + 1] - tri[3 * t]).cross(tri[3 * t + 2] - tri[3 * t]);
+                n += ref.dot(cr) >= 0 ? cr : -cr;
+            }
+            const double len = n.norm();
+            slabs_.push_back(measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, group.data(), group.size()));
+        }
+        bits_[id >> 6] |= uint64_t(1) << (id & 63);
+    }
+    first_.push_back(uint32_t(slabs_.size()));
+    rank_.resize(bits_.size());
+    uint32_t below = 0;
+    for (size_t w = 0; w < bits_.size(); ++w) {
+        rank_[w] = below;
+        below += uint32_t(__builtin_popcountll(bits_[w]));
     }
 }
 
-size_t OccupancyGrid::marked_cells() const {
-    size_t n = 0;
-    for (uint64_t w : bits_) n += size_t(__builtin_popcountll(w));
-    return n;
+bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
+    const V3 lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+    if ((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any()) return false;
+    const Eigen::Array3i c0 = cell_of(lo), c1 = cell_of(hi);
+    // A long segment (bounds over many cells) only asks for a marked cell:
+    // the slab test pays for short segments, which meet few cells.
+    if ((c1 - c0 + 1).prod() > kMaxSlabCells) {
+        for (int k = c0.z(); k <= c1.z(); ++k)
+            for (int j = c0.y(); j <= c1.y(); ++j)
+                for (int i = c0.x(); i <= c1.x(); ++i)
+                    if (marked(index(i, j, k))) return true;
+        return false;
+    }
+    const V3 d = b - a;
+    const V3 inv_d = d.cwiseInverse();  // inf on an axis the segment does not move along
+    for (int k = c0.z(); k <= c1.z(); ++k)
+        for (int j = c0.y(); j <= c1.y(); ++j)
+            for (int i = c0.x(); i <= c1.x(); ++i) {
+                const size_t id = index(i, j, k);
+                if (!marked(id)) continue;
+                // The part a + t d, t in [t0, t1], of the segment inside the
+                // inflated cell.
+                const V3 blo = corner(i, j, k).array() - margin_, bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
+                double t0 = 0.0, t1 = 1.0;
+                for (int x = 0; x < 3; ++x) {
+                    if (d[x] == 0.0) {
+                        if (a[x] < blo[x] || a[x] > bhi[x]) t1 = -1.0;
+                        continue;
+                    }
+                    const double ta = (blo[x] - a[x]) * inv_d[x], tb = (bhi[x] - a[x]) * inv_d[x];
+                    t0 = std::max(t0, std::min(ta, tb));
+                    t1 = std::min(t1, std::max(ta, tb));
+                }
+                if (t0 > t1) continue;
+                // Does that part meet one of the cell's slabs?
+                const size_t r = rank(id);
+                const V3 centre = 0.5 * (blo + bhi), p0 = a + t0 * d - centre, p1 = a + t1 * d - centre;
+                for (uint32_t q = first_[r]; q < first_[r + 1]; ++q) {
+                    const CellSlab& s = slabs_[q];
+                    const V3 n = s.normal();
+                    const double s0 = n.dot(p0), s1 = n.dot(p1);
+                    if (std::max(s0, s1) >= double(s.lo) && std::min(s0, s1) <= double(s.hi)) return true;
+                }
+            }
+    return false;
 }
 
 }  // namespace fountain::spray

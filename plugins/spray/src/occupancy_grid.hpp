@@ -1,10 +1,19 @@
-// A grid of cells over one collider mesh, marking the cells a triangle passes
-// through (separating-axis test of triangle against cell, Akenine-Moller
-// 2001, cells slightly inflated so rounding never drops one). It is the broad
-// phase in front of the Bullet ray cast: a segment whose bounding box covers
-// no marked cell cannot hit the mesh, so free flight, and flight close over a
-// surface, cost a few comparisons instead of a BVH walk.
+// A grid of cells over one collider mesh: the broad phase in front of the
+// Bullet query. A cell is marked if a triangle passes through it, and a
+// marked cell keeps a thin slab around the mesh's pieces inside it
+// (cell_slab.hpp). A segment can reach the mesh only through a marked cell
+// it crosses, and only if the part of it inside that cell meets the slab; a
+// segment that passes no such cell cannot hit the mesh, so free flight, and
+// flight or rest just off a surface, cost a few comparisons instead of a
+// BVH walk.
+//
+// Conservative for Bullet's own test: triangles are taken slightly enlarged
+// (Bullet's ray-triangle test accepts barycentric coordinates down to -1e-4,
+// i.e. the triangle scaled by 1 + 3e-4 about its centroid; we use 1e-3), and
+// cells slightly inflated, so rounding never drops a hit Bullet would report.
 #pragma once
+
+#include "cell_slab.hpp"
 
 #include <fountain/plugin.h>
 
@@ -21,36 +30,39 @@ public:
     // exceed `max_total` cells (one bit each).
     explicit OccupancyGrid(const ftn_mesh& mesh, size_t max_total = size_t(1) << 21);
 
-    // Whether the box [lo, hi] may touch a triangle (conservative).
-    bool may_touch(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
-        if ((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any()) return false;
-        const Eigen::Array3i a = cell_of(lo), b = cell_of(hi);
-        for (int k = a.z(); k <= b.z(); ++k)
-            for (int j = a.y(); j <= b.y(); ++j)
-                for (int i = a.x(); i <= b.x(); ++i)
-                    if (marked(index(i, j, k))) return true;
-        return false;
-    }
+    // Whether the segment a->b may touch a triangle (conservative).
+    bool may_touch(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 
     const Eigen::Vector3d& lo() const { return lo_; }
     const Eigen::Vector3d& hi() const { return hi_; }
     Eigen::Array3i resolution() const { return n_; }
-    double cell() const { return 1.0 / inv_cell_; }
-    size_t marked_cells() const;
+    double cell() const { return cell_; }
+    size_t marked_cells() const { return first_.size() - 1; }
 
 private:
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
         Eigen::Array3i c = ((p - lo_).array() * inv_cell_).floor().cast<int>();
         return c.max(0).min(n_ - 1);
     }
+    Eigen::Vector3d corner(int i, int j, int k) const { return lo_ + Eigen::Vector3d(i, j, k) * cell_; }
     size_t index(int i, int j, int k) const { return (size_t(k) * n_.y() + j) * n_.x() + i; }
     bool marked(size_t c) const { return (bits_[c >> 6] >> (c & 63)) & 1u; }
-    void mark(size_t c) { bits_[c >> 6] |= uint64_t(1) << (c & 63); }
+    // Rank of marked cell c among the marked cells.
+    size_t rank(size_t c) const {
+        const uint64_t below = bits_[c >> 6] & ((uint64_t(1) << (c & 63)) - 1);
+        return rank_[c >> 6] + size_t(__builtin_popcountll(below));
+    }
 
-    Eigen::Vector3d lo_, hi_;  // the mesh's bounds, slightly inflated
-    double inv_cell_ = 1.0;
+    static constexpr size_t kSlabsPerCell = 4;  // more pieces than this share one slab
+    static constexpr int kMaxSlabCells = 64;    // segments whose bounds cover more cells skip the slabs
+    Eigen::Vector3d lo_, hi_;  // the (enlarged) mesh's bounds, slightly inflated
+    double cell_ = 1.0, inv_cell_ = 1.0;
+    double margin_ = 0.0;  // cell inflation: far above rounding, far below a cell
     Eigen::Array3i n_{1, 1, 1};
-    std::vector<uint64_t> bits_;  // one bit per cell: small enough to stay in cache
+    std::vector<uint64_t> bits_;   // one bit per cell: small enough to stay in cache
+    std::vector<uint32_t> rank_;   // marked cells before each 64-bit word
+    std::vector<uint32_t> first_;  // per marked cell (by rank), its first slab; one more at the end
+    std::vector<CellSlab> slabs_;  // in cell order
 };
 
 }  // namespace fountain::spray

@@ -6,6 +6,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -56,9 +57,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
         const Flight flight(x, v, g_eff, p_.drag);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        const bool near = colliders_.may_hit(x, x1);
-        casts += near;
-        if (!near || !colliders_.first_hit(x, x1, hit)) {
+        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts)) {
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
@@ -142,7 +141,11 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
     const FreeFlight4 fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
-    const size_t grain = 4096;
+    // Blocks of equal size, four per thread (at least 1024 particles): a
+    // short step is not left waiting for one thread's odd remainder. The
+    // split does not change any result (particles are independent).
+    const size_t threads = size_t(std::max(tbb::this_task_arena::max_concurrency(), 1));
+    const size_t grain = std::max<size_t>(1024, (a.count + 4 * threads - 1) / (4 * threads));
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, a.count, grain),
         [&](const tbb::blocked_range<size_t>& r) {

@@ -42,7 +42,7 @@ struct StepTally {
     size_t drained = 0;
     size_t culled_bounds = 0;
     size_t culled_age = 0;
-    size_t casts = 0;         // segments that passed the broad phase and went to Bullet
+    size_t casts = 0;         // Bullet queries: segments that passed a collider's broad phase
     size_t hits = 0;          // collisions resolved (bounces and drains)
     size_t first_bad = none;  // lowest index with a non-finite state (left unchanged)
     size_t fates() const { return drained + culled_bounds + culled_age; }

@@ -1,0 +1,54 @@
+// The bound the broad phase keeps for mesh pieces in a grid cell: a slab
+// {p : lo <= n.(p - c) <= hi} (c the cell's centre) that holds them. Along a
+// piece's own triangle normal the slab is its plane, as thin as rounding
+// allows, so a segment that stays on one side of it within the cell cannot
+// touch that piece: a particle resting a micrometre above a face, or flying
+// a centimetre over it, skips Bullet.
+//
+// Conservative by construction: the slab is the exact range of n.(q - c)
+// over the vertices of the pieces (triangles clipped to the inflated cell),
+// for whatever n (any direction gives a valid slab), widened by a margin and
+// rounded outwards to float.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+
+namespace fountain::spray {
+
+struct CellSlab {
+    float n[3];     // unit normal, exactly as used when the slab was measured
+    float lo, hi;   // range of n.(p - centre), margin included
+
+    Eigen::Vector3d normal() const { return {double(n[0]), double(n[1]), double(n[2])}; }
+};
+
+// A convex polygon in 3D: a triangle clipped by axis-aligned planes has at
+// most 3 + 6 vertices.
+struct Polygon {
+    Eigen::Vector3d v[9];
+    int size = 0;
+};
+
+// The part of triangle (a, b, c) inside the box [lo, hi] (Sutherland-Hodgman
+// against the six faces); empty (size 0) if they do not meet.
+Polygon clip_to_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                    const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+
+// Accumulates the pieces of one cell and measures its slab.
+class CellSlabBuilder {
+public:
+    // The normal is fixed first (rounded to float); pieces are then added.
+    CellSlabBuilder(const Eigen::Vector3d& normal, const Eigen::Vector3d& centre);
+    void add(const Polygon& piece);
+    // The slab widened by `margin` (and by float rounding, outwards).
+    CellSlab finish(double margin) const;
+
+private:
+    CellSlab slab_{};
+    Eigen::Vector3d n_, centre_;
+    double lo_, hi_;
+};
+
+}  // namespace fountain::spray
