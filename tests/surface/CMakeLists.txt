@@ -12,3 +12,5 @@ foreach(name incline fold closed_surfaces adhesion edge_flyoff wet_map impact in
   target_link_libraries(test_surface_${name} PRIVATE surface_test_support GTest::gtest_main)
   gtest_discover_tests(test_surface_${name} DISCOVERY_TIMEOUT 30)
 endforeach()
+# Compares the noise on AVX lanes (see plugins/surface/CMakeLists.txt on -Wpsabi).
+set_source_files_properties(test_gradient_noise.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)

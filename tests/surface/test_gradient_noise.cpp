@@ -35,3 +35,24 @@ TEST(GradientNoise, SmoothBoundedAndCentred) {
     EXPECT_LE(max_abs, 1.5);
     EXPECT_LT(max_jump, 1e-3);  // gradient bounded: Lipschitz
 }
+
+namespace {
+
+// The step evaluates the noise on AVX lanes where the CPU has AVX2: it must
+// give the scalar-pair values bit for bit, so results match on every machine.
+__attribute__((target("avx2"))) Vector3d wide(const GradientNoise& n, const Vector3d& p) {
+    return n.eval<fountain::surface::lanes::Wide>(p);
+}
+
+}  // namespace
+
+TEST(GradientNoise, WideLanesGiveTheSameBits) {
+    if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2 on this CPU";
+    GradientNoise n(7);
+    for (int i = 0; i < 100000; ++i) {
+        Vector3d p(60 * ftn_random_uniform(3, 0, i, 0, 0) - 30, 60 * ftn_random_uniform(3, 0, i, 0, 1) - 30,
+                   60 * ftn_random_uniform(3, 0, i, 0, 2) - 30);
+        if (i % 5 == 0) p = p.array().round();  // lattice points and cell faces
+        ASSERT_EQ(wide(n, p), n(p)) << p.transpose();
+    }
+}

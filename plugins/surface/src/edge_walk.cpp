@@ -25,24 +25,11 @@ inline Vec3 vertex(const FilmTriangle& f, int k) { return k == 0 ? f.a : (k == 1
 
 }  // namespace
 
-WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s,
-             uint32_t* crossings) {
+WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s) {
     uint32_t crossed = 0;
-    {  // Most moves end inside the triangle: no need for the speed or direction.
-        const FilmTriangle& f = mesh.tri(s.tri);
-        double u2 = s.u + dt * s.vel.dot(f.b1), v2 = s.v + dt * s.vel.dot(f.b2);
-        if (u2 >= 0 && v2 >= 0 && u2 + v2 <= 1) {
-            s.u = u2, s.v = v2;
-            if (crossings) *crossings = 0;
-            return WalkEnd::Stay;
-        }
-    }
     double speed = s.vel.norm();
     double len = speed * dt;
-    if (!(len > 0)) {
-        if (crossings) *crossings = 0;
-        return WalkEnd::Stay;
-    }
+    if (!(len > 0)) return WalkEnd::Stay;
     Vec3 dir = s.vel / speed;
     int entry = -1;  // edge we just came through: never an exit right away
     WalkEnd end = WalkEnd::Stay;
@@ -126,7 +113,6 @@ WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings,
         if (!(len > 0)) break;
     }
     s.vel = dir * speed;
-    if (crossings) *crossings = crossed;
     return end;
 }
 

@@ -27,12 +27,29 @@ enum class WalkEnd {
     FallOff,  // reached an open edge: leaves at the crossing point
 };
 
-// Moves `s` by dt * s.vel along the surface. On FlyOff / FallOff, (tri, u, v)
+// Moves `s` by dt * s.vel along the surface, when the move leaves the
+// triangle (the general case; see walk()). On FlyOff / FallOff, (tri, u, v)
 // is the crossing point on the last triangle and vel the velocity it leaves
 // with. At most `max_crossings` edges are crossed; a particle that reaches
 // the bound stops at its last crossing point (still on the surface).
-// `crossings`, if given, receives the number of edges crossed.
-WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s,
-             uint32_t* crossings = nullptr);
+WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s);
+
+// Moves `s` by dt * s.vel along the surface. Inline because most moves end
+// inside their triangle: that case needs neither the speed nor the direction.
+inline WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s) {
+    const FilmTriangle& f = mesh.tri(s.tri);
+    double u2 = s.u + dt * s.vel.dot(f.b1), v2 = s.v + dt * s.vel.dot(f.b2);
+    if (u2 >= 0 && v2 >= 0 && u2 + v2 <= 1) {
+        s.u = u2, s.v = v2;
+        return WalkEnd::Stay;
+    }
+    // Through a copy: the caller's state then need not live in memory (a
+    // reference would put it there, and loading its velocity back after
+    // scalar stores stalls on store forwarding).
+    FilmState t = s;
+    WalkEnd end = walk_across(mesh, hold, max_crossings, dt, t);
+    s = t;
+    return end;
+}
 
 }  // namespace fountain::surface

@@ -2,18 +2,38 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 namespace fountain::surface {
 
-Adhesion Adhesion::of(double mass, double k_a, double density) {
-    Adhesion a;
-    a.radius = std::cbrt(3.0 * mass / (4.0 * std::numbers::pi * density));
-    a.accel = k_a * std::numbers::pi * a.radius * a.radius / mass;
-    a.inv_mass = 1.0 / mass;
-    return a;
-}
-
 namespace {
+
+constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
+
+// Particle radius r = cbrt(3 m / (4 pi rho)) and the adhesion limit
+// k_a pi r^2 / m (m/s^2) that pull-off accelerations are compared with.
+struct Adhesion {
+    double radius = 0;
+    double accel = 0;
+    double inv_mass = 0;
+    static Adhesion of(double mass, double k_a, double density) {
+        Adhesion a;
+        a.radius = std::cbrt(3.0 * mass / (4.0 * std::numbers::pi * density));
+        a.accel = k_a * std::numbers::pi * a.radius * a.radius / mass;
+        a.inv_mass = 1.0 / mass;
+        return a;
+    }
+};
+
+// The friction step's two factors e^{-x} and dt (1 - e^{-x}) / x for the
+// last (mass, friction factor) seen: most texels are fully dry or fully wet,
+// so consecutive particles of one mass mostly share them. Same values as
+// computing them afresh.
+struct FrictionCache {
+    double mass = -1, factor = -1;
+    double decay = 1, gain = 0;
+    bool frictionless = true;
+};
 
 // e^{-x} and (1 - e^{-x}) / x (returned in `ratio`) to rounding. The usual
 // per-step x = k dt / m is small: there a Taylor series of the ratio (error
@@ -29,29 +49,32 @@ inline double decay_factors(double x, double& ratio) {
     return 1.0 + em1;
 }
 
-}  // namespace
+inline Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
+inline void store(double* a, size_t i, const Vec3& v) { a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z(); }
 
-Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p) {
-    const FilmParams& prm = *c.params;
-    if (prm.roughness_amplitude <= 0) return n;
-    return n + prm.roughness_amplitude * (*c.noise)(p * c.inv_roughness_scale);
+inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+    for (int k = 0; k < 3; ++k)
+        if (!(p[k] >= lo[k] && p[k] <= hi[k])) return false;
+    return true;
 }
 
-StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc, uint32_t texel) {
+// One particle's step (mass 1 / adh.inv_mass, start texel `texel`): adhesion,
+// velocity, walk. Returns false if it leaves through the detach port; the
+// state then holds where and with which velocity. V: the noise's lane type.
+template <class V>
+[[gnu::always_inline]] inline bool step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s,
+                                                 FrictionCache& fc, uint32_t texel) {
     const FilmMesh& mesh = *c.mesh;
-    const FilmTriangle& f = mesh.tri(s.tri);
-    const Vec3& n = f.n;
-    StepResult out;
+    const Vec3& n = mesh.tri(s.tri).n;
 
     // §2.5: gravity pulling away from the outer side beyond what adhesion holds.
     s.vel -= s.vel.dot(n) * n;  // keep the velocity tangential against rounding
-    if (c.gravity.dot(n) > adh.accel) {
-        out.fate = FilmFate::Detach;
-        return out;
-    }
+    if (c.gravity.dot(n) > adh.accel) return false;
 
-    // §2.1: tangential gravity for the (rough) normal, then onto the true plane.
-    Vec3 np = rough_normal(c, n, mesh.point(s.tri, s.u, s.v));
+    // §2.1: tangential gravity for the (rough) normal (§2.4), then onto the true plane.
+    const double amplitude = c.params->roughness_amplitude;
+    Vec3 np = n;
+    if (amplitude > 0) np += amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
     Vec3 acc = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
     acc -= acc.dot(n) * n;
 
@@ -74,9 +97,88 @@ StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState&
     else s.vel += acc * c.dt;
 
     EdgeHold hold{adh.accel, adh.radius, c.gravity, c.sharp_cos};
-    WalkEnd end = walk(mesh, hold, c.params->max_crossings, c.dt, s, &out.crossings);
-    if (end != WalkEnd::Stay) out.fate = FilmFate::Detach;
-    return out;
+    return walk(mesh, hold, c.params->max_crossings, c.dt, s) == WalkEnd::Stay;
+}
+
+// The loop over [begin, end), one pass per particle.
+template <class V>
+[[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+    const FilmMesh& mesh = *c.mesh;
+    WetMap& wet = *c.wet;
+    const uint32_t ntri = mesh.triangle_count();
+    const FilmParams& prm = *c.params;
+    Adhesion adh;
+    double adh_mass = -1;  // masses repeat: reuse the cube root
+    FrictionCache friction;
+    size_t left = 0;
+    for (size_t i = begin; i != end; ++i) {
+        // Particles sit on random triangles: fetch a later one's triangle
+        // and trail texel early, so the loop is not bound by memory latency.
+        if (size_t j = i + kPrefetch; j < end && a.triangle[j] < ntri) {
+            const char* t = reinterpret_cast<const char*>(&mesh.tri(a.triangle[j]));
+            static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
+            __builtin_prefetch(t);
+            __builtin_prefetch(t + 64);
+            __builtin_prefetch(t + 128);
+            const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
+            __builtin_prefetch(&wet.trail()[k]);
+            __builtin_prefetch(&wet.texels()[k], 1);
+        }
+        Vec3 p0 = load(a.position, i);
+        store(a.position_prev, i, p0);
+        double m = a.mass[i];
+        if (!(m > 0) || !std::isfinite(m))
+            throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
+                             std::to_string(m) + " (must be positive)");
+        if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
+        FilmState s{a.triangle[i], a.uv[2 * i], a.uv[2 * i + 1], load(a.velocity, i)};
+        // Not placed by insert(): put it on the surface (returned by value, so
+        // s can stay in registers; a reference would send it through memory).
+        if (s.tri >= ntri) s = snap(*c.search, mesh, p0, s.vel);
+        else clamp_uv(s.u, s.v);
+        const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
+        const bool stays = step_particle<V>(c, adh, s, friction, texel0);
+        Vec3 p = mesh.point(s.tri, s.u, s.v);
+        store(a.position, i, p);
+        store(a.velocity, i, s.vel);
+        a.triangle[i] = s.tri;
+        a.uv[2 * i] = s.u;
+        a.uv[2 * i + 1] = s.v;
+        uint32_t here = FTN_NONE;
+        // The host zeroed the fates; only those set here are counted.
+        if (!stays) a.fate[i] = FTN_FATE_PORT(c.port), ++left;
+        else if (!inside(p, c.bounds_min, c.bounds_max)) a.fate[i] = FTN_FATE_CULLED, ++left;
+        else here = wet.texel(s.tri, s.u, s.v);
+        // The visible map is not read during the step and every write
+        // stores 1, so it is set here, in any order.
+        if (here != FTN_NONE) wet.set_visible(here);
+        a.trail[i] = here != texel0 ? texel0 : FTN_NONE;  // moved on: leaves a trail
+    }
+    return left;
+}
+
+// The noise runs 4 lanes wide where the CPU has AVX2 (same values, bit for
+// bit: no FMA, the same operations per lane).
+__attribute__((target("avx2"))) size_t step_block_avx2(const StepConstants& c, const FilmArrays& a, size_t begin,
+                                                       size_t end) {
+    return step_block<lanes::Wide>(c, a, begin, end);
+}
+
+size_t step_block_sse2(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+    return step_block<lanes::Pair>(c, a, begin, end);
+}
+
+}  // namespace
+
+size_t step_particles(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    return avx2 ? step_block_avx2(c, a, begin, end) : step_block_sse2(c, a, begin, end);
+}
+
+FilmState snap(const MeshSearch& search, const FilmMesh& mesh, const Vec3& p, const Vec3& vel) {
+    SurfacePoint q = search.nearest(p);
+    const Vec3& n = mesh.tri(q.triangle).n;
+    return FilmState{q.triangle, q.u, q.v, vel - vel.dot(n) * n};
 }
 
 }  // namespace fountain::surface

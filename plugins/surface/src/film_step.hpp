@@ -1,58 +1,52 @@
-// One surface particle's step: adhesion test (§2.5), velocity update
-// (§2.1 with roughness §2.4 and wetness §2.6), then the walk (§2.3).
+// The surface particles' step: per particle the adhesion test (§2.5), the
+// velocity update (§2.1 with roughness §2.4 and wetness §2.6), the walk
+// (§2.3), the fate and the wet map marks, over a block of the host's arrays.
 #pragma once
 
 #include "edge_walk.hpp"
 #include "film_params.hpp"
 #include "gradient_noise.hpp"
+#include "mesh_search.hpp"
 #include "wet_map.hpp"
 
 namespace fountain::surface {
 
-// Particle radius r = cbrt(3 m / (4 pi rho)) and the adhesion limit
-// k_a pi r^2 / m (m/s^2) that pull-off accelerations are compared with.
-struct Adhesion {
-    double radius = 0;
-    double accel = 0;
-    double inv_mass = 0;
-    static Adhesion of(double mass, double k_a, double density);
-};
-
-// The friction step's two factors e^{-x} and dt (1 - e^{-x}) / x for the
-// last (mass, friction factor) seen: most texels are fully dry or fully wet,
-// so consecutive particles of one mass mostly share them. Same values as
-// computing them afresh.
-struct FrictionCache {
-    double mass = -1, factor = -1;
-    double decay = 1, gain = 0;
-    bool frictionless = true;
-};
-
 struct StepConstants {
     const FilmMesh* mesh = nullptr;
+    const MeshSearch* search = nullptr;  // places particles that insert() did not
     const FilmParams* params = nullptr;
     const GradientNoise* noise = nullptr;
-    const WetMap* wet = nullptr;
+    WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
     double sharp_cos = 0;
     double inv_roughness_scale = 0;  // 1 / roughness.scale (a product in the hot loop, not a division)
+    Vec3 bounds_min = Vec3::Zero(), bounds_max = Vec3::Zero();
+    uint32_t port = 0;  // fate of a leaving particle: FTN_FATE_PORT(port)
 };
 
-enum class FilmFate { Stay, Detach };
-
-struct StepResult {
-    FilmFate fate = FilmFate::Stay;
-    uint32_t crossings = 0;
+// The host's particle arrays of one step (struct of arrays; id may be null),
+// plus the module's scratch: per particle the trail texel it left (FTN_NONE
+// if none).
+struct FilmArrays {
+    double* position = nullptr;
+    double* velocity = nullptr;
+    double* position_prev = nullptr;
+    const double* mass = nullptr;
+    const uint64_t* id = nullptr;
+    uint32_t* fate = nullptr;
+    uint32_t* triangle = nullptr;
+    double* uv = nullptr;
+    uint32_t* trail = nullptr;
 };
 
-// Advances `s` (mass m) by one step. On Detach the state holds where and with
-// which velocity the particle leaves. `adh` is Adhesion::of(m, ...), passed
-// in so callers can reuse it for equal masses; `fc` is the caller's (per thread);
-// `texel` is c.wet->texel of the particle's start.
-StepResult step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s, FrictionCache& fc, uint32_t texel);
+// Steps particles [begin, end): moves them, writes position_prev, position,
+// velocity, triangle and uv, sets fates (detach port, or culled outside the
+// bounds), the visible wet map and the trail scratch. Returns the number of
+// fates set. Throws sdk::Error for a mass that is not positive.
+size_t step_particles(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end);
 
-// The roughness-perturbed normal of §2.4 at p (unit normal n when off).
-Vec3 rough_normal(const StepConstants& c, const Vec3& n, const Vec3& p);
+// A particle at the nearest surface point to p, with velocity vel made tangential.
+FilmState snap(const MeshSearch& search, const FilmMesh& mesh, const Vec3& p, const Vec3& vel);
 
 }  // namespace fountain::surface

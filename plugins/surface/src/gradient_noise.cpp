@@ -25,16 +25,12 @@ GradientNoise::GradientNoise(uint64_t seed) {
         std::swap(p[i], p[j]);
     }
     for (int i = 0; i < 512; ++i) perm_[i] = p[i & 255];
-    // Component c of corner hash h uses gradient kGrad[perm[(h + 85 c) & 255] & 15];
-    // at corner k its term along axis a is +-(offset a - bit a of k).
+    // Component c of corner hash h uses gradient kGrad[perm[(h + 85 c) & 255] & 15].
     for (int h = 0; h < 256; ++h)
-        for (int k = 0; k < 8; ++k)
-            for (int c = 0; c < 3; ++c) {
-                const double* g = kGrad[perm_[(h + 85 * c) & 255] & 15];
-                int n = 0;
-                for (int a = 0; a < 3; ++a)
-                    if (g[a] != 0) pick_[h][k][2 * c + n++] = uint8_t(a + (g[a] > 0 ? 0 : 3) + 6 * ((k >> a) & 1));
-            }
+        for (int a = 0; a < 3; ++a) {
+            rows_[h][a] = {0, 0, 0, 0};
+            for (int c = 0; c < 3; ++c) rows_[h][a][c] = kGrad[perm_[(h + 85 * c) & 255] & 15][a];
+        }
 }
 
 }  // namespace fountain::surface

@@ -6,9 +6,10 @@
 //
 // Evaluated once per particle and step, so it is inline: the corner hashes
 // index a table that holds, per hash, the three components' gradients
-// directly (built from the permutation once), which saves the second
-// permutation look-up and the gradient-table indirection per corner. Same
-// values, bit for bit, as the per-component look-up it replaces.
+// directly (built from the permutation once), laid out so the three
+// components are computed and interpolated together as lanes of one
+// vector. Same values, bit for bit, as the per-component scalar form, and
+// the same on every lane type (each lane is the same IEEE operations).
 #pragma once
 
 #include <Eigen/Core>
@@ -19,12 +20,36 @@
 
 namespace fountain::surface {
 
+namespace lanes {
+
+// Four doubles in one AVX register: for code compiled with target("avx2").
+// (On a narrower target GCC lowers it badly: use Pair there.)
+typedef double Wide __attribute__((vector_size(32)));
+
+// The same four lanes as two SSE2 registers: any x86-64.
+typedef double Half __attribute__((vector_size(16)));
+struct Pair {
+    Half lo, hi;
+    friend Pair operator+(Pair a, Pair b) { return {a.lo + b.lo, a.hi + b.hi}; }
+    friend Pair operator-(Pair a, Pair b) { return {a.lo - b.lo, a.hi - b.hi}; }
+    friend Pair operator*(Pair a, double t) { return {a.lo * t, a.hi * t}; }
+    friend Pair operator*(double t, Pair a) { return {t * a.lo, t * a.hi}; }
+    double operator[](int k) const { return k < 2 ? lo[k] : hi[k - 2]; }
+};
+
+}  // namespace lanes
+
 class GradientNoise {
 public:
     explicit GradientNoise(uint64_t seed);
     // Each component roughly in [-1, 1]; zero at lattice points; continuous
-    // with continuous first derivatives.
-    Eigen::Vector3d operator()(const Eigen::Vector3d& q) const {
+    // with continuous first derivatives. Works on any target.
+    Eigen::Vector3d operator()(const Eigen::Vector3d& q) const { return eval<lanes::Pair>(q); }
+
+    // The same values computed on lane type V (lanes::Wide only inside
+    // target("avx2") code).
+    template <class V>
+    [[gnu::always_inline]] Eigen::Vector3d eval(const Eigen::Vector3d& q) const {
         double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
         int X = int(int64_t(fx) & 255), Y = int(int64_t(fy) & 255), Z = int(int64_t(fz) & 255);
         double x = q.x() - fx, y = q.y() - fy, z = q.z() - fz;
@@ -36,32 +61,35 @@ public:
         int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
         const int h[8] = {P[AA], P[BA], P[AB], P[BB], P[AA + 1], P[BA + 1], P[AB + 1], P[BB + 1]};
 
-        // Every gradient has two entries +-1 and one 0, so its dot product with
-        // the corner offset d is the sum of two of +-d: no multiplications.
-        // The 12 candidate terms: +-x, +-y, +-z for offset 0 and offset 1.
+        // Per corner, the three components' gradients dotted with the corner
+        // offset, one component per lane: the rows hold +-1 and 0, so every
+        // product is exact and the sum equals that of the two nonzero terms.
         const double x1 = x - 1, y1 = y - 1, z1 = z - 1;
-        const double d[12] = {x, y, z, -x, -y, -z, x1, y1, z1, -x1, -y1, -z1};
-        double g[3][8];
+        V g[8];
         for (int k = 0; k < 8; ++k) {
-            const uint8_t* sel = pick_[h[k]][k].data();
-            for (int c = 0; c < 3; ++c) g[c][k] = d[sel[2 * c]] + d[sel[2 * c + 1]];
+            const auto& r = rows_[h[k]];
+            g[k] = load<V>(r[0]) * (k & 1 ? x1 : x) + load<V>(r[1]) * (k & 2 ? y1 : y) + load<V>(r[2]) * (k & 4 ? z1 : z);
         }
-        Eigen::Vector3d out;
-        for (int c = 0; c < 3; ++c)
-            out[c] = lerp(w, lerp(v, lerp(u, g[c][0], g[c][1]), lerp(u, g[c][2], g[c][3])),
-                          lerp(v, lerp(u, g[c][4], g[c][5]), lerp(u, g[c][6], g[c][7])));
-        return out;
+        const V n = lerp(w, lerp(v, lerp(u, g[0], g[1]), lerp(u, g[2], g[3])),
+                         lerp(v, lerp(u, g[4], g[5]), lerp(u, g[6], g[7])));
+        return Eigen::Vector3d(n[0], n[1], n[2]);
     }
 
 private:
     static double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
-    static double lerp(double t, double a, double b) { return a + t * (b - a); }
+    // Both lane types hold four doubles in memory order (a direct vector
+    // load: a copy through memory would stall on store forwarding).
+    template <class V>
+    [[gnu::always_inline]] static V load(const std::array<double, 4>& row) {
+        return *reinterpret_cast<const V*>(row.data());
+    }
+    template <class V>
+    [[gnu::always_inline]] static V lerp(double t, V a, V b) { return a + t * (b - a); }
 
     std::array<uint8_t, 512> perm_;
-    // Per corner hash, corner (bit order dx, dy, dz) and component, the two
-    // terms of the gradient's dot product with the corner offset, as indices
-    // into the 12 candidate terms of operator().
-    std::array<std::array<std::array<uint8_t, 6>, 8>, 256> pick_;
+    // Per corner hash, for the axes x, y, z: that entry of the gradients of
+    // components 0, 1, 2 (lane 3 zero). 32-byte aligned rows for wide loads.
+    alignas(32) std::array<std::array<std::array<double, 4>, 3>, 256> rows_;
 };
 
 }  // namespace fountain::surface

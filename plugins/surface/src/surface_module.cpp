@@ -14,7 +14,6 @@ namespace fountain::surface {
 namespace {
 
 constexpr size_t kBlock = 2048;  // particles per TBB task; results do not depend on it
-constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
 
 // Counts, in parallel, the indices in [0, n) for which body(i) returns true.
 // Integer sums are exact, so the count does not depend on the split.
@@ -32,12 +31,6 @@ size_t parallel_count(size_t n, F&& body) {
 Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 void store(double* a, size_t i, const Vec3& v) {
     a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z();
-}
-
-bool inside(const Vec3& p, const double lo[3], const double hi[3]) {
-    for (int k = 0; k < 3; ++k)
-        if (!(p[k] >= lo[k] && p[k] <= hi[k])) return false;
-    return true;
 }
 
 ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
@@ -105,6 +98,7 @@ SurfaceModule::SurfaceModule(const sdk::Host& host, const ftn_create_info& info)
 StepConstants SurfaceModule::constants(const double gravity[3], double dt) const {
     StepConstants c;
     c.mesh = mesh_.get();
+    c.search = search_.get();
     c.params = &params_;
     c.noise = noise_.get();
     c.wet = wet_.get();
@@ -112,16 +106,8 @@ StepConstants SurfaceModule::constants(const double gravity[3], double dt) const
     c.dt = dt;
     c.sharp_cos = sharp_cos_;
     c.inv_roughness_scale = 1.0 / params_.roughness_scale;
+    c.port = kDetachPort;
     return c;
-}
-
-void SurfaceModule::snap(const Vec3& p, FilmState& s) const {
-    SurfacePoint q = search_->nearest(p);
-    s.tri = q.triangle;
-    s.u = q.u;
-    s.v = q.v;
-    const Vec3& n = mesh_->tri(s.tri).n;
-    s.vel -= s.vel.dot(n) * n;
 }
 
 void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
@@ -132,70 +118,25 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
         ps.set_fate_count(0);
         return;
     }
-    const StepConstants c = constants(info.gravity, info.dt);
-    double* pos = ps.position();
-    double* vel = ps.velocity();
-    const double* mass = ps.mass();
-    double* prev = ps.position_prev();
-    uint32_t* fate = ps.fate();
-    uint32_t* tri = ps.channel<uint32_t>(kTriangleChannel);
-    double* uv = ps.channel<double>(kUvChannel);
-    const uint32_t ntri = mesh_->triangle_count();
-    WetMap& wet = *wet_;
-    uint32_t* trail = trail_texels_.data();
+    StepConstants c = constants(info.gravity, info.dt);
+    for (int k = 0; k < 3; ++k) c.bounds_min[k] = info.bounds_min[k], c.bounds_max[k] = info.bounds_max[k];
+    FilmArrays a;
+    a.position = ps.position();
+    a.velocity = ps.velocity();
+    a.position_prev = ps.position_prev();
+    a.mass = ps.mass();
+    a.id = ps.id();
+    a.fate = ps.fate();
+    a.triangle = ps.channel<uint32_t>(kTriangleChannel);
+    a.uv = ps.channel<double>(kUvChannel);
+    a.trail = trail_texels_.data();
 
     // The fates are counted in the same pass (integer sums: exact for any split).
     const size_t leaving = tbb::parallel_reduce(
         tbb::blocked_range<size_t>(0, n, kBlock), size_t(0),
-        [&](const tbb::blocked_range<size_t>& r, size_t left) {
-            Adhesion adh;
-            double adh_mass = -1;  // masses repeat: reuse the cube root
-            FrictionCache friction;
-            for (size_t i = r.begin(); i != r.end(); ++i) {
-                // Particles sit on random triangles: fetch a later one's triangle
-                // and trail texel early, so the loop is not bound by memory latency.
-                if (size_t j = i + kPrefetch; j < r.end() && tri[j] < ntri) {
-                    const char* t = reinterpret_cast<const char*>(&mesh_->tri(tri[j]));
-                    static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
-                    __builtin_prefetch(t);
-                    __builtin_prefetch(t + 64);
-                    __builtin_prefetch(t + 128);
-                    const uint32_t k = wet.texel(tri[j], uv[2 * j], uv[2 * j + 1]);
-                    __builtin_prefetch(&wet.trail()[k]);
-                    __builtin_prefetch(&wet.texels()[k], 1);
-                }
-                Vec3 p0 = load(pos, i);
-                store(prev, i, p0);
-                double m = mass[i];
-                if (!(m > 0) || !std::isfinite(m))
-                    throw sdk::Error("surface: particle " + std::to_string(ps.id() ? ps.id()[i] : i) +
-                                     " has mass " + std::to_string(m) + " (must be positive)");
-                if (m != adh_mass) adh = Adhesion::of(m, params_.adhesion, params_.density), adh_mass = m;
-                FilmState s{tri[i], uv[2 * i], uv[2 * i + 1], load(vel, i)};
-                if (s.tri >= ntri) snap(p0, s);  // not placed by insert(): put it on the surface
-                else clamp_uv(s.u, s.v);
-                const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
-                StepResult res = step_particle(c, adh, s, friction, texel0);
-                Vec3 p = mesh_->point(s.tri, s.u, s.v);
-                store(pos, i, p);
-                store(vel, i, s.vel);
-                tri[i] = s.tri;
-                uv[2 * i] = s.u;
-                uv[2 * i + 1] = s.v;
-                uint32_t here = FTN_NONE;
-                if (res.fate == FilmFate::Detach) fate[i] = FTN_FATE_PORT(kDetachPort);
-                else if (!inside(p, info.bounds_min, info.bounds_max)) fate[i] = FTN_FATE_CULLED;
-                else here = wet.texel(s.tri, s.u, s.v);
-                // The visible map is not read during the step and every write
-                // stores 1, so it is set here, in any order.
-                if (here != FTN_NONE) wet.set_visible(here);
-                trail[i] = here != texel0 ? texel0 : FTN_NONE;  // moved on: leaves a trail
-                left += fate[i] != FTN_FATE_STAY;
-            }
-            return left;
-        },
+        [&](const tbb::blocked_range<size_t>& r, size_t left) { return left + step_particles(c, a, r.begin(), r.end()); },
         std::plus<size_t>());
-    wet.wet({}, trail_texels_, mass);
+    wet_->wet({}, trail_texels_, a.mass);
     ps.set_fate_count(leaving);
 }
 
@@ -220,7 +161,7 @@ void SurfaceModule::insert(const ftn_insert_info& info, sdk::Particles& ps, size
                 const Vec3& nrm = mesh_->tri(s.tri).n;
                 s.vel -= s.vel.dot(nrm) * nrm;
             } else {
-                snap(p, s);
+                s = snap(*search_, *mesh_, p, s.vel);
             }
             Vec3 q = mesh_->point(s.tri, s.u, s.v);
             store(pos, i, q);

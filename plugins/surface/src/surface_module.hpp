@@ -37,8 +37,6 @@ public:
 
 private:
     StepConstants constants(const double gravity[3], double dt) const;
-    // Puts a particle at the nearest surface point to p with its velocity made tangential.
-    void snap(const Vec3& p, FilmState& s) const;
 
     FilmParams params_;
     std::unique_ptr<FilmMesh> mesh_;
