@@ -152,7 +152,9 @@ template <class V>
         // The visible map is not read during the step and every write
         // stores 1, so it is set here, in any order.
         if (here != FTN_NONE) wet.set_visible(here);
-        a.trail[i] = here != texel0 ? texel0 : FTN_NONE;  // moved on: leaves a trail
+        // Moved on: leaves a trail (binary: marked now; flow: summed after the pass).
+        if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
+        else if (here != texel0) wet.mark_trail(texel0);
     }
     return left;
 }

@@ -26,8 +26,9 @@ struct StepConstants {
 };
 
 // The host's particle arrays of one step (struct of arrays; id may be null),
-// plus the module's scratch: per particle the trail texel it left (FTN_NONE
-// if none).
+// plus, for a flow-based trail only, the module's scratch: per particle the
+// trail texel it left (FTN_NONE if none). A binary trail is marked in the
+// pass instead (trail null).
 struct FilmArrays {
     double* position = nullptr;
     double* velocity = nullptr;
@@ -42,7 +43,7 @@ struct FilmArrays {
 
 // Steps particles [begin, end): moves them, writes position_prev, position,
 // velocity, triangle and uv, sets fates (detach port, or culled outside the
-// bounds), the visible wet map and the trail scratch. Returns the number of
+// bounds), the visible wet map and the trail marks or scratch. Returns the number of
 // fates set. Throws sdk::Error for a mass that is not positive.
 size_t step_particles(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end);
 

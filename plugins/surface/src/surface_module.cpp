@@ -113,7 +113,8 @@ StepConstants SurfaceModule::constants(const double gravity[3], double dt) const
 void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     const size_t n = ps.size();
     wet_->dry(info.dt);
-    trail_texels_.resize(n);  // every entry is written below
+    const bool flow_trail = !wet_->binary_trail();
+    if (flow_trail) trail_texels_.resize(n);  // every entry is written below
     if (n == 0) {
         ps.set_fate_count(0);
         return;
@@ -129,14 +130,14 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     a.fate = ps.fate();
     a.triangle = ps.channel<uint32_t>(kTriangleChannel);
     a.uv = ps.channel<double>(kUvChannel);
-    a.trail = trail_texels_.data();
+    a.trail = flow_trail ? trail_texels_.data() : nullptr;
 
     // The fates are counted in the same pass (integer sums: exact for any split).
     const size_t leaving = tbb::parallel_reduce(
         tbb::blocked_range<size_t>(0, n, kBlock), size_t(0),
         [&](const tbb::blocked_range<size_t>& r, size_t left) { return left + step_particles(c, a, r.begin(), r.end()); },
         std::plus<size_t>());
-    wet_->wet({}, trail_texels_, a.mass);
+    if (flow_trail) wet_->wet({}, trail_texels_, a.mass);
     ps.set_fate_count(leaving);
 }
 

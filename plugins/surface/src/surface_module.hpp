@@ -43,7 +43,7 @@ private:
     std::unique_ptr<MeshSearch> search_;
     std::unique_ptr<GradientNoise> noise_;
     std::unique_ptr<WetMap> wet_;
-    std::vector<uint32_t> trail_texels_;  // per particle, scratch of step()
+    std::vector<uint32_t> trail_texels_;  // per particle, scratch of step() (flow-based trail only)
     double sharp_cos_ = 0;
 };
 

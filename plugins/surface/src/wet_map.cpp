@@ -38,12 +38,16 @@ void set_wet(WetMap::Layer& a, const std::vector<uint32_t>& list) {
 }  // namespace
 
 void WetMap::dry(double dt) {
-    if (rate_ <= 0) return;
-    const float keep = float(std::exp(-rate_ * dt));
+    const bool marks = binary_trail();  // marked texels become 1 (then dry with the rest)
+    if (rate_ <= 0 && !marks) return;
+    const float keep = rate_ > 0 ? float(std::exp(-rate_ * dt)) : 1.0f;
     // Both layers in one pass (same products).
     tbb::parallel_for(tbb::blocked_range<size_t>(0, texels_.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i != r.end(); ++i) texels_[i] *= keep;
-        for (size_t i = r.begin(); i != r.end(); ++i) trail_[i] *= keep;
+        if (marks)
+            for (size_t i = r.begin(); i != r.end(); ++i) trail_[i] = (std::signbit(trail_[i]) ? 1.0f : trail_[i]) * keep;
+        else
+            for (size_t i = r.begin(); i != r.end(); ++i) trail_[i] *= keep;
     });
 }
 

@@ -21,6 +21,7 @@
 #include <fountain/plugin.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -52,9 +53,23 @@ public:
         return (t * res_ + uint32_t(b)) * res_ + uint32_t(a);
     }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
+    // The magnitude: a binary trail's mark (mark_trail) is its sign bit.
     double friction_factor(uint32_t texel) const {
-        float w = trail_[texel] < 1.0f ? trail_[texel] : 1.0f;
+        float t;
+        __atomic_load(&trail_[texel], &t, __ATOMIC_RELAXED);  // may be marked meanwhile
+        float w = std::fabs(t);
+        w = w < 1.0f ? w : 1.0f;
         return 1.0 - (1.0 - wet_factor_) * double(w);
+    }
+    // Binary trail (no saturation flow): the step marks the texels particles
+    // left by setting the trail's sign bit, which readers ignore, so every
+    // reader sees the value from before the step whatever the order of the
+    // threads; the next dry() turns marks into 1 (as wet() would have). All
+    // markers of a texel store the same bits.
+    bool binary_trail() const { return trail_gain_.empty(); }
+    void mark_trail(uint32_t texel) {
+        std::atomic_ref<float> t(trail_[texel]);
+        t.store(-std::fabs(t.load(std::memory_order_relaxed)), std::memory_order_relaxed);
     }
     const Layer& trail() const { return trail_; }
     Layer& trail() { return trail_; }
@@ -64,7 +79,8 @@ public:
     void set_visible(uint32_t texel) {
         std::atomic_ref<float>(texels_[texel]).store(1.0f, std::memory_order_relaxed);
     }
-    // One step of drying over all texels (parallel, independent texels).
+    // One step of drying over all texels (parallel, independent texels);
+    // resolves the trail marks of the last step first.
     void dry(double dt);
     // Sets the listed texels of the visible map wet and feeds the trail
     // texels (trail[i] left by a particle of mass[i]); FTN_NONE entries are
