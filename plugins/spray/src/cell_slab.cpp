@@ -36,7 +36,7 @@ Polygon clip_to_box(const V3& a, const V3& b, const V3& c, const V3& lo, const V
 
 CellSlabBuilder::CellSlabBuilder(const V3& normal, const V3& centre)
     : centre_(centre), lo_(std::numeric_limits<double>::infinity()), hi_(-lo_) {
-    for (int k = 0; k < 3; ++k) slab_.n[k] = float(normal[k]);
+    for (int k = 0; k < 3; ++k) slab_.n[k] = int16_t(std::lround(32767.0 * normal[k] / normal.norm()));
     n_ = slab_.normal();  // the float direction is the one the query uses
 }
 

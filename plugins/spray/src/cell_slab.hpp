@@ -13,16 +13,22 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 namespace fountain::spray {
 
+// 16 bytes, so that a cell's four slabs fill one cache line.
 struct CellSlab {
-    float n[3];     // unit normal, exactly as used when the slab was measured
-    float lo, hi;   // range of n.(p - centre), margin included
+    int16_t n[3] = {0, 0, 0};  // direction, units of 1/32767, exactly as used when the slab was measured
+    int16_t unused = 0;
+    float lo = INFINITY, hi = -INFINITY;  // range of n.(p - centre), margin included; empty by default
 
-    Eigen::Vector3d normal() const { return {double(n[0]), double(n[1]), double(n[2])}; }
+    bool empty() const { return !(lo <= hi); }
+    Eigen::Vector3d normal() const { return Eigen::Vector3d(n[0], n[1], n[2]) / 32767.0; }
 };
+static_assert(sizeof(CellSlab) == 16);
 
 // A convex polygon in 3D: a triangle clipped by axis-aligned planes has at
 // most 3 + 6 vertices.
@@ -39,7 +45,7 @@ Polygon clip_to_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Ei
 // Accumulates the pieces of one cell and measures its slab.
 class CellSlabBuilder {
 public:
-    // The normal is fixed first (rounded to float); pieces are then added.
+    // The direction is fixed first (rounded to 16 bits); pieces are then added.
     CellSlabBuilder(const Eigen::Vector3d& normal, const Eigen::Vector3d& centre);
     void add(const Polygon& piece);
     // The slab widened by `margin` (and by float rounding, outwards).

@@ -6,9 +6,10 @@
 // same as Flight::position / velocity with c = 0 (same operations, same
 // order, no contraction), so the bits are the same.
 //
-// A particle takes the full path (Stepper::advance) instead if its
-// segment's bounds meet the colliders' bounds, or if its new position is not
-// inside the scene bounds; a non-finite position or velocity makes the new
+// A particle whose segment's bounds meet the colliders' bounds goes on to
+// the broad phase, and to the full path (Stepper::advance) if that cannot
+// rule a hit out; one whose new position is not inside the scene bounds
+// takes the full path too. A non-finite position or velocity makes the new
 // position non-finite, which is never inside, so the full path also catches
 // those (and reports them).
 #pragma once
@@ -42,9 +43,10 @@ public:
     }
 
     // Flies particles 0..3 of the arrays (x, v: 12 doubles each; mass: 4),
-    // writes the old x to prev and the old v to v_old, and returns a 4-bit
-    // mask: bit p set: particle p needs the full path (restore its x from
-    // prev and its v from v_old first).
+    // writes the old x to prev and the old v to v_old, and returns a mask:
+    // bit p: particle p's segment meets the colliders' bounds (it needs the
+    // broad phase); bit 4 + p: it is outside the scene bounds or not finite.
+    // Either way, the full path starts from x in prev and v in v_old.
     unsigned operator()(double* x, double* v, double* prev, double* v_old, const double* mass) const {
         unsigned apart = 0, outside = 0;  // bit j: lane j (particle j / 3, axis j % 3)
         for (int q = 0; q < 6; ++q) {
@@ -62,13 +64,13 @@ public:
             outside |= unsigned(_mm_movemask_pd(in) ^ 3) << 2 * q;
         }
         // Near unless apart on some axis; outside if outside on some axis.
-        const unsigned slow = (~any_of_three(apart) | any_of_three(outside)) & 0xFu;
+        const unsigned near = ~any_of_three(apart) & 0xFu;
         // A non-finite mass: m - m is NaN, never equal to itself.
         const __m128d m01 = _mm_loadu_pd(mass), m23 = _mm_loadu_pd(mass + 2);
         const __m128d d01 = _mm_sub_pd(m01, m01), d23 = _mm_sub_pd(m23, m23);
         const unsigned bad = unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d01, d01))) |
                              unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d23, d23))) << 2;
-        return slow | bad;
+        return near | (any_of_three(outside) | bad) << 4;
     }
 
 private:

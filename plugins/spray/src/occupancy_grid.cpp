@@ -45,12 +45,13 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
     while ((size / cell_).array().ceil().prod() > double(max_total)) cell_ *= 1.25;
     inv_cell_ = 1.0 / cell_;
     for (int a = 0; a < 3; ++a) n_[a] = std::max(int(std::ceil(size[a] * inv_cell_)), 1);
-    const size_t total = size_t(n_.x()) * n_.y() * n_.z();
+    bricks_ = (n_ + 3) / 4;
+    const size_t words = size_t(bricks_.x()) * bricks_.y() * bricks_.z();
 
     auto cell_box = [&](size_t id, V3& blo, V3& bhi) {
-        const int i = int(id % n_.x()), j = int(id / n_.x() % n_.y()), k = int(id / n_.x() / n_.y());
-        blo = corner(i, j, k).array() - margin_;
-        bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
+        const Eigen::Array3i c = coords(id);
+        blo = corner(c.x(), c.y(), c.z()).array() - margin_;
+        bhi = corner(c.x() + 1, c.y() + 1, c.z() + 1).array() + margin_;
     };
     const double slab_margin = 1e-9 * extent + 1e-12;  // rounding is ~1e-16 of the coordinates
     // The slab of some of the triangles' pieces in cell `id`, along n.
@@ -89,35 +90,36 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
     std::sort(pairs.begin(), pairs.end());
 
     // Per marked cell: a slab per piece, each along its triangle's normal
-    // (as thin as rounding allows); a cell with more pieces than that gets
-    // one slab along their mean normal (signs aligned, weighted by area).
-    bits_.assign((total + 63) / 64, 0);
+    // (as thin as rounding allows); past the third piece, the fourth slot
+    // takes the rest along their mean normal (signs aligned, by area).
+    bits_.assign(words, 0);
     std::vector<uint32_t> group;
     for (size_t g = 0; g < pairs.size();) {
         const size_t id = size_t(pairs[g] >> 32);
         group.clear();
         for (; g < pairs.size() && size_t(pairs[g] >> 32) == id; ++g) group.push_back(uint32_t(pairs[g]));
-        first_.push_back(uint32_t(slabs_.size()));
-        if (group.size() <= kSlabsPerCell) {
-            for (uint32_t t : group) slabs_.push_back(measure(id, normal(t), &t, 1));
-        } else {
+        const size_t own = group.size() <= kSlabsPerCell ? group.size() : kSlabsPerCell - 1;
+        for (size_t p = 0; p < own; ++p) slabs_.push_back(measure(id, normal(group[p]), &group[p], 1));
+        if (own < group.size()) {
             V3 n = V3::Zero();
-            const V3 ref = normal(group[0]);
-            for (uint32_t t : group) {
+            const V3 ref = normal(group[own]);
+            for (size_t p = own; p < group.size(); ++p) {
+                const uint32_t t = group[p];
                 const V3 cr = (tri[3 * t + 1] - tri[3 * t]).cross(tri[3 * t + 2] - tri[3 * t]);
                 n += ref.dot(cr) >= 0 ? cr : -cr;
             }
             const double len = n.norm();
-            slabs_.push_back(measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, group.data(), group.size()));
+            slabs_.push_back(measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own],
+                                     group.size() - own));
         }
+        slabs_.resize((slabs_.size() + kSlabsPerCell - 1) / kSlabsPerCell * kSlabsPerCell);  // empty slots
         bits_[id >> 6] |= uint64_t(1) << (id & 63);
     }
-    first_.push_back(uint32_t(slabs_.size()));
     rank_.resize(bits_.size());
     uint32_t below = 0;
     for (size_t w = 0; w < bits_.size(); ++w) {
         rank_[w] = below;
-        below += uint32_t(__builtin_popcountll(bits_[w]));
+        below += uint32_t(count_bits(bits_[w]));
     }
 }
 
@@ -141,9 +143,23 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
             for (int i = c0.x(); i <= c1.x(); ++i) {
                 const size_t id = index(i, j, k);
                 if (!marked(id)) continue;
-                // The part a + t d, t in [t0, t1], of the segment inside the
-                // inflated cell.
+                const CellSlab* slab = &slabs_[rank(id) * kSlabsPerCell];
                 const V3 blo = corner(i, j, k).array() - margin_, bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
+                const V3 centre = 0.5 * (blo + bhi);
+                // Whether the segment p0 -> p1 (relative to the centre) meets a slab.
+                auto meets = [&](const V3& p0, const V3& p1) {
+                    for (size_t q = 0; q < kSlabsPerCell && !slab[q].empty(); ++q) {
+                        const V3 n = slab[q].normal();
+                        const double s0 = n.dot(p0), s1 = n.dot(p1);
+                        if (std::max(s0, s1) >= double(slab[q].lo) && std::min(s0, s1) <= double(slab[q].hi))
+                            return true;
+                    }
+                    return false;
+                };
+                // The whole segment first (most miss every slab), then only
+                // its part a + t d, t in [t0, t1], inside the inflated cell.
+                const V3 pa = a - centre;
+                if (!meets(pa, b - centre)) continue;
                 double t0 = 0.0, t1 = 1.0;
                 for (int x = 0; x < 3; ++x) {
                     if (d[x] == 0.0) {
@@ -154,16 +170,7 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
                     t0 = std::max(t0, std::min(ta, tb));
                     t1 = std::min(t1, std::max(ta, tb));
                 }
-                if (t0 > t1) continue;
-                // Does that part meet one of the cell's slabs?
-                const size_t r = rank(id);
-                const V3 centre = 0.5 * (blo + bhi), p0 = a + t0 * d - centre, p1 = a + t1 * d - centre;
-                for (uint32_t q = first_[r]; q < first_[r + 1]; ++q) {
-                    const CellSlab& s = slabs_[q];
-                    const V3 n = s.normal();
-                    const double s0 = n.dot(p0), s1 = n.dot(p1);
-                    if (std::max(s0, s1) >= double(s.lo) && std::min(s0, s1) <= double(s.hi)) return true;
-                }
+                if (t0 <= t1 && meets(pa + t0 * d, pa + t1 * d)) return true;
             }
     return false;
 }

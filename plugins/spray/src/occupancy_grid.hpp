@@ -37,7 +37,7 @@ public:
     const Eigen::Vector3d& hi() const { return hi_; }
     Eigen::Array3i resolution() const { return n_; }
     double cell() const { return cell_; }
-    size_t marked_cells() const { return first_.size() - 1; }
+    size_t marked_cells() const { return slabs_.size() / kSlabsPerCell; }
 
 private:
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
@@ -45,24 +45,41 @@ private:
         return c.max(0).min(n_ - 1);
     }
     Eigen::Vector3d corner(int i, int j, int k) const { return lo_ + Eigen::Vector3d(i, j, k) * cell_; }
-    size_t index(int i, int j, int k) const { return (size_t(k) * n_.y() + j) * n_.x() + i; }
+    // Cells are numbered by bricks of 4 x 4 x 4 (one 64-bit word of marks):
+    // a short segment's cells share a word, and their slabs sit together.
+    size_t index(int i, int j, int k) const {
+        const size_t brick = (size_t(k >> 2) * bricks_.y() + size_t(j >> 2)) * bricks_.x() + size_t(i >> 2);
+        return brick << 6 | size_t((i & 3) | (j & 3) << 2 | (k & 3) << 4);
+    }
+    Eigen::Array3i coords(size_t id) const {
+        const size_t brick = id >> 6, bx = size_t(bricks_.x()), by = size_t(bricks_.y());
+        return Eigen::Array3i(int(brick % bx) * 4 + int(id & 3), int(brick / bx % by) * 4 + int(id >> 2 & 3),
+                              int(brick / bx / by) * 4 + int(id >> 4 & 3));
+    }
     bool marked(size_t c) const { return (bits_[c >> 6] >> (c & 63)) & 1u; }
     // Rank of marked cell c among the marked cells.
     size_t rank(size_t c) const {
         const uint64_t below = bits_[c >> 6] & ((uint64_t(1) << (c & 63)) - 1);
-        return rank_[c >> 6] + size_t(__builtin_popcountll(below));
+        return rank_[c >> 6] + count_bits(below);
+    }
+    // Bits set in w, by SWAR: x86-64's baseline has no popcnt instruction,
+    // and __builtin_popcountll becomes a library call.
+    static size_t count_bits(uint64_t w) {
+        w -= (w >> 1) & 0x5555555555555555u;
+        w = (w & 0x3333333333333333u) + ((w >> 2) & 0x3333333333333333u);
+        w = (w + (w >> 4)) & 0x0F0F0F0F0F0F0F0Fu;
+        return size_t((w * 0x0101010101010101u) >> 56);
     }
 
-    static constexpr size_t kSlabsPerCell = 4;  // more pieces than this share one slab
+    static constexpr size_t kSlabsPerCell = 4;  // slots per marked cell; the fourth takes all further pieces
     static constexpr int kMaxSlabCells = 64;    // segments whose bounds cover more cells skip the slabs
     Eigen::Vector3d lo_, hi_;  // the (enlarged) mesh's bounds, slightly inflated
     double cell_ = 1.0, inv_cell_ = 1.0;
     double margin_ = 0.0;  // cell inflation: far above rounding, far below a cell
-    Eigen::Array3i n_{1, 1, 1};
+    Eigen::Array3i n_{1, 1, 1}, bricks_{1, 1, 1};
     std::vector<uint64_t> bits_;   // one bit per cell: small enough to stay in cache
     std::vector<uint32_t> rank_;   // marked cells before each 64-bit word
-    std::vector<uint32_t> first_;  // per marked cell (by rank), its first slab; one more at the end
-    std::vector<CellSlab> slabs_;  // in cell order
+    std::vector<CellSlab> slabs_;  // kSlabsPerCell per marked cell, by rank (unused slots empty)
 };
 
 }  // namespace fountain::spray

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 namespace fountain::spray {
 
@@ -18,11 +19,15 @@ namespace {
 
 // Time at which the flight crosses the plane through `p` with normal `n`
 // (facing the start), given that it starts in front (s(0) >= 0) and ends
-// behind (s(T) < 0). Newton's method, kept inside the bracket by bisection.
+// behind (s(T) < 0). Newton's method, kept inside the bracket by bisection;
+// it stops when the step is below 1e-15 T or the distance is down to the
+// rounding of the positions (no step can improve on that).
 double crossing_time(const Flight& f, const Vec3& n, const Vec3& p, double T, double guess) {
+    const double noise = 8.0 * std::numeric_limits<double>::epsilon() * p.cwiseAbs().maxCoeff();
     double lo = 0.0, hi = T, t = guess;
     for (int it = 0; it < 60; ++it) {
         const double s = n.dot(f.position(t) - p);
+        if (std::abs(s) <= noise) return t;
         (s > 0.0 ? lo : hi) = t;
         const double ds = n.dot(f.velocity(t));
         double next = ds != 0.0 ? t - s / ds : 0.5 * (lo + hi);
@@ -31,6 +36,29 @@ double crossing_time(const Flight& f, const Vec3& n, const Vec3& p, double T, do
         t = next;
     }
     return t;
+}
+
+// A first guess for crossing_time: the first root in [0, T] of the plane
+// distance without drag, s0 + ds0 t + a t^2 / 2 (the exact answer when drag
+// is off), or `fallback` if it has none there. From the chord's fraction
+// Newton needs ~14 steps for a particle resting on a face (its distance is
+// flat at t = 0); from here one or two.
+double quadratic_guess(double s0, double ds0, double a, double T, double fallback) {
+    double best = INFINITY;
+    auto take = [&](double t) {
+        if (t >= 0.0 && t <= T && t < best) best = t;
+    };
+    if (a == 0.0) {
+        if (ds0 != 0.0) take(-s0 / ds0);
+    } else {
+        const double disc = ds0 * ds0 - 2.0 * a * s0;
+        if (disc >= 0.0) {
+            const double q = -0.5 * (ds0 + std::copysign(std::sqrt(disc), ds0));  // no cancellation
+            take(q / (0.5 * a));
+            if (q != 0.0) take(s0 / q);
+        }
+    }
+    return best <= T ? best : fallback;
 }
 
 // Coulomb friction of a supporting surface: lowers the speed along it by
@@ -71,7 +99,8 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
         // (so it cannot have crossed anything), surface_offset off the plane.
         const double approach = -seg.dot(n);  // normal distance covered per unit fraction
         const double safe = approach > 0.0 ? std::max(hit.fraction - p_.surface_offset / approach, 0.0) : 0.0;
-        const double t_hit = crossing_time(flight, n, p_hit, T, hit.fraction * T);
+        const double guess = quadratic_guess(n.dot(x - p_hit), n.dot(v), n.dot(g_eff), T, hit.fraction * T);
+        const double t_hit = crossing_time(flight, n, p_hit, T, guess);
         Vec3 vh = flight.velocity(t_hit);
         slow_tangential(vh, support_n, support_decel * t_hit);
         x += safe * seg;
@@ -152,13 +181,15 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
             Counts c;
             size_t i = r.begin();
             // Without drag, four at a time through the vectorised flight;
-            // those near a collider (or not finite) take the full path.
+            // those near the colliders' bounds (advance() runs the broad
+            // phase), outside the scene bounds or not finite take the full
+            // path.
             for (; !drag && i + 4 <= r.end(); i += 4) {
                 double v_old[12];
                 const unsigned m = fly(a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i);
                 for (size_t p = 0; p < 4; ++p) {
                     const size_t k = i + p;
-                    if (m >> p & 1u) {
+                    if ((m | m >> 4) >> p & 1u) {
                         for (int d = 0; d < 3; ++d) {
                             a.position[3 * k + d] = a.position_prev[3 * k + d];
                             a.velocity[3 * k + d] = v_old[3 * p + d];
