@@ -5,6 +5,7 @@ add_library(fountain_spray_impl STATIC
   src/occupancy_grid.cpp  # broad phase cells per collider
   src/collider_set.cpp    # Bullet world, BVH shapes, segment casts
   src/spray_config.cpp    # parameter schema and reading
+  src/free_flight.cpp     # vectorised drag-free flight (the fast path)
   src/spray_step.cpp      # flight, bounces, culling (TBB)
   src/spray_module.cpp    # the module class
 )

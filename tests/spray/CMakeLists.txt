@@ -2,7 +2,7 @@
 if(NOT TARGET fountain_spray_testing)
   return()
 endif()
-foreach(unit ballistics occupancy_grid collider_set spray_step spray_module plugin_entry)
+foreach(unit ballistics free_flight occupancy_grid collider_set spray_step spray_module plugin_entry)
   add_executable(test_spray_${unit} test_${unit}.cpp)
   target_link_libraries(test_spray_${unit} PRIVATE fountain_spray_testing GTest::gtest_main ${CMAKE_DL_LIBS})
   gtest_discover_tests(test_spray_${unit} DISCOVERY_TIMEOUT 30)

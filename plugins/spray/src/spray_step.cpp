@@ -169,7 +169,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
-    const FreeFlight4 fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
+    const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
     // Blocks of equal size, four per thread (at least 1024 particles): a
     // short step is not left waiting for one thread's odd remainder. The
     // split does not change any result (particles are independent).
@@ -180,16 +180,22 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
         [&](const tbb::blocked_range<size_t>& r) {
             Counts c;
             size_t i = r.begin();
-            // Without drag, four at a time through the vectorised flight;
-            // those near the colliders' bounds (advance() runs the broad
-            // phase), outside the scene bounds or not finite take the full
-            // path.
-            for (; !drag && i + 4 <= r.end(); i += 4) {
-                double v_old[12];
-                const unsigned m = fly(a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i);
-                for (size_t p = 0; p < 4; ++p) {
+            // Without drag, chunks through the vectorised flight; the
+            // particles it flags (near the colliders' bounds, outside the
+            // scene bounds, not finite) take the full path.
+            while (!drag && i + 4 <= r.end()) {
+                const size_t n = std::min(FreeFlight::kChunk, (r.end() - i) / 4 * 4);
+                double v_old[3 * FreeFlight::kChunk];
+                uint8_t flag[FreeFlight::kChunk / 4];
+                fly.fly(n, a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i, flag);
+                for (size_t p = 0; p < n; ++p) {
                     const size_t k = i + p;
-                    if ((m | m >> 4) >> p & 1u) {
+                    if (p % 4 == 0 && flag[p / 4] == 0 && !(sp.max_age > 0.0)) {  // four in free flight
+                        for (size_t q = 0; q < 4; ++q) a.age[k + q] += sp.dt;
+                        p += 3;
+                        continue;
+                    }
+                    if (flag[p / 4] >> (p % 4) & 1u) {
                         for (int d = 0; d < 3; ++d) {
                             a.position[3 * k + d] = a.position_prev[3 * k + d];
                             a.velocity[3 * k + d] = v_old[3 * p + d];
@@ -203,6 +209,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
                         ++c.age;
                     }
                 }
+                i += n;
             }
             for (; i < r.end(); ++i) step_one(sp, a, i, c);
             drained += c.drained;

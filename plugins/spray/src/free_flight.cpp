@@ -1,0 +1,99 @@
+#include "free_flight.hpp"
+
+#include <immintrin.h>
+
+namespace fountain::spray {
+
+namespace {
+
+// 12 lane bits to 4 particle bits: whether any of a particle's 3 is set.
+unsigned any_of_three(unsigned b) {
+    const unsigned t = b | b >> 1 | b >> 2;
+    return (t & 1u) | (t >> 2 & 2u) | (t >> 4 & 4u) | (t >> 6 & 8u);
+}
+
+// Full path: near the colliders (not apart on any axis), outside the box on
+// some axis, or a non-finite mass.
+uint8_t flags(unsigned apart, unsigned outside, unsigned bad_mass) {
+    return uint8_t((~any_of_three(apart) | any_of_three(outside) | bad_mass) & 0xFu);
+}
+
+}  // namespace
+
+FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
+                       const Vec3& box_hi, bool allow_avx2) {
+    for (int j = 0; j < 12; ++j) {
+        lanes_.g_half_dt2[j] = g[j % 3] * (0.5 * dt * dt);  // Flight's factors, so the sums round alike
+        lanes_.g_dt[j] = g[j % 3] * dt;
+        lanes_.near_lo[j] = near_lo[j % 3], lanes_.near_hi[j] = near_hi[j % 3];
+        lanes_.box_lo[j] = box_lo[j % 3], lanes_.box_hi[j] = box_hi[j % 3];
+    }
+    lanes_.dt = dt;
+    avx2_ = allow_avx2 && __builtin_cpu_supports("avx2");
+}
+
+void FreeFlight::fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass,
+                     uint8_t* flag) const {
+    (avx2_ ? fly_avx2 : fly_sse2)(lanes_, count, x, v, prev, v_old, mass, flag);
+}
+
+void FreeFlight::fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
+                          const double* mass, uint8_t* flag) {
+    const __m128d dt = _mm_set1_pd(l.dt);
+    for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12, mass += 4) {
+        unsigned apart = 0, outside = 0;  // bit j: lane j
+        for (int q = 0; q < 6; ++q) {
+            const __m128d x0 = _mm_loadu_pd(x + 2 * q), v0 = _mm_loadu_pd(v + 2 * q);
+            const __m128d x1 = _mm_add_pd(_mm_add_pd(x0, _mm_mul_pd(v0, dt)), _mm_load_pd(l.g_half_dt2 + 2 * q));
+            _mm_storeu_pd(prev + 2 * q, x0);
+            _mm_storeu_pd(v_old + 2 * q, v0);
+            _mm_storeu_pd(x + 2 * q, x1);
+            _mm_storeu_pd(v + 2 * q, _mm_add_pd(v0, _mm_load_pd(l.g_dt + 2 * q)));
+            const __m128d lo = _mm_min_pd(x0, x1), hi = _mm_max_pd(x0, x1);
+            const __m128d sep = _mm_or_pd(_mm_cmplt_pd(hi, _mm_load_pd(l.near_lo + 2 * q)),
+                                          _mm_cmpgt_pd(lo, _mm_load_pd(l.near_hi + 2 * q)));
+            // Inside: lo <= x1 <= hi, false for NaN (ordered comparisons).
+            const __m128d in = _mm_and_pd(_mm_cmpge_pd(x1, _mm_load_pd(l.box_lo + 2 * q)),
+                                          _mm_cmple_pd(x1, _mm_load_pd(l.box_hi + 2 * q)));
+            apart |= unsigned(_mm_movemask_pd(sep)) << 2 * q;
+            outside |= unsigned(_mm_movemask_pd(in) ^ 3) << 2 * q;
+        }
+        // A non-finite mass: m - m is NaN.
+        const __m128d m01 = _mm_loadu_pd(mass), m23 = _mm_loadu_pd(mass + 2);
+        const __m128d d01 = _mm_sub_pd(m01, m01), d23 = _mm_sub_pd(m23, m23);
+        const unsigned bad = unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d01, d01))) |
+                             unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d23, d23))) << 2;
+        flag[p / 4] = flags(apart, outside, bad);
+    }
+}
+
+// The same with 4-wide vectors. target("avx2") enables no FMA, so nothing is
+// contracted.
+__attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t count, double* x, double* v,
+                                                          double* prev, double* v_old, const double* mass,
+                                                          uint8_t* flag) {
+    const __m256d dt = _mm256_set1_pd(l.dt);
+    for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12, mass += 4) {
+        unsigned apart = 0, outside = 0;
+        for (int q = 0; q < 3; ++q) {
+            const __m256d x0 = _mm256_loadu_pd(x + 4 * q), v0 = _mm256_loadu_pd(v + 4 * q);
+            const __m256d x1 =
+                _mm256_add_pd(_mm256_add_pd(x0, _mm256_mul_pd(v0, dt)), _mm256_load_pd(l.g_half_dt2 + 4 * q));
+            _mm256_storeu_pd(prev + 4 * q, x0);
+            _mm256_storeu_pd(v_old + 4 * q, v0);
+            _mm256_storeu_pd(x + 4 * q, x1);
+            _mm256_storeu_pd(v + 4 * q, _mm256_add_pd(v0, _mm256_load_pd(l.g_dt + 4 * q)));
+            const __m256d lo = _mm256_min_pd(x0, x1), hi = _mm256_max_pd(x0, x1);
+            const __m256d sep = _mm256_or_pd(_mm256_cmp_pd(hi, _mm256_load_pd(l.near_lo + 4 * q), _CMP_LT_OQ),
+                                             _mm256_cmp_pd(lo, _mm256_load_pd(l.near_hi + 4 * q), _CMP_GT_OQ));
+            const __m256d in = _mm256_and_pd(_mm256_cmp_pd(x1, _mm256_load_pd(l.box_lo + 4 * q), _CMP_GE_OQ),
+                                             _mm256_cmp_pd(x1, _mm256_load_pd(l.box_hi + 4 * q), _CMP_LE_OQ));
+            apart |= unsigned(_mm256_movemask_pd(sep)) << 4 * q;
+            outside |= unsigned(_mm256_movemask_pd(in) ^ 15) << 4 * q;
+        }
+        const __m256d m = _mm256_loadu_pd(mass), d = _mm256_sub_pd(m, m);
+        flag[p / 4] = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
+    }
+}
+
+}  // namespace fountain::spray

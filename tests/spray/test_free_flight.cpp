@@ -1,0 +1,75 @@
+// FreeFlight: the vectorised drag-free flight gives Flight's bits, flags the
+// particles that need the full path, and its SSE2 and AVX2 paths agree.
+#include "free_flight.hpp"
+
+#include <fountain/random.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+using namespace fountain::spray;
+
+namespace {
+
+struct Flown {
+    std::vector<double> x, v, prev, v_old;
+    std::vector<uint8_t> flag;
+};
+
+Flown fly(bool avx2, const std::vector<double>& x0, const std::vector<double>& v0, const std::vector<double>& mass) {
+    const FreeFlight f(Vec3(0.1, -0.2, -9.81), 0.01, Vec3(-1, -1, -1), Vec3(1, 1, 0.5), Vec3(-5, -5, -5),
+                       Vec3(5, 5, 5), avx2);
+    Flown r{x0, v0, std::vector<double>(x0.size()), std::vector<double>(x0.size()),
+          std::vector<uint8_t>(mass.size() / 4)};
+    for (size_t i = 0; i < mass.size(); i += FreeFlight::kChunk)
+        f.fly(std::min(FreeFlight::kChunk, mass.size() - i), r.x.data() + 3 * i, r.v.data() + 3 * i,
+              r.prev.data() + 3 * i, r.v_old.data() + 3 * i, mass.data() + i, r.flag.data() + i / 4);
+    return r;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+}  // namespace
+
+TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
+    const size_t n = 4096;
+    std::vector<double> x(3 * n), v(3 * n), m(n, 1e-4);
+    for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) {
+            x[3 * i + k] = 12 * ftn_random_uniform(2, 0, i, 0, k) - 6;
+            v[3 * i + k] = 40 * ftn_random_uniform(2, 0, i, 0, 3 + k) - 20;
+        }
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    x[3 * 10 + 1] = nan, v[3 * 11 + 2] = inf, m[12] = nan, x[3 * 13] = -inf;
+    const Flown sse = fly(false, x, v, m);
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3 x0(x[3 * i], x[3 * i + 1], x[3 * i + 2]), v0(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+        const Flight f(x0, v0, Vec3(0.1, -0.2, -9.81), Drag{});
+        const Vec3 x1 = f.position(0.01), v1 = f.velocity(0.01);
+        const bool flagged = sse.flag[i / 4] >> (i % 4) & 1;
+        const bool near = (x0.cwiseMax(x1).array() >= Eigen::Array3d(-1, -1, -1)).all() &&
+                          (x0.cwiseMin(x1).array() <= Eigen::Array3d(1, 1, 0.5)).all();
+        const bool inside = (x1.array() >= -5).all() && (x1.array() <= 5).all();
+        const bool finite = std::isfinite(x0.sum() + v0.sum() + m[i]);
+        EXPECT_EQ(flagged, near || !inside || !finite) << "particle " << i;
+        if (!finite) continue;
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_EQ(sse.x[3 * i + k], x1[k]) << "particle " << i;  // the same bits as Flight
+            EXPECT_EQ(sse.v[3 * i + k], v1[k]) << "particle " << i;
+            EXPECT_EQ(sse.prev[3 * i + k], x0[k]);
+            EXPECT_EQ(sse.v_old[3 * i + k], v0[k]);
+        }
+    }
+    EXPECT_TRUE(sse.flag[10 / 4] >> (10 % 4) & 1);
+    EXPECT_TRUE(sse.flag[12 / 4] >> (12 % 4) & 1);
+    const Flown avx = fly(true, x, v, m);
+    EXPECT_TRUE(same_bits(sse.x, avx.x) && same_bits(sse.v, avx.v) && same_bits(sse.prev, avx.prev) &&
+                same_bits(sse.v_old, avx.v_old));
+    EXPECT_EQ(sse.flag, avx.flag);
+}
