@@ -1,6 +1,9 @@
 #include "film_step.hpp"
 
+#include <emmintrin.h>
+
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <string>
 
@@ -51,6 +54,18 @@ inline double decay_factors(double x, double& ratio) {
 
 inline Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 inline void store(double* a, size_t i, const Vec3& v) { a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z(); }
+
+// Streaming (non-temporal) store: position_prev is not read in the step, so
+// its lines are written without being fetched first (a third less memory
+// traffic for it when the arrays do not fit the cache).
+inline void stream(double* a, size_t i, const Vec3& v) {
+    long long* q = reinterpret_cast<long long*>(a + 3 * i);
+    for (int k = 0; k < 3; ++k) {
+        long long bits;
+        std::memcpy(&bits, &v[k], sizeof bits);
+        _mm_stream_si64(q + k, bits);
+    }
+}
 
 inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
     for (int k = 0; k < 3; ++k)
@@ -125,7 +140,7 @@ template <class V>
             __builtin_prefetch(&wet.texels()[k], 1);
         }
         Vec3 p0 = load(a.position, i);
-        store(a.position_prev, i, p0);
+        stream(a.position_prev, i, p0);
         double m = a.mass[i];
         if (!(m > 0) || !std::isfinite(m))
             throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
@@ -156,6 +171,7 @@ template <class V>
         if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
         else if (here != texel0) wet.mark_trail(texel0);
     }
+    _mm_sfence();  // the streaming stores are visible before the block counts as done
     return left;
 }
 
