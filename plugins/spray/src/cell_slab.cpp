@@ -37,7 +37,7 @@ Polygon clip_to_box(const V3& a, const V3& b, const V3& c, const V3& lo, const V
 CellSlabBuilder::CellSlabBuilder(const V3& normal, const V3& centre)
     : centre_(centre), lo_(std::numeric_limits<double>::infinity()), hi_(-lo_) {
     for (int k = 0; k < 3; ++k) slab_.n[k] = int16_t(std::lround(32767.0 * normal[k] / normal.norm()));
-    n_ = slab_.normal();  // the float direction is the one the query uses
+    n_ = slab_.normal();  // the rounded direction is the one the query uses
 }
 
 void CellSlabBuilder::add(const Polygon& piece) {
@@ -50,7 +50,8 @@ void CellSlabBuilder::add(const Polygon& piece) {
 
 CellSlab CellSlabBuilder::finish(double margin) const {
     CellSlab s = slab_;
-    const double lo = lo_ - margin, hi = hi_ + margin;
+    const double m = margin * n_.norm();  // n is not a unit vector
+    const double lo = lo_ - m, hi = hi_ + m;
     s.lo = float(lo);
     s.hi = float(hi);
     if (double(s.lo) > lo) s.lo = std::nextafter(s.lo, -INFINITY);

@@ -21,12 +21,13 @@ namespace fountain::spray {
 
 // 16 bytes, so that a cell's four slabs fill one cache line.
 struct CellSlab {
-    int16_t n[3] = {0, 0, 0};  // direction, units of 1/32767, exactly as used when the slab was measured
+    int16_t n[3] = {0, 0, 0};  // direction as an integer vector (length ~32767), exactly as measured along
     int16_t unused = 0;
-    float lo = INFINITY, hi = -INFINITY;  // range of n.(p - centre), margin included; empty by default
+    float lo = INFINITY, hi = -INFINITY;  // range of n.(p - centre) in n's units, margin included; empty by default
 
     bool empty() const { return !(lo <= hi); }
-    Eigen::Vector3d normal() const { return Eigen::Vector3d(n[0], n[1], n[2]) / 32767.0; }
+    // Exact conversions, no scaling: nothing to round between build and query.
+    Eigen::Vector3d normal() const { return Eigen::Vector3d(n[0], n[1], n[2]); }
 };
 static_assert(sizeof(CellSlab) == 16);
 
@@ -48,7 +49,7 @@ public:
     // The direction is fixed first (rounded to 16 bits); pieces are then added.
     CellSlabBuilder(const Eigen::Vector3d& normal, const Eigen::Vector3d& centre);
     void add(const Polygon& piece);
-    // The slab widened by `margin` (and by float rounding, outwards).
+    // The slab widened by `margin` metres (and by float rounding, outwards).
     CellSlab finish(double margin) const;
 
 private:
