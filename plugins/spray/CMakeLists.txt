@@ -9,6 +9,8 @@ add_library(fountain_spray_impl STATIC
   src/spray_step.cpp      # flight, bounces, culling (TBB)
   src/spray_module.cpp    # the module class
 )
+# The vectorised flight must give Flight's bits: no contraction into FMA.
+set_source_files_properties(src/free_flight.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(fountain_spray_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fountain_spray_impl PUBLIC fountain_sdk Eigen3::Eigen PkgConfig::BULLET TBB::tbb)
 set_target_properties(fountain_spray_impl PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

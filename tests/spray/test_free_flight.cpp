@@ -1,5 +1,5 @@
 // FreeFlight: the vectorised drag-free flight gives Flight's bits, flags the
-// particles that need the full path, and its SSE2 and AVX2 paths agree.
+// particles that need the full path, and its SSE2 and AVX paths agree.
 #include "free_flight.hpp"
 
 #include <fountain/random.h>
@@ -20,9 +20,9 @@ struct Flown {
     std::vector<uint8_t> flag;
 };
 
-Flown fly(bool avx2, const std::vector<double>& x0, const std::vector<double>& v0, const std::vector<double>& mass) {
+Flown fly(bool avx, const std::vector<double>& x0, const std::vector<double>& v0, const std::vector<double>& mass) {
     const FreeFlight f(Vec3(0.1, -0.2, -9.81), 0.01, Vec3(-1, -1, -1), Vec3(1, 1, 0.5), Vec3(-5, -5, -5),
-                       Vec3(5, 5, 5), avx2);
+                       Vec3(5, 5, 5), avx);
     Flown r{x0, v0, std::vector<double>(x0.size()), std::vector<double>(x0.size()),
           std::vector<uint8_t>(mass.size() / 4)};
     for (size_t i = 0; i < mass.size(); i += FreeFlight::kChunk)
@@ -38,7 +38,7 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }  // namespace
 
 TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
-    const size_t n = 4096;
+    const size_t n = 4092;  // the last chunk ends in a group of four (the AVX-512 path's tail)
     std::vector<double> x(3 * n), v(3 * n), m(n, 1e-4);
     for (size_t i = 0; i < n; ++i)
         for (int k = 0; k < 3; ++k) {

@@ -6,10 +6,13 @@ namespace fountain::spray {
 
 namespace {
 
-// 12 lane bits to 4 particle bits: whether any of a particle's 3 is set.
-unsigned any_of_three(unsigned b) {
+// 3n lane bits to n particle bits (n <= 8): whether any of a particle's 3
+// is set.
+unsigned any_of_three(unsigned b, int n = 4) {
     const unsigned t = b | b >> 1 | b >> 2;
-    return (t & 1u) | (t >> 2 & 2u) | (t >> 4 & 4u) | (t >> 6 & 8u);
+    unsigned r = 0;
+    for (int p = 0; p < n; ++p) r |= (t >> 3 * p & 1u) << p;
+    return r;
 }
 
 // Full path: near the colliders (not apart on any axis), outside the box on
@@ -21,20 +24,21 @@ uint8_t flags(unsigned apart, unsigned outside, unsigned bad_mass) {
 }  // namespace
 
 FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
-                       const Vec3& box_hi, bool allow_avx2) {
-    for (int j = 0; j < 12; ++j) {
+                       const Vec3& box_hi, bool allow_avx) {
+    for (int j = 0; j < 24; ++j) {
         lanes_.g_half_dt2[j] = g[j % 3] * (0.5 * dt * dt);  // Flight's factors, so the sums round alike
         lanes_.g_dt[j] = g[j % 3] * dt;
         lanes_.near_lo[j] = near_lo[j % 3], lanes_.near_hi[j] = near_hi[j % 3];
         lanes_.box_lo[j] = box_lo[j % 3], lanes_.box_hi[j] = box_hi[j % 3];
     }
     lanes_.dt = dt;
-    avx2_ = allow_avx2 && __builtin_cpu_supports("avx2");
+    if (allow_avx && __builtin_cpu_supports("avx2")) fly_ = fly_avx2;
+    if (allow_avx && __builtin_cpu_supports("avx512f")) fly_ = fly_avx512;
 }
 
 void FreeFlight::fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass,
                      uint8_t* flag) const {
-    (avx2_ ? fly_avx2 : fly_sse2)(lanes_, count, x, v, prev, v_old, mass, flag);
+    fly_(lanes_, count, x, v, prev, v_old, mass, flag);
 }
 
 void FreeFlight::fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
@@ -94,6 +98,40 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
         const __m256d m = _mm256_loadu_pd(mass), d = _mm256_sub_pd(m, m);
         flag[p / 4] = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
     }
+}
+
+// Eight particles (24 lanes, three 8-wide vectors) at a time; a last four
+// go through the AVX2 path.
+__attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, size_t count, double* x, double* v,
+                                                              double* prev, double* v_old, const double* mass,
+                                                              uint8_t* flag) {
+    const __m512d dt = _mm512_set1_pd(l.dt);
+    size_t p = 0;
+    for (; p + 8 <= count; p += 8, x += 24, v += 24, prev += 24, v_old += 24, mass += 8) {
+        unsigned apart = 0, outside = 0;  // bit j: lane j
+        for (int q = 0; q < 3; ++q) {
+            const __m512d x0 = _mm512_loadu_pd(x + 8 * q), v0 = _mm512_loadu_pd(v + 8 * q);
+            const __m512d x1 =
+                _mm512_add_pd(_mm512_add_pd(x0, _mm512_mul_pd(v0, dt)), _mm512_load_pd(l.g_half_dt2 + 8 * q));
+            _mm512_storeu_pd(prev + 8 * q, x0);
+            _mm512_storeu_pd(v_old + 8 * q, v0);
+            _mm512_storeu_pd(x + 8 * q, x1);
+            _mm512_storeu_pd(v + 8 * q, _mm512_add_pd(v0, _mm512_load_pd(l.g_dt + 8 * q)));
+            const __m512d lo = _mm512_min_pd(x0, x1), hi = _mm512_max_pd(x0, x1);
+            const unsigned sep = _mm512_cmp_pd_mask(hi, _mm512_load_pd(l.near_lo + 8 * q), _CMP_LT_OQ) |
+                                 _mm512_cmp_pd_mask(lo, _mm512_load_pd(l.near_hi + 8 * q), _CMP_GT_OQ);
+            const unsigned in = _mm512_cmp_pd_mask(x1, _mm512_load_pd(l.box_lo + 8 * q), _CMP_GE_OQ) &
+                                _mm512_cmp_pd_mask(x1, _mm512_load_pd(l.box_hi + 8 * q), _CMP_LE_OQ);
+            apart |= sep << 8 * q;
+            outside |= (in ^ 0xFFu) << 8 * q;
+        }
+        const __m512d m = _mm512_loadu_pd(mass), d = _mm512_sub_pd(m, m);
+        const unsigned bad = _mm512_cmp_pd_mask(d, d, _CMP_UNORD_Q);
+        const unsigned f = (~any_of_three(apart, 8) | any_of_three(outside, 8) | bad) & 0xFFu;
+        flag[p / 4] = uint8_t(f & 0xFu);
+        flag[p / 4 + 1] = uint8_t(f >> 4);
+    }
+    if (p < count) fly_avx2(l, count - p, x, v, prev, v_old, mass, flag + p / 4);
 }
 
 }  // namespace fountain::spray

@@ -3,9 +3,10 @@
 // Without drag a span is a polynomial, x + v dt + g dt^2/2 and v + g dt. It
 // is computed here on the interleaved xyz doubles, four particles (12 lanes)
 // at a time, without branches: as SSE2 vectors (part of x86-64 itself), or
-// AVX2 vectors where the CPU has them (checked once). Both do the same
-// operations in the same order as Flight::position / velocity with c = 0,
-// without contraction (no FMA), so the bits are the same.
+// AVX2 or AVX-512 vectors where the CPU has them (checked once). All do the
+// same operations in the same order as Flight::position / velocity with
+// c = 0, without contraction (the file is built with -ffp-contract=off, so
+// no FMA even where AVX-512 has one), so the bits are the same.
 //
 // A particle whose segment's bounds meet the colliders' bounds, or whose new
 // position is not inside the scene bounds, is flagged for the full path
@@ -26,10 +27,9 @@ public:
     static constexpr size_t kChunk = 64;  // particles per call of fly()
 
     // near_lo/near_hi: the colliders' union bounds; box_lo/box_hi: the
-    // scene bounds. allow_avx2 = false keeps to SSE2 (for tests).
+    // scene bounds. allow_avx = false keeps to SSE2 (for tests).
     FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
-               const Vec3& box_hi, bool allow_avx2 = true);
-    bool uses_avx2() const { return avx2_; }
+               const Vec3& box_hi, bool allow_avx = true);
 
     // Flies `count` particles (a multiple of 4, at most kChunk) of the
     // arrays (x, v: 3 doubles each; mass: 1), writes the old x to prev and
@@ -42,16 +42,19 @@ public:
 private:
     // The 12-lane patterns (lane j: particle j / 3, axis j % 3).
     struct Lanes {
-        alignas(32) double g_half_dt2[12], g_dt[12], near_lo[12], near_hi[12], box_lo[12], box_hi[12];
+        // 24 lanes (8 particles) for AVX-512; the first 12 for the others.
+        alignas(64) double g_half_dt2[24], g_dt[24], near_lo[24], near_hi[24], box_lo[24], box_hi[24];
         double dt;
     };
     static void fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
                          const double* mass, uint8_t* flag);
     static void fly_avx2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
                          const double* mass, uint8_t* flag);
+    static void fly_avx512(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
+                           const double* mass, uint8_t* flag);
 
     Lanes lanes_;
-    bool avx2_ = false;
+    void (*fly_)(const Lanes&, size_t, double*, double*, double*, double*, const double*, uint8_t*) = fly_sse2;
 };
 
 }  // namespace fountain::spray
