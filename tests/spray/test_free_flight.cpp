@@ -52,12 +52,13 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
         const Vec3 x0(x[3 * i], x[3 * i + 1], x[3 * i + 2]), v0(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
         const Flight f(x0, v0, Vec3(0.1, -0.2, -9.81), Drag{});
         const Vec3 x1 = f.position(0.01), v1 = f.velocity(0.01);
-        const bool flagged = sse.flag[i / 4] >> (i % 4) & 1;
+        const bool flagged = sse.flag[i / 4] >> (i % 4) & 0x11;
         const bool near = (x0.cwiseMax(x1).array() >= Eigen::Array3d(-1, -1, -1)).all() &&
                           (x0.cwiseMin(x1).array() <= Eigen::Array3d(1, 1, 0.5)).all();
         const bool inside = (x1.array() >= -5).all() && (x1.array() <= 5).all();
         const bool finite = std::isfinite(x0.sum() + v0.sum() + m[i]);
         EXPECT_EQ(flagged, near || !inside || !finite) << "particle " << i;
+        EXPECT_EQ(bool(sse.flag[i / 4] >> (4 + i % 4) & 1), !inside || !finite) << "particle " << i;
         if (!finite) continue;
         for (int k = 0; k < 3; ++k) {
             EXPECT_EQ(sse.x[3 * i + k], x1[k]) << "particle " << i;  // the same bits as Flight
@@ -66,8 +67,8 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
             EXPECT_EQ(sse.v_old[3 * i + k], v0[k]);
         }
     }
-    EXPECT_TRUE(sse.flag[10 / 4] >> (10 % 4) & 1);
-    EXPECT_TRUE(sse.flag[12 / 4] >> (12 % 4) & 1);
+    EXPECT_TRUE(sse.flag[10 / 4] >> (4 + 10 % 4) & 1);
+    EXPECT_TRUE(sse.flag[12 / 4] >> (4 + 12 % 4) & 1);
     const Flown avx = fly(true, x, v, m);
     EXPECT_TRUE(same_bits(sse.x, avx.x) && same_bits(sse.v, avx.v) && same_bits(sse.prev, avx.prev) &&
                 same_bits(sse.v_old, avx.v_old));

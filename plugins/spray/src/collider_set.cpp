@@ -88,14 +88,17 @@ ColliderSet::~ColliderSet() {
     for (auto& e : entries_) world_->removeCollisionObject(e->object.get());
 }
 
-bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit, size_t* queries) const {
+bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit, size_t* queries,
+                            bool may_hit_passed) const {
     const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
     const btVector3 from(a.x(), a.y(), a.z()), to(b.x(), b.y(), b.z());
     double best = 1.0;
     bool found = false;
     for (size_t i = 0; i < entries_.size(); ++i) {
         const Entry& e = *entries_[i];
-        if (!e.grid.may_touch(a, b)) continue;
+        if (may_hit_passed ? (hi.array() < e.grid.lo().array()).any() || (lo.array() > e.grid.hi().array()).any()
+                           : !e.grid.may_touch(a, b))
+            continue;
         if (queries) ++*queries;
         ClosestTriangle cb(from, to, best);
         // Short segments: the BVH's box query over the segment's bounds is

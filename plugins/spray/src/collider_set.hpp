@@ -81,9 +81,11 @@ public:
 
     // The first hit along a->b (strict crossing of a triangle's plane), or
     // false. Only colliders whose broad phase lets the segment through are
-    // queried; `queries`, if given, is increased by their number.
-    // Thread-safe.
-    bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit, size_t* queries = nullptr) const;
+    // queried (all whose bounds it meets, if the caller has just run
+    // may_hit: the grids are conservative, so the hits are the same);
+    // `queries`, if given, is increased by their number. Thread-safe.
+    bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit, size_t* queries = nullptr,
+                   bool may_hit_passed = false) const;
 
 private:
     struct Entry {

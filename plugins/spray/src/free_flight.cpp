@@ -15,10 +15,10 @@ unsigned any_of_three(unsigned b, int n = 4) {
     return r;
 }
 
-// Full path: near the colliders (not apart on any axis), outside the box on
-// some axis, or a non-finite mass.
+// Low nibble: near the colliders (not apart on any axis); high nibble:
+// outside the box on some axis, or a non-finite mass.
 uint8_t flags(unsigned apart, unsigned outside, unsigned bad_mass) {
-    return uint8_t((~any_of_three(apart) | any_of_three(outside) | bad_mass) & 0xFu);
+    return uint8_t((~any_of_three(apart) & 0xFu) | ((any_of_three(outside) | bad_mass) & 0xFu) << 4);
 }
 
 }  // namespace
@@ -127,9 +127,9 @@ __attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, s
         }
         const __m512d m = _mm512_loadu_pd(mass), d = _mm512_sub_pd(m, m);
         const unsigned bad = _mm512_cmp_pd_mask(d, d, _CMP_UNORD_Q);
-        const unsigned f = (~any_of_three(apart, 8) | any_of_three(outside, 8) | bad) & 0xFFu;
-        flag[p / 4] = uint8_t(f & 0xFu);
-        flag[p / 4 + 1] = uint8_t(f >> 4);
+        const unsigned near = ~any_of_three(apart, 8) & 0xFFu, other = (any_of_three(outside, 8) | bad) & 0xFFu;
+        flag[p / 4] = uint8_t((near & 0xFu) | (other & 0xFu) << 4);
+        flag[p / 4 + 1] = uint8_t(near >> 4 | (other >> 4) << 4);
     }
     if (p < count) fly_avx2(l, count - p, x, v, prev, v_old, mass, flag + p / 4);
 }

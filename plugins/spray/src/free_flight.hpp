@@ -8,11 +8,12 @@
 // c = 0, without contraction (the file is built with -ffp-contract=off, so
 // no FMA even where AVX-512 has one), so the bits are the same.
 //
-// A particle whose segment's bounds meet the colliders' bounds, or whose new
-// position is not inside the scene bounds, is flagged for the full path
-// (Stepper::advance: broad phase, Bullet, bounces, fates). A non-finite
-// position or velocity makes the new position non-finite, which is never
-// inside, so the full path also catches those (and reports them).
+// A particle whose segment's bounds meet the colliders' bounds is flagged
+// for the broad phase, and one whose new position is not inside the scene
+// bounds for the full path (Stepper::advance: broad phase, Bullet, bounces,
+// fates). A non-finite position or velocity makes the new position
+// non-finite, which is never inside, so the full path also catches those
+// (and reports them).
 #pragma once
 
 #include "ballistics.hpp"
@@ -33,9 +34,10 @@ public:
 
     // Flies `count` particles (a multiple of 4, at most kChunk) of the
     // arrays (x, v: 3 doubles each; mass: 1), writes the old x to prev and
-    // the old v to v_old, and sets flag[p / 4] bit p % 4 for each particle p
-    // that needs the full path (restore its x from prev and its v from v_old
-    // first).
+    // the old v to v_old, and sets in flag[p / 4], for particle p: bit p % 4
+    // if its segment's bounds meet the colliders' bounds (it needs the broad
+    // phase), bit 4 + p % 4 if it is outside the scene bounds or not finite.
+    // The full path starts again from x in prev and v in v_old.
     void fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass,
              uint8_t* flag) const;
 

@@ -76,7 +76,8 @@ bool outside(const Vec3& x, const StepParams& sp) {
 
 }  // namespace
 
-uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits) const {
+uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits,
+                          bool cleared) const {
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
@@ -85,7 +86,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
         const Flight flight(x, v, g_eff, p_.drag);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts)) {
+        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts, cleared && bounce == 0)) {
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
@@ -138,7 +139,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
     }
 }
 
-void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c) const {
+void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool cleared) const {
     double* xp = a.position + 3 * i;
     double* vp = a.velocity + 3 * i;
     Vec3 x(xp[0], xp[1], xp[2]), v(vp[0], vp[1], vp[2]);
@@ -150,7 +151,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         c.bad = std::min(c.bad, i);
         return;
     }
-    uint32_t fate = advance(x, v, sp.dt, sp.gravity, c.casts, c.hits);
+    uint32_t fate = advance(x, v, sp.dt, sp.gravity, c.casts, c.hits, cleared);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;
@@ -195,12 +196,20 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
                         p += 3;
                         continue;
                     }
-                    if (flag[p / 4] >> (p % 4) & 1u) {
+                    const unsigned f = flag[p / 4] >> (p % 4);
+                    // Near the colliders only: the broad phase may still
+                    // clear the segment flown, and then it stands.
+                    bool cleared = false;
+                    if ((f & 0x11u) == 1u) {
+                        const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
+                        cleared = colliders_.may_hit(Vec3(x0[0], x0[1], x0[2]), Vec3(x1[0], x1[1], x1[2]));
+                    }
+                    if (cleared || (f & 0x10u)) {
                         for (int d = 0; d < 3; ++d) {
                             a.position[3 * k + d] = a.position_prev[3 * k + d];
                             a.velocity[3 * k + d] = v_old[3 * p + d];
                         }
-                        step_one(sp, a, k, c);
+                        step_one(sp, a, k, c, cleared);
                         continue;
                     }
                     a.age[k] += sp.dt;

@@ -55,14 +55,17 @@ public:
     StepTally step(const StepParams& sp, const ParticleArrays& a) const;
 
     // Moves one particle over dt; returns its fate (0 or FTN_FATE_DRAINED).
-    uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits) const;
+    // cleared: the caller has run ColliderSet::may_hit on the first span
+    // (true), so first_hit need not run the grids again.
+    uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits,
+                     bool cleared = false) const;
 
 private:
     struct Counts {
         size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, bad = StepTally::none;
     };
     // The full path of particle i: finite check, advance(), fates.
-    void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c) const;
+    void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool cleared = false) const;
 
     const ColliderSet& colliders_;
     CollisionParams p_;
