@@ -92,7 +92,7 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
     // Per marked cell: a slab per piece, each along its triangle's normal
     // (as thin as rounding allows); past the third piece, the fourth slot
     // takes the rest along their mean normal (signs aligned, by area).
-    bits_.assign(words, 0);
+    bricks_marks_.assign(words, Brick{});
     std::vector<uint32_t> group;
     for (size_t g = 0; g < pairs.size();) {
         const size_t id = size_t(pairs[g] >> 32);
@@ -113,13 +113,12 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
                                      group.size() - own));
         }
         slabs_.resize((slabs_.size() + kSlabsPerCell - 1) / kSlabsPerCell * kSlabsPerCell);  // empty slots
-        bits_[id >> 6] |= uint64_t(1) << (id & 63);
+        bricks_marks_[id >> 6].bits |= uint64_t(1) << (id & 63);
     }
-    rank_.resize(bits_.size());
-    uint32_t below = 0;
-    for (size_t w = 0; w < bits_.size(); ++w) {
-        rank_[w] = below;
-        below += uint32_t(count_bits(bits_[w]));
+    uint64_t below = 0;
+    for (Brick& b : bricks_marks_) {
+        b.rank = below;
+        below += count_bits(b.bits);
     }
 }
 

@@ -56,11 +56,11 @@ private:
         return Eigen::Array3i(int(brick % bx) * 4 + int(id & 3), int(brick / bx % by) * 4 + int(id >> 2 & 3),
                               int(brick / bx / by) * 4 + int(id >> 4 & 3));
     }
-    bool marked(size_t c) const { return (bits_[c >> 6] >> (c & 63)) & 1u; }
+    bool marked(size_t c) const { return (bricks_marks_[c >> 6].bits >> (c & 63)) & 1u; }
     // Rank of marked cell c among the marked cells.
     size_t rank(size_t c) const {
-        const uint64_t below = bits_[c >> 6] & ((uint64_t(1) << (c & 63)) - 1);
-        return rank_[c >> 6] + count_bits(below);
+        const Brick& b = bricks_marks_[c >> 6];
+        return b.rank + count_bits(b.bits & ((uint64_t(1) << (c & 63)) - 1));
     }
     // Bits set in w, by SWAR: x86-64's baseline has no popcnt instruction,
     // and __builtin_popcountll becomes a library call.
@@ -77,8 +77,14 @@ private:
     double cell_ = 1.0, inv_cell_ = 1.0;
     double margin_ = 0.0;  // cell inflation: far above rounding, far below a cell
     Eigen::Array3i n_{1, 1, 1}, bricks_{1, 1, 1};
-    std::vector<uint64_t> bits_;   // one bit per cell: small enough to stay in cache
-    std::vector<uint32_t> rank_;   // marked cells before each 64-bit word
+    // Per brick: one bit per cell, and the marked cells before the brick
+    // (together, so a lookup reads one cache line; small enough to stay in
+    // cache).
+    struct Brick {
+        uint64_t bits = 0;
+        uint64_t rank = 0;
+    };
+    std::vector<Brick> bricks_marks_;
     std::vector<CellSlab> slabs_;  // kSlabsPerCell per marked cell, by rank (unused slots empty)
 };
 
