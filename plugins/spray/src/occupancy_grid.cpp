@@ -99,7 +99,8 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
         group.clear();
         for (; g < pairs.size() && size_t(pairs[g] >> 32) == id; ++g) group.push_back(uint32_t(pairs[g]));
         const size_t own = group.size() <= kSlabsPerCell ? group.size() : kSlabsPerCell - 1;
-        for (size_t p = 0; p < own; ++p) slabs_.push_back(measure(id, normal(group[p]), &group[p], 1));
+        Slabs& cell = cells_.emplace_back();
+        for (size_t p = 0; p < own; ++p) cell.slot[p] = measure(id, normal(group[p]), &group[p], 1);
         if (own < group.size()) {
             V3 n = V3::Zero();
             const V3 ref = normal(group[own]);
@@ -109,10 +110,9 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
                 n += ref.dot(cr) >= 0 ? cr : -cr;
             }
             const double len = n.norm();
-            slabs_.push_back(measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own],
-                                     group.size() - own));
+            cell.slot[own] =
+                measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own], group.size() - own);
         }
-        slabs_.resize((slabs_.size() + kSlabsPerCell - 1) / kSlabsPerCell * kSlabsPerCell);  // empty slots
         bricks_marks_[id >> 6].bits |= uint64_t(1) << (id & 63);
     }
     uint64_t below = 0;
@@ -142,7 +142,7 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
             for (int i = c0.x(); i <= c1.x(); ++i) {
                 const size_t id = index(i, j, k);
                 if (!marked(id)) continue;
-                const CellSlab* slab = &slabs_[rank(id) * kSlabsPerCell];
+                const CellSlab* slab = cells_[rank(id)].slot;
                 const V3 blo = corner(i, j, k).array() - margin_, bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
                 const V3 centre = 0.5 * (blo + bhi);
                 // Whether the segment p0 -> p1 (relative to the centre) meets a slab.

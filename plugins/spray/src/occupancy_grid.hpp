@@ -37,7 +37,7 @@ public:
     const Eigen::Vector3d& hi() const { return hi_; }
     Eigen::Array3i resolution() const { return n_; }
     double cell() const { return cell_; }
-    size_t marked_cells() const { return slabs_.size() / kSlabsPerCell; }
+    size_t marked_cells() const { return cells_.size(); }
 
 private:
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
@@ -85,7 +85,11 @@ private:
         uint64_t rank = 0;
     };
     std::vector<Brick> bricks_marks_;
-    std::vector<CellSlab> slabs_;  // kSlabsPerCell per marked cell, by rank (unused slots empty)
+    // A marked cell's slabs: one cache line (unused slots empty).
+    struct alignas(64) Slabs {
+        CellSlab slot[kSlabsPerCell];
+    };
+    std::vector<Slabs> cells_;  // per marked cell, by rank
 };
 
 }  // namespace fountain::spray
