@@ -77,7 +77,7 @@ bool outside(const Vec3& x, const StepParams& sp) {
 }  // namespace
 
 uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits,
-                          bool cleared) const {
+                          bool broad_phase_passed) const {
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
@@ -86,7 +86,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
         const Flight flight(x, v, g_eff, p_.drag);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts, cleared && bounce == 0)) {
+        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)) {
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
@@ -139,7 +139,8 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& ca
     }
 }
 
-void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool cleared) const {
+void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c,
+                       bool broad_phase_passed) const {
     double* xp = a.position + 3 * i;
     double* vp = a.velocity + 3 * i;
     Vec3 x(xp[0], xp[1], xp[2]), v(vp[0], vp[1], vp[2]);
@@ -151,7 +152,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         c.bad = std::min(c.bad, i);
         return;
     }
-    uint32_t fate = advance(x, v, sp.dt, sp.gravity, c.casts, c.hits, cleared);
+    uint32_t fate = advance(x, v, sp.dt, sp.gravity, c.casts, c.hits, broad_phase_passed);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;
@@ -167,60 +168,63 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
     vp[0] = v[0], vp[1] = v[1], vp[2] = v[2];
 }
 
+void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin,
+                         size_t end, Counts& c) const {
+    size_t i = begin;
+    // Chunks through the vectorised flight (without drag); the particles it
+    // flags take the full path, except those only near the colliders'
+    // bounds that the broad phase clears: their flight stands.
+    while (fly && i + 4 <= end) {
+        const size_t n = std::min(FreeFlight::kChunk, (end - i) / 4 * 4);
+        double v_old[3 * FreeFlight::kChunk];
+        uint8_t flag[FreeFlight::kChunk / 4];
+        fly->fly(n, a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i, flag);
+        for (size_t p = 0; p < n; ++p) {
+            const size_t k = i + p;
+            if (p % 4 == 0 && flag[p / 4] == 0 && !(sp.max_age > 0.0)) {  // four in free flight
+                for (size_t q = 0; q < 4; ++q) a.age[k + q] += sp.dt;
+                p += 3;
+                continue;
+            }
+            const unsigned f = flag[p / 4] >> (p % 4);  // bit 0: near; bit 4: outside or not finite
+            bool passed = false;                         // through the broad phase
+            if ((f & 0x11u) == 1u) {
+                const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
+                passed = colliders_.may_hit(Vec3(x0[0], x0[1], x0[2]), Vec3(x1[0], x1[1], x1[2]));
+            }
+            if (passed || (f & 0x10u)) {
+                for (int d = 0; d < 3; ++d) {
+                    a.position[3 * k + d] = a.position_prev[3 * k + d];
+                    a.velocity[3 * k + d] = v_old[3 * p + d];
+                }
+                step_one(sp, a, k, c, passed);
+                continue;
+            }
+            a.age[k] += sp.dt;
+            if (sp.max_age > 0.0 && a.age[k] > sp.max_age) {
+                a.fate[k] = FTN_FATE_CULLED;
+                ++c.age;
+            }
+        }
+        i += n;
+    }
+    for (; i < end; ++i) step_one(sp, a, i, c);
+}
+
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
     const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
-    // Blocks of equal size, four per thread (at least 1024 particles): a
+    // Blocks of equal size, two per thread (at least 1024 particles): a
     // short step is not left waiting for one thread's odd remainder. The
     // split does not change any result (particles are independent).
     const size_t threads = size_t(std::max(tbb::this_task_arena::max_concurrency(), 1));
-    const size_t grain = std::max<size_t>(1024, (a.count + 4 * threads - 1) / (4 * threads));
+    const size_t grain = std::max<size_t>(1024, (a.count + 2 * threads - 1) / (2 * threads));
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, a.count, grain),
         [&](const tbb::blocked_range<size_t>& r) {
             Counts c;
-            size_t i = r.begin();
-            // Without drag, chunks through the vectorised flight; the
-            // particles it flags (near the colliders' bounds, outside the
-            // scene bounds, not finite) take the full path.
-            while (!drag && i + 4 <= r.end()) {
-                const size_t n = std::min(FreeFlight::kChunk, (r.end() - i) / 4 * 4);
-                double v_old[3 * FreeFlight::kChunk];
-                uint8_t flag[FreeFlight::kChunk / 4];
-                fly.fly(n, a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i, flag);
-                for (size_t p = 0; p < n; ++p) {
-                    const size_t k = i + p;
-                    if (p % 4 == 0 && flag[p / 4] == 0 && !(sp.max_age > 0.0)) {  // four in free flight
-                        for (size_t q = 0; q < 4; ++q) a.age[k + q] += sp.dt;
-                        p += 3;
-                        continue;
-                    }
-                    const unsigned f = flag[p / 4] >> (p % 4);
-                    // Near the colliders only: the broad phase may still
-                    // clear the segment flown, and then it stands.
-                    bool cleared = false;
-                    if ((f & 0x11u) == 1u) {
-                        const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
-                        cleared = colliders_.may_hit(Vec3(x0[0], x0[1], x0[2]), Vec3(x1[0], x1[1], x1[2]));
-                    }
-                    if (cleared || (f & 0x10u)) {
-                        for (int d = 0; d < 3; ++d) {
-                            a.position[3 * k + d] = a.position_prev[3 * k + d];
-                            a.velocity[3 * k + d] = v_old[3 * p + d];
-                        }
-                        step_one(sp, a, k, c, cleared);
-                        continue;
-                    }
-                    a.age[k] += sp.dt;
-                    if (sp.max_age > 0.0 && a.age[k] > sp.max_age) {
-                        a.fate[k] = FTN_FATE_CULLED;
-                        ++c.age;
-                    }
-                }
-                i += n;
-            }
-            for (; i < r.end(); ++i) step_one(sp, a, i, c);
+            step_range(sp, a, drag ? nullptr : &fly, r.begin(), r.end(), c);
             drained += c.drained;
             culled_bounds += c.bounds;
             culled_age += c.age;

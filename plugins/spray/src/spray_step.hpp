@@ -48,6 +48,8 @@ struct StepTally {
     size_t fates() const { return drained + culled_bounds + culled_age; }
 };
 
+class FreeFlight;
+
 class Stepper {
 public:
     Stepper(const ColliderSet& colliders, const CollisionParams& params) : colliders_(colliders), p_(params) {}
@@ -55,17 +57,22 @@ public:
     StepTally step(const StepParams& sp, const ParticleArrays& a) const;
 
     // Moves one particle over dt; returns its fate (0 or FTN_FATE_DRAINED).
-    // cleared: the caller has run ColliderSet::may_hit on the first span
-    // (true), so first_hit need not run the grids again.
+    // broad_phase_passed: ColliderSet::may_hit has just passed the first
+    // span, so first_hit need not run the grids on it again.
     uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits,
-                     bool cleared = false) const;
+                     bool broad_phase_passed = false) const;
 
 private:
     struct Counts {
         size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, bad = StepTally::none;
     };
+    // Particles [begin, end): through `fly` (null with drag) where it can,
+    // step_one() where not.
+    void step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin, size_t end,
+                    Counts& c) const;
     // The full path of particle i: finite check, advance(), fates.
-    void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool cleared = false) const;
+    void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c,
+                  bool broad_phase_passed = false) const;
 
     const ColliderSet& colliders_;
     CollisionParams p_;
