@@ -69,8 +69,14 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
         return len > 0 && std::isfinite(len) ? V3(cr / len) : V3(0, 0, 1);
     };
 
-    // (cell, triangle) for every triangle piece inside an inflated cell.
-    std::vector<uint64_t> pairs;
+    // (cell, triangle) for every triangle piece inside an inflated cell,
+    // with the piece's own slab (measured now, while it is clipped anyway).
+    struct Piece {
+        uint64_t key;  // cell << 32 | triangle
+        CellSlab slab;
+        bool operator<(const Piece& o) const { return key < o.key; }
+    };
+    std::vector<Piece> pairs;
     for (uint32_t t = 0; t < nt; ++t) {
         const V3 &a = tri[3 * t], &b = tri[3 * t + 1], &c = tri[3 * t + 2];
         const V3 n = normal(t);
@@ -84,7 +90,11 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
                     // Cheap rejection first: the box lies off the triangle's plane.
                     const V3 centre = 0.5 * (blo + bhi), half = 0.5 * (bhi - blo);
                     if (std::abs(n.dot(centre - a)) > half.dot(n.cwiseAbs()) * (1 + 1e-9) + slab_margin) continue;
-                    if (clip_to_box(a, b, c, blo, bhi).size > 0) pairs.push_back(uint64_t(index(i, j, k)) << 32 | t);
+                    const Polygon piece = clip_to_box(a, b, c, blo, bhi);
+                    if (piece.size == 0) continue;
+                    CellSlabBuilder slab(n, centre);
+                    slab.add(piece);
+                    pairs.push_back({uint64_t(index(i, j, k)) << 32 | t, slab.finish(slab_margin)});
                 }
     }
     std::sort(pairs.begin(), pairs.end());
@@ -95,12 +105,12 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
     bricks_marks_.assign(words, Brick{});
     std::vector<uint32_t> group;
     for (size_t g = 0; g < pairs.size();) {
-        const size_t id = size_t(pairs[g] >> 32);
+        const size_t id = size_t(pairs[g].key >> 32), first = g;
         group.clear();
-        for (; g < pairs.size() && size_t(pairs[g] >> 32) == id; ++g) group.push_back(uint32_t(pairs[g]));
+        for (; g < pairs.size() && size_t(pairs[g].key >> 32) == id; ++g) group.push_back(uint32_t(pairs[g].key));
         const size_t own = group.size() <= kSlabsPerCell ? group.size() : kSlabsPerCell - 1;
         Slabs& cell = cells_.emplace_back();
-        for (size_t p = 0; p < own; ++p) cell.slot[p] = measure(id, normal(group[p]), &group[p], 1);
+        for (size_t p = 0; p < own; ++p) cell.slot[p] = pairs[first + p].slab;
         if (own < group.size()) {
             V3 n = V3::Zero();
             const V3 ref = normal(group[own]);
