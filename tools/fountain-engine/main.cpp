@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
             return kUsage;
         }
         auto sim = Simulation::load(scene, opt);
+        fountain::check_output_support(*sim);
         if (check) {
             if (!quiet) std::cout << scene << ": ok (" << sim->modules().size() << " modules)\n";
             return kOk;
@@ -138,10 +139,10 @@ int main(int argc, char** argv) {
             std::cerr << "error: cannot create the output folder " << out << ": " << ec.message() << "\n";
             return kOutput;
         }
-        fountain::StatsFile stats(out);
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
         fountain::output::FrameWriter writer(fountain::effective_output(*sim), out);
 #endif
+        fountain::StatsFile stats(out);  // after the writer: a refused setting leaves no file
         int total = frames >= 0 ? frames : sim->frame_count();
         bool tty = isatty(STDERR_FILENO) && !quiet;
         auto t0 = std::chrono::steady_clock::now();

@@ -43,13 +43,30 @@ output::Snapshot snapshot_of(const Simulation& sim) {
     return snap;
 }
 
-OutputSettings effective_output(const Simulation& sim) {
-    OutputSettings s = sim.output();
+OutputSupport build_output_support() {
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
-    if (!s.preview.requested && !output::build_has_preview()) s.preview.enabled = false;
+    return {output::build_has_preview(), output::build_has_openvdb()};
 #else
-    if (!s.preview.requested) s.preview.enabled = false;
+    return {};
 #endif
+}
+
+void check_output_support(const Simulation& sim, OutputSupport support) {
+    OutputSettings s = effective_output(sim, support);
+    auto refuse = [](const SceneLocation& l, const std::string& message) {
+        throw SceneError(l.file, l.line, l.column, message);
+    };
+    if (s.preview.enabled && !support.preview)
+        refuse(s.preview.where, "output.preview: this build of Fountain has no preview renderer (built without "
+                                "OSMesa or with FOUNTAIN_WITH_PREVIEW=OFF); write 'preview: false'");
+    if (s.spray_vdb.enabled && !support.openvdb)
+        refuse(s.spray_vdb.where, "output.spray_vdb: this build of Fountain has no OpenVDB (built with "
+                                  "FOUNTAIN_WITH_OPENVDB=OFF); remove spray_vdb or write 'spray_vdb: false'");
+}
+
+OutputSettings effective_output(const Simulation& sim, OutputSupport support) {
+    OutputSettings s = sim.output();
+    if (!s.preview.requested && !support.preview) s.preview.enabled = false;
     return s;
 }
 

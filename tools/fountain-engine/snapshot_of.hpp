@@ -8,9 +8,20 @@ namespace fountain {
 
 output::Snapshot snapshot_of(const Simulation& sim);
 
-// The scene's output settings for this build: the default preview is
-// dropped when the build has no renderer (asking for it explicitly still
-// fails with a clear error).
-OutputSettings effective_output(const Simulation& sim);
+// What this build's writers can do.
+struct OutputSupport {
+    bool preview = false, openvdb = false;
+};
+OutputSupport build_output_support();
+
+// The scene's output settings for a build: the default preview is dropped
+// when the build has no renderer (asking for it explicitly is refused by
+// check_output_support).
+OutputSettings effective_output(const Simulation& sim, OutputSupport support = build_output_support());
+
+// Throws SceneError, located at the key, if the scene asks for an output
+// the build cannot write (a preview without OSMesa, spray_vdb without
+// OpenVDB): checked right after loading, before anything is written.
+void check_output_support(const Simulation& sim, OutputSupport support = build_output_support());
 
 }  // namespace fountain

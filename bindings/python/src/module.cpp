@@ -300,15 +300,16 @@ public:
 #endif
         if (py::isinstance<py::bool_>(out)) out = out.cast<bool>() ? py::object(py::str(sim_->output().dir)) : py::none();
         if (!out.is_none()) {
+            fountain::check_output_support(*sim_);  // before the folder or any file is made
             fs::path dir = fspath(out);
             std::error_code ec;
             fs::create_directories(dir, ec);
             if (ec || !fs::is_directory(dir))
                 throw output::OutputError("cannot create the output folder " + dir.string() + ": " + ec.message());
-            stats = std::make_unique<fountain::StatsFile>(dir);
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
             writer = std::make_unique<output::FrameWriter>(fountain::effective_output(*sim_), dir);
 #endif
+            stats = std::make_unique<fountain::StatsFile>(dir);  // after the writer: a refused setting leaves no file
         }
         for (int f = 0; f < total; ++f) {
             engine([&] {

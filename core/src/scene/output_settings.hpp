@@ -6,6 +6,13 @@
 
 namespace fountain {
 
+// Where the scene names a setting (line 0: not in the file: a default, or a
+// --set value), for errors that come after parsing.
+struct SceneLocation {
+    std::string file;
+    int line = 0, column = 0;  // 1-based
+};
+
 struct PreviewSettings {
     bool enabled = true;
     int width = 960, height = 540;
@@ -14,6 +21,7 @@ struct PreviewSettings {
     double fov = 40;          // vertical, degrees
     bool video = false;       // OUT/preview.mp4 when ffmpeg is installed
     bool requested = false;   // the scene names `preview` itself (not just the default)
+    SceneLocation where;      // of the `preview` key
 };
 
 struct SprayVdbSettings {
@@ -21,6 +29,7 @@ struct SprayVdbSettings {
     double voxel = 0.005;       // m
     double radius_scale = 1.0;  // times the radius of a water sphere of the particle's mass
     bool mesh = false;          // also OUT/spray/spray_NNNN.ply
+    SceneLocation where;        // of the `spray_vdb` key
 };
 
 struct OutputSettings {

@@ -404,6 +404,15 @@ void parse_output(SceneDesc& s, YAML::Node root) {
         out.spray_vdb.enabled = v.as<bool>();
     }
     out.preview.requested = preview_named;
+    auto locate = [&](const std::string& name) {  // the key itself, not its value
+        SceneLocation l{f};
+        for (const auto& kv : o)
+            if (kv.first.Scalar() == name && has_location(kv.first.Mark()))
+                l.line = kv.first.Mark().line + 1, l.column = kv.first.Mark().column + 1;
+        return l;
+    };
+    out.preview.where = locate("preview");
+    out.spray_vdb.where = locate("spray_vdb");
     out.particles = o["particles"].as<bool>();
     out.pool_mesh = o["pool_mesh"].as<bool>();
     out.wetmap = o["wetmap"].as<bool>();
