@@ -3,7 +3,8 @@
 # installs what is missing and builds incrementally.
 #   bash build.sh run    install + build + run the reference fountain scene
 #   bash build.sh test   install + build + run every test (ctest, pytest,
-#                        the out-of-tree plugin example)
+#                        the out-of-tree plugin example, a build without
+#                        the optional outputs)
 #   bash build.sh build  install + build only
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -83,6 +84,8 @@ case "$MODE" in
       -DCMAKE_PREFIX_PATH="$BUILD/_install" > /dev/null
     cmake --build "$BUILD/example-plugin"
     "$BUILD/bin/fountain-engine" --plugins "$BUILD/example-plugin" --check examples/plugins/scene.yaml
+    echo "== a build without the optional outputs (preview, OpenVDB, Python)"
+    bash tests/minimal_build/run.sh "$BUILD-minimal" "$JOBS"
     ;;
   *)
     echo "usage: bash build.sh run|test|build" >&2
