@@ -21,6 +21,13 @@ option(FOUNTAIN_BUILD_TESTS "Build the tests" ON)
 option(FOUNTAIN_BUILD_ENGINE "Build the host library, tools and bindings" ON)
 option(FOUNTAIN_BUILD_BENCH "Build the benchmarks" ON)
 set(FOUNTAIN_PLUGINS "surface;spray;wave" CACHE STRING "Built-in plugins to build")
+# The hot loops have x86 variants (SSE2 intrinsics, AVX2/AVX-512 clones
+# chosen at run time) and portable ones, which other CPUs get. ON builds
+# the portable ones on x86 too, so CI can check they give the same bits.
+option(FOUNTAIN_PORTABLE_KERNELS "Use only the portable kernels, also on x86" OFF)
+if(FOUNTAIN_PORTABLE_KERNELS)
+  add_compile_definitions(FOUNTAIN_PORTABLE_KERNELS=1)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)

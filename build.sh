@@ -4,7 +4,8 @@
 #   bash build.sh run    install + build + run the reference fountain scene
 #   bash build.sh test   install + build + run every test (ctest, pytest,
 #                        the out-of-tree plugin example, a build without
-#                        the optional outputs)
+#                        the optional outputs and with only the portable
+#                        kernels, compared with the full build's outputs)
 #   bash build.sh build  install + build only
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -84,8 +85,8 @@ case "$MODE" in
       -DCMAKE_PREFIX_PATH="$BUILD/_install" > /dev/null
     cmake --build "$BUILD/example-plugin"
     "$BUILD/bin/fountain-engine" --plugins "$BUILD/example-plugin" --check examples/plugins/scene.yaml
-    echo "== a build without the optional outputs (preview, OpenVDB, Python)"
-    bash tests/minimal_build/run.sh "$BUILD-minimal" "$JOBS"
+    echo "== a build without the optional outputs (preview, OpenVDB, Python), portable kernels only"
+    bash tests/minimal_build/run.sh "$BUILD-minimal" "$JOBS" "$BUILD/bin/fountain-engine"
     ;;
   *)
     echo "usage: bash build.sh run|test|build" >&2

@@ -1,5 +1,5 @@
 // FreeFlight: the vectorised drag-free flight gives Flight's bits, flags the
-// particles that need the full path, and its SSE2 and AVX paths agree.
+// particles that need the full path, and its SSE2, AVX and portable paths agree.
 #include "free_flight.hpp"
 
 #include <fountain/random.h>
@@ -20,9 +20,10 @@ struct Flown {
     std::vector<uint8_t> flag;
 };
 
-Flown fly(bool avx, const std::vector<double>& x0, const std::vector<double>& v0, const std::vector<double>& mass) {
+Flown fly(FreeFlight::Kernel kernel, const std::vector<double>& x0, const std::vector<double>& v0,
+          const std::vector<double>& mass) {
     const FreeFlight f(Vec3(0.1, -0.2, -9.81), 0.01, Vec3(-1, -1, -1), Vec3(1, 1, 0.5), Vec3(-5, -5, -5),
-                       Vec3(5, 5, 5), avx);
+                       Vec3(5, 5, 5), kernel);
     Flown r{x0, v0, std::vector<double>(x0.size()), std::vector<double>(x0.size()),
           std::vector<uint8_t>(mass.size() / 4)};
     for (size_t i = 0; i < mass.size(); i += FreeFlight::kChunk)
@@ -47,7 +48,7 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
         }
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
     x[3 * 10 + 1] = nan, v[3 * 11 + 2] = inf, m[12] = nan, x[3 * 13] = -inf;
-    const Flown sse = fly(false, x, v, m);
+    const Flown sse = fly(FreeFlight::Kernel::Baseline, x, v, m);
     for (size_t i = 0; i < n; ++i) {
         const Vec3 x0(x[3 * i], x[3 * i + 1], x[3 * i + 2]), v0(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
         const Flight f(x0, v0, Vec3(0.1, -0.2, -9.81), Drag{});
@@ -69,8 +70,12 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
     }
     EXPECT_TRUE(sse.flag[10 / 4] >> (4 + 10 % 4) & 1);
     EXPECT_TRUE(sse.flag[12 / 4] >> (4 + 12 % 4) & 1);
-    const Flown avx = fly(true, x, v, m);
-    EXPECT_TRUE(same_bits(sse.x, avx.x) && same_bits(sse.v, avx.v) && same_bits(sse.prev, avx.prev) &&
-                same_bits(sse.v_old, avx.v_old));
-    EXPECT_EQ(sse.flag, avx.flag);
+    // The widest kernel the CPU has, and the portable one other CPUs get.
+    for (FreeFlight::Kernel k : {FreeFlight::Kernel::Widest, FreeFlight::Kernel::Portable}) {
+        const Flown other = fly(k, x, v, m);
+        EXPECT_TRUE(same_bits(sse.x, other.x) && same_bits(sse.v, other.v) && same_bits(sse.prev, other.prev) &&
+                    same_bits(sse.v_old, other.v_old))
+            << int(k);
+        EXPECT_EQ(sse.flag, other.flag) << int(k);
+    }
 }

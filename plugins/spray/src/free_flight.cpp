@@ -1,6 +1,11 @@
 #include "free_flight.hpp"
 
+// x86: SSE2 (part of x86-64), AVX2 and AVX-512 kernels, picked at run
+// time; elsewhere (or with FOUNTAIN_PORTABLE_KERNELS) a portable one.
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_SPRAY_X86 1
 #include <immintrin.h>
+#endif
 
 namespace fountain::spray {
 
@@ -24,7 +29,7 @@ uint8_t flags(unsigned apart, unsigned outside, unsigned bad_mass) {
 }  // namespace
 
 FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
-                       const Vec3& box_hi, bool allow_avx) {
+                       const Vec3& box_hi, Kernel kernel) {
     for (int j = 0; j < 24; ++j) {
         lanes_.g_half_dt2[j] = g[j % 3] * (0.5 * dt * dt);  // Flight's factors, so the sums round alike
         lanes_.g_dt[j] = g[j % 3] * dt;
@@ -32,8 +37,14 @@ FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3
         lanes_.box_lo[j] = box_lo[j % 3], lanes_.box_hi[j] = box_hi[j % 3];
     }
     lanes_.dt = dt;
-    if (allow_avx && __builtin_cpu_supports("avx2")) fly_ = fly_avx2;
-    if (allow_avx && __builtin_cpu_supports("avx512f")) fly_ = fly_avx512;
+    fly_ = fly_portable;
+#if defined(FOUNTAIN_SPRAY_X86)
+    if (kernel == Kernel::Portable) return;
+    fly_ = fly_sse2;
+    if (kernel == Kernel::Baseline) return;
+    if (__builtin_cpu_supports("avx2")) fly_ = fly_avx2;
+    if (__builtin_cpu_supports("avx512f")) fly_ = fly_avx512;
+#endif
 }
 
 void FreeFlight::fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass,
@@ -41,6 +52,30 @@ void FreeFlight::fly(size_t count, double* x, double* v, double* prev, double* v
     fly_(lanes_, count, x, v, prev, v_old, mass, flag);
 }
 
+// One lane (particle p / 3, axis p % 3) at a time, the operations of the
+// vector kernels in their order (min/max as minpd/maxpd pick), for CPUs
+// without them.
+void FreeFlight::fly_portable(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
+                              const double* mass, uint8_t* flag) {
+    for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12, mass += 4) {
+        unsigned apart = 0, outside = 0, bad = 0;  // bit j: lane j
+        for (int j = 0; j < 12; ++j) {
+            const double x0 = x[j], v0 = v[j];
+            const double x1 = (x0 + v0 * l.dt) + l.g_half_dt2[j];
+            prev[j] = x0, v_old[j] = v0, x[j] = x1, v[j] = v0 + l.g_dt[j];
+            const double lo = x0 < x1 ? x0 : x1, hi = x0 > x1 ? x0 : x1;
+            apart |= unsigned(hi < l.near_lo[j] || lo > l.near_hi[j]) << j;
+            outside |= unsigned(!(x1 >= l.box_lo[j] && x1 <= l.box_hi[j])) << j;  // NaN: outside
+        }
+        for (int k = 0; k < 4; ++k) {
+            const double d = mass[k] - mass[k];  // NaN unless finite
+            bad |= unsigned(d != d) << k;
+        }
+        flag[p / 4] = flags(apart, outside, bad);
+    }
+}
+
+#if defined(FOUNTAIN_SPRAY_X86)
 void FreeFlight::fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
                           const double* mass, uint8_t* flag) {
     const __m128d dt = _mm_set1_pd(l.dt);
@@ -133,5 +168,6 @@ __attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, s
     }
     if (p < count) fly_avx2(l, count - p, x, v, prev, v_old, mass, flag + p / 4);
 }
+#endif
 
 }  // namespace fountain::spray

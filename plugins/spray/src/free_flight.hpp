@@ -3,7 +3,8 @@
 // Without drag a span is a polynomial, x + v dt + g dt^2/2 and v + g dt. It
 // is computed here on the interleaved xyz doubles, four particles (12 lanes)
 // at a time, without branches: as SSE2 vectors (part of x86-64 itself), or
-// AVX2 or AVX-512 vectors where the CPU has them (checked once). All do the
+// AVX2 or AVX-512 vectors where the CPU has them (checked once); on other
+// CPUs one lane at a time, in the same order. All do the
 // same operations in the same order as Flight::position / velocity with
 // c = 0, without contraction (the file is built with -ffp-contract=off, so
 // no FMA even where AVX-512 has one), so the bits are the same.
@@ -27,10 +28,14 @@ class FreeFlight {
 public:
     static constexpr size_t kChunk = 64;  // particles per call of fly()
 
+    // Widest: the widest the CPU has; Baseline: SSE2 on x86 (the portable
+    // one elsewhere); Portable: one lane at a time. The same bits (tests).
+    enum class Kernel { Widest, Baseline, Portable };
+
     // near_lo/near_hi: the colliders' union bounds; box_lo/box_hi: the
-    // scene bounds. allow_avx = false keeps to SSE2 (for tests).
+    // scene bounds.
     FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
-               const Vec3& box_hi, bool allow_avx = true);
+               const Vec3& box_hi, Kernel kernel = Kernel::Widest);
 
     // Flies `count` particles (a multiple of 4, at most kChunk) of the
     // arrays (x, v: 3 doubles each; mass: 1), writes the old x to prev and
@@ -48,6 +53,8 @@ private:
         alignas(64) double g_half_dt2[24], g_dt[24], near_lo[24], near_hi[24], box_lo[24], box_hi[24];
         double dt;
     };
+    static void fly_portable(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
+                             const double* mass, uint8_t* flag);
     static void fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
                          const double* mass, uint8_t* flag);
     static void fly_avx2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
@@ -56,7 +63,7 @@ private:
                            const double* mass, uint8_t* flag);
 
     Lanes lanes_;
-    void (*fly_)(const Lanes&, size_t, double*, double*, double*, double*, const double*, uint8_t*) = fly_sse2;
+    void (*fly_)(const Lanes&, size_t, double*, double*, double*, double*, const double*, uint8_t*) = fly_portable;
 };
 
 }  // namespace fountain::spray

@@ -1,6 +1,12 @@
 #include "film_step.hpp"
 
+// x86: streaming stores and an AVX2 build of the step loop picked at run
+// time; elsewhere (or with FOUNTAIN_PORTABLE_KERNELS) plain stores and one
+// portable build. Same bits either way.
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_SURFACE_X86 1
 #include <emmintrin.h>
+#endif
 
 #include <cmath>
 #include <cstring>
@@ -59,12 +65,16 @@ inline void store(double* a, size_t i, const Vec3& v) { a[3 * i] = v.x(), a[3 * 
 // its lines are written without being fetched first (a third less memory
 // traffic for it when the arrays do not fit the cache).
 inline void stream(double* a, size_t i, const Vec3& v) {
+#if defined(FOUNTAIN_SURFACE_X86)
     long long* q = reinterpret_cast<long long*>(a + 3 * i);
     for (int k = 0; k < 3; ++k) {
         long long bits;
         std::memcpy(&bits, &v[k], sizeof bits);
         _mm_stream_si64(q + k, bits);
     }
+#else
+    store(a, i, v);
+#endif
 }
 
 inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
@@ -171,26 +181,33 @@ template <class V>
         if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
         else if (here != texel0) wet.mark_trail(texel0);
     }
+#if defined(FOUNTAIN_SURFACE_X86)
     _mm_sfence();  // the streaming stores are visible before the block counts as done
+#endif
     return left;
 }
 
+#if defined(FOUNTAIN_SURFACE_X86)
 // The noise runs 4 lanes wide where the CPU has AVX2 (same values, bit for
 // bit: no FMA, the same operations per lane).
 __attribute__((target("avx2"))) size_t step_block_avx2(const StepConstants& c, const FilmArrays& a, size_t begin,
                                                        size_t end) {
     return step_block<lanes::Wide>(c, a, begin, end);
 }
+#endif
 
-size_t step_block_sse2(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+size_t step_block_baseline(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     return step_block<lanes::Pair>(c, a, begin, end);
 }
 
 }  // namespace
 
 size_t step_particles(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+#if defined(FOUNTAIN_SURFACE_X86)
     static const bool avx2 = __builtin_cpu_supports("avx2");
-    return avx2 ? step_block_avx2(c, a, begin, end) : step_block_sse2(c, a, begin, end);
+    if (avx2) return step_block_avx2(c, a, begin, end);
+#endif
+    return step_block_baseline(c, a, begin, end);
 }
 
 FilmState snap(const MeshSearch& search, const FilmMesh& mesh, const Vec3& p, const Vec3& vel) {

@@ -85,6 +85,15 @@ void Solver::step(double dt, double tau) {
 // result is bit-identical to it.
 namespace {
 
+// On x86 the kernels are built for AVX-512, AVX2 and the baseline, and the
+// loader picks the widest the CPU has; elsewhere (or with
+// FOUNTAIN_PORTABLE_KERNELS) once, for the target. Same bits either way.
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_WAVE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define FOUNTAIN_WAVE_CLONES
+#endif
+
 // Four doubles per vector for the row recurrence: 256-bit with AVX, pairs
 // of SSE2 operations in the default build. Element-wise IEEE operations, so
 // every clone gives the same bits.
@@ -109,7 +118,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // loops free of aliasing and vectorises them without runtime checks.
 // Cloned for AVX-512 and AVX2 (chosen at load time): wider vectors, more
 // registers, same results.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void row_group(
+FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, const double* __restrict H, const double* __restrict B,
     const uint8_t* __restrict M, double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
@@ -193,7 +202,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void row_group(
 
 // One block of up to column_width(nx) adjacent columns, top to bottom and back; returns
 // whether a node of the block went below the ground.
-__attribute__((target_clones("avx512f", "avx2", "default"))) bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
+FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
                   const uint8_t* __restrict M, double* __restrict P, double* __restrict q, size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
