@@ -10,6 +10,7 @@ if(FOUNTAIN_BUILD_ENGINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/simulation.c
     sim/particle_store.cpp
     sim/emitter.cpp
     sim/simulation.cpp
+    sim/state_file.cpp
   )
   target_include_directories(fountain_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fountain_core PUBLIC fountain_sdk fountain_geometry nlohmann_json::nlohmann_json

@@ -96,6 +96,14 @@ public:
         host.info(land_wired_ ? "drops reaching the floor leave through 'land'" : "drops reaching the floor drain");
     }
 
+    // Restarts (--save-state / --resume): a module writes what it keeps
+    // besides its particles (the host saves those) and reads it back in the
+    // same order. Drip keeps nothing else: its settings come from the scene
+    // and its noise from (seed, step, id). A module without these two
+    // cannot be saved, and the host says so.
+    void save_state(fountain::sdk::StateWriter&) const {}
+    void load_state(fountain::sdk::StateReader&) {}
+
     // step(): advance every particle by s.dt. The view `p` is valid only
     // during this call: never keep its pointers.
     void step(const ftn_step_info& s, fountain::sdk::Particles& p) {

@@ -51,7 +51,7 @@ std::vector<nlohmann::json> read_stats(const fs::path& dir) {
 TEST(Cli, Version) {
     Result r = run("--version");
     EXPECT_EQ(r.code, 0);
-    EXPECT_NE(r.output.find("plugin ABI 1.0.0"), std::string::npos);
+    EXPECT_NE(r.output.find("plugin ABI " + std::to_string(FTN_ABI_MAJOR) + "." + std::to_string(FTN_ABI_MINOR) + "." + std::to_string(FTN_ABI_PATCH)), std::string::npos);
 }
 
 TEST(Cli, RunsSceneAndWritesOneRecordPerFrame) {
@@ -131,3 +131,34 @@ TEST(Cli, MissingSceneAndUsage) {
 }
 
 }  // namespace
+
+// --save-state at the end, --resume later with a longer duration into the
+// same folder: stats.jsonl then holds every frame once, as a straight run's.
+TEST(Cli, SaveStateAndResumeContinueTheRun) {
+    const std::string scene = fountain::test::scene("restart.yaml");
+    fs::path straight = temp_dir("straight"), parts = temp_dir("parts");
+    fs::path state = fs::temp_directory_path() / ("fountain_cli_state_" + std::to_string(getpid()));
+    ASSERT_EQ(run(plugins() + " --quiet --out " + straight.string() + " " + scene).code, 0);
+    ASSERT_EQ(run(plugins() + " --quiet --set simulation.duration=1 --save-state " + state.string() + " --out " +
+                  parts.string() + " " + scene)
+                  .code,
+              0);
+    Result r = run(plugins() + " --resume " + state.string() + " --out " + parts.string() + " " + scene);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("done: 10 frames"), std::string::npos) << r.output;
+    std::vector<nlohmann::json> a = read_stats(straight), b = read_stats(parts);
+    ASSERT_EQ(a.size(), 20u);
+    EXPECT_EQ(a, b);
+
+    r = run(plugins() + " --resume " + state.string() + " --out " + parts.string() + " " +
+            fountain::test::scene("good.yaml"));
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.output.find("saved from another scene"), std::string::npos) << r.output;
+    r = run(plugins() + " --save-state " + state.string() + " --out " + parts.string() + " " +
+            fountain::test::scene("good.yaml"));
+    EXPECT_EQ(r.code, 3) << r.output;  // a plugin error: test_pool cannot save its state
+    EXPECT_NE(r.output.find("cannot save its state"), std::string::npos) << r.output;
+    fs::remove_all(straight);
+    fs::remove_all(parts);
+    fs::remove(state);
+}

@@ -44,14 +44,14 @@ TEST(Loader, PluginWrittenInC) {
 
 TEST(Loader, RefusesOtherMajorNamingBothVersions) {
     std::string e = load_error(test::plugin("test_bad_abi"));
-    EXPECT_NE(e.find("ABI 2.0.0"), std::string::npos) << e;
-    EXPECT_NE(e.find("ABI 1.0.0"), std::string::npos) << e;
+    EXPECT_NE(e.find("ABI " + std::to_string(FTN_ABI_MAJOR + 1) + ".0.0"), std::string::npos) << e;
+    EXPECT_NE(e.find("ABI " + std::to_string(FTN_ABI_MAJOR) + "." + std::to_string(FTN_ABI_MINOR) + "." + std::to_string(FTN_ABI_PATCH)), std::string::npos) << e;
     EXPECT_NE(e.find("major"), std::string::npos) << e;
 }
 
 TEST(Loader, RefusesNewerMinor) {
     std::string e = load_error(test::plugin("test_newer_minor"));
-    EXPECT_NE(e.find("ABI 1.1.0"), std::string::npos) << e;
+    EXPECT_NE(e.find("ABI 1." + std::to_string(FTN_ABI_MINOR + 1) + ".0"), std::string::npos) << e;
     EXPECT_NE(e.find("newer minor"), std::string::npos) << e;
 }
 

@@ -186,3 +186,35 @@ def test_render_preview(jet, tmp_path):
         pytest.skip(f"no preview in this build: {e}")
     assert img.shape[:2] == (48, 64) and img.dtype == np.uint8
     assert (tmp_path / "p.png").stat().st_size > 0
+
+
+def test_save_and_load_state_continue_bit_for_bit(jet_path, tmp_path):
+    straight = fountain.Simulation(jet_path)
+    straight.run(frames=10)
+    first = fountain.Simulation(jet_path)
+    first.run(frames=5)
+    state = tmp_path / "jet.state"
+    first.save_state(state)  # path-like or str
+    resumed = fountain.Simulation(jet_path)
+    resumed.load_state(str(state))
+    assert resumed.frame == 5 and resumed.time == first.time
+    resumed.run(frames=5)
+    assert resumed.stats() == straight.stats()
+    for name, module in straight.modules.items():
+        other = resumed.modules[name]
+        if name == "pool":
+            assert (module.height == other.height).all()
+        else:
+            for channel in ("position", "velocity", "mass", "id"):
+                assert (module.particles[channel] == other.particles[channel]).all()
+
+
+def test_load_state_refuses_another_scene(jet_path, film_path, tmp_path):
+    state = tmp_path / "jet.state"
+    sim = fountain.Simulation(jet_path)
+    sim.step(3)
+    sim.save_state(state)
+    with pytest.raises(RuntimeError, match="saved from another scene"):
+        fountain.Simulation(film_path).load_state(state)
+    with pytest.raises(RuntimeError, match="has not stepped"):
+        sim.load_state(state)

@@ -78,7 +78,7 @@ int list_plugins(const fountain::Options& opt, bool json) {
 int main(int argc, char** argv) {
     CLI::App app{"Fountain: water of fountain installations, from composed fluid modules"};
     std::vector<std::string> plugins, overrides;
-    std::string out_dir, scene;
+    std::string out_dir, scene, resume, save_state;
     int frames = -1, threads = 0;
     int64_t seed = -1;
     bool quiet = false, check = false, list = false, json = false, version = false;
@@ -91,6 +91,9 @@ int main(int argc, char** argv) {
     app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
     app.add_option("--set", overrides, "override a scene value: path.to.key=value (repeatable)")
         ->allow_extra_args(false);
+    app.add_option("--resume", resume, "continue from a state saved by --save-state (same scene; a longer "
+                                       "simulation.duration runs further)");
+    app.add_option("--save-state", save_state, "at the end, save the whole state to this file for --resume");
     app.add_flag("--quiet", quiet, "no progress output");
     app.add_flag("--check", check, "validate the scene and exit");
     app.add_flag("--list-plugins", list, "list module types, versions and parameter schemas");
@@ -127,6 +130,8 @@ int main(int argc, char** argv) {
         }
         auto sim = Simulation::load(scene, opt);
         fountain::check_output_support(*sim);
+        if (!resume.empty()) sim->load_state(resume);
+        if (!save_state.empty()) sim->check_restartable();  // before the run, not after it
         if (check) {
             if (!quiet) std::cout << scene << ": ok (" << sim->modules().size() << " modules)\n";
             return kOk;
@@ -142,19 +147,29 @@ int main(int argc, char** argv) {
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
         fountain::output::FrameWriter writer(fountain::effective_output(*sim), out);
 #endif
+        // A resumed run keeps the records of the frames before the restart
+        // that the folder's stats.jsonl already has.
+        std::vector<std::string> earlier = resume.empty() ? std::vector<std::string>{}
+                                                           : fountain::stats_before(out, sim->frame());
         fountain::StatsFile stats(out);  // after the writer: a refused setting leaves no file
-        int total = frames >= 0 ? frames : sim->frame_count();
+        for (const std::string& line : earlier) stats.write(line);
+        const int first = sim->frame();
+        const int total = frames >= 0 ? first + frames : sim->frame_count();
+        if (total <= first && !quiet)
+            spdlog::warn("nothing to run: the state is at frame {} and the scene ends at frame {} (raise "
+                         "simulation.duration or give --frames)",
+                         first, total);
         bool tty = isatty(STDERR_FILENO) && !quiet;
         auto t0 = std::chrono::steady_clock::now();
         int last_percent = -1;
-        for (int f = 0; f < total; ++f) {
+        for (int f = first; f < total; ++f) {
             sim->step_frame();
             stats.write(sim->stats().dump());
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
             writer.write(fountain::snapshot_of(*sim));
 #endif
             double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            double eta = elapsed / (f + 1) * (total - f - 1);
+            double eta = elapsed / (f + 1 - first) * (total - f - 1);
             if (tty) {
                 int width = 30, filled = width * (f + 1) / std::max(total, 1);
                 std::fprintf(stderr, "\r[%s%s] frame %d/%d t=%.2fs%s ETA %s   ", std::string(filled, '#').c_str(),
@@ -174,9 +189,10 @@ int main(int argc, char** argv) {
         writer.finish();
 #endif
         stats.commit();
+        if (!save_state.empty()) sim->save_state(save_state);
         fountain::Ledger l = sim->ledger();
         if (!quiet)
-            spdlog::info("done: {} frames in {} -> {} (emitted {:.6g} kg, imbalance {:.2e})", total,
+            spdlog::info("done: {} frames in {} -> {} (emitted {:.6g} kg, imbalance {:.2e})", std::max(total - first, 0),
                          format_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()),
                          out.string(), l.emitted, l.imbalance());
         return kOk;

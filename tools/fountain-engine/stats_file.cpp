@@ -24,4 +24,18 @@ void StatsFile::commit() {
     if (ec) throw OutputError("cannot rename " + temp_.string() + ": " + ec.message());
 }
 
+std::vector<std::string> stats_before(const std::filesystem::path& dir, int frame) {
+    std::vector<std::string> lines;
+    std::ifstream in(dir / "stats.jsonl");
+    std::string line;
+    while (std::getline(in, line)) {
+        // Records start {"frame":N, (Simulation::stats); anything else ends the carry.
+        const std::string key = "{\"frame\":";
+        if (line.compare(0, key.size(), key) != 0) break;
+        if (std::stoll(line.substr(key.size())) > frame) break;
+        lines.push_back(line);
+    }
+    return lines;
+}
+
 }  // namespace fountain

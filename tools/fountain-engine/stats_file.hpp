@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace fountain {
 
@@ -20,5 +21,9 @@ private:
     std::filesystem::path final_, temp_;
     std::ofstream out_;
 };
+
+// The lines of DIR/stats.jsonl for frames <= frame (none if there is no
+// such file), to carry into the stats of a run resumed at that frame.
+std::vector<std::string> stats_before(const std::filesystem::path& dir, int frame);
 
 }  // namespace fountain

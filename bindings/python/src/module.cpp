@@ -765,6 +765,19 @@ Run `frames` output frames (default: to the scene's duration). With `out`
 into place when the run completes) and the outputs the scene's `output`
 section asks for (preview frames, particle files, ...). Exporter hooks are
 called after each frame with (sim, frame).)doc")
+        .def("save_state", [](PySimulation& s, py::object path) {
+            s.check_access();
+            s.sim().save_state(fspath(path));
+        }, py::arg("path"), R"doc(
+Save the whole state between steps (time, particles, the modules' own state,
+emitters, ledger, transition counts) to a file, for load_state.)doc")
+        .def("load_state", [](PySimulation& s, py::object path) {
+            s.check_access();
+            s.sim().load_state(fspath(path));
+        }, py::arg("path"), R"doc(
+Continue from a file of save_state, on a simulation just loaded from the
+same scene (simulation.duration and output may differ). Stepping on gives
+the same bits as never stopping; run() then runs the remaining frames.)doc")
         .def("render_preview", &PySimulation::render_preview, py::arg("path") = py::none(), py::kw_only(),
              py::arg("width") = py::none(), py::arg("height") = py::none(),
              "Render the current state with the scene's preview camera; write a PNG to `path` if given. "

@@ -12,6 +12,8 @@
 //       size_t claim(const ftn_claim_info&, fountain::sdk::Particles&, uint32_t* claims);
 //       ftn_field_mass field_mass() const;
 //       const void* capability(const char* id);
+//       void save_state(fountain::sdk::StateWriter&) const;  // both or neither:
+//       void load_state(fountain::sdk::StateReader&);        // restarts
 //   };
 //   FOUNTAIN_PLUGIN("my-plugin", 1, 0, 0, fountain::sdk::module_descriptor<MyModule>())
 #pragma once
@@ -25,6 +27,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace fountain::sdk {
@@ -241,6 +244,61 @@ private:
 
 // --- The adapter: class -> C descriptor -----------------------------------------
 
+// A module's state for restarts (save_state / load_state): plain values and
+// arrays of trivially copyable types, read back in the order written.
+class StateWriter {
+public:
+    explicit StateWriter(const ftn_state_writer* w) : w_(w) {}
+    template <class T>
+    void value(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        w_->write(w_->ctx, &v, sizeof v);
+    }
+    // The count first, then the elements.
+    template <class T>
+    void array(const T* data, size_t n) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        value(static_cast<uint64_t>(n));
+        if (n) w_->write(w_->ctx, data, n * sizeof(T));
+    }
+
+private:
+    const ftn_state_writer* w_;
+};
+
+class StateReader {
+public:
+    StateReader(const void* data, size_t size) : p_(static_cast<const unsigned char*>(data)), left_(size) {}
+    template <class T>
+    T value() {
+        static_assert(std::is_trivially_copyable_v<T>);
+        T v;
+        take(&v, sizeof v);
+        return v;
+    }
+    // An array written by StateWriter::array, which must hold exactly n.
+    template <class T>
+    void array(T* data, size_t n, const char* what) {
+        uint64_t got = value<uint64_t>();
+        if (got != n)
+            throw Error(std::string("saved state: ") + what + " has " + std::to_string(got) + " elements, expected " +
+                        std::to_string(n) + " (saved from a different scene?)");
+        if (n) take(data, n * sizeof(T));
+    }
+    void finish() const {
+        if (left_) throw Error("saved state: " + std::to_string(left_) + " bytes more than the module reads");
+    }
+
+private:
+    void take(void* out, size_t n) {
+        if (n > left_) throw Error("saved state: truncated (the module's part ends early)");
+        std::memcpy(out, p_, n);
+        p_ += n, left_ -= n;
+    }
+    const unsigned char* p_;
+    size_t left_;
+};
+
 namespace detail {
 
 template <class M>
@@ -378,6 +436,21 @@ const ftn_module_desc* build() {
             } catch (...) {
                 return nullptr;
             }
+        };
+    }
+    if constexpr (requires(const M& m, StateWriter& w) { m.save_state(w); }) {
+        d.save_state = [](void* instance, const ftn_state_writer* writer, char* err, size_t err_size) {
+            return guarded(err, err_size, [&] {
+                StateWriter w(writer);
+                static_cast<const M*>(instance)->save_state(w);
+            });
+        };
+        d.load_state = [](void* instance, const void* data, size_t size, char* err, size_t err_size) {
+            return guarded(err, err_size, [&] {
+                StateReader r(data, size);
+                static_cast<M*>(instance)->load_state(r);
+                r.finish();
+            });
         };
     }
     return &d;

@@ -34,7 +34,7 @@ extern "C" {
 #endif
 
 #define FTN_ABI_MAJOR 1
-#define FTN_ABI_MINOR 0
+#define FTN_ABI_MINOR 1
 #define FTN_ABI_PATCH 0
 
 #define FTN_ENTRY_SYMBOL "fountain_plugin_entry"
@@ -346,6 +346,13 @@ typedef struct ftn_field_mass {
     double drained; /* cumulative since create */
 } ftn_field_mass;
 
+/* Where save_state writes its bytes (ABI 1.1). */
+typedef struct ftn_state_writer {
+    uint32_t struct_size;
+    void *ctx;
+    void (*write)(void *ctx, const void *data, size_t size);
+} ftn_state_writer;
+
 typedef struct ftn_module_desc {
     uint32_t struct_size;
     const char *id;          /* reverse domain, "org.fountain.surface" */
@@ -386,6 +393,16 @@ typedef struct ftn_module_desc {
     /* Optional capabilities by id with revision ("fountain.heightfield/1");
      * returns a table whose layout that id defines, or NULL. */
     const void *(*get_capability)(void *instance, const char *id);
+
+    /* ABI 1.1, for restarts: the module's own state besides the particles
+     * the host keeps (a field's grid, a wet map, counters). save_state
+     * writes it with writer->write (any number of calls, between steps);
+     * load_state gets exactly those bytes back, on an instance just created
+     * from the same scene, and must reject bytes it cannot use. A module
+     * with no state of its own writes nothing. NULL (or a plugin built
+     * against ABI 1.0): the host refuses to save a simulation with it. */
+    ftn_status (*save_state)(void *instance, const ftn_state_writer *writer, char *err, size_t err_size);
+    ftn_status (*load_state)(void *instance, const void *data, size_t size, char *err, size_t err_size);
 } ftn_module_desc;
 
 typedef struct ftn_plugin_entry {

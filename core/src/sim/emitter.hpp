@@ -24,6 +24,9 @@ public:
     void emit(double t, double dt, uint64_t seed, uint64_t first_id, EmittedBatch& out);
     // Exit speed: |velocity|, or rate / (density * outlet_area).
     double speed() const;
+    // The mass owed between steps (all its state), for restarts.
+    double due() const { return due_; }
+    void set_due(double due) { due_ = due; }
 
 private:
     EmitterDesc desc_;

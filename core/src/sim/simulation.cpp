@@ -4,6 +4,7 @@
 #include "scene/config_tree.hpp"
 #include "scene/scene.hpp"
 #include "sim/emitter.hpp"
+#include "sim/state_file.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -944,5 +945,180 @@ nlohmann::json module_types_json(const Options& options) {
 }
 
 void load_plugin_globally(const std::string& path) { PluginRegistry::global().load_path(path); }
+
+// ---------------------------------------------------------------------------
+// Restarts
+
+namespace {
+
+// What must match between the saving and the loading simulation: the scene
+// as validated (defaults and --set applied) without its duration and output
+// section, the seed, and the meshes' welded geometry.
+uint64_t state_fingerprint(const Simulation::Impl& I) {
+    uint64_t h = 1469598103934665603ull;  // FNV-1a
+    auto mix = [&h](const void* data, size_t n) {
+        const auto* p = static_cast<const unsigned char*>(data);
+        for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    };
+    YAML::Node root = YAML::Clone(I.scene.root);
+    root.remove("output");
+    if (root["simulation"].IsMap()) root["simulation"].remove("duration");
+    YAML::Emitter e;
+    e << root;
+    mix(e.c_str(), e.size());
+    mix(&I.scene.seed, sizeof I.scene.seed);
+    for (const auto& m : I.meshes) {
+        mix(m->name.data(), m->name.size());
+        mix(m->vertices.data(), m->vertices.size() * sizeof(double));
+        mix(m->triangles.data(), m->triangles.size() * sizeof(uint32_t));
+    }
+    return h;
+}
+
+}  // namespace
+
+void Simulation::check_restartable() const {
+    for (const auto& m : impl_->modules)
+        if (!m->desc_.save_state || !m->desc_.load_state)
+            throw PluginError(fmt::format("module '{}' ({}) cannot save its state for a restart: its plugin has no "
+                                          "save_state/load_state (built against plugin ABI 1.0, or not written yet)",
+                                          m->name_, m->type_));
+}
+
+void Simulation::save_state(const std::string& path) const {
+    const Impl& I = *impl_;
+    check_restartable();
+    StateBytes b;
+    b.raw(kStateMagic, sizeof kStateMagic);
+    b.value(kStateVersion);
+    b.value(state_fingerprint(I));
+    b.value(I.step_index);
+    b.value(static_cast<int64_t>(I.frame));
+    b.value(I.emitted), b.value(I.drained), b.value(I.culled);
+    b.value(I.next_id);
+    b.value(static_cast<uint64_t>(I.modules.size()));
+    for (size_t i = 0; i < I.modules.size(); ++i) {
+        const Module& m = *I.modules[i];
+        b.string(m.name_);
+        b.value(I.field_held0[i]);
+        const ParticleStore* st = m.store_.get();
+        b.value(static_cast<uint64_t>(st ? st->size() : 0));
+        b.value(static_cast<uint64_t>(st ? st->channel_count() : 0));
+        for (size_t c = 0; st && c < st->channel_count(); ++c) {
+            const ChannelBuffer& ch = st->channel(c);
+            b.string(ch.name);
+            b.value(ch.scalar), b.value(ch.components);
+            b.blob(st->data(c), st->size() * ch.stride());
+        }
+        StateBytes own;
+        ftn_state_writer w{sizeof w, &own,
+                           [](void* ctx, const void* data, size_t n) { static_cast<StateBytes*>(ctx)->raw(data, n); }};
+        char err[1024] = {0};
+        if (m.desc_.save_state(m.instance_, &w, err, sizeof err) != FTN_OK) I.module_failed(m, "save_state", err);
+        b.blob(own.bytes.data(), own.bytes.size());
+    }
+    b.value(static_cast<uint64_t>(I.emitters.size()));
+    for (const Emitter& e : I.emitters) b.string(e.desc().name), b.value(e.due());
+    b.value(static_cast<uint64_t>(I.transitions.size()));
+    for (const auto& t : I.transitions) b.string(t->name), b.value(t->stats.count), b.value(t->stats.mass);
+    write_state_file(path, b.bytes);
+}
+
+void Simulation::load_state(const std::string& path) {
+    Impl& I = *impl_;
+    if (I.step_index != 0) throw std::runtime_error(path + ": a state loads only into a simulation that has not stepped");
+    StateCursor c(path, read_state_file(path));
+    if (c.remaining() < sizeof kStateMagic ||
+        std::memcmp(c.take(sizeof kStateMagic, "the header"), kStateMagic, sizeof kStateMagic) != 0)
+        c.fail("it does not start like one");
+    uint32_t version = c.value<uint32_t>("the header");
+    if (version != kStateVersion)
+        c.fail(fmt::format("format version {}, this build reads version {}", version, kStateVersion));
+    if (c.value<uint64_t>("the header") != state_fingerprint(I))
+        c.fail(fmt::format("it was saved from another scene than {} (or other geometry, seed or --set values; only "
+                           "simulation.duration and output may differ)",
+                           I.scene.file));
+    // Read everything before changing anything, so a bad file leaves the
+    // simulation as it was loaded.
+    uint64_t step_index = c.value<uint64_t>("the clock");
+    int64_t frame = c.value<int64_t>("the clock");
+    double emitted = c.value<double>("the ledger"), drained = c.value<double>("the ledger"),
+           culled = c.value<double>("the ledger");
+    uint64_t next_id = c.value<uint64_t>("the ids");
+    if (c.value<uint64_t>("the modules") != I.modules.size()) c.fail("it holds another number of modules");
+    struct Part {
+        size_t size = 0;
+        std::vector<std::pair<const unsigned char*, size_t>> channels;
+        const unsigned char* own = nullptr;
+        size_t own_size = 0;
+        double held0 = 0;
+    };
+    std::vector<Part> parts(I.modules.size());
+    for (size_t i = 0; i < I.modules.size(); ++i) {
+        const Module& m = *I.modules[i];
+        Part& p = parts[i];
+        if (c.string("a module name") != m.name_) c.fail(fmt::format("module {} is not '{}'", i, m.name_));
+        p.held0 = c.value<double>("a module");
+        p.size = c.value<uint64_t>("a module");
+        uint64_t nch = c.value<uint64_t>("a module");
+        const ParticleStore* st = m.store_.get();
+        if (nch != (st ? st->channel_count() : 0)) c.fail(fmt::format("module '{}' has other channels", m.name_));
+        for (size_t k = 0; k < nch; ++k) {
+            const ChannelBuffer& ch = st->channel(k);
+            std::string name = c.string("a channel");
+            uint32_t scalar = c.value<uint32_t>("a channel"), components = c.value<uint32_t>("a channel");
+            if (name != ch.name || scalar != ch.scalar || components != ch.components)
+                c.fail(fmt::format("module '{}': channel {} is '{}', expected '{}'", m.name_, k, name, ch.name));
+            size_t n = 0;
+            const unsigned char* data = c.blob("a channel", &n);
+            if (n != p.size * ch.stride()) c.fail(fmt::format("module '{}': channel '{}' has the wrong size", m.name_, name));
+            p.channels.emplace_back(data, n);
+        }
+        p.own = c.blob("a module's own state", &p.own_size);
+    }
+    if (c.value<uint64_t>("the emitters") != I.emitters.size()) c.fail("it holds another number of emitters");
+    std::vector<double> due(I.emitters.size());
+    for (size_t i = 0; i < I.emitters.size(); ++i) {
+        if (c.string("an emitter") != I.emitters[i].desc().name) c.fail("its emitters differ");
+        due[i] = c.value<double>("an emitter");
+    }
+    if (c.value<uint64_t>("the transitions") != I.transitions.size()) c.fail("its transitions differ");
+    std::vector<TransitionStats> tstats(I.transitions.size());
+    for (size_t i = 0; i < I.transitions.size(); ++i) {
+        if (c.string("a transition") != I.transitions[i]->name) c.fail("its transitions differ");
+        tstats[i].count = c.value<uint64_t>("a transition");
+        tstats[i].mass = c.value<double>("a transition");
+    }
+    if (!c.at_end()) c.fail("bytes follow its end");
+
+    for (size_t i = 0; i < I.modules.size(); ++i) {
+        Module& m = *I.modules[i];
+        const Part& p = parts[i];
+        if (!m.desc_.load_state)
+            throw PluginError(fmt::format("module '{}' ({}) cannot load a saved state: its plugin has no load_state",
+                                          m.name_, m.type_));
+        char err[1024] = {0};
+        if (m.desc_.load_state(m.instance_, p.own, p.own_size, err, sizeof err) != FTN_OK)
+            throw PluginError(fmt::format("{}: module '{}' ({}) cannot load its saved state: {}", path, m.name_,
+                                          m.type_, *err ? err : "no message"));
+        if (ParticleStore* st = m.store_.get()) {
+            st->clear();
+            st->append(p.size);
+            for (size_t k = 0; k < p.channels.size(); ++k)
+                if (p.channels[k].second) std::memcpy(st->data(k), p.channels[k].first, p.channels[k].second);
+        }
+        I.field_held0[i] = p.held0;
+    }
+    for (size_t i = 0; i < I.emitters.size(); ++i) I.emitters[i].set_due(due[i]);
+    for (size_t i = 0; i < I.transitions.size(); ++i) {
+        I.transitions[i]->stats.count = tstats[i].count;
+        I.transitions[i]->stats.mass = tstats[i].mass;
+    }
+    I.step_index = step_index;
+    I.time = static_cast<double>(step_index) * I.scene.dt;  // as step() computes it
+    I.frame = static_cast<int>(frame);
+    I.emitted = emitted, I.drained = drained, I.culled = culled;
+    I.next_id = next_id;
+}
 
 }  // namespace fountain

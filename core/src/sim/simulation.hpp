@@ -127,6 +127,19 @@ public:
     void emit(const std::string& module, size_t n, const double* position, const double* velocity,
               const double* mass);
 
+    // Restarts: the whole state between steps (time, particles, the
+    // modules' own state, emitters, ledger, transition counts) to a file,
+    // and back into a simulation just loaded from the same scene (the
+    // duration and the output section may differ; anything else that
+    // changes the result is refused). Continuing gives the same bits as
+    // never stopping. Throws std::runtime_error naming the file, or
+    // PluginError for a module that cannot save or load its state.
+    void save_state(const std::string& path) const;
+    void load_state(const std::string& path);
+    // Throws PluginError if a module cannot save its state (checked by
+    // save_state; the CLI asks before a run that ends with one).
+    void check_restartable() const;
+
     // Called after each step (Python hooks); an exception propagates.
     std::function<void(Simulation&)> on_step;
     // Extra emitters called at the start of each step with (sim, dt).

@@ -23,6 +23,10 @@ public:
 
     void step(const ftn_step_info& info, sdk::Particles& particles);
     void insert(const ftn_insert_info& info, sdk::Particles& particles, size_t first, size_t count);
+    // Restarts: everything the spray has is in its particles (the host's)
+    // and its scene; the colliders are rebuilt from the scene.
+    void save_state(sdk::StateWriter&) const {}
+    void load_state(sdk::StateReader&) {}
 
     // For tests and benchmarks.
     const ColliderSet& colliders() const { return *colliders_; }

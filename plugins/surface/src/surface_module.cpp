@@ -203,4 +203,14 @@ const void* SurfaceModule::capability(const char* id) {
     return nullptr;
 }
 
+void SurfaceModule::save_state(sdk::StateWriter& w) const {
+    w.array(wet_->texels().data(), wet_->texels().size());
+    w.array(wet_->trail().data(), wet_->trail().size());
+}
+
+void SurfaceModule::load_state(sdk::StateReader& r) {
+    r.array(wet_->texels().data(), wet_->texels().size(), "the wet map");
+    r.array(wet_->trail().data(), wet_->trail().size(), "the wet map's trail");
+}
+
 }  // namespace fountain::surface

@@ -29,6 +29,10 @@ public:
     void insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count);
     size_t claim(const ftn_claim_info& info, sdk::Particles& ps, uint32_t* claims);
     const void* capability(const char* id);
+    // Restarts: the wet map (visible layer and trail, marks included); the
+    // particles are the host's, the rest comes from the scene.
+    void save_state(sdk::StateWriter& w) const;
+    void load_state(sdk::StateReader& r);
 
     const FilmMesh& mesh() const { return *mesh_; }
     const WetMap& wet_map() const { return *wet_; }

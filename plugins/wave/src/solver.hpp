@@ -26,6 +26,7 @@
 
 #include <tbb/enumerable_thread_specific.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -64,6 +65,13 @@ public:
 
     // Nodes refilled by the negative-depth fix so far (diagnostics).
     uint64_t refilled() const { return refilled_; }
+
+    // Both time levels exactly as saved (restarts).
+    void restore(const double* h, const double* hp, uint64_t refilled) {
+        std::copy(h, h + h_.size(), h_.begin());
+        std::copy(hp, hp + hp_.size(), hp_.begin());
+        refilled_ = refilled;
+    }
 
 private:
     void sweep_rows(double kx, double tau);

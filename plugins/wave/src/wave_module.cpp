@@ -349,4 +349,27 @@ const void* WaveModule::capability(const char* id) {
     return nullptr;
 }
 
+void WaveModule::save_state(sdk::StateWriter& w) const {
+    const size_t n = solver_->grid().cells();
+    w.array(solver_->height(), n);
+    w.array(solver_->height_prev(), n);
+    w.value(solver_->refilled());
+    for (double v : {absorbed_, drained_, splashed_, overflowed_, initial_mass_}) w.value(v);
+    w.value(steps_);
+}
+
+void WaveModule::load_state(sdk::StateReader& r) {
+    const size_t n = solver_->grid().cells();
+    std::vector<double> h(n), hp(n);
+    r.array(h.data(), n, "the water surface");
+    r.array(hp.data(), n, "the water surface's previous level");
+    const uint64_t refilled = r.value<uint64_t>();
+    double v[5];
+    for (double& x : v) x = r.value<double>();
+    const uint64_t steps = r.value<uint64_t>();
+    solver_->restore(h.data(), hp.data(), refilled);
+    absorbed_ = v[0], drained_ = v[1], splashed_ = v[2], overflowed_ = v[3], initial_mass_ = v[4];
+    steps_ = steps;
+}
+
 }  // namespace fountain::wave

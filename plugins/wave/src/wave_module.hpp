@@ -29,6 +29,9 @@ public:
     size_t claim(const ftn_claim_info& info, sdk::Particles& candidates, uint32_t* claims);
     ftn_field_mass field_mass() const;
     const void* capability(const char* id);
+    // Restarts: both time levels of the surface and the mass accounts.
+    void save_state(sdk::StateWriter& w) const;
+    void load_state(sdk::StateReader& r);
 
     // Set the surface at rest; throws on a wrong size, NaN or negative depth.
     void set_height(const double* h, size_t n);

@@ -48,6 +48,10 @@ struct Ballistic {
         frozen = host.boolean("frozen");
     }
 
+    // Restarts: all its state is in its particles.
+    void save_state(fountain::sdk::StateWriter&) const {}
+    void load_state(fountain::sdk::StateReader&) {}
+
     void step(const ftn_step_info& s, fountain::sdk::Particles& p) {
         size_t leaving = 0;
         double* x = p.position();
