@@ -218,3 +218,15 @@ def test_load_state_refuses_another_scene(jet_path, film_path, tmp_path):
         fountain.Simulation(film_path).load_state(state)
     with pytest.raises(RuntimeError, match="has not stepped"):
         sim.load_state(state)
+
+
+def test_run_into_the_same_folder_after_a_restart_keeps_earlier_records(jet_path, tmp_path):
+    out, state = tmp_path / "out", tmp_path / "jet.state"
+    first = fountain.Simulation(jet_path)
+    first.run(frames=4, out=out)
+    first.save_state(state)
+    resumed = fountain.Simulation(jet_path)
+    resumed.load_state(state)
+    resumed.run(frames=3, out=out)
+    frames = [json.loads(line)["frame"] for line in (out / "stats.jsonl").read_text().splitlines()]
+    assert frames == list(range(1, 8))

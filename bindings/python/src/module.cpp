@@ -309,7 +309,12 @@ public:
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
             writer = std::make_unique<output::FrameWriter>(fountain::effective_output(*sim_), dir);
 #endif
+            // Continuing (after load_state, or a second run()): keep the
+            // folder's records of the frames before this one, as the CLI does.
+            std::vector<std::string> earlier;
+            if (sim_->frame() > 0) earlier = fountain::stats_before(dir, sim_->frame());
             stats = std::make_unique<fountain::StatsFile>(dir);  // after the writer: a refused setting leaves no file
+            for (const std::string& line : earlier) stats->write(line);
         }
         for (int f = 0; f < total; ++f) {
             engine([&] {
