@@ -2,6 +2,8 @@
 
 #include "output_error.hpp"
 
+#include <cstdlib>
+
 namespace fountain {
 
 using output::OutputError;
@@ -32,7 +34,9 @@ std::vector<std::string> stats_before(const std::filesystem::path& dir, int fram
         // Records start {"frame":N, (Simulation::stats); anything else ends the carry.
         const std::string key = "{\"frame\":";
         if (line.compare(0, key.size(), key) != 0) break;
-        if (std::stoll(line.substr(key.size())) > frame) break;
+        char* end = nullptr;
+        const long long f = std::strtoll(line.c_str() + key.size(), &end, 10);
+        if (end == line.c_str() + key.size() || f > frame) break;
         lines.push_back(line);
     }
     return lines;

@@ -1038,8 +1038,11 @@ void Simulation::load_state(const std::string& path) {
         c.fail(fmt::format("it was saved from another scene than {} (or other geometry, seed or --set values; only "
                            "simulation.duration and output may differ)",
                            I.scene.file));
-    // Read everything before changing anything, so a bad file leaves the
-    // simulation as it was loaded.
+    check_restartable();
+    // Read and check everything before changing anything, so a bad file
+    // leaves the simulation as it was loaded. (Only a module refusing its
+    // own part, which a state of the same scene never makes it do, can
+    // leave it half loaded; the error says so.)
     uint64_t step_index = c.value<uint64_t>("the clock");
     int64_t frame = c.value<int64_t>("the clock");
     double emitted = c.value<double>("the ledger"), drained = c.value<double>("the ledger"),
@@ -1094,13 +1097,11 @@ void Simulation::load_state(const std::string& path) {
     for (size_t i = 0; i < I.modules.size(); ++i) {
         Module& m = *I.modules[i];
         const Part& p = parts[i];
-        if (!m.desc_.load_state)
-            throw PluginError(fmt::format("module '{}' ({}) cannot load a saved state: its plugin has no load_state",
-                                          m.name_, m.type_));
         char err[1024] = {0};
         if (m.desc_.load_state(m.instance_, p.own, p.own_size, err, sizeof err) != FTN_OK)
-            throw PluginError(fmt::format("{}: module '{}' ({}) cannot load its saved state: {}", path, m.name_,
-                                          m.type_, *err ? err : "no message"));
+            throw PluginError(fmt::format("{}: module '{}' ({}) cannot load its saved state: {} (the simulation is "
+                                          "now partly loaded: load the scene again)",
+                                          path, m.name_, m.type_, *err ? err : "no message"));
         if (ParticleStore* st = m.store_.get()) {
             st->clear();
             st->append(p.size);
