@@ -54,10 +54,15 @@ setup_venv() {
 configure_and_build() {
   local pybind11_dir
   pybind11_dir=$(.venv/bin/python -m pybind11 --cmakedir)
+  # ccache, where a developer has it, shares objects between build folders.
+  local launcher=()
+  if command -v ccache > /dev/null; then
+    launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  fi
   if [ ! -f "$BUILD/build.ninja" ]; then
     cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DPython_EXECUTABLE="$ROOT/.venv/bin/python" -Dpybind11_DIR="$pybind11_dir" \
-      -DCMAKE_INSTALL_PREFIX="$BUILD/_install" "$@"
+      -DCMAKE_INSTALL_PREFIX="$BUILD/_install" "${launcher[@]}" "$@"
   fi
   cmake --build "$BUILD" -j "$JOBS"
 }
