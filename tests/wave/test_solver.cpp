@@ -1,13 +1,16 @@
 // The Kass-Miller solver against numbers: wave speed sqrt(g d), volume
-// conservation, reflection at a masked wall (against the mirror image),
-// wet/dry without negative depth, thread-count independence, and the
-// vectorised kernels against a plain Thomas solve, bit for bit.
+// conservation (also through wetting and drying, with water added and
+// taken away), reflection at a masked wall (against the mirror image), a
+// standing wave's damping against the closed form at two dt,
+// thread-count independence, and the vectorised kernels against a plain
+// Thomas solve in flux form, bit for bit.
 #include "solver.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <numeric>
@@ -67,10 +70,10 @@ TEST(Solver, BumpCrestTravelsAtShallowWaterSpeed) {
     EXPECT_NEAR(speed / c, 1.0, 0.03) << "fitted crest speed " << speed << " m/s, sqrt(g d) = " << c;
 }
 
-double relative_drift(Solver& s, int steps, double dt, double tau, double* min_depth = nullptr) {
+double relative_drift(Solver& s, int steps, double dt, double rate, double* min_depth = nullptr) {
     double v0 = s.volume();
     for (int k = 0; k < steps; ++k) {
-        s.step(dt, tau);
+        s.step(dt, rate);
         if (min_depth) {
             const double *h = s.height(), *b = s.ground();
             for (size_t c = 0; c < s.grid().cells(); ++c)
@@ -104,7 +107,75 @@ TEST(Solver, WetDryBeachKeepsDepthAndVolume) {
     double drift = relative_drift(s, 3000, 0.01, 0.0, &min_depth);
     EXPECT_LT(drift, 1e-9);
     EXPECT_GE(min_depth, -1e-12);
-    EXPECT_GT(s.refilled(), 0u) << "the run-up should have exercised the negative-depth fix";
+    EXPECT_GT(s.limited(), 0u) << "the run-up should have limited some outflows";
+}
+
+// A sloped beach refilled and drained at its deep end over 10,000 steps:
+// the shore runs up and back by half a metre, nodes dry and wet again, and
+// the grid's volume equals what it started with plus what was added minus
+// what was taken, to 1e-9 relative, with no correction of any kind.
+TEST(Solver, BeachRefilledAndDrainedKeepsItsVolume) {
+    Grid g = make_grid(80, 40, 0.05);
+    std::vector<double> b(g.cells());
+    for (size_t j = 0; j < g.ny; ++j)
+        for (size_t i = 0; i < g.nx; ++i) b[g.index(i, j)] = 0.15 * g.x(i);  // dry above x = 2 m at level 0.3
+    Solver s(g, b, std::vector<uint8_t>(g.cells(), 1), kG, 0.3);
+    set_bump(s, 0.3, [](double x, double y) { return gaussian(x, y, 1.5, 1.0, 0.1, 0.2); });
+    const double v0 = s.volume(), area = g.cell_area();
+    double added = 0, taken = 0, min_depth = 1;
+    for (int k = 0; k < 10000; ++k) {
+        const bool fill = k < 2500 || k >= 7500;
+        for (size_t j = 0; j < g.ny; ++j)
+            for (size_t i = 0; i < 6; ++i) {
+                const size_t c = g.index(i, j);
+                const double dh = fill ? 2e-4 : -std::min(2e-4, s.depth(c));
+                s.add_depth(c, dh);
+                (fill ? added : taken) += std::abs(dh) * area;
+            }
+        s.step(0.01, 0.5);
+        for (size_t c = 0; c < g.cells(); ++c) min_depth = std::min(min_depth, s.height()[c] - b[c]);
+    }
+    const double drift = std::abs(s.volume() - (v0 + added - taken)) / v0;
+    std::printf("beach: relative volume error %.3g, %llu outflows limited, least depth %.3g m\n", drift,
+                static_cast<unsigned long long>(s.limited()), min_depth);
+    EXPECT_LT(drift, 1e-9);
+    EXPECT_GE(min_depth, -1e-12);
+    EXPECT_GT(s.limited(), 0u) << "the shore should have dried nodes";
+    EXPECT_GT(added, 0.5 * v0);
+}
+
+// The fundamental standing wave of a closed channel 1.5 m long, 0.1 m deep
+// (period about 3 s), damping_rate 1/s: its energy after 1 s agrees at
+// dt = 1/240 and 1/960 within 2%, and with the damped oscillator
+// eta'' + rate eta' + omega^2 eta = 0 (omega of the grid's mode) within 2%
+// at the smaller dt (the implicit step's own damping, omega^2 dt / 2, is
+// the rest).
+TEST(Solver, StandingWaveDecaysAtDampingRateForAnyDt) {
+    const size_t n = 75;
+    const double dx = 0.02, depth = 0.1, amp = 1e-3, rate = 1.0, length = n * dx;
+    const double k = M_PI / length;  // cells' centres at (i + 1/2) dx: cos(k x) is the grid's own mode
+    auto decay = [&](double dt) {
+        Grid g = make_grid(n, 3, dx, 0.5 * dx, 0.5 * dx);
+        Solver s(g, std::vector<double>(g.cells(), 0.0), std::vector<uint8_t>(g.cells(), 1), kG, depth);
+        set_bump(s, depth, [&](double x, double) { return amp * std::cos(k * x); });
+        const double e0 = s.wave_energy(1000);
+        const int steps = static_cast<int>(std::lround(1.0 / dt));
+        for (int i = 0; i < steps; ++i) s.step(dt, rate);
+        return s.wave_energy(1000) / e0;
+    };
+    const double coarse = decay(1.0 / 240), fine = decay(1.0 / 960);
+    EXPECT_NEAR(coarse / fine, 1.0, 0.02) << "coarse " << coarse << ", fine " << fine;
+    // Closed form: eta = e^{-rate t / 2} (cos wd t + rate / (2 wd) sin wd t),
+    // energy ~ eta'^2 + omega^2 eta^2.
+    const double omega = std::sqrt(kG * depth) * 2 / dx * std::sin(k * dx / 2), t = 1.0;
+    const double wd = std::sqrt(omega * omega - rate * rate / 4), env = std::exp(-rate * t / 2);
+    const double eta = env * (std::cos(wd * t) + rate / (2 * wd) * std::sin(wd * t));
+    const double deta = -env * (omega * omega / wd) * std::sin(wd * t);
+    const double exact = (deta * deta + omega * omega * eta * eta) / (omega * omega);
+    std::printf("standing wave: energy after 1 s %.5f (dt 1/240), %.5f (dt 1/960), damped oscillator %.5f\n", coarse,
+                fine, exact);
+    EXPECT_NEAR(fine / exact, 1.0, 0.02) << "fine " << fine << ", damped oscillator " << exact;
+    EXPECT_LT(exact, 0.5);  // the damping, not the scheme, is what is measured
 }
 
 // A wall between nodes N-1 and N reflects exactly like the mirror image:
@@ -151,7 +222,7 @@ TEST(Solver, BitIdenticalForOneAndTwoThreads) {
         for (size_t c = 0; c < b.size(); ++c) b[c] = 0.1 * g.x(c % g.nx);
         Solver s(g, b, std::vector<uint8_t>(g.cells(), 1), kG, 0.25);
         set_bump(s, 0.25, [](double x, double y) { return gaussian(x, y, 1.0, 1.3, 0.08, 0.1); });
-        for (int k = 0; k < 200; ++k) s.step(0.01, 0.01);
+        for (int k = 0; k < 200; ++k) s.step(0.01, 1.0);
         return std::vector<double>(s.height(), s.height() + g.cells());
     };
     std::vector<double> one = run(1), two = run(2);
@@ -159,12 +230,16 @@ TEST(Solver, BitIdenticalForOneAndTwoThreads) {
 }
 
 // The solver's vectorised, cloned kernels (AVX-512, AVX2 or baseline, as
-// the CPU allows) against a plain per-line Thomas solve written directly
-// from the equations: the same IEEE operations in the same order, so the
-// same bits, on odd sizes (padding), with a mask (walls) and a ground that
-// varies. All wet, so the negative-depth fix (tested above) stays out.
-std::vector<double> plain_step(const Grid& g, const std::vector<double>& h, const std::vector<double>& hp,
-                               const std::vector<double>& b, const std::vector<uint8_t>& m, double dt, double tau) {
+// the CPU allows) against a plain per-line Thomas solve in flux form,
+// written directly from the equations (solver.hpp): the same IEEE
+// operations in the same order, so the same bits, on odd sizes (padding),
+// with a mask (walls), a ground that varies and flows that persist between
+// steps. All wet, so the outflow limit (tested above) stays out.
+struct Plain {
+    std::vector<double> h, qx, qy;  // surface, flow to node c + 1, flow to node c + nx
+};
+Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, const std::vector<uint8_t>& m,
+                 double dt, double rate) {
     auto e = [](double k, double ha, double hb, double ba, double bb, uint8_t ma, uint8_t mb) {
         double da = std::max(ha - ba, 0.0), db = std::max(hb - bb, 0.0);
         double up = std::max(ha >= hb ? da : 0.0, hb >= ha ? db : 0.0);  // the upstream node's depth
@@ -186,16 +261,22 @@ std::vector<double> plain_step(const Grid& g, const std::vector<double>& h, cons
     };
     const size_t nx = g.nx, ny = g.ny;
     const double kx = kG * dt * dt / (2 * g.dx * g.dx), ky = kG * dt * dt / (2 * g.dy * g.dy);
-    std::vector<double> star(g.cells()), out(g.cells());
+    const double keep = std::exp(-rate * dt), cx = dt / g.dx, cy = dt / g.dy, ix = g.dx / dt, iy = g.dy / dt;
+    const std::vector<double>& h = s.h;
+    Plain out{std::vector<double>(g.cells()), s.qx, s.qy};
+    std::vector<double> star(g.cells());
     for (size_t j = 0; j < ny; ++j) {
         std::vector<double> ef(nx, 0.0), r(nx);
         for (size_t i = 0; i < nx; ++i) {
             size_t c = j * nx + i;
             if (i + 1 < nx) ef[i] = e(kx, h[c], h[c + 1], b[c], b[c + 1], m[c], m[c + 1]);
-            r[i] = h[c] + (1 - tau) * (h[c] - hp[c]);
+            double west = i > 0 ? s.qx[c - 1] : 0.0, south = j > 0 ? s.qy[c - nx] : 0.0;
+            r[i] = h[c] - keep * (cx * (s.qx[c] - west) + cy * (s.qy[c] - south));
         }
         std::vector<double> x = thomas(ef, r);
         for (size_t i = 0; i < nx; ++i) star[j * nx + i] = x[i];
+        for (size_t i = 0; i + 1 < nx; ++i)
+            out.qx[j * nx + i] = keep * s.qx[j * nx + i] + ef[i] * ix * (x[i] - x[i + 1]);
     }
     for (size_t i = 0; i < nx; ++i) {
         std::vector<double> ef(ny, 0.0), r(ny);
@@ -205,7 +286,9 @@ std::vector<double> plain_step(const Grid& g, const std::vector<double>& h, cons
             r[j] = star[c];
         }
         std::vector<double> x = thomas(ef, r);
-        for (size_t j = 0; j < ny; ++j) out[j * nx + i] = x[j];
+        for (size_t j = 0; j < ny; ++j) out.h[j * nx + i] = x[j];
+        for (size_t j = 0; j + 1 < ny; ++j)
+            out.qy[j * nx + i] = keep * s.qy[j * nx + i] + ef[j] * iy * (x[j] - x[j + 1]);
     }
     return out;
 }
@@ -222,16 +305,19 @@ TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
         }
         Solver s(g, b, m, kG, 0.3);
         set_bump(s, 0.3, [&](double x, double y) { return gaussian(x, y, g.x(nx / 3), g.y(ny / 2), 0.03, 0.1); });
-        std::vector<double> h(s.height(), s.height() + g.cells()), hp = h;
+        Plain p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<double>(g.cells(), 0.0),
+                std::vector<double>(g.cells(), 0.0)};
         for (int k = 0; k < 20; ++k) {
-            std::vector<double> next = plain_step(g, h, hp, b, m, 0.01, 0.02);
-            for (size_t c = 0; c < next.size(); ++c)
-                if (!m[c]) next[c] = b[c];  // outside the mask: identity rows keep the ground
-            hp = h, h = next;
-            s.step(0.01, 0.02);
+            p = plain_step(g, p, b, m, 0.01, 2.0);
+            s.step(0.01, 2.0);
         }
-        ASSERT_EQ(s.refilled(), 0u);
-        EXPECT_EQ(std::memcmp(h.data(), s.height(), h.size() * sizeof(double)), 0) << nx << " x " << ny;
+        ASSERT_EQ(s.limited(), 0u);
+        EXPECT_EQ(std::memcmp(p.h.data(), s.height(), p.h.size() * sizeof(double)), 0) << nx << " x " << ny;
+        EXPECT_EQ(std::memcmp(p.qx.data(), s.flow_x(), p.qx.size() * sizeof(double)), 0) << nx << " x " << ny;
+        EXPECT_EQ(std::memcmp(p.qy.data(), s.flow_y(), p.qy.size() * sizeof(double)), 0) << nx << " x " << ny;
+        double moving = 0;
+        for (double q : p.qx) moving = std::max(moving, std::abs(q));
+        EXPECT_GT(moving, 1e-4) << "the flows should carry the wave";
     }
 }
 

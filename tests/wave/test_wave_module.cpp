@@ -10,6 +10,7 @@
 #include <dlfcn.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 namespace fountain::wave {
@@ -142,40 +143,150 @@ TEST(WaveModule, MassLeavesOnlyThroughTheDrain) {
     }
 }
 
-// A tall bump rises fast as it collapses outwards: splashes take their mass
-// from the water, and an unwired port keeps it.
+// A pool 1 m square, 2 cm cells, 0.2 m deep, with a 10 cm bump 4 cm wide:
+// it collapses and throws up a ring steep enough for drops to leave.
+void splash_pool(FakeHost& f) {
+    f.set("origin", std::vector<double>{0, 0});
+    f.set("size", std::vector<double>{1, 1});
+    f.set("resolution", std::vector<double>{51, 51});
+    f.set("level", 0.2);
+    f.set("splash.particle_mass", 1e-5);
+}
+void set_bump(WaveModule& w) {
+    const Grid& g = w.config().grid;
+    std::vector<double> h(g.cells());
+    for (size_t c = 0; c < h.size(); ++c) {
+        double x = g.x(c % g.nx) - 0.5, y = g.y(c / g.nx) - 0.5;
+        h[c] = 0.2 + 0.1 * std::exp(-(x * x + y * y) / (2 * 0.04 * 0.04));
+    }
+    w.set_height(h.data(), h.size());
+}
+
+// Splashes take their mass from the water, and an unwired port keeps it.
 TEST(WaveModule, SplashesConserveMass) {
     for (bool wired : {true, false}) {
         FakeHost f;
-        basin(f);
-        f.set("splash.threshold", 0.05);
-        f.set("splash.particle_mass", 1e-4);
+        splash_pool(f);
         if (wired) f.connect(WaveModule::kSplash);
         auto w = make(f);
-        const Grid& g = w->config().grid;
-        std::vector<double> h(g.cells());
-        for (size_t c = 0; c < h.size(); ++c) {
-            double x = g.x(c % g.nx) - 1, y = g.y(c / g.nx) - 0.5;
-            h[c] = 0.3 + 0.08 * std::exp(-(x * x + y * y) / (2 * 0.1 * 0.1));
-        }
-        w->set_height(h.data(), h.size());
+        set_bump(*w);
         const double held0 = w->field_mass().held;
-        for (uint64_t k = 0; k < 100; ++k) w->step(step_info(k));
+        for (uint64_t k = 0; k < 60; ++k) w->step(step_info(k));
         double out = f.spawned_mass(WaveModule::kSplash);
-        EXPECT_NEAR(w->field_mass().held + out, held0, 1e-11 * held0);
-        EXPECT_NEAR(out, w->splashed(), 1e-12);
+        EXPECT_NEAR(w->field_mass().held + out, held0, 1e-12 * held0);
+        EXPECT_NEAR(out, w->splashed(), 1e-15);
         if (wired) {
             ASSERT_FALSE(f.spawned.empty());
-            const testing::Spawned& s = f.spawned.front();
-            for (size_t k = 0; k < s.mass.size(); ++k) {
-                EXPECT_DOUBLE_EQ(s.mass[k], 1e-4);
-                EXPECT_GT(s.velocity[3 * k + 2], 0.05);
-            }
+            const double r = std::cbrt(3 * 1e-5 / (4 * M_PI * 1000));  // the drop's radius
+            for (const testing::Spawned& s : f.spawned)
+                for (size_t k = 0; k < s.mass.size(); ++k) {
+                    EXPECT_DOUBLE_EQ(s.mass[k], 1e-5);
+                    // Its ballistic rise clears its own diameter.
+                    EXPECT_GE(s.velocity[3 * k + 2] * s.velocity[3 * k + 2] / (2 * 9.81), 2 * r);
+                }
         } else {
             EXPECT_TRUE(f.spawned.empty());
             EXPECT_EQ(w->splashed(), 0.0);
         }
     }
+}
+
+// No energy from nowhere: two identical pools step in lockstep, one sheds
+// drops and the other (port unwired) does not. In each step where drops
+// leave, the first pool's field energy falls below the second's by at least
+// the drops' mechanical energy (kinetic plus m g z, heights from the same
+// z = 0 as the field's), so at least by their kinetic energy.
+TEST(WaveModule, SplashDropsTakeTheirEnergyFromTheField) {
+    FakeHost fa, fb;
+    splash_pool(fa);
+    splash_pool(fb);
+    fb.connect(WaveModule::kSplash);
+    auto a = make(fa), b = make(fb);
+    set_bump(*a);
+    set_bump(*b);
+    size_t checked = 0;
+    for (uint64_t k = 0; k < 60 && checked == 0; ++k) {
+        const size_t before = fb.spawned.size();
+        a->step(step_info(k));
+        b->step(step_info(k));
+        if (fb.spawned.size() == before) {
+            ASSERT_EQ(a->solver().energy(1000), b->solver().energy(1000));  // still the same pool
+            continue;
+        }
+        double kinetic = 0, potential = 0;
+        for (size_t s = before; s < fb.spawned.size(); ++s) {
+            const testing::Spawned& d = fb.spawned[s];
+            for (size_t p = 0; p < d.mass.size(); ++p) {
+                const double* v = &d.velocity[3 * p];
+                kinetic += 0.5 * d.mass[p] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+                potential += d.mass[p] * 9.81 * d.position[3 * p + 2];
+                ++checked;
+            }
+        }
+        const double lost = a->solver().energy(1000) - b->solver().energy(1000);
+        EXPECT_GT(kinetic, 0.0);
+        EXPECT_GE(lost, (kinetic + potential) * (1 - 1e-9)) << "kinetic " << kinetic << " J, potential " << potential;
+        EXPECT_GE(lost, kinetic);
+        std::printf("splash: %zu drops carry %.4g J kinetic + %.4g J potential; the field lost %.4g J\n", checked,
+                    kinetic, potential, lost);
+    }
+    EXPECT_GT(checked, 0u);
+}
+
+// Old scenes' per-step damping is read as the rate with the same decay at
+// the scene's dt, and the warning names that rate.
+TEST(WaveModule, PerStepDampingWarnsWithTheEquivalentRate) {
+    FakeHost f;
+    basin(f);
+    f.set("damping", 0.02);
+    auto w = make(f);
+    const double rate = -std::log(0.98) / kDt;
+    EXPECT_NEAR(w->config().damping_rate, rate, 1e-12 * rate);
+    ASSERT_EQ(f.log.size(), 1u);
+    EXPECT_NE(f.log[0].find("damping_rate: 4.04054"), std::string::npos) << f.log[0];
+    EXPECT_NE(f.log[0].find("test.yaml:1:1: "), std::string::npos) << f.log[0];
+}
+
+// A steady stream of drops (1e-4 kg at 3 m/s, 20 a step over a 10 cm disk)
+// into a pool 1 m square and 0.2 m deep, damping_rate 2/s: the mean wave
+// energy over the last second of two is the same on 2 cm and 1 cm cells
+// within 10%, because the impact kernel has a size in metres. The drops fall
+// at the same places on both grids.
+TEST(WaveModule, ImpactWaveEnergyDoesNotDependOnTheCells) {
+    auto energy = [](size_t nodes) {
+        FakeHost f;
+        f.set("origin", std::vector<double>{0, 0});
+        f.set("size", std::vector<double>{1, 1});
+        f.set("resolution", std::vector<double>{double(nodes), double(nodes)});
+        f.set("level", 0.2);
+        f.set("damping_rate", 2.0);
+        auto w = make(f);
+        uint64_t state = 12345;
+        auto uniform = [&] {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            return static_cast<double>(state >> 11) * 0x1.0p-53;
+        };
+        double sum = 0;
+        int samples = 0;
+        const int steps = static_cast<int>(std::lround(2.0 / kDt));
+        for (int k = 0; k < steps; ++k) {
+            Candidates c;
+            for (int d = 0; d < 20; ++d) {
+                double r = 0.1 * std::sqrt(uniform()), phi = 2 * M_PI * uniform();
+                c.add({0.5 + r * std::cos(phi), 0.5 + r * std::sin(phi), 0.19}, {0, 0, -3}, 1e-4);
+            }
+            std::vector<uint32_t> claims(20, 0);
+            sdk::Particles ps(c.get());
+            EXPECT_EQ(w->claim(claim_info(), ps, claims.data()), 20u);
+            w->step(step_info(k));
+            if (k >= steps / 2) sum += w->solver().wave_energy(1000), ++samples;
+        }
+        return sum / samples;
+    };
+    const double coarse = energy(51), fine = energy(101);
+    std::printf("impact stream: mean wave energy %.5g J on 2 cm cells, %.5g J on 1 cm\n", coarse, fine);
+    EXPECT_NEAR(coarse / fine, 1.0, 0.10);
+    EXPECT_GT(fine, 0.0);
 }
 
 // Water above the rim of a surface mesh just outside the mask spills onto
@@ -287,7 +398,7 @@ TEST(WaveModule, ConfigurationErrorsAreClear) {
            "'resolution' must be two whole numbers >= 2 (got 0");
     expect([](FakeHost& f) { f.set("resolution", std::vector<double>{10, 2.5}); }, "whole numbers >= 2");
     expect([](FakeHost& f) { f.set("resolution", std::vector<double>{100000, 100000}); },
-           "asks for 100000 x 100000 nodes, which would need 238419 MiB; that is above max_cells = 16777216");
+           "asks for 100000 x 100000 nodes, which would need 391006 MiB; that is above max_cells = 16777216");
     expect([](FakeHost& f) { f.set("size", std::vector<double>{0, 1}); }, "'size' must be positive in x and y");
     expect([](FakeHost& f) { f.set("size", std::vector<double>{2, -1}); }, "dy = -0.05");
     expect([](FakeHost& f) { f.set("ground", 0.5); }, "'level' is below the flat ground");
@@ -299,6 +410,11 @@ TEST(WaveModule, ConfigurationErrorsAreClear) {
            "'drain' needs exactly one of 'rate' (m/s) or 'level' (m)");
     expect([](FakeHost& f) { f.set("drain.rate", 0.1); }, "'drain' has a rate or level but no 'region'");
     expect([](FakeHost& f) { f.set("damping", 1.0); }, "'damping' must be in [0, 1)");
+    expect([](FakeHost& f) { f.set("damping_rate", -1.0); }, "'damping_rate' must be >= 0 (1/s)");
+    expect([](FakeHost& f) { f.set("damping_rate", 2.0), f.set("damping", 0.1); },
+           "'damping' and 'damping_rate' are both given");
+    expect([](FakeHost& f) { f.set("impact.radius", 0.0); }, "'impact.radius' must be > 0 m");
+    expect([](FakeHost& f) { f.set("splash.threshold", -1.0); }, "'splash.threshold' must be >= 0 m/s");
     expect([](FakeHost& f) { f.set("ground", std::string("missing")); }, "unknown geometry 'missing'");
     // Gravity along x: refused, not projected.
     FakeHost f;

@@ -31,8 +31,8 @@ struct Grid {
     }
 };
 
-// Bytes of state per node: h, h_prev, ground (double), mask (uint8), and
-// the solver's per-thread scratch is small by comparison.
-inline constexpr size_t kBytesPerCell = 3 * sizeof(double) + sizeof(uint8_t);
+// Bytes of state per node: h, h_prev, ground, the x and y flows (double),
+// mask (uint8); the solver's per-thread scratch is small by comparison.
+inline constexpr size_t kBytesPerCell = 5 * sizeof(double) + sizeof(uint8_t);
 
 }  // namespace fountain::wave

@@ -58,21 +58,25 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
     hp_ = h_;
+    qx_.assign(grid_.cells() + grid_.nx, 0.0);
+    qy_.assign(grid_.cells() + grid_.nx, 0.0);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
 }
 
 void Solver::set_surface(const double* h) {
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? h[c] : b_[c];
     hp_ = h_;
+    std::fill(qx_.begin(), qx_.end(), 0.0);
+    std::fill(qy_.begin(), qy_.end(), 0.0);
 }
 
-void Solver::step(double dt, double tau) {
-    double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx);
-    double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy);
-    sweep_rows(kx, tau);  // hp_ <- h* (rows)
-    sweep_columns(ky);    // hp_ <- h(n) (columns, RHS h*)
-    std::swap(h_, hp_);   // h_ = h(n), hp_ = h(n-1)
-    if (std::any_of(negative_.begin(), negative_.end(), [](uint8_t f) { return f != 0; })) fix_negative_depth();
+void Solver::step(double dt, double rate) {
+    // The flows' own decay over dt, exact for any dt: exp(-rate dt).
+    const double keep = std::exp(-rate * dt);
+    sweep_rows(dt, keep);     // hp_ <- h* (rows), x flows
+    sweep_columns(dt, keep);  // hp_ <- h(n) (columns, RHS h*), y flows
+    std::swap(h_, hp_);       // h_ = h(n), hp_ = h(n-1)
+    if (std::any_of(negative_.begin(), negative_.end(), [](uint8_t f) { return f != 0; })) limit_outflow(dt);
 }
 
 // Rows: RHS from h(n-1), h(n-2); the result h* overwrites h(n-2) in hp_.
@@ -118,9 +122,12 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // loops free of aliasing and vectorises them without runtime checks.
 // Cloned for AVX-512 and AVX2 (chosen at load time): wider vectors, more
 // registers, same results.
+// QX, QY: the flows of face 0 (QX[-1] and QY[-nx..-1] read as 0); the
+// x flows are updated in place. cx = dt/dx, cy = dt/dy, ix = dx/dt.
 FOUNTAIN_WAVE_CLONES void row_group(
-    size_t nx, size_t ny, double kx, double keep, const double* __restrict H, const double* __restrict B,
-    const uint8_t* __restrict M, double* __restrict P, double* __restrict scratch, size_t g) {
+    size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, const double* __restrict H,
+    const double* __restrict B, const uint8_t* __restrict M, const double* __restrict QY, double* __restrict QX,
+    double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
     const size_t ls = row_stride(nx);          // scratch row stride, see row_stride()
@@ -141,12 +148,14 @@ FOUNTAIN_WAVE_CLONES void row_group(
         const double* __restrict h = H + (j0 + r) * nx;
         const double* __restrict b = B + (j0 + r) * nx;
         const uint8_t* __restrict m = M + (j0 + r) * nx;
-        const double* __restrict p = P + (j0 + r) * nx;
+        const double* __restrict qx = QX + (j0 + r) * nx;
+        const double* __restrict qy = QY + (j0 + r) * nx;
+        const double* __restrict qs = qy - nx;  // the faces below the row
         for (size_t i = 0; i + 1 < nx; ++i) {
             er[i] = face(kx, h[i], raw_depth(h[i], b[i]), m[i], h[i + 1], raw_depth(h[i + 1], b[i + 1]), m[i + 1]);
-            rr[i] = h[i] + keep * (h[i] - p[i]);
+            rr[i] = h[i] - keep * (cx * (qx[i] - qx[i - 1]) + cy * (qy[i] - qs[i]));
         }
-        rr[nx - 1] = h[nx - 1] + keep * (h[nx - 1] - p[nx - 1]);
+        rr[nx - 1] = h[nx - 1] - keep * (cx * (qx[nx - 1] - qx[nx - 2]) + cy * (qy[nx - 1] - qs[nx - 1]));
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -198,13 +207,26 @@ FOUNTAIN_WAVE_CLONES void row_group(
                     if (r0 + t < rows && i + k < nx) P[(j0 + r0 + t) * nx + i + k] = xs[t][k];
         }
     }
+    // 5. The x flows from the solution: Q' = k Q + e dx/dt (h*_i - h*_{i+1})
+    // (the last face of a row stays 0).
+    for (size_t r = 0; r < rows; ++r) {
+        const double* __restrict er = E + r * ls;
+        const double* __restrict p = P + (j0 + r) * nx;
+        double* __restrict qx = QX + (j0 + r) * nx;
+        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]);
+    }
 }
 
 // One block of up to column_width(nx) adjacent columns, top to bottom and back; returns
 // whether a node of the block went below the ground.
-FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const double* __restrict H, const double* __restrict B,
-                  const uint8_t* __restrict M, double* __restrict P, double* __restrict q, size_t blk) {
+// The y flows of the block's faces are updated in place from the solution,
+// in the back substitution: Q' = k Q + e dy/dt (h_j - h_{j+1}).
+FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double keep, double iy,
+                                       const double* __restrict H, const double* __restrict B,
+                                       const uint8_t* __restrict M, double* __restrict QY, double* __restrict P,
+                                       double* __restrict q, size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
+    double* __restrict ef = q + ny * cw;  // e of row j's face above at j * cw
     double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
     for (size_t c = 0; c < w; ++c) {
         el[c] = 0, qp[c] = 0, dpp[c] = 0;
@@ -230,6 +252,7 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const do
                 qpc = er * m;
                 dppc = (P[o0 + c] + elc * dppc) * m;
                 q0[c] = qpc;
+                ef[j * cw + c] = er;
                 P[o0 + c] = dppc;
                 elc = er;
                 double h2 = H[o2 + c], d2 = raw_depth(h2, B[o2 + c]);
@@ -238,6 +261,7 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const do
                 qpc = er * m;
                 dppc = (P[o1 + c] + elc * dppc) * m;
                 q1[c] = qpc;
+                ef[(j + 1) * cw + c] = er;
                 P[o1 + c] = dppc;
                 el[c] = er, qp[c] = qpc, dpp[c] = dppc, dn[c] = d2;
             }
@@ -250,6 +274,7 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const do
                 dpp[c] = (P[o0 + c] + el[c] * dpp[c]) * m;
                 q0[c] = qp[c];
                 P[o0 + c] = dpp[c];
+                ef[j * cw + c] = er;
                 el[c] = er;
             }
     }
@@ -257,9 +282,12 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const do
     for (size_t j = ny; j-- > 0;) {
         const size_t o = j * nx + i0;
         const double* __restrict qj = q + j * cw;
+        const double* __restrict ej = ef + j * cw;
         for (size_t c = 0; c < w; ++c) {
+            const double above = x[c];
             x[c] = P[o + c] + qj[c] * x[c];
             P[o + c] = x[c];
+            QY[o + c] = keep * QY[o + c] + ej[c] * iy * (x[c] - above);
             double d = (x[c] - B[o + c]) * static_cast<double>(M[o + c]);
             lowest[c] = d < lowest[c] ? d : lowest[c];
         }
@@ -269,134 +297,196 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, const do
 
 }  // namespace
 
-void Solver::sweep_rows(double kx, double tau) {
+void Solver::sweep_rows(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
+    const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), cx = dt / grid_.dx, cy = dt / grid_.dy,
+                 ix = grid_.dx / dt;
     const double* H = h_.data();
     const double* B = b_.data();
     const uint8_t* M = m_.data();
+    const double* QY = qy_.data() + nx;
+    double* QX = qx_.data() + nx;
     double* P = hp_.data();
-    const double keep = 1 - tau;
     size_t groups = (ny + kRows - 1) / kRows;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, groups, 1),
-        [this, nx, ny, kx, keep, H, B, M, P](const tbb::blocked_range<size_t>& range) {
+        [=, this](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
             s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
-            for (size_t g = range.begin(); g != range.end(); ++g) row_group(nx, ny, kx, keep, H, B, M, P, s.data(), g);
+            for (size_t g = range.begin(); g != range.end(); ++g)
+                row_group(nx, ny, kx, keep, cx, cy, ix, H, B, M, QY, QX, P, s.data(), g);
         },
         tbb::simple_partitioner());
 }
 
 // Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
-// The forward sweep overwrites the RHS with d' in place, so only q (one
-// double per node of the block) lives in scratch; wide blocks make each
+// The forward sweep overwrites the RHS with d' in place, so only q and e
+// (two doubles per node of the block) live in scratch; wide blocks make each
 // visit of a row's memory page do up to kCols nodes of work. Each block's loops
 // run over contiguous columns and vectorise.
-void Solver::sweep_columns(double ky) {
+void Solver::sweep_columns(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
+    const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt;
     const double* H = h_.data();
     const double* B = b_.data();
     const uint8_t* M = m_.data();
+    double* QY = qy_.data() + nx;
     double* P = hp_.data();
     size_t blocks = negative_.size();
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, blocks, 1),
-        [this, nx, ny, ky, H, B, M, P](const tbb::blocked_range<size_t>& range) {
+        [=, this](const tbb::blocked_range<size_t>& range) {
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), column_width(nx) * ny));
+            s.resize(std::max(s.size(), 2 * column_width(nx) * ny));
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_block(nx, ny, ky, H, B, M, P, s.data(), blk);
+                negative_[blk] = column_block(nx, ny, ky, keep, iy, H, B, M, QY, P, s.data(), blk);
         },
         tbb::simple_partitioner());
 }
 
-// Refill nodes that went below the ground from their wet neighbours, in
-// proportion to the neighbours' depth; each wet neighbour gives at most its
-// depth shared among the nodes it feeds, so no giver goes negative. The
-// refilled node comes to rest at the ground and its downward motion passes
-// to its givers (in proportion to their gifts), so sum(h - h_prev) stays 0
-// and the next step conserves volume too. What no neighbour can give (all
-// dry around) comes from all wet nodes in proportion to depth. Serial, in
-// index order: deterministic, and only runs at wet/dry fronts.
-void Solver::fix_negative_depth() {
+// Wet/dry: a node that the step took below its ground had outflows larger
+// than the water it held. Its outflows are scaled by held / outflow, so it
+// gives exactly what it had (and keeps its inflows), and the flows
+// themselves (the momentum) are scaled alike. Each flow is scaled only by
+// its upstream node, so the volume one node gives is the volume the other
+// receives. A node that receives less may go below in turn: rounds until
+// none does, each node limited at most once (after it, inflows can only
+// help). Serial in index order: deterministic, and runs at wet/dry fronts
+// only.
+void Solver::limit_outflow(double dt) {
     std::fill(negative_.begin(), negative_.end(), 0);
     const size_t nx = grid_.nx, ny = grid_.ny, n = grid_.cells();
+    const double cx = dt / grid_.dx, cy = dt / grid_.dy;
+    double* QX = qx_.data() + nx;
+    double* QY = qy_.data() + nx;
+    // The faces of node c: x to the right, x from the left, y above, y below;
+    // the depth a face's flow moves per step, positive out of c.
+    struct Face {
+        double* q;
+        double out_per_q;
+        size_t other;
+    };
+    auto faces = [&](size_t c, Face f[4]) {
+        size_t k = 0, i = c % nx, j = c / nx;
+        if (i + 1 < nx) f[k++] = {QX + c, cx, c + 1};
+        if (i > 0) f[k++] = {QX + c - 1, -cx, c - 1};
+        if (j + 1 < ny) f[k++] = {QY + c, cy, c + nx};
+        if (j > 0) f[k++] = {QY + c - nx, -cy, c - nx};
+        return k;
+    };
+    std::vector<uint8_t> done(n, 0);
     std::vector<size_t> below;
     for (size_t c = 0; c < n; ++c)
         if (m_[c] && h_[c] < b_[c]) below.push_back(c);
-    if (below.empty()) return;
-    refilled_ += below.size();
-    auto neighbours = [&](size_t c, size_t out[4]) {
-        size_t k = 0, i = c % nx, j = c / nx;
-        if (i > 0) out[k++] = c - 1;
-        if (i + 1 < nx) out[k++] = c + 1;
-        if (j > 0) out[k++] = c - nx;
-        if (j + 1 < ny) out[k++] = c + nx;
-        return k;
-    };
-    // How many refilled nodes each wet neighbour feeds, and its share,
-    // fixed before anything moves.
-    std::vector<uint8_t> feeds(n, 0);
-    for (size_t c : below) {
-        size_t nb[4], k = neighbours(c, nb);
-        for (size_t a = 0; a < k; ++a)
-            if (m_[nb[a]] && h_[nb[a]] > b_[nb[a]]) ++feeds[nb[a]];
-    }
-    auto share = [&](size_t j) { return (h_[j] - b_[j]) / feeds[j]; };
-    struct Gift {
-        size_t giver;
-        double volume, motion;
-    };
-    std::vector<Gift> gifts;
-    double unpaid = 0, unpaid_motion = 0;
-    for (size_t c : below) {
-        size_t nb[4], k = neighbours(c, nb);
-        double deficit = b_[c] - h_[c], motion = h_[c] - hp_[c], offered = 0;
-        for (size_t t = 0; t < k; ++t)
-            if (feeds[nb[t]]) offered += share(nb[t]);
-        double frac = offered > 0 ? std::min(1.0, deficit / offered) : 0.0;
-        double given = offered * frac;
-        for (size_t t = 0; t < k; ++t)
-            if (feeds[nb[t]]) {
-                double v = share(nb[t]) * frac;
-                gifts.push_back({nb[t], v, given > 0 ? motion * (v / given) : 0.0});
-            }
-        unpaid += std::max(deficit - given, 0.0);
-        if (!(given > 0)) unpaid_motion += motion;
-    }
-    for (const Gift& gf : gifts) {
-        h_[gf.giver] -= gf.volume;
-        hp_[gf.giver] -= gf.volume + gf.motion;
-    }
-    for (size_t c : below) h_[c] = hp_[c] = b_[c];
-    if (unpaid <= 0 && unpaid_motion == 0) return;
-    double wet = 0;
-    for (size_t c = 0; c < n; ++c)
-        if (m_[c]) wet += std::max(h_[c] - b_[c], 0.0);
-    if (!(wet > 0)) return;  // no water left anywhere to take it from
-    double f = std::min(1.0, unpaid / wet);
-    for (size_t c = 0; c < n; ++c)
-        if (m_[c] && h_[c] > b_[c]) {
-            double d = h_[c] - b_[c];
-            h_[c] -= d * f;
-            hp_[c] -= d * f + unpaid_motion * (d / wet);
+    while (!below.empty()) {
+        // Every node of the round first, from the flows as they stand (a
+        // flow out of one of them is scaled by that node alone).
+        std::vector<double> keep(below.size(), 1.0);
+        for (size_t k = 0; k < below.size(); ++k) {
+            const size_t c = below[k];
+            done[c] = 1;
+            Face f[4];
+            double out = 0;
+            for (size_t a = 0, na = faces(c, f); a < na; ++a) out += std::max(*f[a].q * f[a].out_per_q, 0.0);
+            const double held = std::max(hp_[c] - b_[c], 0.0);  // before the step
+            if (out > held) keep[k] = held / out;
         }
+        std::vector<size_t> next;
+        for (size_t k = 0; k < below.size(); ++k) {
+            if (!(keep[k] < 1)) continue;
+            const size_t c = below[k];
+            ++limited_;
+            Face f[4];
+            for (size_t a = 0, na = faces(c, f); a < na; ++a) {
+                const double out = *f[a].q * f[a].out_per_q;
+                if (!(out > 0)) continue;
+                const double back = out - out * keep[k];  // depth not given after all
+                h_[c] += back;
+                h_[f[a].other] -= back;
+                *f[a].q *= keep[k];
+                if (!done[f[a].other] && h_[f[a].other] < b_[f[a].other]) next.push_back(f[a].other);
+            }
+        }
+        std::sort(next.begin(), next.end());
+        next.erase(std::unique(next.begin(), next.end()), next.end());
+        below.erase(below.begin(), below.end());
+        for (size_t c : next)
+            if (h_[c] < b_[c]) below.push_back(c);
+    }
 }
+
+// Compensated (Neumaier) sums per row and over the rows, in a fixed order:
+// the ledger takes held = rho * volume relative to the start, and a pool
+// holds thousands of times what has been emitted in the first steps, so the
+// sum must be good to about one rounding of the total.
+namespace {
+struct Sum {
+    double s = 0, c = 0;
+    void add(double v) {
+        double t = s + v;
+        c += std::abs(s) >= std::abs(v) ? (s - t) + v : (v - t) + s;
+        s = t;
+    }
+    double value() const { return s + c; }
+};
+}  // namespace
 
 double Solver::volume() const {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    std::vector<double> rows(ny, 0);
+    std::vector<Sum> rows(ny);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, ny, 16), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t j = range.begin(); j != range.end(); ++j) {
-            double s = 0;
+            Sum s;
             for (size_t i = 0, c = j * nx; i < nx; ++i, ++c)
-                if (m_[c]) s += h_[c] - b_[c];
+                if (m_[c]) s.add(h_[c] - b_[c]);
             rows[j] = s;
         }
     });
-    double total = 0;
-    for (double r : rows) total += r;  // fixed order: independent of threads
-    return total * grid_.cell_area();
+    Sum total;  // fixed order: independent of threads
+    for (const Sum& r : rows) total.add(r.s), total.add(r.c);
+    return total.value() * grid_.cell_area();
+}
+
+// Kinetic energy per area of the face flows: rho Q^2 / (2 d) over the face's
+// mean depth (a face with no water carries none).
+namespace {
+double kinetic(const Grid& g, const double* h, const double* b, const uint8_t* m, const double* qx,
+                      const double* qy, double rho) {
+    double ke = 0;
+    auto d = [&](size_t c) { return m[c] ? std::max(h[c] - b[c], 0.0) : 0.0; };
+    for (size_t j = 0; j < g.ny; ++j)
+        for (size_t i = 0; i < g.nx; ++i) {
+            const size_t c = g.index(i, j);
+            if (i + 1 < g.nx && qx[c] != 0) {
+                double df = 0.5 * (d(c) + d(c + 1));
+                if (df > 0) ke += qx[c] * qx[c] / df;
+            }
+            if (j + 1 < g.ny && qy[c] != 0) {
+                double df = 0.5 * (d(c) + d(c + g.nx));
+                if (df > 0) ke += qy[c] * qy[c] / df;
+            }
+        }
+    return 0.5 * rho * ke * g.cell_area();
+}
+}  // namespace
+
+double Solver::energy(double rho) const {
+    double pe = 0;
+    for (size_t c = 0; c < h_.size(); ++c)
+        if (m_[c]) pe += 0.5 * (h_[c] * h_[c] - b_[c] * b_[c]);
+    return rho * g_ * pe * grid_.cell_area() + kinetic(grid_, h_.data(), b_.data(), m_.data(), flow_x(), flow_y(), rho);
+}
+
+double Solver::wave_energy(double rho) const {
+    double sum = 0, wet = 0;
+    for (size_t c = 0; c < h_.size(); ++c)
+        if (depth(c) > 0) sum += h_[c], wet += 1;
+    if (!(wet > 0)) return 0;
+    const double mean = sum / wet;
+    double pe = 0;
+    for (size_t c = 0; c < h_.size(); ++c)
+        if (depth(c) > 0) pe += 0.5 * (h_[c] - mean) * (h_[c] - mean);
+    return rho * g_ * pe * grid_.cell_area() + kinetic(grid_, h_.data(), b_.data(), m_.data(), flow_x(), flow_y(), rho);
 }
 
 }  // namespace fountain::wave

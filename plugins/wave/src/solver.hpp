@@ -1,24 +1,30 @@
 // The implicit Kass & Miller (1990) heightfield step: linearised shallow
-// water, one tridiagonal system per grid line, rows then columns.
+// water, one tridiagonal system per grid line, rows then columns, written
+// in flux form (docs/wave.md, "The step").
 //
-//   -e_{i-1/2} h_{i-1} + (1 + e_{i-1/2} + e_{i+1/2}) h_i - e_{i+1/2} h_{i+1}
-//        = h_i(n-1) + (1 - tau) (h_i(n-1) - h_i(n-2))
-//   e_{i+1/2} = g dt^2 (d_i + d_{i+1}) / (2 dx^2),   d = max(h - b, 0)
+//   flow across face i+1/2 (m^2/s):  Q' = k Q - g dt (d_i + d_{i+1}) / 2 (h'_{i+1} - h'_i) / dx
+//   surface:                          h' = h - dt/dx (Q'_{i+1/2} - Q'_{i-1/2})
+//   k = exp(-rate dt)                 (damping_rate, 1/s)
 //
-// The row sweep's solution is the column sweep's right-hand side. Every
-// column of each matrix sums to 1, so sum(h) over the grid is conserved
-// exactly in exact arithmetic (double storage keeps the rounding far
-// below 1e-9 relative over 10^4 steps).
+// Eliminating Q' gives Kass & Miller's tridiagonal system per line,
+//   -e_{i-1/2} h'_{i-1} + (1 + e_{i-1/2} + e_{i+1/2}) h'_i - e_{i+1/2} h'_{i+1} = r_i,
+//   e_{i+1/2} = g dt^2 (d_i + d_{i+1}) / (2 dx^2),   d = max(h - b, 0),
+//   r_i = h_i - k dt/dx (Q_{i+1/2} - Q_{i-1/2}) (both directions' old flows),
+// whose matrix has unit column sums: sum(h) is kept exactly (up to rounding,
+// ~1e-16 of the pool per step). The flows are the state's momentum (they
+// replace Kass & Miller's h(n-2)); with Q = 0 and k = 1 - tau the step is
+// theirs. Rows first (x flows, right-hand side from both old flows), then
+// columns (y flows, right-hand side the row result).
 //
-// Walls and wet/dry: e = 0 across a face with a masked-out node (no flux,
-// waves reflect), and across a face whose upstream node (the higher
-// surface at n-1) is dry, so water never flows out of a dry node. What
-// the implicit step still overshoots below the ground (a thin layer
-// draining fast) is refilled from the wet neighbours of that node, volume
-// for volume (`fix_negative_depth`), so depth stays >= 0.
+// Walls and wet/dry: e = 0 across a face with a masked-out node, so no flow
+// crosses it, and across a face whose upstream node (the higher surface at
+// n-1) is dry. A node whose outflows would take more than it holds keeps
+// them scaled to what it holds (`limit_outflow`): each flow moves the same
+// volume out of one node and into the other, so depth stays >= 0 and volume
+// is conserved without any correction.
 //
-// Sources and sinks (absorbed particles, drain, splashes) change both time
-// levels by the same amount: volume moves, the wave motion does not.
+// Sources and sinks (absorbed particles, drain, splashes) change the depth
+// only; the flows (momentum) stay.
 #pragma once
 
 #include "grid.hpp"
@@ -40,7 +46,11 @@ public:
 
     const Grid& grid() const { return grid_; }
     const double* height() const { return h_.data(); }
-    const double* height_prev() const { return hp_.data(); }
+    const double* height_prev() const { return hp_.data(); }  // surface before the last step
+    // Flow across the face to node c + 1 (x) and c + nx (y), m^2/s (depth
+    // times velocity); 0 across walls and the grid's edge.
+    const double* flow_x() const { return qx_.data() + grid_.nx; }
+    const double* flow_y() const { return qy_.data() + grid_.nx; }
     const double* ground() const { return b_.data(); }
     const uint8_t* mask() const { return m_.data(); }
     double depth(size_t c) const { return m_[c] ? std::max(h_[c] - b_[c], 0.0) : 0.0; }
@@ -49,42 +59,57 @@ public:
     // The caller has checked h >= ground inside the mask.
     void set_surface(const double* h);
 
-    // One step of dt with per-step damping tau in [0, 1).
-    void step(double dt, double tau);
+    // One step of dt; the flows decay as exp(-rate t) (rate in 1/s).
+    void step(double dt, double rate);
 
     // Water volume now, sum of (h - b) dx dy over the mask (m^3).
     double volume() const;
+    // Mechanical energy (J) for density rho: potential rho g (h^2 - b^2)/2
+    // per area (height from z = 0) plus kinetic rho Q^2 / (2 d) per face,
+    // d the mean depth of the face's two nodes.
+    double energy(double rho) const;
+    // The same with the potential energy taken about the mean surface of the
+    // wet nodes: the waves' energy alone.
+    double wave_energy(double rho) const;
 
     // Add dh of depth at node c to both time levels (a source if > 0).
     void add_depth(size_t c, double dh) {
         h_[c] += dh;
         hp_[c] += dh;
     }
-    // Give node c a surface velocity: the next step moves it by ~dh more.
-    void add_motion(size_t c, double dh) { hp_[c] -= dh; }
+    // Add flow (m^2/s) across the face from c to c + 1 (x) or c + nx (y).
+    void add_flow_x(size_t c, double q) { qx_[grid_.nx + c] += q; }
+    void add_flow_y(size_t c, double q) { qy_[grid_.nx + c] += q; }
+    void set_flow_x(size_t c, double q) { qx_[grid_.nx + c] = q; }
+    void set_flow_y(size_t c, double q) { qy_[grid_.nx + c] = q; }
 
-    // Nodes refilled by the negative-depth fix so far (diagnostics).
-    uint64_t refilled() const { return refilled_; }
+    // Nodes whose outflow was limited to what they held, so far (diagnostics).
+    uint64_t limited() const { return limited_; }
 
-    // Both time levels exactly as saved (restarts).
-    void restore(const double* h, const double* hp, uint64_t refilled) {
+    // The state exactly as saved (restarts).
+    void restore(const double* h, const double* hp, const double* qx, const double* qy, uint64_t limited) {
         std::copy(h, h + h_.size(), h_.begin());
         std::copy(hp, hp + hp_.size(), hp_.begin());
-        refilled_ = refilled;
+        std::copy(qx, qx + h_.size(), qx_.begin() + grid_.nx);
+        std::copy(qy, qy + h_.size(), qy_.begin() + grid_.nx);
+        limited_ = limited;
     }
 
 private:
-    void sweep_rows(double kx, double tau);
-    void sweep_columns(double ky);
-    void fix_negative_depth();
+    void sweep_rows(double dt, double keep);
+    void sweep_columns(double dt, double keep);
+    void limit_outflow(double dt);
 
     Grid grid_;
     double g_;
     HugeVector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
+    // Flows, one row of zeros in front (face c at [nx + c]) so that the
+    // faces before row 0 and before node 0 read as 0.
+    HugeVector<double> qx_, qy_;
     HugeVector<uint8_t> m_;
     std::vector<uint8_t> negative_;   // per column block: a node went below ground
     tbb::enumerable_thread_specific<std::vector<double>> scratch_;
-    uint64_t refilled_ = 0;
+    uint64_t limited_ = 0;
 };
 
 }  // namespace fountain::wave

@@ -26,8 +26,19 @@ std::vector<Param> wave_parameters() {
                     .may_be_absent());
     p.push_back(Param::make("mask[]", L, "polygon point [x, y]").sized(2));
     p.push_back(Param::make("mask[][]", N, "coordinate").in("m"));
-    p.push_back(Param::number("damping", "0", "", "Kass-Miller tau: fraction of the surface velocity lost per step")
-                    .range(0, 1));
+    p.push_back(Param::number("damping_rate", "0", "1/s",
+                              "decay rate of the water's flow (momentum): exp(-rate t); a wave's amplitude "
+                              "decays as exp(-rate t / 2)")
+                    .range(0, 1e6));
+    p.push_back(Param::make("damping", N,
+                            "old scenes: Kass-Miller tau, the fraction of the flow lost per step (depends on dt); "
+                            "read as damping_rate = -ln(1 - tau) / dt, with a warning")
+                    .may_be_absent());
+    p.push_back(Param::map("impact", "surface/spray -> wave: how a particle that falls in joins the water"));
+    p.push_back(Param::number("impact.radius", "0.05", "m",
+                              "radius of the kernel an impact's volume and momentum spread over (at least two "
+                              "cells for results that do not depend on the grid)")
+                    .range(1e-6, 1e3));
     p.push_back(Param::map("drain", "outflow: a region that removes water at a rate or holds a level"));
     p.push_back(Param::make("drain.region", L, "polygon [[x, y], ...] or box [[x0, y0], [x1, y1]]").may_be_absent());
     p.push_back(Param::make("drain.region[]", L, "point [x, y]").sized(2));
@@ -37,13 +48,15 @@ std::vector<Param> wave_parameters() {
                     .in("m")
                     .may_be_absent());
     p.push_back(Param::map("splash", "wave -> spray: drops where the surface rises fast"));
-    p.push_back(Param::number("splash.threshold", "1.0", "m/s", "surface rise speed above which a node sheds a drop"));
+    p.push_back(Param::number("splash.threshold", "0", "m/s",
+                              "least surface rise speed for a drop, on top of the physical criteria (docs/wave.md); "
+                              "0: those alone"));
     p.push_back(Param::number("splash.particle_mass", "0.0001", "kg", "mass of one drop, taken from the water"));
     p.push_back(Param::map("overflow", "wave -> surface: water above the rim next to a surface module's mesh"));
     p.push_back(Param::number("overflow.particle_mass", "0.001", "kg", "least mass handed over as one particle"));
     p.push_back(Param::number("density", "1000", "kg/m^3", "water density").range(1e-9, 1e9));
     p.push_back(Param::integer("max_cells", "16777216",
-                               "largest grid accepted (about 25 bytes per node); raise it for bigger grids"));
+                               "largest grid accepted (about 41 bytes per node); raise it for bigger grids"));
     return p;
 }
 
@@ -88,7 +101,7 @@ std::string mebibytes(double bytes) {
 
 }  // namespace
 
-WaveConfig read_config(const sdk::Host& host, const std::string& name) {
+WaveConfig read_config(const sdk::Host& host, const std::string& name, double dt) {
     Reader r{host, name};
     WaveConfig c;
     c.max_cells = r.number("max_cells");
@@ -132,8 +145,25 @@ WaveConfig read_config(const sdk::Host& host, const std::string& name) {
             c.mask = r.region("mask");
     }
 
-    c.damping = r.number("damping");
-    if (c.damping < 0 || c.damping >= 1) r.fail("damping", "must be in [0, 1): it is the fraction lost per step");
+    c.damping_rate = r.number("damping_rate");
+    if (c.damping_rate < 0) r.fail("damping_rate", "must be >= 0 (1/s)");
+    if (host.has("damping")) {
+        if (host.has("damping_rate") && c.damping_rate != 0)
+            r.fail("damping", "and 'damping_rate' are both given: keep 'damping_rate' (1/s) alone");
+        double tau = r.number("damping");
+        if (tau < 0 || tau >= 1) r.fail("damping", "must be in [0, 1): it is the fraction lost per step");
+        if (!(dt > 0)) r.fail("damping", "needs the scene's dt to convert to a rate (got dt = " + std::to_string(dt) + ")");
+        c.damping_rate = -std::log1p(-tau) / dt;
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "'damping: %g' is a fraction lost per step, so its effect depends on dt; at this scene's "
+                      "dt = %g s it is 'damping_rate: %.6g' (1/s), which decays the same at any dt: use that",
+                      tau, dt, c.damping_rate);
+        std::string loc = host.where("damping");
+        host.warn((loc.empty() ? "" : loc + ": ") + "wave '" + name + "': " + buf);
+    }
+    c.impact_radius = r.number("impact.radius");
+    if (!(c.impact_radius > 0)) r.fail("impact.radius", "must be > 0 m");
 
     if (host.has("drain.region")) {
         bool rate = host.has("drain.rate"), level = host.has("drain.level");
@@ -151,6 +181,7 @@ WaveConfig read_config(const sdk::Host& host, const std::string& name) {
     }
 
     c.splash_threshold = r.number("splash.threshold");
+    if (c.splash_threshold < 0) r.fail("splash.threshold", "must be >= 0 m/s");
     c.splash_particle_mass = r.number("splash.particle_mass");
     if (!(c.splash_particle_mass > 0)) r.fail("splash.particle_mass", "must be > 0 kg");
     c.overflow_particle_mass = r.number("overflow.particle_mass");

@@ -26,9 +26,10 @@ struct WaveConfig {
     double level = 0;
     std::variant<double, std::string> ground = 0.0;          // height or geometry name
     std::variant<std::monostate, Region, std::string> mask;  // whole grid, polygon, geometry name
-    double damping = 0;
+    double damping_rate = 0;           // 1/s: the flows decay as exp(-rate t)
     std::optional<DrainConfig> drain;
-    double splash_threshold = 1.0;     // m/s of surface rise
+    double impact_radius = 0.05;       // m: kernel an impact's volume and momentum spread over
+    double splash_threshold = 0;       // m/s of surface rise, on top of the physical criteria
     double splash_particle_mass = 1e-4;  // kg
     double overflow_particle_mass = 1e-3;  // kg
     double density = 1000;
@@ -39,8 +40,9 @@ struct WaveConfig {
 std::vector<sdk::Param> wave_parameters();
 
 // Reads and validates the configuration; throws sdk::Error. `name` is the
-// instance name used in messages. The grid size is checked against
-// max_cells before anything is allocated.
-WaveConfig read_config(const sdk::Host& host, const std::string& name);
+// instance name used in messages, `dt` the scene's step (for the per-step
+// `damping` of old scenes, converted to a rate with a warning). The grid
+// size is checked against max_cells before anything is allocated.
+WaveConfig read_config(const sdk::Host& host, const std::string& name, double dt);
 
 }  // namespace fountain::wave

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 
 namespace fountain::wave {
 namespace {
@@ -36,8 +37,10 @@ sdk::ModuleInfo WaveModule::info() {
     m.params = wave_parameters();
     m.ports = {
         {"impact", FTN_PORT_ENTRY, "surface,spray",
-         "particles below the water surface of their node are absorbed: volume m/rho added, momentum starts a wave"},
-        {"splash", FTN_PORT_EXIT, "spray", "drops where the surface rises faster than splash.threshold"},
+         "particles below the water surface of their node are absorbed: volume m/rho and the vertical momentum "
+         "spread over impact.radius"},
+        {"splash", FTN_PORT_EXIT, "spray",
+         "drops where the rising surface decelerates faster than gravity, paid from the water's kinetic energy"},
         {"overflow", FTN_PORT_EXIT, "surface", "water above the rim next to a surface module's mesh"},
     };
     return m;
@@ -50,7 +53,8 @@ WaveModule::WaveModule(const sdk::Host& host, const ftn_create_info& info)
     if (!(g[2] < 0) || std::hypot(g[0], g[1]) > 1e-12 * gn)
         throw sdk::Error("wave '" + name_ + "': gravity must point along -z (got [" + fmt(g[0]) + ", " + fmt(g[1]) +
                          ", " + fmt(g[2]) + "]): the heightfield's heights are along +z");
-    config_ = read_config(host_, name_);
+    gravity_ = -g[2];
+    config_ = read_config(host_, name_, info.dt);
     build_solver(info);
     find_spills(info);
     heightfield_api_.struct_size = sizeof heightfield_api_;
@@ -127,7 +131,6 @@ void WaveModule::build_solver(const ftn_create_info& info) {
             host_.warn("wave '" + name_ + "': the drain region covers no wet-able node; it drains nothing");
     }
     solver_ = std::make_unique<Solver>(grid, std::move(ground), std::move(mask), -info.gravity[2], config_.level);
-    initial_mass_ = config_.density * solver_->volume();
 }
 
 void WaveModule::find_spills(const ftn_create_info& info) {
@@ -176,63 +179,74 @@ void WaveModule::set_height(const double* h, size_t n) {
                                                   : " is not a finite number"));
     }
     solver_->set_surface(h);
-    initial_mass_ = config_.density * solver_->volume() - (absorbed_ - drained_ - splashed_ - overflowed_);
-}
-
-// The implicit solve conserves volume only to rounding (about 1e-16 of the
-// pool per step, which over thousands of steps rivals the ledger's 1e-9 of
-// the emitted mass). Spread the difference to the counted mass evenly over
-// the wet nodes, so the grid always holds exactly what the ledger says.
-void WaveModule::correct_drift() {
-    // The drift grows by ~1e-16 per step: every 64 steps is plenty, and keeps
-    // the two extra passes over the grid out of most steps.
-    if (++steps_ % 64 != 0) return;
-    const double area = config_.grid.cell_area(), rho = config_.density;
-    double diff = held_mass() / rho - solver_->volume();
-    if (diff == 0) return;
-    const size_t n = config_.grid.cells();
-    size_t wet = 0;
-    for (size_t c = 0; c < n; ++c) wet += solver_->depth(c) > 0;
-    if (wet == 0) return;
-    const double dh = diff / (static_cast<double>(wet) * area);
-    for (size_t c = 0; c < n; ++c)
-        if (solver_->depth(c) > 0) solver_->add_depth(c, dh);
 }
 
 void WaveModule::step(const ftn_step_info& info) {
-    solver_->step(info.dt, config_.damping);
+    solver_->step(info.dt, config_.damping_rate);
     drain(info.dt);
     splash(info);
     overflow();
-    correct_drift();
 }
 
-// Impact model (docs/wave.md): the particle's volume m/rho joins the node's
-// water at both time levels (exact mass), and its vertical momentum m v_z
-// sets the water column under it in motion: the column of area A and
-// effective depth L = min(d, max(dx, dy)) gets the surface velocity
-// w = m v_z / (rho A L), limited so the dip stays within half the depth;
-// the same volume rate rises at the wet neighbours, so the impulse moves
-// no water by itself and starts a ring wave.
-void WaveModule::absorb(size_t node, double mass, const double* velocity, double dt) {
+// Impact model (docs/wave.md, "impact"): the particle's volume m/rho and
+// its vertical momentum are spread over the nodes within impact.radius R of
+// where it fell, with weights w ~ (1 - r^2/R^2)^2 summing to 1 (over the
+// mask; a kernel that meets no node falls back to the particle's node).
+// The volume joins the water (depth only: exact mass). The momentum p = m
+// |v_z| acts as an impulsive pressure P = p w / A on the surface; its
+// gradient starts the flow Q = -(L / rho) grad P across each wet face, over
+// the layer L = min(d, R) that an impulse of that size sets in motion. It
+// moves no water by itself and starts a ring wave whose energy depends on R,
+// not on the cells. Horizontal momentum is not passed on.
+void WaveModule::absorb(const double* position, double mass, const double* velocity) {
     const Grid& g = config_.grid;
-    const double rho = config_.density, area = g.cell_area();
-    solver_->add_depth(node, mass / (rho * area));
+    const double rho = config_.density, area = g.cell_area(), R = config_.impact_radius;
+    const double px = position[0], py = position[1];
+    auto lo = [](double v, size_t n) { return static_cast<size_t>(std::clamp(std::ceil(v), 0.0, double(n - 1))); };
+    auto hi = [](double v, size_t n) { return static_cast<size_t>(std::clamp(std::floor(v), 0.0, double(n - 1))); };
+    // The box holds the kernel and the particle's own node (claim found it).
+    const size_t own = *g.cell_at(px, py), oi = own % g.nx, oj = own / g.nx;
+    const size_t i0 = std::min(oi, lo((px - R - g.ox) / g.dx, g.nx)), i1 = std::max(oi, hi((px + R - g.ox) / g.dx, g.nx));
+    const size_t j0 = std::min(oj, lo((py - R - g.oy) / g.dy, g.ny)), j1 = std::max(oj, hi((py + R - g.oy) / g.dy, g.ny));
+    // Weights on the box of nodes around the kernel, row-major from (i0, j0).
+    const size_t bw = i1 - i0 + 1, bh = j1 - j0 + 1;
+    std::vector<double> w(bw * bh, 0.0);
+    double total = 0;
+    for (size_t j = j0; j <= j1; ++j)
+        for (size_t i = i0; i <= i1; ++i) {
+            const double rx = g.x(i) - px, ry = g.y(j) - py, q = 1 - (rx * rx + ry * ry) / (R * R);
+            if (!solver_->mask()[g.index(i, j)] || !(q > 0)) continue;
+            w[(j - j0) * bw + (i - i0)] = q * q;
+            total += q * q;
+        }
+    if (!(total > 0)) w[(oj - j0) * bw + (oi - i0)] = total = 1;  // no node within R: its own node
+    for (size_t j = j0; j <= j1; ++j)
+        for (size_t i = i0; i <= i1; ++i)
+            if (double& wc = w[(j - j0) * bw + (i - i0)]; wc > 0) {
+                wc /= total;
+                solver_->add_depth(g.index(i, j), mass / rho * wc / area);
+            }
     absorbed_ += mass;
-    double d = solver_->depth(node);
-    if (!(d > 0) || !(velocity[2] < 0)) return;
-    double L = std::min(d, std::max(g.dx, g.dy));
-    double dip = std::max(mass * velocity[2] / (rho * area * L) * dt, -0.5 * d);
-    size_t i = node % g.nx, j = node / g.nx, nb[4], k = 0;
-    if (i > 0) nb[k++] = node - 1;
-    if (i + 1 < g.nx) nb[k++] = node + 1;
-    if (j > 0) nb[k++] = node - g.nx;
-    if (j + 1 < g.ny) nb[k++] = node + g.nx;
-    size_t wet = 0;
-    for (size_t a = 0; a < k; ++a) nb[wet] = nb[a], wet += solver_->depth(nb[a]) > 0;
-    if (wet == 0) return;
-    solver_->add_motion(node, dip);
-    for (size_t a = 0; a < wet; ++a) solver_->add_motion(nb[a], -dip / static_cast<double>(wet));
+    if (!(velocity[2] < 0)) return;
+    // Impulsive pressure at the box's nodes (Pa s), 0 outside it; every face
+    // with a box node at one end carries its gradient.
+    const double p = -mass * velocity[2];
+    auto pressure = [&](size_t i, size_t j) {
+        if (i < i0 || i > i1 || j < j0 || j > j1) return 0.0;
+        return p * w[(j - j0) * bw + (i - i0)] / area;
+    };
+    auto flow = [&](size_t a, size_t b, double pa, double pb, double spacing) {
+        if (!solver_->mask()[a] || !solver_->mask()[b] || pa == pb) return 0.0;
+        const double d = 0.5 * (solver_->depth(a) + solver_->depth(b));
+        return d > 0 ? std::min(d, R) / rho * (pa - pb) / spacing : 0.0;
+    };
+    const size_t fi0 = i0 > 0 ? i0 - 1 : 0, fj0 = j0 > 0 ? j0 - 1 : 0;
+    for (size_t j = fj0; j <= j1; ++j)
+        for (size_t i = fi0; i <= i1; ++i) {
+            const size_t c = g.index(i, j);
+            if (i + 1 < g.nx) solver_->add_flow_x(c, flow(c, c + 1, pressure(i, j), pressure(i + 1, j), g.dx));
+            if (j + 1 < g.ny) solver_->add_flow_y(c, flow(c, c + g.nx, pressure(i, j), pressure(i, j + 1), g.dy));
+        }
 }
 
 size_t WaveModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t* claims) {
@@ -244,7 +258,7 @@ size_t WaveModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
         if (!node || !solver_->mask()[*node] || !(pos[3 * k + 2] < solver_->height()[*node])) continue;
         claims[k] = 1;
         ++taken;
-        absorb(*node, p.mass()[k], p.velocity() + 3 * k, info.dt);
+        absorb(pos + 3 * k, p.mass()[k], p.velocity() + 3 * k);
     }
     return taken;
 }
@@ -277,42 +291,101 @@ bool WaveModule::hand_over(uint32_t port, const std::vector<double>& pos, const 
     return true;
 }
 
-// A node whose surface rises faster than the threshold sheds one drop of
-// particle_mass per step (if it holds that much), from a random point of
-// its cell at the surface, going up with the surface speed w and a random
-// sideways part of 0.2 w (counter-based RNG: seed, node, step).
+// Splash (docs/wave.md, "splash"). A parcel of the surface leaves as a drop
+// where the surface rises (w > 0) and decelerates faster than gravity (the
+// heightfield's own law a = g div(d grad h) gives a < -g): in free flight
+// the parcel outruns the surface. It must also rise fast enough for its
+// ballistic height w^2 / 2g to clear its own diameter 2r (r from
+// splash.particle_mass), and at least splash.threshold. The drop leaves from
+// the surface with the water's velocity there (u_x, u_y, w). Its kinetic
+// energy, and the m g delta / 2 by which its height exceeds that of the
+// layer it is taken from, come out of the kinetic energy of the node's face
+// flows (scaled down alike), so the field loses at least the drop's
+// mechanical energy; a node whose flows hold less sheds nothing.
 void WaveModule::splash(const ftn_step_info& info) {
     if (!host_.port_connected(kSplash)) return;
     const Grid& g = config_.grid;
     const double* h = solver_->height();
     const double* hp = solver_->height_prev();
-    const double m = config_.splash_particle_mass, area = g.cell_area(), rho = config_.density;
-    const double rise = config_.splash_threshold * info.dt;
+    const double* qx = solver_->flow_x();
+    const double* qy = solver_->flow_y();
+    const uint8_t* mk = solver_->mask();
+    const double m = config_.splash_particle_mass, area = g.cell_area(), rho = config_.density, grav = gravity_;
+    const double delta = m / (rho * area);  // depth one drop takes
+    const double radius = std::cbrt(3 * m / (4 * M_PI * rho));
+    const double rise = std::max(config_.splash_threshold, std::sqrt(4 * grav * radius)) * info.dt;
+    // The node's faces: flow, x or y, and the node on the other side.
+    struct Face {
+        size_t index, other;
+        bool x;
+    };
+    auto faces = [&](size_t c, Face f[4]) {
+        size_t k = 0, i = c % g.nx, j = c / g.nx;
+        if (i + 1 < g.nx && mk[c + 1]) f[k++] = {c, c + 1, true};
+        if (i > 0 && mk[c - 1]) f[k++] = {c - 1, c - 1, true};
+        if (j + 1 < g.ny && mk[c + g.nx]) f[k++] = {c, c + g.nx, false};
+        if (j > 0 && mk[c - g.nx]) f[k++] = {c - g.nx, c - g.nx, false};
+        return k;
+    };
+    auto decelerates = [&](size_t c) {
+        Face f[4];
+        double a = 0;
+        for (size_t k = 0, n = faces(c, f); k < n; ++k) {
+            const double d = 0.5 * (solver_->depth(c) + solver_->depth(f[k].other)), s = f[k].x ? g.dx : g.dy;
+            a += grav * d * (h[f[k].other] - h[c]) / (s * s);
+        }
+        return a < -grav;
+    };
     std::vector<std::vector<size_t>> rows(g.ny);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, g.ny, 16), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t j = r.begin(); j != r.end(); ++j)
             for (size_t c = j * g.nx, e = c + g.nx; c < e; ++c)
-                if (h[c] - hp[c] > rise && solver_->depth(c) * area * rho >= m) rows[j].push_back(c);
+                if (h[c] - hp[c] > rise && solver_->depth(c) >= delta && decelerates(c)) rows[j].push_back(c);
     });
     std::vector<size_t> nodes;
     for (const auto& r : rows) nodes.insert(nodes.end(), r.begin(), r.end());
     if (nodes.empty()) return;
-    std::vector<double> pos(3 * nodes.size()), vel(3 * nodes.size()), mass(nodes.size(), m);
-    for (size_t k = 0; k < nodes.size(); ++k) {
-        size_t c = nodes[k];
+    // In index order, on an overlay of the flows and depths changed so far;
+    // applied only once the host has taken the drops.
+    std::map<size_t, double> fx, fy, taken;
+    auto flow = [&](const Face& f) {
+        auto& over = f.x ? fx : fy;
+        auto it = over.find(f.index);
+        return it != over.end() ? it->second : (f.x ? qx : qy)[f.index];
+    };
+    auto depth = [&](size_t c) { return solver_->depth(c) - (taken.count(c) ? delta : 0.0); };
+    std::vector<double> pos, vel;
+    std::vector<size_t> shed;
+    for (size_t c : nodes) {
+        Face f[4];
+        const size_t n = faces(c, f);
+        double before = 0, after = 0, ux = 0, uy = 0;  // sum Q^2 / d before and after the drop leaves
+        for (size_t k = 0; k < n; ++k) {
+            const double q = flow(f[k]), d = 0.5 * (depth(c) + depth(f[k].other)), d1 = d - 0.5 * delta;
+            if (!(d1 > 0) || q == 0) continue;
+            before += q * q / d;
+            after += q * q / d1;
+            (f[k].x ? ux : uy) += 0.5 * q / d;  // the node's velocity: the mean of its two faces'
+        }
+        const double w = (h[c] - hp[c]) / info.dt;
+        const double need = 0.5 * m * (ux * ux + uy * uy + w * w) + 0.5 * m * grav * delta;
+        const double s2 = (0.5 * rho * area * before - need) / (0.5 * rho * area * after);
+        if (!(s2 >= 0)) continue;  // the flows hold less than the drop would carry
+        const double scale = std::sqrt(s2);
+        for (size_t k = 0; k < n; ++k) (f[k].x ? fx : fy)[f[k].index] = flow(f[k]) * scale;
+        taken[c] = delta;
+        shed.push_back(c);
         auto u = [&](uint64_t key) { return ftn_random_uniform(seed_ ^ info.seed, kSplashStream, c, info.step, key); };
-        auto n = [&](uint64_t key) { return ftn_random_normal(seed_ ^ info.seed, kSplashStream, c, info.step, key); };
-        double w = (h[c] - hp[c]) / info.dt;
-        pos[3 * k] = g.x(c % g.nx) + (u(0) - 0.5) * g.dx;
-        pos[3 * k + 1] = g.y(c / g.nx) + (u(1) - 0.5) * g.dy;
-        pos[3 * k + 2] = h[c];
-        vel[3 * k] = 0.2 * w * n(2);
-        vel[3 * k + 1] = 0.2 * w * n(4);
-        vel[3 * k + 2] = w;
+        pos.insert(pos.end(), {g.x(c % g.nx) + (u(0) - 0.5) * g.dx, g.y(c / g.nx) + (u(1) - 0.5) * g.dy, h[c]});
+        vel.insert(vel.end(), {ux, uy, w});
     }
+    if (shed.empty()) return;
+    std::vector<double> mass(shed.size(), m);
     if (!hand_over(kSplash, pos, vel, mass, "splash")) return;
-    for (size_t c : nodes) solver_->add_depth(c, -m / (rho * area));
-    splashed_ += m * static_cast<double>(nodes.size());
+    for (const auto& [c, q] : fx) solver_->set_flow_x(c, q);
+    for (const auto& [c, q] : fy) solver_->set_flow_y(c, q);
+    for (size_t c : shed) solver_->add_depth(c, -delta);
+    splashed_ += m * static_cast<double>(shed.size());
 }
 
 // Water above a spill node's rim leaves as one particle per node and step,
@@ -336,10 +409,12 @@ void WaveModule::overflow() {
     for (double m : mass) overflowed_ += m;
 }
 
+// held: the grid's water, rho times its volume; the ledger takes it relative
+// to the start, so the solver's own conservation is what closes it.
 ftn_field_mass WaveModule::field_mass() const {
     ftn_field_mass m{};
     m.struct_size = sizeof m;
-    m.held = held_mass();
+    m.held = config_.density * solver_->volume();
     m.drained = drained_;
     return m;
 }
@@ -353,23 +428,24 @@ void WaveModule::save_state(sdk::StateWriter& w) const {
     const size_t n = solver_->grid().cells();
     w.array(solver_->height(), n);
     w.array(solver_->height_prev(), n);
-    w.value(solver_->refilled());
-    for (double v : {absorbed_, drained_, splashed_, overflowed_, initial_mass_}) w.value(v);
-    w.value(steps_);
+    w.array(solver_->flow_x(), n);
+    w.array(solver_->flow_y(), n);
+    w.value(solver_->limited());
+    for (double v : {absorbed_, drained_, splashed_, overflowed_}) w.value(v);
 }
 
 void WaveModule::load_state(sdk::StateReader& r) {
     const size_t n = solver_->grid().cells();
-    std::vector<double> h(n), hp(n);
+    std::vector<double> h(n), hp(n), qx(n), qy(n);
     r.array(h.data(), n, "the water surface");
     r.array(hp.data(), n, "the water surface's previous level");
-    const uint64_t refilled = r.value<uint64_t>();
-    double v[5];
+    r.array(qx.data(), n, "the water's flow along x");
+    r.array(qy.data(), n, "the water's flow along y");
+    const uint64_t limited = r.value<uint64_t>();
+    double v[4];
     for (double& x : v) x = r.value<double>();
-    const uint64_t steps = r.value<uint64_t>();
-    solver_->restore(h.data(), hp.data(), refilled);
-    absorbed_ = v[0], drained_ = v[1], splashed_ = v[2], overflowed_ = v[3], initial_mass_ = v[4];
-    steps_ = steps;
+    solver_->restore(h.data(), hp.data(), qx.data(), qy.data(), limited);
+    absorbed_ = v[0], drained_ = v[1], splashed_ = v[2], overflowed_ = v[3];
 }
 
 }  // namespace fountain::wave

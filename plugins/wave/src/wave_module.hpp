@@ -56,7 +56,7 @@ private:
     ftn_mesh mesh(const std::string& key, const std::string& geometry) const;
     void build_solver(const ftn_create_info& info);
     void find_spills(const ftn_create_info& info);
-    void absorb(size_t node, double mass, const double* velocity, double dt);
+    void absorb(const double* position, double mass, const double* velocity);
     void drain(double dt);
     void splash(const ftn_step_info& info);
     void overflow();
@@ -71,13 +71,8 @@ private:
     std::vector<size_t> drain_nodes_;
     std::vector<Spill> spills_;
     double absorbed_ = 0, drained_ = 0, splashed_ = 0, overflowed_ = 0;
-    // Mass at the last set_height/create: the ledger's held is this plus the
-    // counted inflows and outflows, exact whatever the solver's rounding.
-    double initial_mass_ = 0;
-    uint64_t steps_ = 0;
-    double held_mass() const { return initial_mass_ + absorbed_ - drained_ - splashed_ - overflowed_; }
-    void correct_drift();
     uint64_t seed_ = 0;
+    double gravity_ = 9.81;
     ftn_heightfield_api heightfield_api_{};
 };
 
