@@ -239,7 +239,7 @@ struct Plain {
     std::vector<double> h, qx, qy;  // surface, flow to node c + 1, flow to node c + nx
 };
 Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, const std::vector<uint8_t>& m,
-                 double dt, double rate) {
+                 double dt, double rate, double level) {
     auto e = [](double k, double ha, double hb, double ba, double bb, uint8_t ma, uint8_t mb) {
         double da = std::max(ha - ba, 0.0), db = std::max(hb - bb, 0.0);
         double up = std::max(ha >= hb ? da : 0.0, hb >= ha ? db : 0.0);  // the upstream node's depth
@@ -271,7 +271,7 @@ Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, co
             size_t c = j * nx + i;
             if (i + 1 < nx) ef[i] = e(kx, h[c], h[c + 1], b[c], b[c + 1], m[c], m[c + 1]);
             double west = i > 0 ? s.qx[c - 1] : 0.0, south = j > 0 ? s.qy[c - nx] : 0.0;
-            r[i] = h[c] - keep * (cx * (s.qx[c] - west) + cy * (s.qy[c] - south));
+            r[i] = (h[c] - level) - keep * (cx * (s.qx[c] - west) + cy * (s.qy[c] - south));  // about the level
         }
         std::vector<double> x = thomas(ef, r);
         for (size_t i = 0; i < nx; ++i) star[j * nx + i] = x[i];
@@ -286,7 +286,7 @@ Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, co
             r[j] = star[c];
         }
         std::vector<double> x = thomas(ef, r);
-        for (size_t j = 0; j < ny; ++j) out.h[j * nx + i] = x[j];
+        for (size_t j = 0; j < ny; ++j) out.h[j * nx + i] = m[j * nx + i] ? level + x[j] : b[j * nx + i];
         for (size_t j = 0; j + 1 < ny; ++j)
             out.qy[j * nx + i] = keep * s.qy[j * nx + i] + ef[j] * iy * (x[j] - x[j + 1]);
     }
@@ -308,7 +308,7 @@ TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
         Plain p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<double>(g.cells(), 0.0),
                 std::vector<double>(g.cells(), 0.0)};
         for (int k = 0; k < 20; ++k) {
-            p = plain_step(g, p, b, m, 0.01, 2.0);
+            p = plain_step(g, p, b, m, 0.01, 2.0, 0.3);
             s.step(0.01, 2.0);
         }
         ASSERT_EQ(s.limited(), 0u);

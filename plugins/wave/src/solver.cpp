@@ -53,7 +53,7 @@ inline double face(double k, double ha, double da, uint8_t ma, double hb, double
 
 Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t> mask, double gravity,
                double level)
-    : grid_(grid), g_(gravity), b_(ground.begin(), ground.end()), m_(mask.begin(), mask.end()) {
+    : grid_(grid), g_(gravity), ref_(level), b_(ground.begin(), ground.end()), m_(mask.begin(), mask.end()) {
     for (uint8_t& m : m_) m = m ? 1 : 0;  // 0/1, as the line loops assume
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
@@ -125,7 +125,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // QX, QY: the flows of face 0 (QX[-1] and QY[-nx..-1] read as 0); the
 // x flows are updated in place. cx = dt/dx, cy = dt/dy, ix = dx/dt.
 FOUNTAIN_WAVE_CLONES void row_group(
-    size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, const double* __restrict H,
+    size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
     const double* __restrict B, const uint8_t* __restrict M, const double* __restrict QY, double* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
@@ -153,9 +153,9 @@ FOUNTAIN_WAVE_CLONES void row_group(
         const double* __restrict qs = qy - nx;  // the faces below the row
         for (size_t i = 0; i + 1 < nx; ++i) {
             er[i] = face(kx, h[i], raw_depth(h[i], b[i]), m[i], h[i + 1], raw_depth(h[i + 1], b[i + 1]), m[i + 1]);
-            rr[i] = h[i] - keep * (cx * (qx[i] - qx[i - 1]) + cy * (qy[i] - qs[i]));
+            rr[i] = (h[i] - ref) - keep * (cx * (qx[i] - qx[i - 1]) + cy * (qy[i] - qs[i]));
         }
-        rr[nx - 1] = h[nx - 1] - keep * (cx * (qx[nx - 1] - qx[nx - 2]) + cy * (qy[nx - 1] - qs[nx - 1]));
+        rr[nx - 1] = (h[nx - 1] - ref) - keep * (cx * (qx[nx - 1] - qx[nx - 2]) + cy * (qy[nx - 1] - qs[nx - 1]));
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -221,7 +221,7 @@ FOUNTAIN_WAVE_CLONES void row_group(
 // whether a node of the block went below the ground.
 // The y flows of the block's faces are updated in place from the solution,
 // in the back substitution: Q' = k Q + e dy/dt (h_j - h_{j+1}).
-FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double keep, double iy,
+FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double keep, double iy, double ref,
                                        const double* __restrict H, const double* __restrict B,
                                        const uint8_t* __restrict M, double* __restrict QY, double* __restrict P,
                                        double* __restrict q, size_t blk) {
@@ -286,9 +286,10 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double k
         for (size_t c = 0; c < w; ++c) {
             const double above = x[c];
             x[c] = P[o + c] + qj[c] * x[c];
-            P[o + c] = x[c];
             QY[o + c] = keep * QY[o + c] + ej[c] * iy * (x[c] - above);
-            double d = (x[c] - B[o + c]) * static_cast<double>(M[o + c]);
+            const double hn = M[o + c] ? ref + x[c] : B[o + c];  // outside the mask: the ground, exactly
+            P[o + c] = hn;
+            double d = (hn - B[o + c]) * static_cast<double>(M[o + c]);
             lowest[c] = d < lowest[c] ? d : lowest[c];
         }
     }
@@ -314,7 +315,7 @@ void Solver::sweep_rows(double dt, double keep) {
             std::vector<double>& s = scratch_.local();
             s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
             for (size_t g = range.begin(); g != range.end(); ++g)
-                row_group(nx, ny, kx, keep, cx, cy, ix, H, B, M, QY, QX, P, s.data(), g);
+                row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, M, QY, QX, P, s.data(), g);
         },
         tbb::simple_partitioner());
 }
@@ -339,7 +340,7 @@ void Solver::sweep_columns(double dt, double keep) {
             std::vector<double>& s = scratch_.local();
             s.resize(std::max(s.size(), 2 * column_width(nx) * ny));
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_block(nx, ny, ky, keep, iy, H, B, M, QY, P, s.data(), blk);
+                negative_[blk] = column_block(nx, ny, ky, keep, iy, ref_, H, B, M, QY, P, s.data(), blk);
         },
         tbb::simple_partitioner());
 }

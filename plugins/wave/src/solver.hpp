@@ -14,7 +14,10 @@
 // ~1e-16 of the pool per step). The flows are the state's momentum (they
 // replace Kass & Miller's h(n-2)); with Q = 0 and k = 1 - tau the step is
 // theirs. Rows first (x flows, right-hand side from both old flows), then
-// columns (y flows, right-hand side the row result).
+// columns (y flows, right-hand side the row result). The sweeps solve for
+// the surface's departure from the still level (the same matrix, as its
+// rows sum to 1), so rounding scales with the waves, not with the height:
+// still water stays exactly still.
 //
 // Walls and wet/dry: e = 0 across a face with a masked-out node, so no flow
 // crosses it, and across a face whose upstream node (the higher surface at
@@ -101,7 +104,7 @@ private:
     void limit_outflow(double dt);
 
     Grid grid_;
-    double g_;
+    double g_, ref_;  // gravity; the still level the sweeps solve about
     HugeVector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
     // Flows, one row of zeros in front (face c at [nx + c]) so that the
     // faces before row 0 and before node 0 read as 0.
