@@ -308,7 +308,10 @@ TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
         Plain p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<double>(g.cells(), 0.0),
                 std::vector<double>(g.cells(), 0.0)};
         for (int k = 0; k < 20; ++k) {
-            p = plain_step(g, p, b, m, 0.01, 2.0, 0.3);
+            {
+                FlushSubnormals flush;  // as the solver's sweeps run
+                p = plain_step(g, p, b, m, 0.01, 2.0, 0.3);
+            }
             s.step(0.01, 2.0);
         }
         ASSERT_EQ(s.limited(), 0u);

@@ -226,7 +226,6 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double k
                                        const uint8_t* __restrict M, double* __restrict QY, double* __restrict P,
                                        double* __restrict q, size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
-    double* __restrict ef = q + ny * cw;  // e of row j's face above at j * cw
     double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
     for (size_t c = 0; c < w; ++c) {
         el[c] = 0, qp[c] = 0, dpp[c] = 0;
@@ -252,7 +251,6 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double k
                 qpc = er * m;
                 dppc = (P[o0 + c] + elc * dppc) * m;
                 q0[c] = qpc;
-                ef[j * cw + c] = er;
                 P[o0 + c] = dppc;
                 elc = er;
                 double h2 = H[o2 + c], d2 = raw_depth(h2, B[o2 + c]);
@@ -261,7 +259,6 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double k
                 qpc = er * m;
                 dppc = (P[o1 + c] + elc * dppc) * m;
                 q1[c] = qpc;
-                ef[(j + 1) * cw + c] = er;
                 P[o1 + c] = dppc;
                 el[c] = er, qp[c] = qpc, dpp[c] = dppc, dn[c] = d2;
             }
@@ -274,22 +271,30 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double k
                 dpp[c] = (P[o0 + c] + el[c] * dpp[c]) * m;
                 q0[c] = qp[c];
                 P[o0 + c] = dpp[c];
-                ef[j * cw + c] = er;
                 el[c] = er;
             }
     }
+    // Back substitution, top row down. The face to the row above is worked
+    // out again from h(n-1) (the same e as the forward pass: the same
+    // operations on the same values), cheaper than storing it.
     alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
+    alignas(64) double hu[kCols], du[kCols];
+    alignas(64) uint8_t mu[kCols];
     for (size_t j = ny; j-- > 0;) {
         const size_t o = j * nx + i0;
         const double* __restrict qj = q + j * cw;
-        const double* __restrict ej = ef + j * cw;
+        const double open = j + 1 < ny ? 1.0 : 0.0;
         for (size_t c = 0; c < w; ++c) {
+            const double h0 = H[o + c], d0 = raw_depth(h0, B[o + c]);
+            const uint8_t m0 = M[o + c];
+            const double e = open * face(ky, h0, d0, m0, open > 0 ? hu[c] : h0, open > 0 ? du[c] : d0, open > 0 ? mu[c] : m0);
+            hu[c] = h0, du[c] = d0, mu[c] = m0;
             const double above = x[c];
             x[c] = P[o + c] + qj[c] * x[c];
-            QY[o + c] = keep * QY[o + c] + ej[c] * iy * (x[c] - above);
-            const double hn = M[o + c] ? ref + x[c] : B[o + c];  // outside the mask: the ground, exactly
+            QY[o + c] = keep * QY[o + c] + e * iy * (x[c] - above);
+            const double hn = m0 ? ref + x[c] : B[o + c];  // outside the mask: the ground, exactly
             P[o + c] = hn;
-            double d = (hn - B[o + c]) * static_cast<double>(M[o + c]);
+            double d = (hn - B[o + c]) * static_cast<double>(m0);
             lowest[c] = d < lowest[c] ? d : lowest[c];
         }
     }
@@ -312,6 +317,7 @@ void Solver::sweep_rows(double dt, double keep) {
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, groups, 1),
         [=, this](const tbb::blocked_range<size_t>& range) {
+            FlushSubnormals flush;
             std::vector<double>& s = scratch_.local();
             s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
             for (size_t g = range.begin(); g != range.end(); ++g)
@@ -321,8 +327,8 @@ void Solver::sweep_rows(double dt, double keep) {
 }
 
 // Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
-// The forward sweep overwrites the RHS with d' in place, so only q and e
-// (two doubles per node of the block) live in scratch; wide blocks make each
+// The forward sweep overwrites the RHS with d' in place, so only q (one
+// double per node of the block) lives in scratch; wide blocks make each
 // visit of a row's memory page do up to kCols nodes of work. Each block's loops
 // run over contiguous columns and vectorise.
 void Solver::sweep_columns(double dt, double keep) {
@@ -337,8 +343,9 @@ void Solver::sweep_columns(double dt, double keep) {
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, blocks, 1),
         [=, this](const tbb::blocked_range<size_t>& range) {
+            FlushSubnormals flush;
             std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), 2 * column_width(nx) * ny));
+            s.resize(std::max(s.size(), column_width(nx) * ny));
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
                 negative_[blk] = column_block(nx, ny, ky, keep, iy, ref_, H, B, M, QY, P, s.data(), blk);
         },

@@ -35,11 +35,30 @@
 
 #include <tbb/enumerable_thread_specific.h>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
 
 namespace fountain::wave {
+
+// Subnormal numbers flushed to zero while in scope (x86 MXCSR FTZ and DAZ;
+// elsewhere nothing). The sweeps solve for the departure from the still
+// level, which far from a disturbance decays through the subnormal range,
+// where x86 arithmetic is ~100 times slower. Every sweep task sets it
+// itself, so the bits do not depend on which thread runs what.
+struct FlushSubnormals {
+#if defined(__SSE2__)
+    unsigned saved = _mm_getcsr();
+    FlushSubnormals() { _mm_setcsr(saved | 0x8040u); }
+    ~FlushSubnormals() { _mm_setcsr(saved); }
+#endif
+    FlushSubnormals(const FlushSubnormals&) = delete;
+    FlushSubnormals& operator=(const FlushSubnormals&) = delete;
+};
 
 class Solver {
 public:
