@@ -55,6 +55,8 @@ struct FlushSubnormals {
     unsigned saved = _mm_getcsr();
     FlushSubnormals() { _mm_setcsr(saved | 0x8040u); }
     ~FlushSubnormals() { _mm_setcsr(saved); }
+#else
+    FlushSubnormals() = default;
 #endif
     FlushSubnormals(const FlushSubnormals&) = delete;
     FlushSubnormals& operator=(const FlushSubnormals&) = delete;
