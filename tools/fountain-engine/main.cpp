@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     CLI::App app{"Fountain: water of fountain installations, from composed fluid modules"};
     std::vector<std::string> plugins, overrides;
     std::string out_dir, scene, resume, save_state;
-    int frames = -1, threads = 0;
+    int frames = -1, threads = 0, checkpoint_every = 0;
     int64_t seed = -1;
     bool quiet = false, check = false, list = false, json = false, version = false;
     app.add_option("--plugins", plugins, "plugin files or folders (comma separated; also FOUNTAIN_PLUGIN_PATH)")
@@ -94,6 +94,9 @@ int main(int argc, char** argv) {
     app.add_option("--resume", resume, "continue from a state saved by --save-state (same scene; a longer "
                                        "simulation.duration runs further)");
     app.add_option("--save-state", save_state, "at the end, save the whole state to this file for --resume");
+    app.add_option("--checkpoint-every", checkpoint_every,
+                   "every N frames, save the state to OUT/checkpoint.state (atomically) for --resume")
+        ->check(CLI::NonNegativeNumber);
     app.add_flag("--quiet", quiet, "no progress output");
     app.add_flag("--check", check, "validate the scene and exit");
     app.add_flag("--list-plugins", list, "list module types, versions and parameter schemas");
@@ -131,7 +134,7 @@ int main(int argc, char** argv) {
         auto sim = Simulation::load(scene, opt);
         fountain::check_output_support(*sim);
         if (!resume.empty()) sim->load_state(resume);
-        if (!save_state.empty()) sim->check_restartable();  // before the run, not after it
+        if (!save_state.empty() || checkpoint_every > 0) sim->check_restartable();  // before the run, not after it
         if (check) {
             if (!quiet) std::cout << scene << ": ok (" << sim->modules().size() << " modules)\n";
             return kOk;
@@ -168,6 +171,15 @@ int main(int argc, char** argv) {
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
             writer.write(fountain::snapshot_of(*sim));
 #endif
+            if (checkpoint_every > 0 && (f + 1) % checkpoint_every == 0 && f + 1 < total) {
+                // The records up to this frame reach stats.jsonl.part before the
+                // state that follows them (save_state writes a temporary file and
+                // renames it): a run killed at any moment resumes from the last
+                // whole checkpoint, finds its records, and rewrites every later
+                // record and frame file with the same bytes.
+                stats.flush();
+                sim->save_state((out / "checkpoint.state").string());
+            }
             double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             double eta = elapsed / (f + 1 - first) * (total - f - 1);
             if (tty) {

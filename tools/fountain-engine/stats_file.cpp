@@ -18,6 +18,11 @@ void StatsFile::write(const std::string& line) {
     if (!out_) throw OutputError("writing " + temp_.string() + " failed (disk full?)");
 }
 
+void StatsFile::flush() {
+    out_.flush();
+    if (!out_) throw OutputError("writing " + temp_.string() + " failed (disk full?)");
+}
+
 void StatsFile::commit() {
     out_.close();
     if (!out_) throw OutputError("writing " + temp_.string() + " failed (disk full?)");
@@ -28,7 +33,9 @@ void StatsFile::commit() {
 
 std::vector<std::string> stats_before(const std::filesystem::path& dir, int frame) {
     std::vector<std::string> lines;
-    std::ifstream in(dir / "stats.jsonl");
+    std::error_code ec;
+    const bool killed = std::filesystem::exists(dir / "stats.jsonl.part", ec);
+    std::ifstream in(dir / (killed ? "stats.jsonl.part" : "stats.jsonl"));
     std::string line;
     while (std::getline(in, line)) {
         // Records start {"frame":N, (Simulation::stats); anything else ends the carry.

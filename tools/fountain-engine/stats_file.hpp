@@ -15,6 +15,9 @@ public:
     // Throws output::OutputError if the folder cannot be written.
     explicit StatsFile(const std::filesystem::path& dir);
     void write(const std::string& line);
+    // Hands the records written so far to the file system (a checkpoint
+    // saved after this finds them in stats.jsonl.part even if the run dies).
+    void flush();
     void commit();
 
 private:
@@ -23,7 +26,9 @@ private:
 };
 
 // The lines of DIR/stats.jsonl for frames <= frame (none if there is no
-// such file), to carry into the stats of a run resumed at that frame.
+// such file), to carry into the stats of a run resumed at that frame. A
+// DIR/stats.jsonl.part is read instead when there is one: it is left only by
+// a run that was killed, and it is newer than any finished stats.jsonl.
 std::vector<std::string> stats_before(const std::filesystem::path& dir, int frame);
 
 }  // namespace fountain

@@ -1,0 +1,71 @@
+"""fountain-engine --checkpoint-every: a run SIGKILLed at a random frame and
+resumed from OUT/checkpoint.state leaves the same bytes as a run that was
+never interrupted (stats.jsonl, every frame file, the last checkpoint)."""
+
+import os
+import pathlib
+import random
+import signal
+import subprocess
+import time
+
+import pytest
+
+from conftest import SCENES, engine_binary
+
+FRAMES = 80  # simulation.duration 4 s at 20 frames/s
+ARGS = ["--quiet", "--set", "simulation.duration=4", "--set", "output.preview={size: [160, 90]}",
+        "--checkpoint-every", "7"]
+
+
+def engine(out, *extra):
+    return [engine_binary(), *ARGS, *extra, "--out", str(out), str(SCENES / "jet.yaml")]
+
+
+def files(folder):
+    """Relative path -> bytes of every file, leaving out the hidden temporary
+    files a killed writer may leave (.NAME.tmp-PID-N, never a final name)."""
+    found = {}
+    for p in sorted(pathlib.Path(folder).rglob("*")):
+        if p.is_file() and not p.name.startswith("."):
+            found[str(p.relative_to(folder))] = p.read_bytes()
+    return found
+
+
+def resume_args(out):
+    state = pathlib.Path(out) / "checkpoint.state"
+    return ["--resume", str(state)] if state.exists() else []
+
+
+def kill_at_frame(out, frame):
+    """Starts (or resumes) the run and SIGKILLs it once preview frame `frame` exists."""
+    proc = subprocess.Popen(engine(out, *resume_args(out)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    target = pathlib.Path(out) / "preview" / f"frame_{frame:04d}.png"
+    deadline = time.monotonic() + 60
+    while not target.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+
+
+@pytest.mark.skipif(engine_binary() is None, reason="fountain-engine not built")
+def test_sigkill_at_a_random_frame_then_resume_is_byte_identical(tmp_path):
+    ref = tmp_path / "ref"
+    subprocess.run(engine(ref), check=True)
+    expected = files(ref)
+    assert "stats.jsonl" in expected and "checkpoint.state" in expected
+    assert len([k for k in expected if k.startswith("preview/")]) == FRAMES
+
+    seed = int.from_bytes(os.urandom(4), "little")
+    rng = random.Random(seed)
+    for trial in range(3):
+        out = tmp_path / f"killed{trial}"
+        # Killed twice: the second kill hits a run that was itself resumed.
+        for frame in sorted(rng.sample(range(2, FRAMES - 10), 2)):
+            kill_at_frame(out, frame)
+        assert not (out / "stats.jsonl").exists(), "the run finished before it was killed"
+        subprocess.run(engine(out, *resume_args(out)), check=True)
+        got = files(out)
+        assert sorted(got) == sorted(expected), f"seed {seed}, trial {trial}"
+        for name in expected:
+            assert got[name] == expected[name], f"{name} differs (seed {seed}, trial {trial})"
