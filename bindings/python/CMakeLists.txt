@@ -47,3 +47,21 @@ foreach(plugin IN LISTS FOUNTAIN_PLUGINS)
     install(TARGETS fountain_${plugin} LIBRARY DESTINATION fountain/fountain/plugins COMPONENT python)
   endif()
 endforeach()
+
+# fountain.sweep (parameter sweeps on Dask, docs/sweeps.md): a subpackage,
+# and build/bin/fountain-sweep, its command for this build tree (installed,
+# pyproject.toml's console script takes its place).
+set(FOUNTAIN_PY_SWEEP_SOURCES __init__.py __main__.py cli.py engine.py font.py runner.py sheet.py spec.py variant.py)
+set(FOUNTAIN_PY_SWEEP_COPIED)
+foreach(f IN LISTS FOUNTAIN_PY_SWEEP_SOURCES)
+  add_custom_command(OUTPUT ${FOUNTAIN_PY_PACKAGE_DIR}/sweep/${f}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${FOUNTAIN_PY_PACKAGE_DIR}/sweep
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/fountain/sweep/${f} ${FOUNTAIN_PY_PACKAGE_DIR}/sweep/${f}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fountain/sweep/${f})
+  list(APPEND FOUNTAIN_PY_SWEEP_COPIED ${FOUNTAIN_PY_PACKAGE_DIR}/sweep/${f})
+  install(FILES fountain/sweep/${f} DESTINATION fountain/sweep COMPONENT python)
+endforeach()
+add_custom_target(fountain_python_sweep_files ALL DEPENDS ${FOUNTAIN_PY_SWEEP_COPIED})
+add_dependencies(_fountain fountain_python_sweep_files)
+configure_file(fountain-sweep.in ${CMAKE_BINARY_DIR}/bin/fountain-sweep @ONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
