@@ -11,6 +11,7 @@ import pathlib
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -55,6 +56,25 @@ def without_wall_time(rows):
 
 def stats_of(out, name):
     return (pathlib.Path(out) / "variants" / name / "stats.jsonl").read_bytes()
+
+
+def engine_processes(folder):
+    """(pid, parent pid) of the live engines (not zombies) writing into `folder`."""
+    found = []
+    for p in pathlib.Path("/proc").iterdir():
+        if p.name.isdigit():
+            try:
+                cmd = (p / "cmdline").read_bytes().decode(errors="replace")
+                stat = (p / "stat").read_text().rsplit(")", 1)[1].split()
+            except (OSError, IndexError):
+                continue
+            if str(folder) in cmd and "fountain-engine" in cmd and stat[0] not in "ZX":
+                found.append((int(p.name), int(stat[1])))
+    return found
+
+
+def engines_writing_into(folder):
+    return [pid for pid, _ in engine_processes(folder)]
 
 
 @pytest.fixture(scope="module")
@@ -123,6 +143,8 @@ def test_local_cluster_sweep_rows_metrics_and_contact_sheet(reference):
 
 
 def test_same_sweep_on_a_scheduler_and_two_worker_processes(sweep_file, reference, tmp_path):
+    """... with one worker SIGKILLed while it runs a variant that has a
+    checkpoint: the variant resumes from it on the other worker."""
     ref_out, ref_rows = reference
     procs = []
     try:
@@ -146,11 +168,32 @@ def test_same_sweep_on_a_scheduler_and_two_worker_processes(sweep_file, referenc
             c.wait_for_workers(2, timeout=60)
             assert len(c.scheduler_info()["workers"]) == 2
         out = tmp_path / "out"
-        err = io.StringIO()
-        with contextlib.redirect_stderr(err):  # the command's main, in this process (no second Dask import)
-            rc = sweep_main([str(sweep_file), "--scheduler", address, "--out", str(out)])
-        assert rc == 0, err.getvalue()
+        err, result = io.StringIO(), {}
+
+        def sweep():  # the command's main, in this process (no second Dask import)
+            with contextlib.redirect_stderr(err):
+                result["rc"] = sweep_main([str(sweep_file), "--scheduler", address, "--out", str(out)])
+
+        thread = threading.Thread(target=sweep)
+        thread.start()
+        workers, killed = {p.pid for p in procs[1:]}, None
+        deadline = time.monotonic() + 60
+        while thread.is_alive() and killed is None and time.monotonic() < deadline:
+            for vdir in sorted(out.glob("variants/w*")):
+                if (vdir / "checkpoint.state").exists() and not (vdir / "done.json").exists():
+                    parents = [ppid for _, ppid in engine_processes(vdir) if ppid in workers]
+                    if parents:
+                        os.kill(parents[0], signal.SIGKILL)
+                        killed = vdir.name
+                        break
+            time.sleep(0.005)
+        thread.join(timeout=120)
+        assert not thread.is_alive()
+        assert result["rc"] == 0, err.getvalue()
         assert "6 run, 0 skipped" in err.getvalue()
+        assert killed is not None, "no worker was caught running a variant with a checkpoint"
+        log = (out / "variants" / killed / "log.txt").read_text()
+        assert log.count("\n== ") + log.startswith("== ") == 2 and "resumed from checkpoint.state" in log, log
         rows = json.loads((out / "summary.json").read_text())
         assert without_wall_time(rows) == without_wall_time(ref_rows)
         for row in rows:
@@ -187,21 +230,6 @@ def test_a_bad_value_fails_its_variant_only(tmp_path):
     assert len(attempts) == 2  # tried, retried once, then recorded
     tiles = json.loads((out / "contact_sheet.json").read_text())["tiles"]
     assert tiles[1]["image"] is None and tiles[1]["labels"][-1]["text"] == "FAILED"
-
-
-def engines_writing_into(folder):
-    """Live processes (not zombies) whose command line is an engine writing into `folder`."""
-    found = []
-    for p in pathlib.Path("/proc").iterdir():
-        if p.name.isdigit():
-            try:
-                cmd = (p / "cmdline").read_bytes().decode(errors="replace")
-                state = (p / "stat").read_text().rsplit(")", 1)[1].split()[0]
-            except (OSError, IndexError):
-                continue
-            if str(folder) in cmd and "fountain-engine" in cmd and state not in "ZX":
-                found.append(int(p.name))
-    return found
 
 
 def test_sigkill_the_sweep_after_three_variants_then_rerun(sweep_file, reference, tmp_path):
