@@ -91,7 +91,8 @@ def reference(sweep_file, tmp_path_factory):
 
     out = tmp_path_factory.mktemp("reference")
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
-                      resources={"cores": 1}) as cluster, Client(cluster) as client:
+                      scheduler_kwargs={"dashboard_address": ":0"}, resources={"cores": 1}) as cluster, \
+            Client(cluster) as client:
         rows = fountain.sweep.run(sweep_file, client=client, out=out, progress=io.StringIO())
     return out, rows
 

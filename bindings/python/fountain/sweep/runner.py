@@ -38,9 +38,12 @@ def local_cluster(workers=None, threads_per_run=1):
     cores = machine_cores()
     n = workers or max(1, cores // threads_per_run)
     share = max(threads_per_run, cores // n)
-    # silence_logs: a failed variant is reported by the sweep, not also as a worker's traceback.
+    # No dashboard, and the scheduler's HTTP endpoints on a free port (not 8787,
+    # which another cluster may hold); silence_logs: a failed variant is
+    # reported by the sweep, not also as a worker's traceback.
     return LocalCluster(n_workers=n, threads_per_worker=max(1, share // threads_per_run), processes=False,
-                        resources={RESOURCE: share}, dashboard_address=None, silence_logs=logging.CRITICAL)
+                        resources={RESOURCE: share}, dashboard_address=None,
+                        scheduler_kwargs={"dashboard_address": ":0"}, silence_logs=logging.CRITICAL)
 
 
 def _resources(client, threads_per_run):

@@ -86,6 +86,14 @@ def _attempts(vdir):
         return []
 
 
+def engine_env(threads):
+    """The environment of a variant's engine: Mesa's software renderer (the
+    previews) held to the run's threads too, unless the user set it."""
+    env = dict(os.environ)
+    env.setdefault("LP_NUM_THREADS", str(threads))
+    return env
+
+
 def run_variant(task):
     """task: {name, dir, text (variant.yaml), hash, threads, checkpoint_every,
     timeout}. Returns the marker; raises VariantFailed (Dask retries it)."""
@@ -112,6 +120,7 @@ def run_variant(task):
             start = log.tell()
             t0 = time.monotonic()
             proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                    env=engine_env(task["threads"]),
                                     preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None)
             timed_out = False
             try:
