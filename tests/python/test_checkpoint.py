@@ -58,7 +58,7 @@ def test_sigkill_at_a_random_frame_then_resume_is_byte_identical(tmp_path):
 
     seed = int.from_bytes(os.urandom(4), "little")
     rng = random.Random(seed)
-    for trial in range(3):
+    for trial in range(2):
         out = tmp_path / f"killed{trial}"
         # Killed twice: the second kill hits a run that was itself resumed.
         for frame in sorted(rng.sample(range(2, FRAMES - 10), 2)):

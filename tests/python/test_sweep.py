@@ -19,7 +19,7 @@ import pytest
 
 from conftest import SCENES, engine_binary
 
-dask = pytest.importorskip("distributed")
+pytest.importorskip("distributed")
 import fountain.sweep  # noqa: E402
 from fountain.sweep import font, sheet  # noqa: E402
 from fountain.sweep.cli import main as sweep_main  # noqa: E402
@@ -303,3 +303,19 @@ def test_bad_sweep_file_exit_status_from_the_command(tmp_path):
     assert not (tmp_path / "out").exists()
     r = subprocess.run(sweep_cmd(path, "--dry-run", "--workers", "0"), env=env(), capture_output=True, text=True)
     assert r.returncode == 64
+
+
+def test_a_sweep_given_as_a_dict(tmp_path):
+    spec = {"sweep": 1, "scene": "jet.yaml", "frames": 4,
+            "parameters": {"simulation.seed": [1, 2], "emitters.jet.velocity": [[0.3, 0, 0.5], [0, 0.3, 0.5]]},
+            "combine": "zip"}
+    s = fountain.sweep.load(spec, base_dir=SCENES)
+    assert [v.values for v in s.variants] == [{"simulation.seed": 1, "emitters.jet.velocity": [0.3, 0, 0.5]},
+                                              {"simulation.seed": 2, "emitters.jet.velocity": [0, 0.3, 0.5]}]
+    assert s.variants[1].scene["emitters"]["jet"]["velocity"] == [0, 0.3, 0.5]
+    assert s.variants[0].scene["simulation"]["duration"] == 4 / 20
+    assert s.variants[0].hash != s.variants[1].hash
+    spec["parameters"]["simulation.sed"] = [1, 2]
+    with pytest.raises(fountain.sweep.SweepError) as e:
+        fountain.sweep.load(spec, base_dir=SCENES)
+    assert str(e.value).startswith("<sweep dict>: error: parameters: 'simulation.sed' is not a key")
