@@ -168,7 +168,7 @@ def run(sweep, client=None, *, out=None, scheduler=None, workers=None, threads_p
     out = pathlib.Path(out)
     stream = progress if progress is not None else sys.stderr
     if dry_run:
-        stream.write(describe(s, out) + "\n")
+        (progress if progress is not None else sys.stdout).write(describe(s, out) + "\n")
         return []
     (out / "variants").mkdir(parents=True, exist_ok=True)
 
