@@ -4,7 +4,7 @@ sum of their single runs divided by the worker count.
 
     PYTHONPATH=build/python .venv/bin/python bench/python/bench_sweep.py \
         [--scene scenes/wedge_fountain_low.yaml] [--variants 8] [--frames 120] \
-        [--workers 2] [--repeat 2]
+        [--workers 2] [--repeat 2] [--one-at-a-time]
 
 The variants differ in simulation.seed. Single runs: each variant's
 variant.yaml run by fountain-engine one after the other with the command
@@ -53,7 +53,12 @@ def main():
     ap.add_argument("--frames", type=int, default=120)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--one-at-a-time", action="store_true",
+                    help="the sweep on one worker with one core: no runs side by side, so the ratio "
+                         "sweep / sum of single runs is the overhead even on a busy machine")
     a = ap.parse_args()
+    if a.one_at_a_time:
+        a.workers = 1
     spec = {"sweep": 1, "scene": str(pathlib.Path(a.scene).resolve()), "frames": a.frames,
             "parameters": {"simulation.seed": list(range(1, a.variants + 1))}}
     sweep = fountain.sweep.load(spec)
@@ -63,7 +68,15 @@ def main():
             tmp = pathlib.Path(tmp)
             singles = single_runs(sweep, tmp / "single")
             t0 = time.monotonic()
-            rows = fountain.sweep.run(spec, out=tmp / "sweep", workers=a.workers, progress=io.StringIO())
+            if a.one_at_a_time:
+                from distributed import Client, LocalCluster
+
+                with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, resources={"cores": 1},
+                                  dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"}) as cluster, \
+                        Client(cluster) as client:
+                    rows = fountain.sweep.run(spec, client=client, out=tmp / "sweep", progress=io.StringIO())
+            else:
+                rows = fountain.sweep.run(spec, out=tmp / "sweep", workers=a.workers, progress=io.StringIO())
             wall = time.monotonic() - t0
             assert all(row["status"] == "ok" for row in rows)
             ideal = sum(singles) / a.workers
