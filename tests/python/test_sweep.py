@@ -233,6 +233,17 @@ def test_a_bad_value_fails_its_variant_only(tmp_path):
     assert tiles[1]["image"] is None and tiles[1]["labels"][-1]["text"] == "FAILED"
 
 
+def test_a_variant_past_its_timeout_is_killed_and_recorded(tmp_path):
+    path = tmp_path / "slow.yaml"
+    path.write_text(f"sweep: 1\nscene: {SCENES / 'jet.yaml'}\nframes: 2000\n"
+                    "parameters:\n  simulation.seed: [1]\ntimeout: 0.3\nretries: 0\ncontact_sheet: false\n")
+    out = tmp_path / "out"
+    rows = fountain.sweep.run(path, out=out, workers=1, progress=io.StringIO())
+    assert rows[0]["status"] == "failed" and rows[0]["error"].startswith("timed out after 0.3 s")
+    assert engines_writing_into(out) == [] and not (out / "variants" / "w0000" / "done.json").exists()
+    assert not (out / "contact_sheet.png").exists()
+
+
 def test_sigkill_the_sweep_after_three_variants_then_rerun(sweep_file, reference, tmp_path):
     ref_out, ref_rows = reference
     out = tmp_path / "out"
