@@ -40,7 +40,7 @@ scene = {
             "level": 0.2,
             "ground": 0,
             "mask": [[-0.95, -0.95], [0.95, -0.95], [0.95, 0.95], [-0.95, 0.95]],
-            "damping": 0.01,
+            "damping_rate": 2.41,
         },
     },
     # no emitters in the scene: the jet is a Python emitter below

@@ -31,7 +31,7 @@ scene: {SCENES / 'jet.yaml'}
 frames: 12
 parameters:
   emitters.jet.rate: [0.1, 0.2, 0.4]
-  modules.pool.damping: {{range: [0.01, 0.1], count: 2}}
+  modules.pool.damping_rate: {{range: [2, 20], count: 2}}
 combine: product
 metrics: [transitions.spray->pool.mass, modules.spray.particles, ledger.held]
 contact_sheet: {{frame: 9, tile: [120, 68]}}
@@ -101,11 +101,11 @@ def test_local_cluster_sweep_rows_metrics_and_contact_sheet(reference):
     out, rows = reference
     assert [r["variant"] for r in rows] == [f"w{i:04d}" for i in range(6)]
     assert all(r["status"] == "ok" and r["error"] == "" for r in rows)
-    assert {(r["emitters.jet.rate"], r["modules.pool.damping"]) for r in rows} == {
-        (a, b) for a in (0.1, 0.2, 0.4) for b in (0.01, 0.1)}
+    assert {(r["emitters.jet.rate"], r["modules.pool.damping_rate"]) for r in rows} == {
+        (a, b) for a in (0.1, 0.2, 0.4) for b in (2.0, 20.0)}
     assert json.loads((out / "summary.json").read_text()) == rows
     csv_lines = (out / "summary.csv").read_text().splitlines()
-    assert len(csv_lines) == 7 and csv_lines[0].startswith("variant,emitters.jet.rate,modules.pool.damping,")
+    assert len(csv_lines) == 7 and csv_lines[0].startswith("variant,emitters.jet.rate,modules.pool.damping_rate,")
     for r in rows:
         vdir = out / "variants" / r["variant"]
         last = json.loads((vdir / "stats.jsonl").read_text().splitlines()[-1])
@@ -130,7 +130,7 @@ def test_local_cluster_sweep_rows_metrics_and_contact_sheet(reference):
         assert t["variant"] == r["variant"]
         texts = [lab["text"] for lab in t["labels"]]
         assert texts[0] == r["variant"]
-        assert f"rate={r['emitters.jet.rate']:g}" in texts and f"damping={r['modules.pool.damping']:g}" in texts
+        assert f"rate={r['emitters.jet.rate']:g}" in texts and f"damping_rate={r['modules.pool.damping_rate']:g}" in texts
         # The tile shows that variant's frame 9 above its label band ...
         band_top = min(lab["y"] for lab in t["labels"]) - t["y"] - 2
         want = sheet.fit(sheet.read_png(out / "variants" / r["variant"] / "preview" / "frame_0009.png"), (120, 68))
@@ -214,7 +214,7 @@ def test_same_sweep_on_a_scheduler_and_two_worker_processes(sweep_file, referenc
 def test_a_bad_value_fails_its_variant_only(tmp_path):
     path = tmp_path / "bad_value.yaml"
     path.write_text(f"sweep: 1\nscene: {SCENES / 'jet.yaml'}\nframes: 6\n"
-                    "parameters:\n  modules.pool.damping: [0.05, -1, 0.1]\nretries: 1\ncontact_sheet: {tile: [64, 36]}\n")
+                    "parameters:\n  modules.pool.damping_rate: [10, -1, 20]\nretries: 1\ncontact_sheet: {tile: [64, 36]}\n")
     out = tmp_path / "out"
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
@@ -224,7 +224,7 @@ def test_a_bad_value_fails_its_variant_only(tmp_path):
     assert "w0000 failed" not in err.getvalue() and "w0002 failed" not in err.getvalue()
     rows = json.loads((out / "summary.json").read_text())
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
-    assert "modules.pool.damping: -1 is out of range" in rows[1]["error"]
+    assert "modules.pool.damping_rate: -1 is out of range" in rows[1]["error"]
     assert "variant.yaml:" in rows[1]["error"]  # the engine's file:line:col in the resolved scene
     assert rows[1]["ledger.emitted"] is None and rows[0]["ledger.emitted"] > 0
     attempts = (out / "variants" / "w0001" / "attempts.jsonl").read_text().splitlines()
@@ -281,12 +281,12 @@ BAD = [
     ("unknown key", "parameters:\n  emitters.jet.rate: [0.1]\nframez: 3\n", 5, 1, "unknown key 'framez' (did you mean 'frames'?)"),
     ("unknown module", "parameters:\n  emitters.top.rate: [0.1]\n", 4, 3, "has no 'top' in emitters (it has: jet)"),
     ("unknown scene key", "parameters:\n  modules.pool.dampng: [0.1]\n", 4, 3, "unknown key 'dampng'"),
-    ("empty list", "parameters:\n  modules.pool.damping: []\n", 4, 25, "the list of values is empty"),
-    ("empty range", "parameters:\n  modules.pool.damping: {range: [0.1, 0.2], count: 0}\n", 4, 52, "range is empty"),
-    ("inverted range", "parameters:\n  modules.pool.damping: {range: [0.2, 0.1], count: 3}\n", 4, 33, "is empty"),
-    ("bad combine", "parameters:\n  modules.pool.damping: [0.1]\ncombine: cross\n", 5, 10, "combine must be"),
-    ("bad metric", "parameters:\n  modules.pool.damping: [0.1]\nmetrics: [ledger.spilled]\n", 5, 11, "the ledger holds"),
-    ("zip lengths", "parameters:\n  modules.pool.damping: [0.1, 0.2]\n  simulation.seed: [1]\ncombine: zip\n", 6, 10,
+    ("empty list", "parameters:\n  modules.pool.damping_rate: []\n", 4, 30, "the list of values is empty"),
+    ("empty range", "parameters:\n  modules.pool.damping_rate: {range: [0.1, 0.2], count: 0}\n", 4, 57, "range is empty"),
+    ("inverted range", "parameters:\n  modules.pool.damping_rate: {range: [0.2, 0.1], count: 3}\n", 4, 38, "is empty"),
+    ("bad combine", "parameters:\n  modules.pool.damping_rate: [0.1]\ncombine: cross\n", 5, 10, "combine must be"),
+    ("bad metric", "parameters:\n  modules.pool.damping_rate: [0.1]\nmetrics: [ledger.spilled]\n", 5, 11, "the ledger holds"),
+    ("zip lengths", "parameters:\n  modules.pool.damping_rate: [0.1, 0.2]\n  simulation.seed: [1]\ncombine: zip\n", 6, 10,
      "needs as many"),
 ]
 

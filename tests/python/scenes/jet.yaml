@@ -18,7 +18,7 @@ modules:
     level: 0.1
     ground: 0
     mask: [[-0.45, -0.45], [0.45, -0.45], [0.45, 0.45], [-0.45, 0.45]]
-    damping: 0.05
+    damping_rate: 10.26             # 1/s (5% of the flow per 5 ms step)
 emitters:
   jet:
     module: spray
