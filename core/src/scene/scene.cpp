@@ -1,6 +1,8 @@
 #include "scene/scene.hpp"
 
 #include "scene/config_tree.hpp"
+#include "scene/emitter_desc.hpp"
+#include "scene/schema_entry.hpp"
 #include "sim/simulation.hpp"
 
 #include <Eigen/Geometry>
@@ -11,53 +13,6 @@
 #include <map>
 
 namespace fountain {
-
-namespace {
-
-SchemaEntry entry(std::string path, uint32_t types, std::optional<std::string> def, std::string unit, std::string doc) {
-    SchemaEntry e;
-    e.path = std::move(path);
-    e.types = types;
-    e.default_yaml = std::move(def);
-    e.unit = std::move(unit);
-    e.doc = std::move(doc);
-    return e;
-}
-SchemaEntry ranged(SchemaEntry e, double lo, double hi) {
-    e.has_range = true;
-    e.min = lo;
-    e.max = hi;
-    return e;
-}
-SchemaEntry vec(std::string path, uint32_t n, std::optional<std::string> def, std::string unit, std::string doc) {
-    SchemaEntry e = entry(std::move(path), FTN_TYPE_LIST, std::move(def), std::move(unit), std::move(doc));
-    e.length = n;
-    return e;
-}
-SchemaEntry elems(std::string list_path) { return entry(list_path + "[]", FTN_TYPE_NUMBER, std::nullopt, "", ""); }
-SchemaEntry optional(SchemaEntry e) {
-    e.optional = true;
-    e.default_yaml.reset();
-    return e;
-}
-
-constexpr double kHuge = 1e30;
-
-Eigen::Vector3d vec3(const std::string& file, const YAML::Node& n, const std::string& what) {
-    Eigen::Vector3d v;
-    for (int k = 0; k < 3; ++k) v[k] = as_number(file, n[k], what);
-    return v;
-}
-
-void require_finite(const std::string& file, const YAML::Node& n, const std::string& what) {
-    if (n.IsSequence()) {
-        for (size_t i = 0; i < n.size(); ++i) require_finite(file, n[i], what);
-    } else if (value_type(n) & FTN_TYPE_NUMBER) {
-        if (!std::isfinite(as_number(file, n, what))) fail_at(file, n, what + " must be finite");
-    }
-}
-
-}  // namespace
 
 const Schema& simulation_schema() {
     static const Schema s({
@@ -91,38 +46,6 @@ const Schema& geometry_schema() {
                0, 1000),
         entry("sink", FTN_TYPE_BOOL, "false", "", "water that hits it is drained"),
         ranged(entry("weld_tolerance", FTN_TYPE_NUMBER, "1e-7", "m", "vertices closer than this are merged"), 0, 1),
-    });
-    return s;
-}
-
-const Schema& emitter_schema() {
-    static const Schema s({
-        entry("module", FTN_TYPE_STRING, std::nullopt, "", "particle module fed"),
-        entry("shape", FTN_TYPE_STRING, "point", "", "point | disk | segment | triangle"),
-        optional(vec("position", 3, std::nullopt, "m", "point: the point")),
-        elems("position"),
-        optional(vec("center", 3, std::nullopt, "m", "disk: centre")),
-        elems("center"),
-        vec("normal", 3, "[0, 0, 1]", "", "disk: normal"),
-        elems("normal"),
-        ranged(optional(entry("radius", FTN_TYPE_NUMBER, std::nullopt, "m", "disk: radius")), 0, kHuge),
-        optional(vec("a", 3, std::nullopt, "m", "segment/triangle: first corner")),
-        elems("a"),
-        optional(vec("b", 3, std::nullopt, "m", "segment/triangle: second corner")),
-        elems("b"),
-        optional(vec("c", 3, std::nullopt, "m", "triangle: third corner")),
-        elems("c"),
-        ranged(entry("rate", FTN_TYPE_NUMBER, std::nullopt, "kg/s", "mass flow"), 0, kHuge),
-        ranged(entry("particle_mass", FTN_TYPE_NUMBER, std::nullopt, "kg", "mass of one particle"), 1e-15, kHuge),
-        vec("velocity", 3, "[0, 0, 0]", "m/s", "initial velocity (its direction, if outlet_area is set)"),
-        elems("velocity"),
-        ranged(entry("speed_spread", FTN_TYPE_NUMBER, "0", "", "relative spread: speed x uniform[1-s, 1+s]"), 0, 1),
-        ranged(entry("start", FTN_TYPE_NUMBER, "0", "s", "emission starts"), 0, kHuge),
-        ranged(entry("stop", FTN_TYPE_NUMBER, ".inf", "s", "emission stops"), 0, INFINITY),
-        ranged(entry("outlet_area", FTN_TYPE_NUMBER, "0", "m^2",
-                     "if > 0: exit speed = rate / (density * outlet_area) along velocity"),
-               0, kHuge),
-        ranged(entry("density", FTN_TYPE_NUMBER, "1000", "kg/m^3", "water density for outlet_area"), 1e-3, 1e6),
     });
     return s;
 }
@@ -267,64 +190,6 @@ void parse_modules(SceneDesc& s, YAML::Node root) {
     }
 }
 
-void parse_emitters(SceneDesc& s, YAML::Node root) {
-    const std::string& f = s.file;
-    YAML::Node e = root["emitters"];
-    if (!e.IsDefined() || e.IsNull()) return;
-    if (!e.IsMap()) fail_at(f, e, "emitters must be a mapping of name -> {module, shape, ...}");
-    for (auto it = e.begin(); it != e.end(); ++it) {
-        EmitterDesc d;
-        d.name = it->first.Scalar();
-        YAML::Node n = it->second;
-        std::string where = "emitters." + d.name;
-        emitter_schema().validate(n, f, where);
-        require_finite(f, n["position"], where);
-        for (const char* k : {"center", "normal", "a", "b", "c", "velocity"}) require_finite(f, n[k], where + "." + k);
-        d.module = as_string(f, n["module"], where + ".module");
-        d.shape = as_string(f, n["shape"], where + ".shape");
-        auto need = [&](const char* key) {
-            if (!n[key].IsDefined() || n[key].IsNull())
-                fail_at(f, n, fmt::format("{}: shape '{}' needs '{}'", where, d.shape, key));
-        };
-        if (d.shape == "point") {
-            need("position");
-            d.position = vec3(f, n["position"], "position");
-        } else if (d.shape == "disk") {
-            need("center");
-            need("radius");
-            d.center = vec3(f, n["center"], "center");
-            d.normal = vec3(f, n["normal"], "normal");
-            d.radius = as_number(f, n["radius"], "radius");
-            if (d.normal.norm() < 1e-12) fail_at(f, n["normal"], where + ".normal: must not be zero");
-        } else if (d.shape == "segment" || d.shape == "triangle") {
-            need("a");
-            need("b");
-            d.a = vec3(f, n["a"], "a");
-            d.b = vec3(f, n["b"], "b");
-            if (d.shape == "triangle") {
-                need("c");
-                d.c = vec3(f, n["c"], "c");
-            }
-        } else {
-            fail_at(f, n["shape"], fmt::format("{}.shape: unknown shape '{}' (use point, disk, segment or triangle)",
-                                               where, d.shape));
-        }
-        d.rate = as_number(f, n["rate"], "rate");
-        d.particle_mass = as_number(f, n["particle_mass"], "particle_mass");
-        d.velocity = vec3(f, n["velocity"], "velocity");
-        d.speed_spread = as_number(f, n["speed_spread"], "speed_spread");
-        d.start = as_number(f, n["start"], "start");
-        d.stop = as_number(f, n["stop"], "stop");
-        if (d.stop < d.start) fail_at(f, n["stop"], where + ".stop: must not be before start");
-        d.outlet_area = as_number(f, n["outlet_area"], "outlet_area");
-        d.density = as_number(f, n["density"], "density");
-        if (d.outlet_area > 0 && d.velocity.norm() < 1e-12)
-            fail_at(f, n["velocity"], where + ".velocity: with outlet_area it gives the direction and must not be zero");
-        d.node = n;
-        s.emitters.push_back(std::move(d));
-    }
-}
-
 void parse_transitions(SceneDesc& s, YAML::Node root) {
     const std::string& f = s.file;
     YAML::Node t = root["transitions"];
@@ -444,7 +309,7 @@ SceneDesc parse_scene(YAML::Node root, const std::string& file, const std::strin
     parse_simulation(s, root);
     parse_geometry(s, root);
     parse_modules(s, root);
-    parse_emitters(s, root);
+    s.emitters = parse_emitters(s.file, root);
     parse_transitions(s, root);
     parse_output(s, root);
     return s;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "geometry/mesh.hpp"
+#include "scene/emitter_desc.hpp"
 #include "scene/output_settings.hpp"
 #include "scene/schema.hpp"
 
@@ -27,16 +28,6 @@ struct GeometryDesc {
 struct ModuleDesc {
     std::string name, type;
     YAML::Node config;  // the module's mapping (with "type")
-};
-
-struct EmitterDesc {
-    std::string name, module, shape;
-    Eigen::Vector3d position = Eigen::Vector3d::Zero(), center = Eigen::Vector3d::Zero(),
-                    normal = Eigen::Vector3d::UnitZ(), a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero(),
-                    c = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
-    double radius = 0, rate = 0, particle_mass = 0, speed_spread = 0, start = 0, stop = 0;
-    double outlet_area = 0, density = 1000;  // outlet_area > 0: speed = rate / (density * area)
-    YAML::Node node;
 };
 
 struct TransitionDesc {
@@ -68,7 +59,6 @@ SceneDesc parse_scene(YAML::Node root, const std::string& file, const std::strin
 // The core's own schemas, for docs and --list-plugins --json.
 const Schema& simulation_schema();
 const Schema& geometry_schema();
-const Schema& emitter_schema();
 const Schema& output_schema();
 
 }  // namespace fountain
