@@ -8,7 +8,9 @@ if(FOUNTAIN_BUILD_ENGINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/simulation.c
     scene/schema.cpp
     scene/scene.cpp
     scene/emitter_desc.cpp
+    scene/wind_desc.cpp
     sim/particle_store.cpp
+    sim/curve.cpp
     sim/emitter.cpp
     sim/simulation.cpp
     sim/state_file.cpp

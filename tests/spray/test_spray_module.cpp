@@ -41,9 +41,13 @@ TEST(SprayModule, Descriptor) {
     EXPECT_STREQ(d.type, "spray");
     EXPECT_EQ(d.kind, uint32_t(FTN_MODULE_PARTICLES));
     EXPECT_EQ(d.flags, uint32_t(FTN_MODULE_WRITES_PREV));
-    ASSERT_EQ(d.channel_count, 1u);
-    EXPECT_STREQ(d.channels[0].name, "age");
-    EXPECT_EQ(d.channels[0].scalar, uint32_t(FTN_F64));
+    ASSERT_EQ(d.channel_count, 5u);  // the nozzles' drops: docs/nozzles.md
+    const char* names[] = {"age", "diameter", "drag_scale", "breakup_age", "white_water"};
+    for (uint32_t j = 0; j < 5; ++j) {
+        EXPECT_STREQ(d.channels[j].name, names[j]);
+        EXPECT_EQ(d.channels[j].scalar, uint32_t(FTN_F64));
+    }
+    EXPECT_EQ(d.channels[2].default_value, 1.0);
     EXPECT_EQ(d.port_count, 0u);
     EXPECT_TRUE(has_param(d, "colliders", FTN_TYPE_LIST));
     EXPECT_TRUE(has_param(d, "colliders[]", FTN_TYPE_STRING | FTN_TYPE_MAP));

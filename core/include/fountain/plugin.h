@@ -34,7 +34,7 @@ extern "C" {
 #endif
 
 #define FTN_ABI_MAJOR 1
-#define FTN_ABI_MINOR 1
+#define FTN_ABI_MINOR 2
 #define FTN_ABI_PATCH 0
 
 #define FTN_ENTRY_SYMBOL "fountain_plugin_entry"
@@ -268,6 +268,16 @@ typedef struct ftn_host {
 /* Calls into a module                                                  */
 /* ------------------------------------------------------------------ */
 
+/* The scene's wind (simulation.wind, ABI 1.2): a steady velocity and gusts
+ * (RMS speed, wavelength, mean period; 0 amplitude: none). fountain/wind.h
+ * evaluates the field at a point and time from this and the seed. */
+typedef struct ftn_wind {
+    double velocity[3];    /* m/s */
+    double gust_amplitude; /* m/s */
+    double gust_scale;     /* m */
+    double gust_period;    /* s */
+} ftn_wind;
+
 typedef struct ftn_create_info {
     uint32_t struct_size;
     const char *instance_name; /* the scene's name for this module */
@@ -284,6 +294,7 @@ typedef struct ftn_create_info {
      * (e.g. a pool overflowing onto the film's mesh): where the water goes. */
     const char *const *handover_geometries;
     uint32_t handover_geometry_count;
+    ftn_wind wind; /* ABI 1.2; zero from an older host: still air */
 } ftn_create_info;
 
 typedef struct ftn_step_info {

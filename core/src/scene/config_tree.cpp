@@ -77,6 +77,7 @@ const char* type_name(uint32_t t) {
         case FTN_TYPE_STRING | FTN_TYPE_MAP: return "a name or a mapping";
         case FTN_TYPE_BOOL | FTN_TYPE_MAP: return "true, false or a mapping";
         case FTN_TYPE_NUMBER | FTN_TYPE_LIST: return "a number or a list";
+        case FTN_TYPE_NUMBER | FTN_TYPE_MAP: return "a number or a curve {keys: [[t, v], ...]}";
         case 0: return "nothing";
         default: return "a value of another type";
     }

@@ -3,6 +3,7 @@
 #include "scene/config_tree.hpp"
 #include "scene/emitter_desc.hpp"
 #include "scene/schema_entry.hpp"
+#include "scene/wind_desc.hpp"
 #include "sim/simulation.hpp"
 
 #include <Eigen/Geometry>
@@ -15,7 +16,8 @@
 namespace fountain {
 
 const Schema& simulation_schema() {
-    static const Schema s({
+    static const Schema s([] {
+        std::vector<SchemaEntry> e{
         ranged(entry("dt", FTN_TYPE_NUMBER, "0.004166666666666667", "s", "fixed time step"), 1e-7, 1.0),
         ranged(entry("frame_rate", FTN_TYPE_NUMBER, "24", "1/s", "output frames per second"), 1e-3, 1e4),
         ranged(entry("duration", FTN_TYPE_NUMBER, "10", "s", "length of the run"), 0, 1e7),
@@ -27,7 +29,10 @@ const Schema& simulation_schema() {
         elems("bounds.min"),
         vec("bounds.max", 3, "[100, 100, 100]", "m", "upper corner"),
         elems("bounds.max"),
-    });
+        };
+        for (SchemaEntry& w : wind_schema_entries()) e.push_back(std::move(w));
+        return e;
+    }());
     return s;
 }
 
@@ -122,6 +127,7 @@ void parse_simulation(SceneDesc& s, YAML::Node root) {
     s.duration = as_number(f, sim["duration"], "simulation.duration");
     require_finite(f, sim["gravity"], "simulation.gravity");
     s.gravity = vec3(f, sim["gravity"], "simulation.gravity");
+    s.wind = parse_wind(f, sim["wind"]);
     s.seed = static_cast<uint64_t>(as_number(f, sim["seed"], "simulation.seed"));
     require_finite(f, sim["bounds"], "simulation.bounds");
     s.bounds_min = vec3(f, sim["bounds"]["min"], "simulation.bounds.min");

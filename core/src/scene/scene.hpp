@@ -40,6 +40,7 @@ struct SceneDesc {
     std::string dir;   // folder for relative paths
     double dt = 1.0 / 240, frame_rate = 24, duration = 10;
     Eigen::Vector3d gravity{0, 0, -9.81};
+    ftn_wind wind{};  // simulation.wind (wind_desc.hpp)
     uint64_t seed = 0;
     Eigen::Vector3d bounds_min{-100, -100, -100}, bounds_max{100, 100, 100};
     std::vector<GeometryDesc> geometry;

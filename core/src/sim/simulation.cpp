@@ -440,8 +440,24 @@ void Simulation::Impl::emit_from_emitters() {
         for (size_t i = 0; i < n; ++i) ids[i] = next_id++;
         for (double m : emitted_batch.mass) emitted += m;
         Module* target = find(e.desc().module);
+        // A nozzle's drops: into the target's channels of those names, where it has them.
+        std::vector<std::pair<size_t, std::vector<std::byte>>> extras;
+        const std::pair<const char*, const std::vector<double>*> drops[] = {
+            {"diameter", &emitted_batch.diameter},
+            {"drag_scale", &emitted_batch.drag_scale},
+            {"breakup_age", &emitted_batch.breakup_age},
+            {"white_water", &emitted_batch.white_water}};
+        for (const auto& [name, values] : drops) {
+            const size_t k = values->size() == n ? target->store_->find(name) : SIZE_MAX;
+            if (k == SIZE_MAX || k < ParticleStore::StandardCount) continue;
+            const ChannelBuffer& c = target->store_->channel(k);
+            if (c.scalar != FTN_F64 || c.components != 1) continue;
+            std::vector<std::byte> bytes(n * sizeof(double));
+            std::memcpy(bytes.data(), values->data(), bytes.size());
+            extras.emplace_back(k, std::move(bytes));
+        }
         insert(*target, n, emitted_batch.position.data(), emitted_batch.velocity.data(), emitted_batch.mass.data(),
-               nullptr, ids.data(), nullptr, FTN_INSERT_EMITTER, e.desc().name);
+               nullptr, ids.data(), nullptr, FTN_INSERT_EMITTER, e.desc().name, extras.empty() ? nullptr : &extras);
     }
 }
 
@@ -730,6 +746,7 @@ void Simulation::Impl::build(YAML::Node root, const std::string& file, const std
         ci.scene_dir = S.dir.c_str();
         ci.handover_geometries = handover.data();
         ci.handover_geometry_count = static_cast<uint32_t>(handover.size());
+        ci.wind = S.wind;
         char err[2048] = {0};
         void* instance = nullptr;
         ftn_status st = m.desc_.create(&h, &ci, &instance, err, sizeof err);

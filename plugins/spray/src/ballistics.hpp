@@ -13,6 +13,13 @@
 // x0 + v0 t + g t^2 / 2), unconditionally stable (the velocity only decays
 // towards the terminal velocity), and its fixed point is the exact terminal
 // velocity of the quadratic model, g = c1 v + c2 |v| v.
+//
+// Wind: drag acts on the velocity relative to the air, a = g - c (v - w).
+// For a steady wind w over the span, u = v - w obeys the same linear ODE,
+// so the flight stays exact: v(t) = w + u0 e^{-ct} + g t phi1(ct),
+// x(t) = x0 + w t + u0 t phi1(ct) + g t^2 phi2(ct). The drift velocity is
+// the terminal velocity g / c shifted by the wind. Without drag (c = 0)
+// the air has no effect.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,17 +37,23 @@ struct Drag {
 
 class Flight {
 public:
-    Flight(const Vec3& x0, const Vec3& v0, const Vec3& g, const Drag& drag)
-        : x0_(x0), v0_(v0), g_(g), c_(drag.linear + (drag.quadratic != 0.0 ? drag.quadratic * v0.norm() : 0.0)) {}
+    Flight(const Vec3& x0, const Vec3& v0, const Vec3& g, const Drag& drag, const Vec3& wind = Vec3::Zero())
+        : x0_(x0), v0_(v0), g_(g), w_(wind),
+          c_(drag.linear + (drag.quadratic != 0.0 ? drag.quadratic * (v0 - wind).norm() : 0.0)),
+          windy_(c_ != 0.0 && !wind.isZero(0.0)) {
+        if (windy_) v0_ = v0 - wind;  // the velocity relative to the air
+    }
 
     Vec3 position(double t) const {
         if (c_ == 0.0) return x0_ + v0_ * t + g_ * (0.5 * t * t);
         const Phi f(c_ * t);
+        if (windy_) return x0_ + w_ * t + v0_ * (t * f.phi1) + g_ * (t * t * f.phi2);
         return x0_ + v0_ * (t * f.phi1) + g_ * (t * t * f.phi2);
     }
     Vec3 velocity(double t) const {
         if (c_ == 0.0) return v0_ + g_ * t;
         const Phi f(c_ * t);
+        if (windy_) return w_ + v0_ * f.decay + g_ * (t * f.phi1);
         return v0_ * f.decay + g_ * (t * f.phi1);
     }
 
@@ -57,8 +70,9 @@ private:
         }
     };
 
-    Vec3 x0_, v0_, g_;
+    Vec3 x0_, v0_, g_, w_;  // v0_: relative to the air when windy_
     double c_;
+    bool windy_;
 };
 
 }  // namespace fountain::spray

@@ -1,6 +1,7 @@
 #include "spray_module.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <set>
 #include <sstream>
 
@@ -8,7 +9,8 @@ namespace fountain::spray {
 
 namespace {
 
-constexpr uint32_t kAgeChannel = 0;
+// In the order of info().channels.
+constexpr uint32_t kAgeChannel = 0, kDragScaleChannel = 2, kBreakupAgeChannel = 3;
 
 std::string vec_text(const double* p) {
     std::ostringstream s;
@@ -50,7 +52,13 @@ sdk::ModuleInfo SprayModule::info() {
     mi.kind = FTN_MODULE_PARTICLES;
     mi.flags = FTN_MODULE_WRITES_PREV;
     mi.params = SprayConfig::schema();
-    mi.channels = {{"age", FTN_F64, 1, 0.0, "Time since the particle entered spray, s."}};
+    mi.channels = {
+        {"age", FTN_F64, 1, 0.0, "Time since the particle entered spray, s."},
+        {"diameter", FTN_F64, 1, 0.0, "Diameter of the drops a particle stands for, m (0: not given; set by nozzles)."},
+        {"drag_scale", FTN_F64, 1, 1.0, "Times the module's drag for this particle (nozzles: finer drops drag more)."},
+        {"breakup_age", FTN_F64, 1, 0.0, "No drag until the particle is this old: a jet's coherent column, s."},
+        {"white_water", FTN_F64, 1, 0.0, "1 for aerated water (foam nozzles), else 0."},
+    };
     return mi;
 }
 
@@ -97,6 +105,15 @@ SprayModule::SprayModule(const sdk::Host& host, const ftn_create_info& info)
     stepper_ = std::make_unique<Stepper>(*colliders_,
                                          CollisionParams{config_.drag, config_.max_bounces, config_.surface_offset});
     host.info(error_prefix() + std::to_string(specs.size()) + " collider(s)" + (used.empty() ? "" : ": " + used));
+    // The host's wind (ABI 1.2; an older host leaves it zero: still air).
+    ftn_wind wind{};
+    if (info.struct_size >= offsetof(ftn_create_info, wind) + sizeof(ftn_wind)) wind = info.wind;
+    const bool drag = config_.drag.linear != 0.0 || config_.drag.quadratic != 0.0;
+    if (ftn_wind_any(&wind) && !drag)
+        host.warn(error_prefix() + "the scene has wind, but this module's drag is off: wind has no effect on it "
+                                   "(set drag.linear or drag.quadratic)");
+    windy_ = ftn_wind_any(&wind) && drag;
+    if (windy_) ftn_wind_prepare(&wind, info.seed, &wind_);
 }
 
 void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
@@ -107,6 +124,8 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     sp.bounds_min = Vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]);
     sp.bounds_max = Vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]);
     sp.max_age = config_.max_age;
+    sp.time = info.time;
+    sp.wind = windy_ ? &wind_ : nullptr;
     if (!(sp.bounds_min.array() <= sp.bounds_max.array()).all())
         throw sdk::Error(error_prefix() + "scene bounds are empty: min " + vec_text(info.bounds_min) + ", max " +
                          vec_text(info.bounds_max));
@@ -118,6 +137,8 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     a.mass = ps.mass();
     a.position_prev = ps.position_prev();
     a.age = ps.channel<double>(kAgeChannel);
+    a.drag_scale = ps.channel<double>(kDragScaleChannel);
+    a.breakup_age = ps.channel<double>(kBreakupAgeChannel);
     a.fate = ps.fate();
     tally_ = stepper_->step(sp, a);
     ps.set_fate_count(tally_.fates());

@@ -40,6 +40,8 @@ private:
     std::unique_ptr<ColliderSet> colliders_;
     std::unique_ptr<Stepper> stepper_;
     StepTally tally_;
+    ftn_wind_field wind_{};
+    bool windy_ = false;
 };
 
 }  // namespace fountain::spray

@@ -76,14 +76,14 @@ bool outside(const Vec3& x, const StepParams& sp) {
 
 }  // namespace
 
-uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits,
-                          bool broad_phase_passed) const {
+uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
+                          size_t& casts, size_t& hits, bool broad_phase_passed) const {
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
     double support_decel = 0.0;  // friction deceleration of that support, m/s^2
     for (int bounce = 0;; ++bounce) {
-        const Flight flight(x, v, g_eff, p_.drag);
+        const Flight flight(x, v, g_eff, drag, wind);
         const Vec3 x1 = flight.position(T);
         Hit hit;
         if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)) {
@@ -152,7 +152,16 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         c.bad = std::min(c.bad, i);
         return;
     }
-    uint32_t fate = advance(x, v, sp.dt, sp.gravity, c.casts, c.hits, broad_phase_passed);
+    Drag drag = p_.drag;
+    Vec3 wind = Vec3::Zero();
+    if (drag.linear != 0.0 || drag.quadratic != 0.0) {
+        double s = a.drag_scale ? a.drag_scale[i] : 1.0;
+        if (a.breakup_age && a.age[i] < a.breakup_age[i]) s = 0.0;  // still a coherent column
+        drag.linear *= s;
+        drag.quadratic *= s;
+        if (sp.wind && s != 0.0) ftn_wind_at(sp.wind, x.data(), sp.time, wind.data());
+    }
+    uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;

@@ -7,6 +7,8 @@
 #include "ballistics.hpp"
 #include "collider_set.hpp"
 
+#include <fountain/wind.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -18,6 +20,8 @@ struct StepParams {
     Vec3 gravity = Vec3::Zero();
     Vec3 bounds_min = Vec3::Zero(), bounds_max = Vec3::Zero();
     double max_age = 0.0;  // 0: unlimited
+    double time = 0.0;     // at the start of the step, for the wind's gusts
+    const ftn_wind_field* wind = nullptr;  // null: still air
 };
 
 struct CollisionParams {
@@ -34,6 +38,10 @@ struct ParticleArrays {
     const double* mass = nullptr;
     double* position_prev = nullptr;
     double* age = nullptr;
+    // Per particle, or null: drag times this (1); no drag while age is
+    // below breakup_age (a jet's coherent column; 0).
+    const double* drag_scale = nullptr;
+    const double* breakup_age = nullptr;
     uint32_t* fate = nullptr;  // zeroed by the host; only non-zero fates are written
 };
 
@@ -60,7 +68,12 @@ public:
     // broad_phase_passed: ColliderSet::may_hit has just passed the first
     // span, so first_hit need not run the grids on it again.
     uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, size_t& casts, size_t& hits,
-                     bool broad_phase_passed = false) const;
+                     bool broad_phase_passed = false) const {
+        return advance(x, v, dt, g, p_.drag, Vec3::Zero(), casts, hits, broad_phase_passed);
+    }
+    // The same with this particle's drag and the wind at its start.
+    uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind, size_t& casts,
+                     size_t& hits, bool broad_phase_passed = false) const;
 
 private:
     struct Counts {

@@ -11,7 +11,7 @@ size_t ParticleBuffer::add(const Eigen::Vector3d& x, const Eigen::Vector3d& v, d
         position_prev.push_back(x[k]);
     }
     mass.push_back(m);
-    age.push_back(0.0);
+    for (int k = 0; k < kChannels; ++k) extra(k)->push_back(kDefaults[k]);
     id.push_back(next_id_++);
     fate.push_back(0);
     return mass.size() - 1;
@@ -22,7 +22,7 @@ void ParticleBuffer::reserve(size_t n) {
     velocity.reserve(3 * n);
     position_prev.reserve(3 * n);
     mass.reserve(n);
-    age.reserve(n);
+    for (int k = 0; k < kChannels; ++k) extra(k)->reserve(n);
     id.reserve(n);
     fate.reserve(n);
 }
@@ -30,7 +30,7 @@ void ParticleBuffer::reserve(size_t n) {
 ftn_particles* ParticleBuffer::view() {
     std::fill(fate.begin(), fate.end(), 0u);
     fate_count_ = 0;
-    channels_[0] = age.data();
+    for (int k = 0; k < kChannels; ++k) channels_[k] = extra(k)->data();
     view_.struct_size = sizeof view_;
     view_.count = size();
     view_.position = position.data();
@@ -41,7 +41,7 @@ ftn_particles* ParticleBuffer::view() {
     view_.fate = fate.data();
     view_.fate_count = &fate_count_;
     view_.channels = channels_;
-    view_.channel_count = 1;
+    view_.channel_count = kChannels;
     return &view_;
 }
 
@@ -59,7 +59,7 @@ FateCounts ParticleBuffer::remove_fated() {
             position_prev[3 * out + k] = position_prev[3 * i + k];
         }
         mass[out] = mass[i];
-        age[out] = age[i];
+        for (int k = 0; k < kChannels; ++k) (*extra(k))[out] = (*extra(k))[i];
         id[out] = id[i];
         fate[out] = 0;
         ++out;
@@ -68,7 +68,7 @@ FateCounts ParticleBuffer::remove_fated() {
     velocity.resize(3 * out);
     position_prev.resize(3 * out);
     mass.resize(out);
-    age.resize(out);
+    for (int k = 0; k < kChannels; ++k) extra(k)->resize(out);
     id.resize(out);
     fate.resize(out);
     return c;

@@ -1,5 +1,6 @@
 // Host-side particle storage for tests and benchmarks: the standard channels
-// plus spray's "age", handed to the module as an ftn_particles view, and the
+// plus spray's own (age, diameter, drag_scale, breakup_age, white_water, at
+// their defaults when added), handed to the module as an ftn_particles view, and the
 // compaction the engine does after a step.
 #pragma once
 
@@ -34,13 +35,21 @@ public:
     Eigen::Vector3d v(size_t i) const { return {velocity[3 * i], velocity[3 * i + 1], velocity[3 * i + 2]}; }
 
     std::vector<double> position, velocity, mass, position_prev, age;
+    std::vector<double> diameter, drag_scale, breakup_age, white_water;  // spray's other channels
     std::vector<uint64_t> id;
     std::vector<uint32_t> fate;
 
 private:
     uint64_t next_id_ = 1;
     size_t fate_count_ = 0;
-    void* channels_[1] = {nullptr};
+    // The extra channels in spray's order, each with its default.
+    std::vector<double>* extra(int k) {
+        std::vector<double>* c[] = {&age, &diameter, &drag_scale, &breakup_age, &white_water};
+        return c[k];
+    }
+    static constexpr int kChannels = 5;
+    static constexpr double kDefaults[kChannels] = {0.0, 0.0, 1.0, 0.0, 0.0};
+    void* channels_[kChannels] = {nullptr};
     ftn_particles view_{};
 };
 
