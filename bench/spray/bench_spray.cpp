@@ -115,6 +115,44 @@ void BM_Spray(benchmark::State& state) {
     state.counters["cast_fraction"] = double(casts) / double(state.iterations() * n);
     state.counters["hits_per_step"] = double(hits) / double(state.iterations());
 }
+// What air costs: 100k particles of the same scene, 1 thread, drag off (the
+// vectorised free flight), quadratic and linear drag, the same in a steady
+// wind, and in a gusty wind (fountain/wind.h evaluated per particle-step).
+void BM_SprayAir(benchmark::State& state) {
+    const size_t n = 100000;
+    const int air = int(state.range(0));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
+    const Scene scene = make_scene(n);
+    auto h = std::make_unique<kit::Harness>();
+    h->dt = kDt;
+    kit::TestMesh mesh = ground().mesh("ground");
+    h->host.add_geometry(std::move(mesh));
+    if (air >= 1) {
+        h->host.set_number("drag.linear", 0.05);
+        h->host.set_number("drag.quadratic", 0.03);
+    }
+    if (air >= 2) h->wind.velocity[0] = 2.0;
+    if (air >= 3) h->wind.gust_amplitude = 1.0, h->wind.gust_scale = 4.0, h->wind.gust_period = 2.5;
+    if (h->create() != FTN_OK || h->emit(scene.x, scene.v, std::vector<double>(n, 1e-4)) != FTN_OK)
+        return state.SkipWithError(h->error.c_str());
+    const std::vector<double> x0 = h->particles.position, v0 = h->particles.velocity;
+    int steps = 0;
+    for (auto _ : state) {
+        if (steps++ % kResetEvery == 0) {
+            state.PauseTiming();
+            h->particles.position = x0;
+            h->particles.velocity = v0;
+            state.ResumeTiming();
+        }
+        if (h->step() != FTN_OK) state.SkipWithError(h->error.c_str());
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_SprayAir)
+    ->ArgNames({"air"})  // 0 none, 1 drag, 2 drag + wind, 3 drag + gusts
+    ->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Iterations(2 * kResetEvery)
+    ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
 // Whole windows of kResetEvery steps, so every size sees the same physics.
 BENCHMARK(BM_Spray)
     ->ArgNames({"particles", "threads"})

@@ -27,6 +27,7 @@ ftn_status Harness::create() {
     info.scene_dir = ".";
     info.handover_geometries = names.data();
     info.handover_geometry_count = uint32_t(names.size());
+    info.wind = wind;
     const ftn_status s = desc->create(host.raw(), &info, &instance, err_, sizeof err_);
     error = s == FTN_OK ? "" : err_;
     return s;

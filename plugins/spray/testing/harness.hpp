@@ -24,6 +24,7 @@ public:
     Eigen::Vector3d gravity{0, 0, -9.81};
     Eigen::Vector3d bounds_min{-100, -100, -100}, bounds_max{100, 100, 100};
     std::vector<std::string> handover;
+    ftn_wind wind{};  // the scene's wind (still air)
 
     FakeHost host;
     ParticleBuffer particles;
