@@ -6,11 +6,18 @@
 #include "sim/curve.hpp"
 #include "sim/emitter.hpp"
 
+#include "test_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 using namespace fountain;
 
@@ -250,6 +257,38 @@ TEST(Nozzle, TiltTurnsTheJetAndIsTheSameForAnySplit) {
                      0.5, 3);
     ASSERT_EQ(a.count, b.count);
     for (size_t i = 0; i < a.count; ++i) EXPECT_EQ(a.v[i], b.v[i]);
+}
+
+// The bad nozzle, curve, wind and emitter-rate scenes, run (not only
+// checked) by the CLI: exit code 2, the file:line:col of the corpus's
+// expectation, and no output folder.
+TEST(Nozzle, BadScenesExitWithCode2AndWriteNothing) {
+    namespace fs = std::filesystem;
+    const fs::path out = fs::temp_directory_path() / ("fountain_nozzle_cli_" + std::to_string(getpid()));
+    int seen = 0;
+    for (const auto& e : fs::directory_iterator(test::scene("bad"))) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind("nozzle_", 0) != 0) continue;
+        ++seen;
+        std::ifstream in(e.path());
+        std::string first;
+        std::getline(in, first);  // "# expect: LINE:COL: message"
+        const std::string where = first.substr(10, first.find(": ", 10) - 10);
+        fs::remove_all(out);
+        const fs::path log = out.string() + ".log";
+        const std::string cmd = std::string(FOUNTAIN_ENGINE) + " --plugins " + test::plugin("test_ballistic") +
+                                " --quiet --out " + out.string() + " " + e.path().string() + " > " + log.string() +
+                                " 2>&1";
+        const int status = std::system(cmd.c_str());
+        std::stringstream text;
+        text << std::ifstream(log).rdbuf();
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << name << ": " << text.str();
+        EXPECT_NE(text.str().find(e.path().string() + ":" + where + ": error: "), std::string::npos)
+            << name << ": " << text.str();
+        EXPECT_FALSE(fs::exists(out)) << name;
+        fs::remove(log);
+    }
+    EXPECT_GE(seen, 14);
 }
 
 }  // namespace
