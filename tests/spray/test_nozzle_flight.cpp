@@ -8,7 +8,10 @@
 
 #include <Eigen/Core>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 
@@ -195,6 +198,28 @@ TEST(JetShow, DeliversItsPumpProgramsAndClosesTheLedger) {
     EXPECT_NEAR(l.emitted, row + sweeps + crown, 8 * 2e-4);
     EXPECT_LT(std::abs(l.imbalance()), 1e-9);
     EXPECT_GT(sim->module("pool")->mass(), 0.5);  // the jets come down into the pool
+}
+
+// Pump programs, nozzles and gusts through a restart: the same bits as
+// running on.
+TEST(JetShow, ContinuesBitIdenticallyFromASavedState) {
+    Options o;
+    o.overrides = {"output.preview=false"};
+    const std::string scene = std::string(FOUNTAIN_SCENE_DIR) + "/jet_show.yaml";
+    const std::string state = ::testing::TempDir() + "jet_show_" + std::to_string(getpid()) + ".state";
+    auto a = Simulation::load(scene, o);
+    for (int f = 0; f < 30; ++f) a->step_frame();  // into the first pulses and the crown's ramp
+    a->save_state(state);
+    for (int f = 0; f < 12; ++f) a->step_frame();
+    auto b = Simulation::load(scene, o);
+    b->load_state(state);
+    for (int f = 0; f < 12; ++f) b->step_frame();
+    const ParticleStore *p = a->module("spray")->particles(), *q = b->module("spray")->particles();
+    ASSERT_EQ(p->size(), q->size());
+    ASSERT_GT(p->size(), 1000u);
+    EXPECT_EQ(0, std::memcmp(p->position(), q->position(), 3 * p->size() * sizeof(double)));
+    EXPECT_EQ(a->ledger().emitted, b->ledger().emitted);
+    std::remove(state.c_str());
 }
 
 }  // namespace
