@@ -16,6 +16,7 @@
 #include <btBulletDynamicsCommon.h>
 #include <tbb/global_control.h>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -64,13 +65,16 @@ Scene make_drop(size_t n, double speed) {
     return s;
 }
 
-std::unique_ptr<kit::Harness> make_spray(const Scene& s, double dt) {
+// `setup` may change the harness (parameters, wind) before create().
+std::unique_ptr<kit::Harness> make_spray(const Scene& s, double dt,
+                                         const std::function<void(kit::Harness&)>& setup = {}) {
     auto h = std::make_unique<kit::Harness>();
     h->dt = dt;
     kit::TestMesh mesh = ground().mesh("ground");
     mesh.restitution = 0.3;
     mesh.friction = 0.3;
     h->host.add_geometry(std::move(mesh));
+    if (setup) setup(*h);
     if (h->create() != FTN_OK) throw std::runtime_error(h->error);
     h->particles.reserve(s.x.size());
     if (h->emit(s.x, s.v, std::vector<double>(s.x.size(), 1e-4)) != FTN_OK) throw std::runtime_error(h->error);
@@ -92,25 +96,34 @@ Tunnelling tunnelling(const std::vector<Vector3d>& x) {
     return {double(below) / double(x.size()), double(off) / double(x.size())};
 }
 
+// Steps in windows of kResetEvery from the start state (so every size sees
+// the same physics), calling after_step() after each.
+template <class F>
+void run_windows(benchmark::State& state, kit::Harness& h, F after_step) {
+    const std::vector<double> x0 = h.particles.position, v0 = h.particles.velocity;
+    int steps = 0;
+    for (auto _ : state) {
+        if (steps++ % kResetEvery == 0) {
+            state.PauseTiming();
+            h.particles.position = x0;
+            h.particles.velocity = v0;
+            state.ResumeTiming();
+        }
+        if (h.step() != FTN_OK) state.SkipWithError(h.error.c_str());
+        after_step();
+    }
+}
+
 void BM_Spray(benchmark::State& state) {
     const size_t n = size_t(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     const Scene scene = make_scene(n);
     auto h = make_spray(scene, kDt);
-    const std::vector<double> x0 = h->particles.position, v0 = h->particles.velocity;
     size_t hits = 0, casts = 0;
-    int steps = 0;
-    for (auto _ : state) {
-        if (steps++ % kResetEvery == 0) {
-            state.PauseTiming();
-            h->particles.position = x0;
-            h->particles.velocity = v0;
-            state.ResumeTiming();
-        }
-        if (h->step() != FTN_OK) state.SkipWithError(h->error.c_str());
+    run_windows(state, *h, [&] {
         hits += static_cast<const SprayModule*>(h->instance)->last_tally().hits;
         casts += static_cast<const SprayModule*>(h->instance)->last_tally().casts;
-    }
+    });
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
     state.counters["cast_fraction"] = double(casts) / double(state.iterations() * n);
     state.counters["hits_per_step"] = double(hits) / double(state.iterations());
@@ -122,30 +135,15 @@ void BM_SprayAir(benchmark::State& state) {
     const size_t n = 100000;
     const int air = int(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
-    const Scene scene = make_scene(n);
-    auto h = std::make_unique<kit::Harness>();
-    h->dt = kDt;
-    kit::TestMesh mesh = ground().mesh("ground");
-    h->host.add_geometry(std::move(mesh));
-    if (air >= 1) {
-        h->host.set_number("drag.linear", 0.05);
-        h->host.set_number("drag.quadratic", 0.03);
-    }
-    if (air >= 2) h->wind.velocity[0] = 2.0;
-    if (air >= 3) h->wind.gust_amplitude = 1.0, h->wind.gust_scale = 4.0, h->wind.gust_period = 2.5;
-    if (h->create() != FTN_OK || h->emit(scene.x, scene.v, std::vector<double>(n, 1e-4)) != FTN_OK)
-        return state.SkipWithError(h->error.c_str());
-    const std::vector<double> x0 = h->particles.position, v0 = h->particles.velocity;
-    int steps = 0;
-    for (auto _ : state) {
-        if (steps++ % kResetEvery == 0) {
-            state.PauseTiming();
-            h->particles.position = x0;
-            h->particles.velocity = v0;
-            state.ResumeTiming();
+    auto h = make_spray(make_scene(n), kDt, [air](kit::Harness& k) {
+        if (air >= 1) {
+            k.host.set_number("drag.linear", 0.05);
+            k.host.set_number("drag.quadratic", 0.03);
         }
-        if (h->step() != FTN_OK) state.SkipWithError(h->error.c_str());
-    }
+        if (air >= 2) k.wind.velocity[0] = 2.0;
+        if (air >= 3) k.wind.gust_amplitude = 1.0, k.wind.gust_scale = 4.0, k.wind.gust_period = 2.5;
+    });
+    run_windows(state, *h, [] {});
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
 }
 BENCHMARK(BM_SprayAir)
