@@ -2,6 +2,7 @@
  * what C++ sees (test_abi.cpp compares). */
 #include <fountain/plugin.h>
 #include <fountain/random.h>
+#include <fountain/wind.h>
 
 #include <stddef.h>
 
@@ -28,3 +29,13 @@ size_t ftn_c_layout(int which) {
 }
 
 double ftn_c_random(void) { return ftn_random_uniform(1, 2, 3, 4, 5); }
+
+/* wind.h is C99 too: the gust field of a fixed wind at one point. */
+double ftn_c_wind(void) {
+    ftn_wind w = {{1.0, 0.0, 0.0}, 0.5, 3.0, 2.0};
+    ftn_wind_field f;
+    double x[3] = {0.5, 0.25, 1.0}, out[3];
+    ftn_wind_prepare(&w, 7, &f);
+    ftn_wind_at(&f, x, 1.5, out);
+    return out[0] + out[1] + out[2];
+}

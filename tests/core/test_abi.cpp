@@ -2,16 +2,20 @@
 // ABI break: bump FTN_ABI_MAJOR), and the C++ helper's descriptors.
 #include <fountain/module.hpp>
 #include <fountain/random.h>
+#include <fountain/wind.h>
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstddef>
 
 extern "C" size_t ftn_c_layout(int which);
 extern "C" double ftn_c_random(void);
+extern "C" double ftn_c_wind(void);
 
 // Layout on LP64 (the platforms Fountain builds for).
 static_assert(offsetof(ftn_plugin_entry, abi) == 4);
+static_assert(offsetof(ftn_create_info, wind) == 128 && sizeof(ftn_create_info) == 176);  // 1.2 appended wind
 static_assert(offsetof(ftn_plugin_entry, name) == 16);
 static_assert(sizeof(ftn_version) == 12);
 static_assert(offsetof(ftn_particles, count) == 8);
@@ -86,3 +90,25 @@ TEST(Abi, HelperBuildsDescriptorAndCatchesExceptions) {
 }
 
 }  // namespace
+
+TEST(Abi, WindIsTheSameInCAndCppAndHasItsAmplitude) {
+    ftn_wind w = {{1.0, 0.0, 0.0}, 0.5, 3.0, 2.0};
+    ftn_wind_field f;
+    ftn_wind_prepare(&w, 7, &f);
+    double x[3] = {0.5, 0.25, 1.0}, out[3];
+    ftn_wind_at(&f, x, 1.5, out);
+    EXPECT_EQ(ftn_c_wind(), out[0] + out[1] + out[2]);
+    // The RMS gust speed over space and time is the amplitude.
+    double sum = 0;
+    const int n = 40000;
+    for (int i = 0; i < n; ++i) {
+        double p[3] = {37 * ftn_random_uniform(2, 0, i, 0, 0), 37 * ftn_random_uniform(2, 0, i, 0, 1),
+                       37 * ftn_random_uniform(2, 0, i, 0, 2)};
+        ftn_wind_at(&f, p, 100 * ftn_random_uniform(2, 0, i, 0, 3), out);
+        sum += (out[0] - 1.0) * (out[0] - 1.0) + out[1] * out[1] + out[2] * out[2];
+    }
+    EXPECT_NEAR(std::sqrt(sum / n), 0.5, 0.025);
+    // Still air is no wind at all.
+    ftn_wind calm{};
+    EXPECT_FALSE(ftn_wind_any(&calm));
+}
