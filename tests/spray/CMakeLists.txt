@@ -11,10 +11,10 @@ add_dependencies(test_spray_plugin_entry fountain_spray)
 target_compile_definitions(test_spray_plugin_entry PRIVATE FOUNTAIN_SPRAY_PLUGIN="$<TARGET_FILE:fountain_spray>")
 
 # Nozzles through the host into the spray plugin (needs the core).
-if(TARGET fountain_core AND TARGET fountain_wave)
+if(TARGET fountain_core AND TARGET fountain_wave AND TARGET fountain_surface)
   add_executable(test_spray_nozzle_flight test_nozzle_flight.cpp)
   target_link_libraries(test_spray_nozzle_flight PRIVATE fountain_core GTest::gtest_main)
-  add_dependencies(test_spray_nozzle_flight fountain_spray fountain_wave)
+  add_dependencies(test_spray_nozzle_flight fountain_spray fountain_wave fountain_surface)
   target_compile_definitions(test_spray_nozzle_flight PRIVATE FOUNTAIN_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
   gtest_discover_tests(test_spray_nozzle_flight DISCOVERY_TIMEOUT 30)
 endif()

@@ -222,4 +222,27 @@ TEST(JetShow, ContinuesBitIdenticallyFromASavedState) {
     std::remove(state.c_str());
 }
 
+// A weir feeding a film: over the basin's long rim, 0.3 kg/s along 4 m;
+// the film holds what it delivers (to within one particle) on its mesh.
+TEST(Weir, FeedsAFilm) {
+    const std::string text = std::string("fountain: 1\nsimulation: {duration: 2}\n") +
+                             "geometry: {basin: {mesh: meshes/jet_show_basin.obj}}\n"
+                             "modules: {film: {type: surface, geometry: basin}}\n"
+                             "emitters:\n  lip: {module: film, position: [0, -1.225, 0.46], rate: 0.3, "
+                             "particle_mass: 1e-4, nozzle: {type: weir, length: 4, direction: [0, 1, 0]}}\n"
+                             "output: {preview: false}\n";
+    auto sim = Simulation::from_yaml(text, "weir.yaml", FOUNTAIN_SCENE_DIR, Options{});
+    for (int s = 0; s < 240; ++s) sim->step();
+    const Ledger l = sim->ledger();
+    EXPECT_NEAR(l.emitted, 0.3 * 1.0, 1e-4 + 1e-9);
+    EXPECT_NEAR(sim->module("film")->mass(), l.emitted, 1e-9);  // no other module: all of it is film
+    EXPECT_LT(std::abs(l.imbalance()), 1e-9);
+    const ParticleStore* p = sim->module("film")->particles();
+    ASSERT_GT(p->size(), 2000u);
+    double lo = 1e9, hi = -1e9;
+    for (size_t i = 0; i < p->size(); ++i) lo = std::min(lo, p->position()[3 * i]), hi = std::max(hi, p->position()[3 * i]);
+    EXPECT_LT(lo, -1.9);  // spread along the whole lip
+    EXPECT_GT(hi, 1.9);
+}
+
 }  // namespace
