@@ -24,13 +24,21 @@ set_target_properties(_fountain PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY_RELWITHDEBINFO ${FOUNTAIN_PY_PACKAGE_DIR})
 
 # Pure-Python part of the package, copied next to the extension at build time.
-set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py)
+set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py shot.py usd.py)
 set(FOUNTAIN_PY_COPIED)
 foreach(f IN LISTS FOUNTAIN_PY_SOURCES)
   add_custom_command(OUTPUT ${FOUNTAIN_PY_PACKAGE_DIR}/${f}
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/fountain/${f} ${FOUNTAIN_PY_PACKAGE_DIR}/${f}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fountain/${f})
   list(APPEND FOUNTAIN_PY_COPIED ${FOUNTAIN_PY_PACKAGE_DIR}/${f})
+endforeach()
+# fountain-usd and fountain-render next to fountain-engine in the build tree
+# (installed, pyproject.toml's [project.scripts] makes them).
+foreach(tool usd)
+  set(FOUNTAIN_PY_TOOL ${tool})
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/fountain_tool.sh.in
+    ${CMAKE_BINARY_DIR}/bin/fountain-${tool} @ONLY
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 endforeach()
 add_custom_target(fountain_python_files ALL DEPENDS ${FOUNTAIN_PY_COPIED})
 add_dependencies(_fountain fountain_python_files)
