@@ -7,6 +7,9 @@
 #                        the optional outputs and with only the portable
 #                        kernels, compared with the full build's outputs)
 #   bash build.sh build  install + build only
+#   bash build.sh render OUT [fountain-render options]
+#                        install + build + Blender, then finished frames of
+#                        the output folder OUT (docs/rendering.md)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 ROOT=$PWD
@@ -23,9 +26,13 @@ APT_PACKAGES=(
   libgmock-dev libbenchmark-dev python3 python3-venv python3-dev
 )
 
+# Only for finished frames (fountain-render) and its tests, never the core
+# build: Debian 12's Blender 3.4 (Cycles, OpenVDB) and numpy for its Python.
+RENDER_APT_PACKAGES=(blender python3-numpy)
+
 install_system_packages() {
   local missing=()
-  for p in "${APT_PACKAGES[@]}"; do
+  for p in "${@:-${APT_PACKAGES[@]}}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if ((${#missing[@]})); then
@@ -79,7 +86,12 @@ case "$MODE" in
     "$BUILD/bin/fountain-engine" --out "$out" "$@" "$scene"
     echo "== frames and stats written to $out/ (preview/frame_NNNN.png, stats.jsonl)"
     ;;
+  render)
+    install_system_packages "${RENDER_APT_PACKAGES[@]}"
+    "$BUILD/bin/fountain-render" "$@"
+    ;;
   test)
+    install_system_packages "${RENDER_APT_PACKAGES[@]}"
     export MESA_SHADER_CACHE_DISABLE=true
     ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS"
     echo "== pytest"

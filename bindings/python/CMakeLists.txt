@@ -24,7 +24,7 @@ set_target_properties(_fountain PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY_RELWITHDEBINFO ${FOUNTAIN_PY_PACKAGE_DIR})
 
 # Pure-Python part of the package, copied next to the extension at build time.
-set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py shot.py usd.py)
+set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py shot.py usd.py render.py render_blender.py)
 set(FOUNTAIN_PY_COPIED)
 foreach(f IN LISTS FOUNTAIN_PY_SOURCES)
   add_custom_command(OUTPUT ${FOUNTAIN_PY_PACKAGE_DIR}/${f}
@@ -34,7 +34,7 @@ foreach(f IN LISTS FOUNTAIN_PY_SOURCES)
 endforeach()
 # fountain-usd and fountain-render next to fountain-engine in the build tree
 # (installed, pyproject.toml's [project.scripts] makes them).
-foreach(tool usd)
+foreach(tool usd render)
   set(FOUNTAIN_PY_TOOL ${tool})
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/fountain_tool.sh.in
     ${CMAKE_BINARY_DIR}/bin/fountain-${tool} @ONLY
