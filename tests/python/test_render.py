@@ -18,7 +18,7 @@ from shot_fixture import make_output, read_png
 from fountain import render
 
 HAVE_BLENDER = bool(os.environ.get("FOUNTAIN_BLENDER") or shutil.which("blender"))
-needs_blender = pytest.mark.skipif(not HAVE_BLENDER, reason="Blender is not installed (bash build.sh render-setup)")
+needs_blender = pytest.mark.skipif(not HAVE_BLENDER, reason="Blender is not installed (bash build.sh render OUT installs it: Debian 12 blender + python3-numpy)")
 ARGS = ["--size", "192", "108", "--samples", "4"]
 
 

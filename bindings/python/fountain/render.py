@@ -10,7 +10,7 @@ assembled scene). This side checks the folder, runs
 this file, run by Blender's own Python) and moves the results into place:
 Blender writes into a hidden folder, so a failed render leaves OUT/render as
 it was. Blender is found as $FOUNTAIN_BLENDER or ``blender`` on PATH
-(``bash build.sh render-setup`` installs Debian's).
+(``bash build.sh render OUT`` installs Debian's).
 """
 
 import argparse
@@ -53,7 +53,7 @@ def find_blender():
     exe = os.environ.get("FOUNTAIN_BLENDER") or shutil.which("blender")
     if not exe:
         raise ShotError("Blender not found (set FOUNTAIN_BLENDER or put blender on PATH; "
-                        "`bash build.sh render-setup` installs Debian's Blender 3.4)")
+                        "`bash build.sh render OUT` installs Debian 12's blender and python3-numpy)")
     return exe
 
 

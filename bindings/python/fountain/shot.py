@@ -180,9 +180,11 @@ def read_ply_fields(path, *names):
 def columns(rec, *names):
     """Stack named fields of a PLY record array into an (n, k) float32 array."""
     import numpy as np
+    from numpy.lib import recfunctions
 
-    return np.stack([rec[n].astype(np.float32) for n in names], axis=1) if len(rec) else \
-        np.zeros((0, len(names)), np.float32)
+    if not len(rec):
+        return np.zeros((0, len(names)), np.float32)
+    return recfunctions.structured_to_unstructured(rec[list(names)], dtype=np.float32)
 
 
 # --- OBJ (geometry/NAME.obj: v, vt, f v/vt) --------------------------------
