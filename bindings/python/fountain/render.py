@@ -33,20 +33,8 @@ def needed_files(s, frames):
         raise ShotError(f"{s.manifest_path}: no \"camera\" (the render uses the preview camera)")
     if not s.geometry:
         raise ShotError(f"{s.manifest_path}: no \"geometry\" (run with output.geometry: true)")
-    paths = [s.geometry_path(g) for g in s.geometry]
-    for f in frames:
-        if s.has("film_mesh"):
-            paths += [s.path("film_mesh", f, m) for m in s.modules_of("surface")]
-        if s.has("pool_mesh"):
-            paths += [s.path("pool_mesh", f, m) for m in s.modules_of("wave")]
-        if s.has("spray_mesh"):
-            paths.append(s.path("spray_mesh", f))
-        elif s.has("spray_vdb"):
-            paths.append(s.path("spray_vdb", f))
-        if s.has("wetmap"):
-            paths += [s.path("wetmap", f, g["wetmap_module"])
-                      for g in s.geometry.values() if "wetmap_module" in g]
-    return paths
+    spray = "spray_mesh" if s.has("spray_mesh") else "spray_vdb"  # the mesh carries velocities
+    return s.needed(frames, {"film_mesh": "surface", "pool_mesh": "wave"}, [spray])
 
 
 def find_blender():

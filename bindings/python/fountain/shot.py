@@ -82,6 +82,21 @@ class Shot:
     def geometry_path(self, name):
         return os.path.join(self.out, self.geometry[name]["file"])
 
+    def needed(self, frames, per_module, per_frame):
+        """The geometry files, and for each frame: the file of each module of
+        the type ``per_module[key]``, the files of ``per_frame`` keys and the
+        wet maps, for the keys the manifest lists (outputs switched on)."""
+        paths = [self.geometry_path(g) for g in self.geometry]
+        wet_modules = [g["wetmap_module"] for g in self.geometry.values() if "wetmap_module" in g]
+        for f in frames:
+            for key, type_name in per_module.items():
+                if self.has(key):
+                    paths += [self.path(key, f, m) for m in self.modules_of(type_name)]
+            paths += [self.path(key, f) for key in per_frame if self.has(key)]
+            if self.has("wetmap"):
+                paths += [self.path("wetmap", f, m) for m in wet_modules]
+        return paths
+
     def require(self, paths):
         """Raise a ShotError naming the first of ``paths`` that does not exist."""
         for p in paths:

@@ -62,19 +62,7 @@ def _pxr():
 def needed_files(s):
     """Every file the stage reads or refers to, so a missing one stops the
     command before anything is written."""
-    paths = [s.geometry_path(g) for g in s.geometry]
-    for f in s.frames:
-        for key, mods in (("film_mesh", s.modules_of("surface")),
-                          ("particles", s.modules_of("spray")),
-                          ("pool_mesh", s.modules_of("wave"))):
-            if s.has(key):
-                paths += [s.path(key, f, m) for m in mods]
-        if s.has("spray_vdb"):
-            paths.append(s.path("spray_vdb", f))
-        if s.has("wetmap"):
-            paths += [s.path("wetmap", f, g["wetmap_module"])
-                      for g in s.geometry.values() if "wetmap_module" in g]
-    return paths
+    return s.needed(s.frames, {"film_mesh": "surface", "particles": "spray", "pool_mesh": "wave"}, ["spray_vdb"])
 
 
 def _vec3f(pxr, a):
