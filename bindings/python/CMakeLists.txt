@@ -24,7 +24,7 @@ set_target_properties(_fountain PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY_RELWITHDEBINFO ${FOUNTAIN_PY_PACKAGE_DIR})
 
 # Pure-Python part of the package, copied next to the extension at build time.
-set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py shot.py usd.py render.py render_blender.py)
+set(FOUNTAIN_PY_SOURCES __init__.py _hooks.py shot.py look.py usd.py render.py render_blender.py)
 set(FOUNTAIN_PY_COPIED)
 foreach(f IN LISTS FOUNTAIN_PY_SOURCES)
   add_custom_command(OUTPUT ${FOUNTAIN_PY_PACKAGE_DIR}/${f}

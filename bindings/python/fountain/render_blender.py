@@ -20,19 +20,25 @@ import numpy as np
 from mathutils import Matrix, Vector
 
 _here = os.path.dirname(os.path.abspath(__file__))
-_spec = importlib.util.spec_from_file_location("fountain_shot", os.path.join(_here, "shot.py"))
-shot = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(shot)
 
-# The look of the stone and the water (docs/rendering.md).
-STONE_DRY = (0.55, 0.52, 0.47, 1.0)
-WET_DARKENING = 0.45  # the preview's factor for a fully wet texel
-ROUGHNESS_DRY = 0.8
-ROUGHNESS_WET = 0.25
-WATER_IOR = 1.333
-WATER_ROUGHNESS = 0.02
+
+def _load(name):
+    """A module of the fountain package by path (Blender's Python has no
+    fountain package and needs none of its extension)."""
+    spec = importlib.util.spec_from_file_location(f"fountain_{name}", os.path.join(_here, f"{name}.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+shot = _load("shot")
+look = _load("look")
+STONE_DRY = look.STONE_DRY + (1.0,)
 SUN_ELEVATION = math.radians(50)
 SUN_ROTATION = math.radians(200)
+SUN_STRENGTH = 3.0  # W/m²
+SKY_STRENGTH = 0.08  # the Nishita sky is physically bright: this keeps light stone below white
+GROUND_HALF_SIZE = 50.0  # m
 
 
 def make_mesh(name, points, counts, indices, uvs=None, uv_index=None, velocity=None, smooth=False):
@@ -86,8 +92,8 @@ def water_material():
     bsdf = mat.node_tree.nodes["Principled BSDF"]
     bsdf.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
     bsdf.inputs["Transmission"].default_value = 1.0
-    bsdf.inputs["IOR"].default_value = WATER_IOR
-    bsdf.inputs["Roughness"].default_value = WATER_ROUGHNESS
+    bsdf.inputs["IOR"].default_value = look.WATER_IOR
+    bsdf.inputs["Roughness"].default_value = look.WATER_ROUGHNESS
     return mat
 
 
@@ -98,7 +104,7 @@ def stone_material(name, wet_image=None, last_frame=0):
     bsdf = nodes["Principled BSDF"]
     if wet_image is None:
         bsdf.inputs["Base Color"].default_value = STONE_DRY
-        bsdf.inputs["Roughness"].default_value = ROUGHNESS_DRY
+        bsdf.inputs["Roughness"].default_value = look.ROUGHNESS_DRY
         return mat
     tex = nodes.new("ShaderNodeTexImage")
     tex.image = wet_image
@@ -112,15 +118,27 @@ def stone_material(name, wet_image=None, last_frame=0):
     tex.image_user.use_auto_refresh = True
     mix = nodes.new("ShaderNodeMixRGB")
     mix.inputs["Color1"].default_value = STONE_DRY
-    mix.inputs["Color2"].default_value = tuple(c * WET_DARKENING for c in STONE_DRY[:3]) + (1.0,)
+    mix.inputs["Color2"].default_value = tuple(c * look.WET_DARKENING for c in STONE_DRY[:3]) + (1.0,)
     links.new(tex.outputs["Color"], mix.inputs["Fac"])
     links.new(mix.outputs["Color"], bsdf.inputs["Base Color"])
     rough = nodes.new("ShaderNodeMapRange")
-    rough.inputs["To Min"].default_value = ROUGHNESS_DRY
-    rough.inputs["To Max"].default_value = ROUGHNESS_WET
+    rough.inputs["To Min"].default_value = look.ROUGHNESS_DRY
+    rough.inputs["To Max"].default_value = look.ROUGHNESS_WET
     links.new(tex.outputs["Color"], rough.inputs["Value"])
     links.new(rough.outputs["Result"], bsdf.inputs["Roughness"])
     return mat
+
+
+def add_ground(collection, z, half=GROUND_HALF_SIZE):
+    """A ground plane under the scene, so the basin stands on something."""
+    points = np.array([(-half, -half, z), (half, -half, z), (half, half, z), (-half, half, z)], np.float32)
+    me = make_mesh("ground", points, np.array([4], np.int32), np.arange(4, dtype=np.int32))
+    mat = bpy.data.materials.new("ground")
+    mat.use_nodes = True
+    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = look.GROUND + (1.0,)
+    mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.9
+    me.materials.append(mat)
+    link(bpy.data.objects.new("ground", me), collection)
 
 
 def add_camera(scene, cam):
@@ -148,10 +166,10 @@ def add_sky_and_sun(scene):
     sky.sun_disc = False  # the sun lamp below lights the scene
     sky.sun_elevation, sky.sun_rotation = SUN_ELEVATION, SUN_ROTATION
     world.node_tree.links.new(sky.outputs["Color"], nodes["Background"].inputs["Color"])
-    nodes["Background"].inputs["Strength"].default_value = 0.3
+    nodes["Background"].inputs["Strength"].default_value = SKY_STRENGTH
     scene.world = world
     sun = bpy.data.lights.new("sun", "SUN")
-    sun.energy = 4.0
+    sun.energy = SUN_STRENGTH
     sun.angle = math.radians(1.0)
     obj = bpy.data.objects.new("sun", sun)
     # the lamp shines along its -z: point it from the sky's sun direction
@@ -189,8 +207,10 @@ def build(job):
 
     geometry = bpy.data.collections.new("Geometry")
     scene.collection.children.link(geometry)
+    lowest = math.inf
     for name, geo in s.geometry.items():
         points, counts, vidx, uvs, tidx = shot.read_obj(s.geometry_path(name))
+        lowest = min(lowest, float(points[:, 2].min())) if len(points) else lowest
         obj = link(bpy.data.objects.new(name, make_mesh(name, points, counts, vidx, uvs, tidx)), geometry)
         module = geo.get("wetmap_module")
         image = None
@@ -199,6 +219,7 @@ def build(job):
             image.source = "SEQUENCE"
             image.colorspace_settings.name = "Non-Color"
         obj.data.materials.append(stone_material(name, image, last))
+    add_ground(geometry, lowest if lowest < math.inf else 0.0)
 
     def sequence(group, key, modules, velocity=True):
         coll = bpy.data.collections.new(group)

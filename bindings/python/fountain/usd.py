@@ -28,19 +28,12 @@ import shutil
 import sys
 
 from . import shot as _shot
+from .look import ROUGHNESS_DRY, ROUGHNESS_WET, STONE_DRY, WATER_IOR, WATER_ROUGHNESS, WET_DARKENING
 from .shot import Shot, ShotError
 
 # Crate files readable by the USD libraries of older tools (Blender 3.x
 # ships USD 22.x): write the oldest crate version our data needs.
 os.environ.setdefault("USD_WRITE_NEW_USDC_FILES_AS_VERSION", "0.8.0")
-
-# Look of the wet-map stone: the preview draws a fully wet texel at 0.45 of
-# the dry colour; a wet surface is glossier.
-STONE_DRY = (0.55, 0.52, 0.47)
-WET_DARKENING = 0.45
-ROUGHNESS_DRY = 0.8
-ROUGHNESS_WET = 0.25
-WATER_IOR = 1.333
 
 ROOT = "/Fountain"
 FILM_FIELDS = ("x", "y", "z", "thickness", "vx", "vy", "vz")
@@ -164,7 +157,7 @@ def _water_material(stage):
     mat = UsdShade.Material.Define(stage, f"{ROOT}/Materials/water")
     shader, _ = _surface_shader(mat)
     shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(Gf.Vec3f(0.9, 0.95, 1.0))
-    shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(0.05)
+    shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(WATER_ROUGHNESS)
     shader.CreateInput("ior", Sdf.ValueTypeNames.Float).Set(WATER_IOR)
     shader.CreateInput("opacity", Sdf.ValueTypeNames.Float).Set(0.2)
     return mat
