@@ -131,6 +131,14 @@ def test_bad_options(tmp_path, capsys):
     assert not (tmp_path / "render").exists()
 
 
+def test_failed_blender_leaves_nothing(tmp_path, monkeypatch, capsys):
+    make_output(tmp_path, frames=(0,))
+    monkeypatch.setenv("FOUNTAIN_BLENDER", "false")  # a "Blender" that fails at once
+    assert render.main([str(tmp_path)] + ARGS) == 1
+    assert "Blender failed (exit 1)" in capsys.readouterr().err
+    assert not (tmp_path / "render").exists()
+
+
 # --- Blender -----------------------------------------------------------------
 
 @needs_blender

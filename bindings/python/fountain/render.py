@@ -58,6 +58,7 @@ def render(out, frames=None, size=None, samples=DEFAULT_SAMPLES, blend_only=Fals
     s.require(needed_files(s, chosen))
     exe = find_blender()
     final = os.path.join(s.out, "render")
+    created = not os.path.isdir(final)
     os.makedirs(final, exist_ok=True)
     tmp = os.path.join(final, f".tmp-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
@@ -81,6 +82,8 @@ def render(out, frames=None, size=None, samples=DEFAULT_SAMPLES, blend_only=Fals
             os.replace(os.path.join(tmp, n), os.path.join(final, n))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        if created and not os.listdir(final):
+            os.rmdir(final)  # a failed first render leaves no empty folder
     return [os.path.join(final, n) for n in names]
 
 
