@@ -215,3 +215,13 @@ def test_build_tree_executable(tmp_path):
     (tmp_path / "fountain.json").unlink()
     r = subprocess.run([tool, str(tmp_path)], capture_output=True, text=True)
     assert r.returncode == 2 and "fountain.json: missing file" in r.stderr
+
+
+def test_usd_validators_find_nothing(stage):
+    validation = pytest.importorskip("pxr.UsdValidation", reason="this usd-core has no UsdValidation")
+    import pxr.UsdShade  # noqa: F401  (their validators register on import)
+    import pxr.UsdGeom  # noqa: F401
+
+    validators = validation.ValidationRegistry().GetOrLoadAllValidators()
+    errors = validation.ValidationContext(validators).Validate(stage)
+    assert [f"{e.GetName()}: {e.GetMessage()}" for e in errors] == []

@@ -179,7 +179,7 @@ def _stone_material(stage, s, name, geo):
         return mat
     reader = UsdShade.Shader.Define(stage, mat.GetPath().AppendChild("st"))
     reader.CreateIdAttr("UsdPrimvarReader_float2")
-    reader.CreateInput("varname", Sdf.ValueTypeNames.Token).Set("st")
+    reader.CreateInput("varname", Sdf.ValueTypeNames.String).Set("st")
     st_out = reader.CreateOutput("result", Sdf.ValueTypeNames.Float2)
     dry = Gf.Vec4f(*STONE_DRY, 1.0)
     wet_delta = Gf.Vec4f(*[c * (WET_DARKENING - 1.0) for c in STONE_DRY], 0.0)
