@@ -1,6 +1,9 @@
 // Preview fps at 960x540 for a wedge-fountain-like frame with 100k particles,
-// and OpenVDB surfacing time for 100k spray particles.
+// OpenVDB surfacing time for 100k spray particles (isotropic and
+// anisotropic), and the film layer mesh on the wedge column.
 //   build-output/bin/bench_output --benchmark_min_time=2
+#include "geometry/mesh.hpp"
+#include "output/film_surface.hpp"
 #include "output/frame_writer.hpp"
 #include "output/png_io.hpp"
 #include "output/wetmap_atlas.hpp"
@@ -13,6 +16,8 @@
 #endif
 
 #include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
 
 #include <sys/resource.h>
 
@@ -107,6 +112,53 @@ void BM_WetmapAtlas100k(benchmark::State& state) {
 }
 BENCHMARK(BM_WetmapAtlas100k)->Unit(benchmark::kMillisecond);
 
+// The film layer of 10k film particles (1e-4 kg, the scenes' drops) on the
+// wedge fountain's column (3652 triangles, 8 texels): each particle's water
+// spread over the 3 x 3 texels around a random point of the surface (by
+// area), about the coverage the film leaves.
+void BM_FilmLayer10kOnColumn(benchmark::State& state) {
+    const geometry::Mesh column =
+        geometry::load_mesh("column", FOUNTAIN_SOURCE_DIR "/scenes/meshes/column.obj", geometry::Transform{});
+    const uint32_t res = 8, nt = column.triangle_count();
+    std::vector<double> area(nt), cumulative(nt);
+    double total = 0;
+    for (uint32_t t = 0; t < nt; ++t) {
+        const uint32_t* c = &column.triangles[3 * t];
+        const Eigen::Vector3d a(&column.vertices[3 * c[0]]), b(&column.vertices[3 * c[1]]), d(&column.vertices[3 * c[2]]);
+        area[t] = 0.5 * (b - a).cross(d - a).norm();
+        cumulative[t] = total += area[t];
+    }
+    std::vector<double> h(size_t(nt) * res * res, 0.0);
+    std::vector<float> v(h.size() * 3, 0.f);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int p = 0; p < 10000; ++p) {
+        const uint32_t t = uint32_t(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * total) - cumulative.begin());
+        const int a0 = int(u(rng) * res), b0 = int(u(rng) * (res - a0));
+        const double per_texel = 1e-7 / 9 / (2 * area[t] / (res * res));  // 1e-4 kg of water
+        for (int b = b0 - 1; b <= b0 + 1; ++b)
+            for (int a = a0 - 1; a <= a0 + 1; ++a)
+                if (a >= 0 && b >= 0 && a + b < int(res)) {
+                    const size_t i = (size_t(t) * res + b) * res + a;
+                    h[i] += per_texel;
+                    v[3 * i + 2] = -0.5f;
+                }
+    }
+    output::FilmView film;
+    film.module = "film";
+    film.mesh = &column;
+    film.field = {sizeof(ftn_film_field), "column", nt, res, h.data(), v.data(), 1000.0};
+    output::FilmSurfacer surfacer;
+    benchmark::DoNotOptimize(surfacer.build(film));  // the lattice is built once per mesh
+    size_t triangles = 0, wet = 0;
+    for (double x : h) wet += x > 0;
+    for (auto _ : state) triangles = surfacer.build(film).triangles.size() / 3;
+    state.counters["triangles"] = double(triangles);
+    state.counters["wet_texels"] = double(wet);
+    state.counters["texels"] = double(nt) * res * (res + 1) / 2;
+}
+BENCHMARK(BM_FilmLayer10kOnColumn)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 #if FOUNTAIN_OUTPUT_HAS_PREVIEW
 void BM_Preview960x540(benchmark::State& state) {
     const geometry::Mesh mesh = wedge(int(state.range(0)));
@@ -182,6 +234,39 @@ void BM_SpraySurface100k(benchmark::State& state) {
     if (mesh) state.counters["triangles"] = double(triangles);
 }
 BENCHMARK(BM_SpraySurface100k)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A curtain of 100k drops of 1e-4 kg (r = 2.9 mm), 1 m wide, falling 0.9 m
+// along a parabola, 5 mm thick: anisotropic kernels, voxel range(0) in
+// 0.1 mm (25: 2.5 mm, about a drop radius; 50: the default 5 mm).
+void BM_AnisotropicSpray100k(benchmark::State& state) {
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0, 1);
+    Particles p;
+    for (int i = 0; i < 100000; ++i) {
+        const double t = 0.43 * u(rng);
+        p.pos.insert(p.pos.end(), {-0.5 + u(rng), 0.3 + 1.2 * t + 0.005 * u(rng), 0.9 - 4.9 * t * t});
+        p.vel.insert(p.vel.end(), {0, 1.2, -9.81 * t});
+        p.mass.push_back(1e-4);
+        p.id.push_back(uint64_t(i));
+    }
+    const output::ParticleSet set = p.set("curtain", "spray");
+    SprayVdbSettings settings;
+    settings.enabled = true;
+    settings.anisotropic = true;
+    settings.voxel = 1e-4 * double(state.range(0));
+    size_t voxels = 0;
+    double factor = 0;
+    const double cpu0 = process_cpu_seconds();
+    for (auto _ : state) {
+        const auto surface = vdb::SpraySurface::build({&set}, settings, 0, 0.0);
+        voxels = surface.active_voxel_count();
+        factor = surface.volume_factor();
+    }
+    state.counters["cpu_ms"] = 1e3 * (process_cpu_seconds() - cpu0) / double(state.iterations());
+    state.counters["active_voxels"] = double(voxels);
+    state.counters["volume_factor"] = factor;
+}
+BENCHMARK(BM_AnisotropicSpray100k)->Arg(25)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SprayVdbWrite100k(benchmark::State& state) {
     const Particles spray = make_particles(100000, true, 3);

@@ -13,10 +13,29 @@ fountain_output_test(test_ply_writer fountain_output_io)
 fountain_output_test(test_pool_surface fountain_output_io)
 fountain_output_test(test_wetmap_atlas fountain_output_io)
 fountain_output_test(test_frame_writer fountain_output)
+fountain_output_test(test_camera fountain_output_io)
+fountain_output_test(test_film_surface fountain_output_io)
+fountain_output_test(test_manifest fountain_output_io)
 if(FOUNTAIN_WITH_PREVIEW)
-  fountain_output_test(test_camera fountain_preview)
   fountain_output_test(test_renderer fountain_preview)
 endif()
 if(FOUNTAIN_WITH_OPENVDB)
   fountain_output_test(test_spray_surface fountain_vdb)
+  fountain_output_test(test_spray_sheet fountain_vdb)
+  target_link_libraries(test_spray_sheet PRIVATE TBB::tbb)
+endif()
+
+# The output run end to end: the CLI with a test plugin that answers
+# fountain.film/1 (a synthetic thickness field).
+if(TARGET fountain-engine)
+  set(OUTPUT_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+  fountain_add_plugin(test_film plugins/test_film.cpp NO_INSTALL)
+  set_target_properties(test_film PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${OUTPUT_TEST_PLUGIN_DIR})
+  fountain_output_test(test_output_run fountain_output_io)
+  target_compile_definitions(test_output_run PRIVATE
+    FOUNTAIN_ENGINE="$<TARGET_FILE:fountain-engine>"
+    FOUNTAIN_TEST_PLUGINS="$<TARGET_FILE:test_film>,$<TARGET_FILE:test_ballistic>"
+    FOUNTAIN_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes")
+  target_link_libraries(test_output_run PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(test_output_run test_film test_ballistic fountain-engine)
 endif()

@@ -60,6 +60,19 @@ struct Scene {
     }
 };
 
+// The run the writers are told about, and the state it starts from.
+RunInfo run_info() {
+    RunInfo r;
+    r.last_frame = 5;
+    r.modules = {{"film", "surface", {"fountain.wetmap/1"}, "box", std::nullopt}};
+    return r;
+}
+const Snapshot& start() {
+    static const Scene scene;
+    static const Snapshot snapshot = scene.snapshot(0);
+    return snapshot;
+}
+
 OutputSettings nothing() {
     OutputSettings o;
     o.preview.enabled = false;
@@ -91,13 +104,13 @@ TEST(FrameWriter, FrameNamesHaveFourDigits) {
     EXPECT_THROW(frame_name("x_", -1), OutputError);
 }
 
-TEST(FrameWriter, EverythingOffWritesNothing) {
+TEST(FrameWriter, EverythingOffWritesOnlyTheManifest) {
     TempDir dir;
     Scene scene;
-    FrameWriter w(nothing(), dir.path() / "out");
+    FrameWriter w(nothing(), dir.path() / "out", run_info(), start());
     for (int f = 0; f < 3; ++f) w.write(scene.snapshot(f));
     w.finish();
-    EXPECT_TRUE(list_files(dir.path() / "out").empty());
+    EXPECT_EQ(list_files(dir.path() / "out"), std::vector<std::string>{"fountain.json"});
 }
 
 TEST(FrameWriter, OnlyWhatIsAskedEveryNthFrame) {
@@ -106,10 +119,10 @@ TEST(FrameWriter, OnlyWhatIsAskedEveryNthFrame) {
     OutputSettings o = nothing();
     o.particles = true;
     o.every = 2;
-    FrameWriter w(o, dir.path());
+    FrameWriter w(o, dir.path(), run_info(), start());
     for (int f = 0; f < 5; ++f) w.write(scene.snapshot(f));
     EXPECT_EQ(list_files(dir.path()),
-              (std::vector<std::string>{"particles/film_0000.ply", "particles/film_0002.ply", "particles/film_0004.ply",
+              (std::vector<std::string>{"fountain.json", "particles/film_0000.ply", "particles/film_0002.ply", "particles/film_0004.ply",
                                         "particles/jet_0000.ply", "particles/jet_0002.ply", "particles/jet_0004.ply"}));
     const auto ply = test::read_ply(dir.path() / "particles/jet_0002.ply");
     EXPECT_EQ(ply.find("vertex")->count, 2u);
@@ -122,11 +135,11 @@ TEST(FrameWriter, PoolAndWetmapFiles) {
     OutputSettings o = nothing();
     o.pool_mesh = true;
     o.wetmap = true;
-    FrameWriter w(o, dir.path());
+    FrameWriter w(o, dir.path(), run_info(), start());
     w.write(scene.snapshot(0));
     w.write(scene.snapshot(1));
     EXPECT_EQ(list_files(dir.path()),
-              (std::vector<std::string>{"pool/pool_0000.ply", "pool/pool_0001.ply", "wetmap/film_0000.png",
+              (std::vector<std::string>{"fountain.json", "pool/pool_0000.ply", "pool/pool_0001.ply", "wetmap/film_0000.png",
                                         "wetmap/film_0001.png", "wetmap/film_uv.obj"}));
     const auto pool = test::read_ply(dir.path() / "pool/pool_0001.ply");
     EXPECT_EQ(pool.find("vertex")->count, 16u);
@@ -145,24 +158,24 @@ TEST(FrameWriter, PreviewAndSprayWhenTheBuildHasThem) {
     o.spray_vdb.mesh = true;
     if (!build_has_preview() || !build_has_openvdb()) {
         try {
-            FrameWriter w(o, dir.path());
+            FrameWriter w(o, dir.path(), run_info(), start());
             FAIL() << "no error";
         } catch (const OutputError& e) {
             EXPECT_NE(std::string(e.what()).find("this build"), std::string::npos) << e.what();
         }
         return;
     }
-    FrameWriter w(o, dir.path());
+    FrameWriter w(o, dir.path(), run_info(), start());
     w.write(scene.snapshot(3));
     EXPECT_EQ(list_files(dir.path()),
-              (std::vector<std::string>{"preview/frame_0003.png", "spray/spray_0003.ply", "spray/spray_0003.vdb"}));
+              (std::vector<std::string>{"fountain.json", "preview/frame_0003.png", "spray/spray_0003.ply", "spray/spray_0003.vdb"}));
 }
 
 TEST(FrameWriter, UnwritableFolderIsAnError) {
     TempDir dir;
     { std::ofstream(dir.path() / "file") << "x"; }
     OutputSettings o = nothing();
-    EXPECT_THROW(FrameWriter(o, dir.path() / "file" / "out"), OutputError);
+    EXPECT_THROW(FrameWriter(o, dir.path() / "file" / "out", run_info(), start()), OutputError);
 }
 
 TEST(FrameWriter, InjectedWriteFailureIsAnErrorAndLeavesNoFile) {
@@ -170,27 +183,27 @@ TEST(FrameWriter, InjectedWriteFailureIsAnErrorAndLeavesNoFile) {
     Scene scene;
     OutputSettings o = nothing();
     o.pool_mesh = true;
-    FrameWriter w(o, dir.path());
+    FrameWriter w(o, dir.path(), run_info(), start());
     inject_write_failure_after(10);
     EXPECT_THROW(w.write(scene.snapshot(0)), OutputError);
     inject_write_failure_after(SIZE_MAX);
-    EXPECT_TRUE(list_files(dir.path()).empty());
+    EXPECT_EQ(list_files(dir.path()), std::vector<std::string>{"fountain.json"});
 }
 
 TEST(FrameWriter, BadSettingsAndNamesAreErrors) {
     TempDir dir;
     OutputSettings o = nothing();
     o.every = 0;
-    EXPECT_THROW(FrameWriter(o, dir.path()), OutputError);
+    EXPECT_THROW(FrameWriter(o, dir.path(), run_info(), start()), OutputError);
     if (build_has_preview()) {
         OutputSettings cam;
         cam.preview.has_camera = true;  // eye == target == origin
-        EXPECT_THROW(FrameWriter(cam, dir.path()), OutputError);
+        EXPECT_THROW(FrameWriter(cam, dir.path(), run_info(), start()), OutputError);
     }
     Scene scene;
     OutputSettings p = nothing();
     p.particles = true;
-    FrameWriter w(p, dir.path());
+    FrameWriter w(p, dir.path(), run_info(), start());
     Snapshot s = scene.snapshot(0);
     s.particles[0].module = "../escape";
     EXPECT_THROW(w.write(s), OutputError);
@@ -206,7 +219,7 @@ TEST(FrameWriter, VideoWithoutFfmpegIsOnlyAWarning) {
     o.preview.height = 24;
     o.preview.video = true;
     ScopedEnv path("PATH", (dir.path() / "empty").string());
-    FrameWriter w(o, dir.path() / "out");
+    FrameWriter w(o, dir.path() / "out", run_info(), start());
     w.write(scene.snapshot(0));
     EXPECT_NO_THROW(w.finish());
     EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "preview.mp4"));
@@ -231,7 +244,7 @@ TEST(FrameWriter, VideoIsEncodedByFfmpegOnPath) {
     o.preview.height = 24;
     o.preview.video = true;
     ScopedEnv path("PATH", bin.string() + ":/usr/bin:/bin");
-    FrameWriter w(o, dir.path() / "out");
+    FrameWriter w(o, dir.path() / "out", run_info(), start());
     for (int f = 0; f < 3; ++f) w.write(scene.snapshot(f));
     w.finish();
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "preview.mp4"));

@@ -82,7 +82,8 @@ TEST(WetmapAtlas, TexelsOutsideTheTriangleCopyAnInsideNeighbour) {
 TEST(WetmapAtlas, ObjHasWeldedVerticesAndPerCornerUvs) {
     TempDir dir;
     Scene s(3, 4);
-    write_wetmap_obj(dir.path() / "film_uv.obj", s.mesh, atlas_layout(3, 4));
+    const AtlasLayout layout = atlas_layout(3, 4);
+    write_mesh_obj(dir.path() / "film_uv.obj", s.mesh, &layout);
     std::ifstream in(dir.path() / "film_uv.obj");
     int v = 0, vt = 0, f = 0;
     std::string line, last_face;

@@ -145,7 +145,9 @@ int main(int argc, char** argv) {
             return kOutput;
         }
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
-        fountain::output::FrameWriter writer(fountain::effective_output(*sim), out);
+        const int run_end = frames >= 0 ? sim->frame() + frames : sim->frame_count();
+        fountain::output::FrameWriter writer(fountain::effective_output(*sim), out,
+                                             fountain::run_info_of(*sim, run_end), fountain::snapshot_of(*sim));
 #endif
         // A resumed run keeps the records of the frames before the restart
         // that the folder's stats.jsonl already has.

@@ -39,8 +39,48 @@ output::Snapshot snapshot_of(const Simulation& sim) {
                 if (w.mesh) snap.wetmaps.push_back(w);
             }
         }
+        if (auto* fm = static_cast<const ftn_film_api*>(m->capability(FTN_CAP_FILM))) {
+            output::FilmView v;
+            v.module = m->name();
+            v.field.struct_size = sizeof v.field;
+            if (fm->get && fm->get(m->instance(), &v.field) == FTN_OK) {
+                for (const auto& g : sim.geometry())
+                    if (v.field.geometry && g->name == v.field.geometry) v.mesh = g.get();
+                if (v.mesh) snap.films.push_back(v);
+            }
+        }
     }
     return snap;
+}
+
+output::RunInfo run_info_of(const Simulation& sim, int last_frame) {
+    output::RunInfo run;
+    run.frame_rate = sim.frame_rate();
+    run.dt = sim.dt();
+    run.first_frame = sim.frame();
+    run.last_frame = last_frame;
+    // The SDK's capabilities: tools learn what a module is from these.
+    static const char* const known[] = {FTN_CAP_WETMAP, FTN_CAP_FILM, FTN_CAP_HEIGHTFIELD};
+    for (Module* m : sim.modules()) {
+        output::ModuleInfo info{m->name(), m->type(), {}, {}, {}};
+        for (const char* id : known)
+            if (m->capability(id)) info.capabilities.push_back(id);
+        if (auto* wm = static_cast<const ftn_wetmap_api*>(m->capability(FTN_CAP_WETMAP))) {
+            ftn_wetmap map{};
+            map.struct_size = sizeof map;
+            if (wm->get && wm->get(m->instance(), &map) == FTN_OK && map.geometry) info.geometry = map.geometry;
+        }
+        if (auto* fm = static_cast<const ftn_film_api*>(m->capability(FTN_CAP_FILM))) {
+            ftn_film_field field{};
+            field.struct_size = sizeof field;
+            if (fm->get && fm->get(m->instance(), &field) == FTN_OK) {
+                if (field.geometry) info.geometry = field.geometry;
+                info.density = field.density;
+            }
+        }
+        run.modules.push_back(std::move(info));
+    }
+    return run;
 }
 
 OutputSupport build_output_support() {

@@ -2,11 +2,16 @@
 #pragma once
 
 #include "sim/simulation.hpp"
+#include "manifest.hpp"
 #include "snapshot.hpp"
 
 namespace fountain {
 
 output::Snapshot snapshot_of(const Simulation& sim);
+
+// The run's clock and modules (with the capabilities each answers) for
+// OUT/fountain.json; the run goes from the current frame to last_frame.
+output::RunInfo run_info_of(const Simulation& sim, int last_frame);
 
 // What this build's writers can do.
 struct OutputSupport {

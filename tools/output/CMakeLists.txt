@@ -8,11 +8,16 @@ add_library(fountain_output_io STATIC
   ply_writer.cpp
   pool_surface.cpp
   wetmap_atlas.cpp
+  film_surface.cpp
+  manifest.cpp
+  # The camera is plain geometry: the manifest needs it in builds without
+  # the OSMesa renderer too.
+  ${PROJECT_SOURCE_DIR}/tools/preview/camera.cpp
 )
 target_include_directories(fountain_output_io PUBLIC
   ${PROJECT_SOURCE_DIR}/tools        # "output/...", "preview/...", "vdb/..."
   ${PROJECT_SOURCE_DIR}/core/src)    # "geometry/mesh.hpp", "scene/output_settings.hpp"
-target_link_libraries(fountain_output_io PUBLIC fountain_sdk Eigen3::Eigen PRIVATE PNG::PNG)
+target_link_libraries(fountain_output_io PUBLIC fountain_sdk Eigen3::Eigen PRIVATE PNG::PNG nlohmann_json::nlohmann_json)
 set_target_properties(fountain_output_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(fountain_output STATIC frame_writer.cpp)

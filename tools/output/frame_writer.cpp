@@ -5,9 +5,9 @@
 #include "output/pool_surface.hpp"
 #include "output/safe_file.hpp"
 #include "output/wetmap_atlas.hpp"
+#include "preview/camera.hpp"
 
 #if FOUNTAIN_OUTPUT_HAS_PREVIEW
-#include "preview/camera.hpp"
 #include "preview/renderer.hpp"
 #endif
 #if FOUNTAIN_OUTPUT_HAS_OPENVDB
@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -90,7 +91,7 @@ struct FrameWriter::Preview {
 struct FrameWriter::Preview {};
 #endif
 
-FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir)
+FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir, const RunInfo& run, const Snapshot& start)
     : settings_(settings), out_(std::move(out_dir)) {
     if (settings_.every < 1)
         throw OutputError("output.every must be >= 1 (got " + std::to_string(settings_.every) + ")");
@@ -115,55 +116,110 @@ FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir)
                               std::to_string(settings_.spray_vdb.radius_scale) + ")");
 #endif
     }
+    if (!(settings_.film_mesh.min_thickness >= 0) || !std::isfinite(settings_.film_mesh.min_thickness))
+        throw OutputError("output.film_mesh.min_thickness must be >= 0");
+    // One camera for the whole run, so the preview and the final frames
+    // (which read it from the manifest) show the same view.
+    preview::validate_preview_settings(settings_.preview);
+    const preview::Camera cam = preview::make_camera(settings_.preview, start);
+    preview_camera_ = settings_.preview;
+    preview_camera_.has_camera = true;
+    for (int k = 0; k < 3; ++k) {
+        preview_camera_.eye[k] = cam.eye[k];
+        preview_camera_.target[k] = cam.target[k];
+        preview_camera_.up[k] = cam.up[k];
+    }
+    preview_camera_.fov = cam.fov_deg;
+
     ensure_directory(out_);
 #if FOUNTAIN_OUTPUT_HAS_PREVIEW
     if (settings_.preview.enabled)
         preview_ = std::make_unique<Preview>(settings_.preview.width, settings_.preview.height);
 #endif
+    manifest_.run = run;
+    manifest_.every = settings_.every;
+    if (run.first_frame > 0) manifest_.frames = manifest_frames_before(out_, run.first_frame + 1);
+    CameraInfo& c = manifest_.camera;
+    for (int k = 0; k < 3; ++k) c.eye[k] = cam.eye[k], c.target[k] = cam.target[k], c.up[k] = cam.up[k];
+    c.fov = cam.fov_deg;
+    c.width = settings_.preview.width;
+    c.height = settings_.preview.height;
+    manifest_.files = output_file_patterns(settings_);
+    if (settings_.film_mesh.enabled) manifest_.film_min_thickness = settings_.film_mesh.min_thickness;
+    if (settings_.geometry) write_geometry(start);
+    manifest_.write(out_);
 }
 
 FrameWriter::~FrameWriter() = default;
 
+struct FrameWriter::Water {
+    std::vector<std::pair<std::string, FilmLayer>> films;  // module, layer
+    std::vector<std::string> spray_modules;
+    std::vector<float> spray_points;
+    std::vector<uint32_t> spray_triangles;
+};
+
 void FrameWriter::write(const Snapshot& s) {
     if (s.frame < 0) throw OutputError("frame number " + std::to_string(s.frame) + " is negative");
     if (s.frame % settings_.every != 0) return;
-    if (settings_.preview.enabled) write_preview(s);
-    if (settings_.spray_vdb.enabled) write_spray(s);
+    Water water;
+    if (settings_.spray_vdb.enabled) write_spray(s, water);
+    if (settings_.film_mesh.enabled) write_films(s, water);
+    if (settings_.preview.enabled) write_preview(s, water);
     if (settings_.particles) write_particles(s);
     if (settings_.pool_mesh) write_pool(s);
     if (settings_.wetmap) write_wetmaps(s);
+    if (manifest_.frames.empty() || manifest_.frames.back() < s.frame) manifest_.frames.push_back(s.frame);
 }
 
-void FrameWriter::write_preview(const Snapshot& s) {
+void FrameWriter::write_preview(const Snapshot& s, const Water& water) {
 #if FOUNTAIN_OUTPUT_HAS_PREVIEW
     const fs::path dir = out_ / "preview";
     ensure_directory(dir);
-    write_png(dir / (frame_name("frame_", s.frame) + ".png"), preview_->renderer.render(s, settings_.preview));
+    // The same water as the files: the film layers and the spray surface.
+    std::vector<preview::WaterSurface> surfaces;
+    if (!settings_.preview.water_points) {
+        for (const auto& [module, layer] : water.films) surfaces.push_back({{module}, &layer.points, &layer.triangles});
+        if (!water.spray_modules.empty())
+            surfaces.push_back({water.spray_modules, &water.spray_points, &water.spray_triangles});
+    }
+    write_png(dir / (frame_name("frame_", s.frame) + ".png"), preview_->renderer.render(s, preview_camera_, surfaces));
     if (preview_frames_++ == 0) first_frame_ = s.frame, first_time_ = s.time;
     last_frame_ = s.frame;
     last_time_ = s.time;
 #else
     (void)s;
+    (void)water;
 #endif
 }
 
-void FrameWriter::write_spray(const Snapshot& s) {
+void FrameWriter::write_spray(const Snapshot& s, Water& water) {
 #if FOUNTAIN_OUTPUT_HAS_OPENVDB
     const fs::path dir = out_ / "spray";
     ensure_directory(dir);
     // Every "spray" set goes into one level set: one file per frame.
     std::vector<const ParticleSet*> sets;
+    std::vector<std::string> modules;
     for (const auto& p : s.particles)
-        if (p.type == "spray") sets.push_back(&p);
+        if (p.type == "spray") sets.push_back(&p), modules.push_back(p.module);
     const vdb::SpraySurface surface = vdb::SpraySurface::build(sets, settings_.spray_vdb, s.frame, s.time);
     const std::string base = frame_name("spray_", s.frame);
     write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp); });
-    if (settings_.spray_vdb.mesh) {
-        const vdb::TriangleMesh mesh = surface.mesh();
-        write_mesh_ply(dir / (base + ".ply"), mesh.points, mesh.triangles);
+    const bool preview = settings_.preview.enabled && !settings_.preview.water_points;
+    if (settings_.spray_vdb.mesh || preview) {
+        vdb::TriangleMesh mesh = surface.mesh();
+        if (settings_.spray_vdb.mesh)
+            write_mesh_ply(dir / (base + ".ply"), mesh.points, mesh.triangles, {},
+                           {{{"vx", "vy", "vz"}, &mesh.velocity}});
+        if (preview) {
+            water.spray_modules = std::move(modules);
+            water.spray_points = std::move(mesh.points);
+            water.spray_triangles = std::move(mesh.triangles);
+        }
     }
 #else
     (void)s;
+    (void)water;
 #endif
 }
 
@@ -191,14 +247,48 @@ void FrameWriter::write_wetmaps(const Snapshot& s) {
         const std::string& module = safe_module(w.module);
         write_png(dir / (frame_name(module + "_", s.frame) + ".png"), wetmap_atlas(w));
         if (!obj_written_.count(module)) {
-            write_wetmap_obj(dir / (module + "_uv.obj"), *w.mesh,
-                             atlas_layout(w.map.triangle_count, w.map.resolution));
+            const AtlasLayout layout = atlas_layout(w.map.triangle_count, w.map.resolution);
+            write_mesh_obj(dir / (module + "_uv.obj"), *w.mesh, &layout);
             obj_written_.insert(module);
         }
     }
 }
 
+void FrameWriter::write_films(const Snapshot& s, Water& water) {
+    const fs::path dir = out_ / "film";
+    ensure_directory(dir);
+    for (const auto& f : s.films) {
+        FilmLayer layer = film_surfacer_.build(f, settings_.film_mesh.min_thickness);
+        write_film_ply(dir / (frame_name(safe_module(f.module) + "_", s.frame) + ".ply"), f.module, layer);
+        water.films.emplace_back(f.module, std::move(layer));
+    }
+}
+
+void FrameWriter::write_geometry(const Snapshot& start) {
+    const fs::path dir = out_ / "geometry";
+    ensure_directory(dir);
+    for (const geometry::Mesh* m : start.meshes) {
+        if (!m) continue;
+        const std::string& name = safe_module(m->name);
+        ManifestGeometry g{name, "geometry/" + name + ".obj", ""};
+        std::optional<AtlasLayout> atlas;
+        for (const auto& w : start.wetmaps)
+            if (w.mesh == m) {
+                check_wetmap(w);
+                atlas = atlas_layout(w.map.triangle_count, w.map.resolution);
+                g.wetmap_module = w.module;
+            }
+        write_mesh_obj(out_ / g.file, *m, atlas ? &*atlas : nullptr);
+        manifest_.geometry.push_back(g);
+    }
+}
+
 void FrameWriter::finish() {
+    manifest_.write(out_);
+    encode_video();
+}
+
+void FrameWriter::encode_video() {
     if (!settings_.preview.enabled || !settings_.preview.video) return;
     if (preview_frames_ == 0) {
         spdlog::warn("output.preview.video: no preview frames were written, so no {}",

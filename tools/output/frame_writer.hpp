@@ -7,11 +7,16 @@
 //   pool/MODULE_NNNN.ply          output.pool_mesh, one per heightfield
 //   wetmap/MODULE_NNNN.png        output.wetmap, one atlas per wet map
 //   wetmap/MODULE_uv.obj          ... its mesh with atlas UVs, once
+//   film/MODULE_NNNN.ply          output.film_mesh, one per film module
+//   geometry/NAME.obj             output.geometry, every scene mesh, once
+//   fountain.json                 the manifest: at the start and in finish()
 //   preview.mp4                   finish(), with preview.video and ffmpeg
 // Frames are written when frame % every == 0; NNNN is the frame number
 // padded to four digits. Every failure is an OutputError naming the file.
 #pragma once
 
+#include "output/film_surface.hpp"
+#include "output/manifest.hpp"
 #include "output/output_error.hpp"
 #include "output/snapshot.hpp"
 #include "scene/output_settings.hpp"
@@ -34,30 +39,43 @@ class FrameWriter {
 public:
     // Checks the settings up front (every >= 1, a usable camera, outputs this
     // build has) and creates the output folder; OutputError otherwise.
-    FrameWriter(const OutputSettings& settings, std::filesystem::path out_dir);
+    // `start` is the state the run starts from: the automatic preview camera
+    // frames it (and keeps that view for the whole run), output.geometry
+    // writes its meshes, and OUT/fountain.json is written with no frames.
+    FrameWriter(const OutputSettings& settings, std::filesystem::path out_dir, const RunInfo& run,
+                const Snapshot& start);
     ~FrameWriter();
     FrameWriter(const FrameWriter&) = delete;
     FrameWriter& operator=(const FrameWriter&) = delete;
 
     // Writes this frame's outputs if frame % every == 0.
     void write(const Snapshot& snapshot);
-    // Encodes OUT/preview.mp4 when preview.video is set and ffmpeg is on
-    // PATH; without ffmpeg a warning, never an error.
+    // Rewrites OUT/fountain.json with the frames written; encodes
+    // OUT/preview.mp4 when preview.video is set and ffmpeg is on PATH
+    // (without ffmpeg a warning, never an error).
     void finish();
+    const Manifest& manifest() const { return manifest_; }
 
     const std::filesystem::path& out_dir() const { return out_; }
 
 private:
-    void write_preview(const Snapshot& s);
-    void write_spray(const Snapshot& s);
+    struct Water;  // the frame's film layers and spray mesh, written and previewed
+    void write_preview(const Snapshot& s, const Water& water);
+    void write_spray(const Snapshot& s, Water& water);
     void write_particles(const Snapshot& s);
     void write_pool(const Snapshot& s);
     void write_wetmaps(const Snapshot& s);
+    void write_films(const Snapshot& s, Water& water);
+    void write_geometry(const Snapshot& start);
+    void encode_video();
 
     OutputSettings settings_;
     std::filesystem::path out_;
     struct Preview;  // the renderer, when this build has it
     std::unique_ptr<Preview> preview_;
+    Manifest manifest_;
+    PreviewSettings preview_camera_;  // settings.preview with the resolved camera
+    FilmSurfacer film_surfacer_;
     std::set<std::string> obj_written_;  // wet-map modules whose MODULE_uv.obj exists
     int preview_frames_ = 0;
     int first_frame_ = -1, last_frame_ = -1;

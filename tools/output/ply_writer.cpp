@@ -69,24 +69,37 @@ void write_particles_ply(const std::filesystem::path& path, const ParticleSet& s
 }
 
 void write_mesh_ply(const std::filesystem::path& path, const std::vector<float>& points,
-                    const std::vector<uint32_t>& triangles, const std::vector<float>& normals) {
+                    const std::vector<uint32_t>& triangles, const std::vector<float>& normals,
+                    const std::vector<VertexAttribute>& extra, const std::vector<std::string>& comments) {
     const size_t nv = points.size() / 3, nt = triangles.size() / 3;
     if (points.size() % 3 || triangles.size() % 3 || (!normals.empty() && normals.size() != points.size()))
         throw OutputError(path.string() + ": mesh arrays have inconsistent sizes");
+    std::string extra_header;
+    for (const VertexAttribute& a : extra) {
+        if (!a.values || a.names.empty() || a.values->size() != nv * a.names.size())
+            throw OutputError(path.string() + ": vertex attribute arrays have inconsistent sizes");
+        for (const std::string& n : a.names) extra_header += "property float " + n + "\n";
+    }
+    std::string comment_lines;
+    for (const std::string& c : comments) comment_lines += "comment " + c + "\n";
     for (uint32_t v : triangles)
         if (v >= nv) throw OutputError(path.string() + ": triangle refers to vertex " + std::to_string(v) +
                                        " of " + std::to_string(nv));
     const bool with_normals = !normals.empty();
     SafeFile file(path);
-    file.write("ply\nformat binary_little_endian 1.0\ncomment Fountain mesh, metres\nelement vertex " +
-               std::to_string(nv) + "\nproperty float x\nproperty float y\nproperty float z\n" +
-               (with_normals ? "property float nx\nproperty float ny\nproperty float nz\n" : "") +
+    file.write("ply\nformat binary_little_endian 1.0\ncomment Fountain mesh, metres\n" + comment_lines +
+               "element vertex " + std::to_string(nv) + "\nproperty float x\nproperty float y\nproperty float z\n" +
+               (with_normals ? "property float nx\nproperty float ny\nproperty float nz\n" : "") + extra_header +
                "element face " + std::to_string(nt) + "\nproperty list uchar uint vertex_indices\nend_header\n");
     Packer out(file);
     for (size_t i = 0; i < nv; ++i) {
         for (int k = 0; k < 3; ++k) out.put(points[3 * i + k]);
         if (with_normals)
             for (int k = 0; k < 3; ++k) out.put(normals[3 * i + k]);
+        for (const VertexAttribute& a : extra) {
+            const size_t n = a.names.size();
+            for (size_t k = 0; k < n; ++k) out.put((*a.values)[n * i + k]);
+        }
         out.maybe_flush();
     }
     for (size_t t = 0; t < nt; ++t) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace fountain::output {
@@ -14,9 +15,17 @@ namespace fountain::output {
 // 32 bits: PLY has no 64-bit integer type). No faces.
 void write_particles_ply(const std::filesystem::path& path, const ParticleSet& set);
 
+// Extra float properties of each vertex: names.size() values per vertex.
+struct VertexAttribute {
+    std::vector<std::string> names;  // {"vx", "vy", "vz"}
+    const std::vector<float>* values = nullptr;
+};
+
 // A triangle mesh: float x y z per vertex (plus float nx ny nz when `normals`
-// is not empty), faces as `list uchar uint vertex_indices`.
+// is not empty, then the `extra` attributes in order), faces as
+// `list uchar uint vertex_indices`. `comments` become header comment lines.
 void write_mesh_ply(const std::filesystem::path& path, const std::vector<float>& points,
-                    const std::vector<uint32_t>& triangles, const std::vector<float>& normals = {});
+                    const std::vector<uint32_t>& triangles, const std::vector<float>& normals = {},
+                    const std::vector<VertexAttribute>& extra = {}, const std::vector<std::string>& comments = {});
 
 }  // namespace fountain::output

@@ -5,6 +5,7 @@
 
 #include "geometry/mesh.hpp"
 
+#include <fountain/ext/film.h>
 #include <fountain/plugin.h>
 
 #include <cstddef>
@@ -36,6 +37,12 @@ struct WetmapView {
     ftn_wetmap map{};
 };
 
+struct FilmView {
+    std::string module;
+    const geometry::Mesh* mesh = nullptr;  // the geometry the film lies on
+    ftn_film_field field{};                // from the module's fountain.film/1
+};
+
 struct Snapshot {
     int frame = 0;
     double time = 0.0;
@@ -43,6 +50,7 @@ struct Snapshot {
     std::vector<ParticleSet> particles;
     std::vector<FieldView> fields;
     std::vector<WetmapView> wetmaps;
+    std::vector<FilmView> films;
 };
 
 }  // namespace fountain::output

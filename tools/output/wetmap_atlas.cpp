@@ -83,14 +83,19 @@ std::vector<float> atlas_uvs(const AtlasLayout& l, uint32_t triangles) {
     return uv;
 }
 
-void write_wetmap_obj(const std::filesystem::path& path, const geometry::Mesh& mesh, const AtlasLayout& l) {
+void write_mesh_obj(const std::filesystem::path& path, const geometry::Mesh& mesh, const AtlasLayout* atlas) {
     const uint32_t nt = mesh.triangle_count();
-    const std::vector<float> uv = atlas_uvs(l, nt);
+    const std::vector<float> uv = atlas ? atlas_uvs(*atlas, nt) : std::vector<float>();
     SafeFile file(path);
-    std::string out = "# Fountain wet-map mesh '" + mesh.name + "': UVs into the MODULE_NNNN.png atlas\n";
-    out += "# " + std::to_string(l.cols) + " x " + std::to_string(l.rows) + " tiles of " +
-           std::to_string(l.resolution) + " texels, one per triangle\no " + (mesh.name.empty() ? "wetmap" : mesh.name) +
-           "\n";
+    std::string out;
+    if (atlas) {
+        out = "# Fountain wet-map mesh '" + mesh.name + "': UVs into the MODULE_NNNN.png atlas\n";
+        out += "# " + std::to_string(atlas->cols) + " x " + std::to_string(atlas->rows) + " tiles of " +
+               std::to_string(atlas->resolution) + " texels, one per triangle\n";
+    } else {
+        out = "# Fountain scene mesh '" + mesh.name + "', world space, metres, z up\n";
+    }
+    out += "o " + (mesh.name.empty() ? std::string(atlas ? "wetmap" : "mesh") : mesh.name) + "\n";
     char line[160];
     auto flush_if_big = [&] {
         if (out.size() > (1 << 20)) {
@@ -112,8 +117,11 @@ void write_wetmap_obj(const std::filesystem::path& path, const geometry::Mesh& m
     for (uint32_t t = 0; t < nt; ++t) {
         const uint32_t* tri = &mesh.triangles[size_t(t) * 3];
         const size_t vt = size_t(t) * 3 + 1;  // OBJ indices are 1-based
-        std::snprintf(line, sizeof line, "f %u/%zu %u/%zu %u/%zu\n", tri[0] + 1, vt, tri[1] + 1, vt + 1, tri[2] + 1,
-                      vt + 2);
+        if (atlas)
+            std::snprintf(line, sizeof line, "f %u/%zu %u/%zu %u/%zu\n", tri[0] + 1, vt, tri[1] + 1, vt + 1,
+                          tri[2] + 1, vt + 2);
+        else
+            std::snprintf(line, sizeof line, "f %u %u %u\n", tri[0] + 1, tri[1] + 1, tri[2] + 1);
         out += line;
         flush_if_big();
     }

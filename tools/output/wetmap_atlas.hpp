@@ -39,8 +39,9 @@ Image wetmap_atlas(const WetmapView& view);
 // Per-corner atlas UVs, 6 floats per triangle (u0 v0 u1 v1 u2 v2).
 std::vector<float> atlas_uvs(const AtlasLayout& layout, uint32_t triangles);
 
-// The mesh as OBJ: welded `v` positions, one `vt` per triangle corner and
-// faces `f v/vt`, so each triangle has its own atlas tile.
-void write_wetmap_obj(const std::filesystem::path& path, const geometry::Mesh& mesh, const AtlasLayout& layout);
+// The mesh as OBJ: welded `v` positions (world space) and faces. With an
+// atlas, one `vt` per triangle corner and faces `f v/vt`, so each triangle
+// has its own atlas tile; without, faces `f v`.
+void write_mesh_obj(const std::filesystem::path& path, const geometry::Mesh& mesh, const AtlasLayout* atlas);
 
 }  // namespace fountain::output

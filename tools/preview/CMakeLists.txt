@@ -4,7 +4,6 @@ if(NOT FOUNTAIN_WITH_PREVIEW)
 endif()
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(fountain_preview STATIC
-  camera.cpp
   offscreen_context.cpp
   gl_api.cpp
   renderer.cpp

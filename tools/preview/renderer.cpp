@@ -307,10 +307,36 @@ struct Renderer::Impl {
     void draw_water(const output::FieldView& f, const float* mvp, const Eigen::Vector3f& light,
                     const Eigen::Vector3d& eye) {
         const output::PoolSurface pool = output::build_pool_surface(f.grid, f.module);
-        if (pool.triangles.empty()) return;
-        std::vector<float> data(pool.points.size() * 2);
-        for (size_t v = 0; v < pool.points.size() / 3; ++v)
-            for (int c = 0; c < 3; ++c) data[6 * v + c] = pool.points[3 * v + c], data[6 * v + 3 + c] = pool.normals[3 * v + c];
+        draw_water(pool.points, pool.normals, pool.triangles, mvp, light, eye);
+    }
+
+    // A closed water mesh without normals: area-weighted vertex normals.
+    void draw_water(const WaterSurface& w, const float* mvp, const Eigen::Vector3f& light, const Eigen::Vector3d& eye) {
+        if (!w.points || !w.triangles) return;
+        const std::vector<float>& p = *w.points;
+        std::vector<float> normals(p.size(), 0.f);
+        for (size_t t = 0; t + 2 < w.triangles->size(); t += 3) {
+            const uint32_t* c = &(*w.triangles)[t];
+            if (std::max({c[0], c[1], c[2]}) >= p.size() / 3)
+                throw OutputError("preview: water surface refers to a missing vertex");
+            const Eigen::Vector3f a(&p[3 * c[0]]), b(&p[3 * c[1]]), d(&p[3 * c[2]]);
+            const Eigen::Vector3f n = (b - a).cross(d - a);
+            for (int k = 0; k < 3; ++k) Eigen::Map<Eigen::Vector3f>(&normals[3 * c[k]]) += n;
+        }
+        for (size_t v = 0; v < normals.size(); v += 3) {
+            Eigen::Map<Eigen::Vector3f> n(&normals[v]);
+            if (n.norm() > 0) n.normalize();
+        }
+        draw_water(p, normals, *w.triangles, mvp, light, eye);
+    }
+
+    void draw_water(const std::vector<float>& points, const std::vector<float>& normals,
+                    const std::vector<uint32_t>& triangles, const float* mvp, const Eigen::Vector3f& light,
+                    const Eigen::Vector3d& eye) {
+        if (triangles.empty()) return;
+        std::vector<float> data(points.size() * 2);
+        for (size_t v = 0; v < points.size() / 3; ++v)
+            for (int c = 0; c < 3; ++c) data[6 * v + c] = points[3 * v + c], data[6 * v + 3 + c] = normals[3 * v + c];
         gl.UseProgram(water_prog);
         gl.UniformMatrix4fv(gl.GetUniformLocation(water_prog, "u_mvp"), 1, GL_FALSE, mvp);
         gl.Uniform3f(gl.GetUniformLocation(water_prog, "u_light"), light.x(), light.y(), light.z());
@@ -321,11 +347,11 @@ struct Renderer::Impl {
         attrib(0, 3, 6, 0);
         attrib(1, 3, 6, 3);
         gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, water_ibo);
-        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(pool.triangles.size() * sizeof(uint32_t)),
-                      pool.triangles.data(), GL_STREAM_DRAW);
+        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(triangles.size() * sizeof(uint32_t)), triangles.data(),
+                      GL_STREAM_DRAW);
         gl.Enable(GL_BLEND);
         gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-        gl.DrawElements(GL_TRIANGLES, GLsizei(pool.triangles.size()), GL_UNSIGNED_INT, nullptr);
+        gl.DrawElements(GL_TRIANGLES, GLsizei(triangles.size()), GL_UNSIGNED_INT, nullptr);
         gl.Disable(GL_BLEND);
     }
 };
@@ -340,7 +366,8 @@ Renderer::~Renderer() = default;
 int Renderer::width() const { return impl_->context.width(); }
 int Renderer::height() const { return impl_->context.height(); }
 
-output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings& settings) {
+output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings& settings,
+                               const std::vector<WaterSurface>& water) {
     PreviewSettings sized = settings;
     sized.width = width();
     sized.height = height();
@@ -380,10 +407,18 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
             drawn.push_back(w.mesh);
         }
     r.check("drawing meshes");
-    for (const auto& p : s.particles) r.draw_points(p, mvp.data(), cam.focal_pixels());
+    auto shown_as_water = [&](const std::string& module) {
+        for (const WaterSurface& w : water)
+            if (std::find(w.modules.begin(), w.modules.end(), module) != w.modules.end()) return true;
+        return false;
+    };
+    for (const auto& p : s.particles)
+        if (!shown_as_water(p.module)) r.draw_points(p, mvp.data(), cam.focal_pixels());
     r.check("drawing particles");
     for (const auto& f : s.fields) r.draw_water(f, mvp.data(), light, cam.eye);
     r.check("drawing pools");
+    for (const WaterSurface& w : water) r.draw_water(w, mvp.data(), light, cam.eye);
+    r.check("drawing water surfaces");
     gl.Finish();
 
     // OSMesa's buffer is bottom-up; images are top-down.

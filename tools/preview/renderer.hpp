@@ -1,6 +1,8 @@
 // Offscreen preview of one frame: scene meshes shaded (wet texels darker,
 // from the wet maps), film particles and spray as round points, pools as a
-// shaded translucent water surface from their heightfields.
+// shaded translucent water surface from their heightfields. Water surfaces
+// the writers built (film layers, the spray level set's mesh) are drawn as
+// water too, in place of the points of the modules they stand for.
 #pragma once
 
 #include "output/image.hpp"
@@ -10,6 +12,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace fountain::preview {
 
@@ -17,6 +21,13 @@ namespace fountain::preview {
 inline constexpr uint8_t kBackground[3] = {46, 51, 61};
 // A fully wet texel multiplies the stone colour by (1 - kWetDarkening).
 inline constexpr float kWetDarkening = 0.55f;
+
+// A triangle mesh of water and the particle modules it shows.
+struct WaterSurface {
+    std::vector<std::string> modules;  // their points are not drawn
+    const std::vector<float>* points = nullptr;      // 3 per vertex
+    const std::vector<uint32_t>* triangles = nullptr;
+};
 
 class Renderer {
 public:
@@ -31,7 +42,8 @@ public:
     // OutputError for an invalid camera, a bad wet map or a GL failure.
     // Mesh geometry is cached between frames by the Mesh's address and
     // arrays; wet maps, particles and pools are uploaded every frame.
-    output::Image render(const output::Snapshot& snapshot, const PreviewSettings& settings);
+    output::Image render(const output::Snapshot& snapshot, const PreviewSettings& settings,
+                         const std::vector<WaterSurface>& water = {});
 
     int width() const;
     int height() const;

@@ -2,12 +2,19 @@
 #include "vdb/spray_surface.hpp"
 
 #include "output/output_error.hpp"
+#include "vdb/drop_kernels.hpp"
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Composite.h>
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/LevelSetMeasure.h>
+#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
+
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <mutex>
@@ -36,11 +43,91 @@ struct SphereList {
     }
 };
 
+// The kernels' sum, negated (so "inside" is below -kIsoLevel, as a level
+// set's inside is negative), and the kernel-weighted sum of velocities, on
+// voxels of size `voxel`. Drops go in fixed chunks, each into grids of its
+// own, merged in chunk order: the same bits for any thread count.
+struct Splat {
+    openvdb::FloatGrid::Ptr negative_sum;
+    openvdb::Vec3SGrid::Ptr weighted_velocity;
+};
+
+Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
+    constexpr size_t kChunk = 4096;
+    const size_t chunks = (kernels.size() + kChunk - 1) / kChunk;
+    std::vector<Splat> parts(chunks);
+    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+        Splat part{openvdb::FloatGrid::create(0.f), openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f))};
+        auto sum = part.negative_sum->getAccessor();
+        auto vel = part.weighted_velocity->getAccessor();
+        for (size_t n = c * kChunk; n < std::min(kernels.size(), (c + 1) * kChunk); ++n) {
+            const DropKernel& k = kernels[n];
+            const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
+            const openvdb::Vec3s v(k.velocity.x(), k.velocity.y(), k.velocity.z());
+            for (int z = int(std::ceil(lo.z())); z <= int(std::floor(hi.z())); ++z)
+                for (int y = int(std::ceil(lo.y())); y <= int(std::floor(hi.y())); ++y)
+                    for (int x = int(std::ceil(lo.x())); x <= int(std::floor(hi.x())); ++x) {
+                        const Eigen::Vector3d q = k.G * (Eigen::Vector3d(x, y, z) * voxel - k.centre);
+                        const double q2 = q.squaredNorm();
+                        if (q2 >= 1) continue;
+                        const double t = 1 - q2;
+                        const float w = float(t * t * t);
+                        const openvdb::Coord ijk(x, y, z);
+                        sum.setValue(ijk, sum.getValue(ijk) - w);
+                        vel.setValue(ijk, vel.getValue(ijk) + w * v);
+                    }
+        }
+        parts[c] = part;
+    });
+    Splat all{openvdb::FloatGrid::create(0.f), openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f))};
+    for (Splat& p : parts) {
+        openvdb::tools::compSum(*all.negative_sum, *p.negative_sum);
+        openvdb::tools::compSum(*all.weighted_velocity, *p.weighted_velocity);
+    }
+    const auto xform = openvdb::math::Transform::createLinearTransform(voxel);
+    all.negative_sum->setTransform(xform);
+    all.weighted_velocity->setTransform(xform->copy());
+    return all;
+}
+
+// "v": the weighted velocity sum divided by the weights, then carried two
+// voxels further out (each new voxel the mean of its active face
+// neighbours), so trilinear sampling anywhere on the surface, which lies
+// inside the kernels' reach, never blends in the zero background.
+openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s) {
+    openvdb::Vec3SGrid::Ptr v = s.weighted_velocity;
+    auto sum = s.negative_sum->getConstAccessor();
+    for (auto it = v->beginValueOn(); it; ++it) {
+        const float w = -sum.getValue(it.getCoord());
+        it.setValue(w > 0 ? it.getValue() / w : openvdb::Vec3s(0.f));
+    }
+    for (int pass = 0; pass < 2; ++pass) {
+        const openvdb::Vec3SGrid::Ptr before = v->deepCopy();
+        openvdb::tools::dilateActiveValues(v->tree(), 1, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
+        auto old = before->getConstAccessor();
+        for (auto it = v->beginValueOn(); it; ++it) {
+            const openvdb::Coord c = it.getCoord();
+            if (old.isValueOn(c)) continue;
+            openvdb::Vec3s mean(0.f);
+            int n = 0;
+            for (const openvdb::Coord& d : {openvdb::Coord(1, 0, 0), openvdb::Coord(-1, 0, 0), openvdb::Coord(0, 1, 0),
+                                            openvdb::Coord(0, -1, 0), openvdb::Coord(0, 0, 1), openvdb::Coord(0, 0, -1)})
+                if (old.isValueOn(c + d)) mean += old.getValue(c + d), ++n;
+            it.setValue(n > 0 ? mean / float(n) : openvdb::Vec3s(0.f));
+        }
+    }
+    v->setName("v");
+    v->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
+    return v;
+}
+
 }  // namespace
 
 struct SpraySurface::Impl {
     openvdb::FloatGrid::Ptr grid;
+    openvdb::Vec3SGrid::Ptr velocity;
     size_t particles = 0;
+    double volume_factor = 0;
 };
 
 SpraySurface::SpraySurface(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -59,6 +146,7 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
     const double voxel = settings.voxel;
     // A hair above the cut-off: ParticlesToLevelSet drops radii strictly below it.
     const double r_min = kMinRadiusVoxels * voxel * (1.0 + 1e-9);
+    if (settings.anisotropic) return build_anisotropic(sets, settings, frame, time);
 
     SphereList list;
     for (const output::ParticleSet* s : sets) {
@@ -95,15 +183,45 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
     impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
     impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
     impl->grid->insertMeta("time", openvdb::DoubleMetadata(time));
+    // The velocities through spheres of the radii rasterised above.
+    impl->velocity = velocity_grid(splat(isotropic_kernels(sets, settings.radius_scale, r_min), voxel));
+    return SpraySurface(std::move(impl));
+}
+
+SpraySurface SpraySurface::build_anisotropic(const std::vector<const output::ParticleSet*>& sets,
+                                             const SprayVdbSettings& settings, int frame, double time) {
+    const double voxel = settings.voxel;
+    const std::vector<DropKernel> kernels = anisotropic_kernels(sets, settings.radius_scale);
+    const Splat s = splat(kernels, voxel);
+    auto impl = std::make_unique<Impl>();
+    impl->particles = kernels.size();
+    if (s.negative_sum->activeVoxelCount() > 0) {
+        impl->grid = openvdb::tools::levelSetRebuild(*s.negative_sum, float(-kIsoLevel), float(kHalfWidthVoxels),
+                                                     float(kHalfWidthVoxels));
+    } else {
+        impl->grid = openvdb::createLevelSet<openvdb::FloatGrid>(voxel, kHalfWidthVoxels);
+    }
+    double water = 0;
+    for (const DropKernel& k : kernels) water += k.volume;
+    if (water > 0 && impl->grid->activeVoxelCount() > 0)
+        impl->volume_factor = openvdb::tools::levelSetVolume(*impl->grid) / water;
+    impl->velocity = velocity_grid(s);
+    impl->grid->setName("surface");
+    impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
+    impl->grid->insertMeta("time", openvdb::DoubleMetadata(time));
+    impl->grid->insertMeta("kernels", openvdb::StringMetadata("anisotropic"));
+    impl->grid->insertMeta("volume_factor", openvdb::DoubleMetadata(impl->volume_factor));
     return SpraySurface(std::move(impl));
 }
 
 size_t SpraySurface::active_voxel_count() const { return size_t(impl_->grid->activeVoxelCount()); }
 size_t SpraySurface::particle_count() const { return impl_->particles; }
+double SpraySurface::volume_factor() const { return impl_->volume_factor; }
 
 void SpraySurface::write(const std::filesystem::path& path) const {
     openvdb::io::File file(path.string());
-    openvdb::GridPtrVec grids{impl_->grid};
+    openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
     file.write(grids);
     file.close();
 }
@@ -123,6 +241,13 @@ TriangleMesh SpraySurface::mesh() const {
     for (const auto& t : tris) out.triangles.insert(out.triangles.end(), {t[0], t[2], t[1]});
     for (const auto& q : quads)
         out.triangles.insert(out.triangles.end(), {q[0], q[2], q[1], q[0], q[3], q[2]});
+    out.velocity.reserve(out.points.size());
+    auto acc = impl_->velocity->getConstAccessor();
+    for (const auto& p : points) {
+        const openvdb::Vec3s v =
+            openvdb::tools::BoxSampler::sample(acc, impl_->velocity->transform().worldToIndex(openvdb::Vec3d(p)));
+        out.velocity.insert(out.velocity.end(), {v.x(), v.y(), v.z()});
+    }
     return out;
 }
 
@@ -133,7 +258,10 @@ LevelSetFile read_level_set(const std::filesystem::path& path, const std::vector
         openvdb::io::File file(path.string());
         file.open();
         openvdb::GridBase::Ptr base = file.readGrid("surface");
+        openvdb::Vec3SGrid::Ptr v;
+        if (file.hasGrid("v")) v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("v"));
         file.close();
+        info.has_velocity = v != nullptr;
         auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
         if (!grid) throw OutputError("grid 'surface' is not a float grid");
         info.grid_name = grid->getName();
@@ -142,11 +270,17 @@ LevelSetFile read_level_set(const std::filesystem::path& path, const std::vector
         info.voxel_size = grid->voxelSize()[0];
         if (auto m = grid->getMetadata<openvdb::Int32Metadata>("frame")) info.frame = m->value();
         if (auto m = grid->getMetadata<openvdb::DoubleMetadata>("time")) info.time = m->value();
+        if (auto m = grid->getMetadata<openvdb::DoubleMetadata>("volume_factor")) info.volume_factor = m->value();
         auto acc = grid->getConstAccessor();
         for (size_t i = 0; i + 2 < query.size(); i += 3) {
             const openvdb::Vec3d ijk =
                 grid->transform().worldToIndex(openvdb::Vec3d(query[i], query[i + 1], query[i + 2]));
             info.values.push_back(openvdb::tools::BoxSampler::sample(acc, ijk));
+            if (v) {
+                const openvdb::Vec3s s = openvdb::tools::BoxSampler::sample(
+                    v->getConstAccessor(), v->transform().worldToIndex(openvdb::Vec3d(query[i], query[i + 1], query[i + 2])));
+                info.velocity.insert(info.velocity.end(), {s.x(), s.y(), s.z()});
+            }
         }
     } catch (const OutputError& e) {
         throw OutputError(path.string() + ": " + e.what());

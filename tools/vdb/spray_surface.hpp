@@ -6,6 +6,15 @@
 // spheres under 1.5 voxels in radius (its Nyquist limit), which would drop
 // fine spray entirely; such particles are enlarged to kMinRadiusVoxels
 // voxels instead, so every particle shows (at least 3 voxels across).
+//
+// With spray_vdb.anisotropic the drops are anisotropic kernels instead
+// (drop_kernels.hpp): their sum is rasterised and its iso-surface rebuilt
+// as the level set; drops are not enlarged (a drop under a voxel may not
+// show), and the metadata "volume_factor" says how much water the surface
+// holds per unit of the drops' own volume.
+//
+// Every file also holds a Vec3s grid "v": the kernel-weighted mean
+// velocity of the drops (m/s) wherever a drop's kernel reaches.
 #pragma once
 
 #include "output/snapshot.hpp"
@@ -25,6 +34,7 @@ inline constexpr double kHalfWidthVoxels = 3.0;  // narrow band, each side
 
 struct TriangleMesh {
     std::vector<float> points;        // 3 per vertex
+    std::vector<float> velocity;      // 3 per vertex, m/s (the "v" grid there)
     std::vector<uint32_t> triangles;  // 3 per triangle, counter-clockwise seen from outside
 };
 
@@ -42,6 +52,8 @@ public:
 
     size_t active_voxel_count() const;
     size_t particle_count() const;
+    // Water the surface encloses / the drops' own volume (anisotropic only; 0 otherwise).
+    double volume_factor() const;
     // Writes the grid to exactly `path` (callers wanting a safe write go
     // through output::write_via_temp_path). Throws on I/O failure.
     void write(const std::filesystem::path& path) const;
@@ -51,6 +63,8 @@ public:
 private:
     struct Impl;
     explicit SpraySurface(std::unique_ptr<Impl>);
+    static SpraySurface build_anisotropic(const std::vector<const output::ParticleSet*>& sets,
+                                          const SprayVdbSettings& settings, int frame, double time);
     std::unique_ptr<Impl> impl_;
 };
 
@@ -63,9 +77,12 @@ struct LevelSetFile {
     int frame = -1;
     double time = 0;
     std::vector<float> values;  // the grid sampled at the query points
+    bool has_velocity = false;  // a Vec3s grid "v"
+    std::vector<float> velocity;  // "v" at the query points, 3 per point
+    double volume_factor = -1;    // the metadata, -1 if absent
 };
-// Reads the grid named "surface" and samples it (trilinearly) at the
-// points (3 per point). OutputError naming the file on failure.
+// Reads the grid named "surface" (and "v") and samples them (trilinearly)
+// at the points (3 per point). OutputError naming the file on failure.
 LevelSetFile read_level_set(const std::filesystem::path& path, const std::vector<double>& query_points = {});
 
 }  // namespace fountain::vdb

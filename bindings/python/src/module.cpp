@@ -307,7 +307,8 @@ public:
             if (ec || !fs::is_directory(dir))
                 throw output::OutputError("cannot create the output folder " + dir.string() + ": " + ec.message());
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
-            writer = std::make_unique<output::FrameWriter>(fountain::effective_output(*sim_), dir);
+            writer = std::make_unique<output::FrameWriter>(fountain::effective_output(*sim_), dir,
+                                                           run_info_of(*sim_, sim_->frame() + total), snapshot_of(*sim_));
 #endif
             // Continuing (after load_state, or a second run()): keep the
             // folder's records of the frames before this one, as the CLI does.

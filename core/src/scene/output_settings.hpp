@@ -21,6 +21,7 @@ struct PreviewSettings {
     double fov = 40;          // vertical, degrees
     bool video = false;       // OUT/preview.mp4 when ffmpeg is installed
     bool requested = false;   // the scene names `preview` itself (not just the default)
+    bool water_points = false;  // preview.water: points (film and spray as points, not their surfaces)
     SceneLocation where;      // of the `preview` key
 };
 
@@ -29,7 +30,13 @@ struct SprayVdbSettings {
     double voxel = 0.005;       // m
     double radius_scale = 1.0;  // times the radius of a water sphere of the particle's mass
     bool mesh = false;          // also OUT/spray/spray_NNNN.ply
+    bool anisotropic = false;   // kernels stretched along each drop's neighbours (sheets, not beads)
     SceneLocation where;        // of the `spray_vdb` key
+};
+
+struct FilmMeshSettings {
+    bool enabled = false;       // OUT/film/MODULE_NNNN.ply
+    double min_thickness = 0;   // m; thinner wet texels are drawn this thick (0: off)
 };
 
 struct OutputSettings {
@@ -40,6 +47,8 @@ struct OutputSettings {
     bool particles = false;   // OUT/particles/MODULE_NNNN.ply
     bool pool_mesh = false;   // OUT/pool/MODULE_NNNN.ply
     bool wetmap = false;      // OUT/wetmap/MODULE_NNNN.png (+ MODULE_uv.obj)
+    FilmMeshSettings film_mesh;  // OUT/film/MODULE_NNNN.ply
+    bool geometry = false;    // OUT/geometry/NAME.obj, once
 };
 
 }  // namespace fountain

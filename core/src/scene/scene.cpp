@@ -143,13 +143,19 @@ const Schema& output_schema() {
         elems("preview.camera.up"),
         ranged(entry("preview.camera.fov", FTN_TYPE_NUMBER, "40", "deg", "vertical field of view"), 1, 179),
         entry("preview.video", FTN_TYPE_BOOL, "false", "", "also OUT/preview.mp4 when ffmpeg is installed"),
+        entry("preview.water", FTN_TYPE_STRING, "surface", "", "surface | points: film and spray as their surfaces or as points"),
         entry("spray_vdb", FTN_TYPE_BOOL | FTN_TYPE_MAP, "false", "", "OpenVDB level set of the spray"),
         ranged(entry("spray_vdb.voxel", FTN_TYPE_NUMBER, "0.005", "m", "voxel size"), 1e-5, 10),
         ranged(entry("spray_vdb.radius_scale", FTN_TYPE_NUMBER, "1.0", "", "times the water-sphere radius"), 1e-3, 1e3),
         entry("spray_vdb.mesh", FTN_TYPE_BOOL, "false", "", "also a PLY mesh of the level set"),
+        entry("spray_vdb.anisotropic", FTN_TYPE_BOOL, "false", "", "kernels stretched along each drop's neighbours"),
         entry("particles", FTN_TYPE_BOOL, "false", "", "binary PLY per particle module and frame"),
         entry("pool_mesh", FTN_TYPE_BOOL, "false", "", "heightfield surface mesh per frame"),
         entry("wetmap", FTN_TYPE_BOOL, "false", "", "wet/dry atlases per surface module and frame"),
+        entry("film_mesh", FTN_TYPE_BOOL | FTN_TYPE_MAP, "false", "", "closed film layer mesh per film module and frame"),
+        ranged(entry("film_mesh.min_thickness", FTN_TYPE_NUMBER, "0", "m", "draw thinner wet texels this thick (0: off)"),
+               0, 1),
+        entry("geometry", FTN_TYPE_BOOL, "false", "", "every scene geometry once as OBJ, in world space"),
     });
     return s;
 }
@@ -391,6 +397,10 @@ void parse_output(SceneDesc& s, YAML::Node root) {
                 fail_at(f, cam["up"], "output.preview.camera.up: must not be zero or parallel to the view direction");
         }
         out.preview.video = p["video"].as<bool>();
+        const std::string water = p["water"].Scalar();
+        if (water != "surface" && water != "points")
+            fail_at(f, p["water"], "output.preview.water must be 'surface' or 'points' (got '" + water + "')");
+        out.preview.water_points = water == "points";
     } else {
         out.preview.enabled = p.as<bool>();
     }
@@ -400,6 +410,7 @@ void parse_output(SceneDesc& s, YAML::Node root) {
         out.spray_vdb.voxel = as_number(f, v["voxel"], "voxel");
         out.spray_vdb.radius_scale = as_number(f, v["radius_scale"], "radius_scale");
         out.spray_vdb.mesh = v["mesh"].as<bool>();
+        out.spray_vdb.anisotropic = v["anisotropic"].as<bool>();
     } else {
         out.spray_vdb.enabled = v.as<bool>();
     }
@@ -416,6 +427,14 @@ void parse_output(SceneDesc& s, YAML::Node root) {
     out.particles = o["particles"].as<bool>();
     out.pool_mesh = o["pool_mesh"].as<bool>();
     out.wetmap = o["wetmap"].as<bool>();
+    YAML::Node fm = o["film_mesh"];
+    if (fm.IsMap()) {
+        out.film_mesh.enabled = true;
+        out.film_mesh.min_thickness = as_number(f, fm["min_thickness"], "min_thickness");
+    } else {
+        out.film_mesh.enabled = fm.as<bool>();
+    }
+    out.geometry = o["geometry"].as<bool>();
 }
 
 }  // namespace

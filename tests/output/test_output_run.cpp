@@ -1,0 +1,104 @@
+// The CLI's output run with a film module (test plugin with a synthetic
+// fountain.film/1 field): the manifest, the film layer, the geometry.
+#include "output_test_util.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+
+using fountain::test::TempDir;
+
+namespace {
+
+int run(const std::string& args) {
+    const std::string cmd = std::string(FOUNTAIN_ENGINE) + " --quiet --plugins " + FOUNTAIN_TEST_PLUGINS + " " + args;
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST(OutputRun, ManifestFilmLayerAndGeometry) {
+    TempDir dir;
+    const auto out = dir.path() / "out";
+    ASSERT_EQ(run("--out " + out.string() + " " + FOUNTAIN_TEST_SCENES "/film_run.yaml"), 0);
+    const auto j = read_json(out / "fountain.json");
+    EXPECT_EQ(j["format"], "fountain-output");
+    EXPECT_EQ(j["version"], 1);
+    EXPECT_EQ(j["frame_rate"], 25.0);
+    EXPECT_EQ(j["dt"], 0.01);
+    EXPECT_EQ(j["frames"], nlohmann::json({1, 2, 3}));
+    EXPECT_EQ(j["time_codes"], nlohmann::json({{"start", 1}, {"end", 3}}));
+    EXPECT_EQ(j["modules"]["film"]["type"], "test_film");
+    EXPECT_EQ(j["modules"]["film"]["geometry"], "cube");
+    EXPECT_EQ(j["modules"]["film"]["capabilities"], nlohmann::json({"fountain.wetmap/1", "fountain.film/1"}));
+    EXPECT_EQ(j["modules"]["film"]["density"], 1000.0);
+    EXPECT_EQ(j["modules"]["air"]["capabilities"], nlohmann::json::array());
+    EXPECT_EQ(j["geometry"]["cube"], nlohmann::json({{"file", "geometry/cube.obj"}, {"wetmap_module", "film"}}));
+    EXPECT_EQ(j["geometry"]["floor"], nlohmann::json({{"file", "geometry/floor.obj"}}));
+    EXPECT_EQ(j["files"], nlohmann::json({{"particles", "particles/{module}_{frame:04d}.ply"},
+                                          {"film_mesh", "film/{module}_{frame:04d}.ply"}}));
+    EXPECT_EQ(j["film_mesh"]["min_thickness"], 0.0);
+    // The automatic camera (no preview camera in the scene) is written out.
+    EXPECT_EQ(j["camera"]["size"], nlohmann::json({960, 540}));
+    EXPECT_EQ(j["camera"]["fov"], 40.0);
+    EXPECT_EQ(j["camera"]["up"], nlohmann::json({0.0, 0.0, 1.0}));
+
+    for (int f = 1; f <= 3; ++f) {
+        char name[32];
+        std::snprintf(name, sizeof name, "film/film_%04d.ply", f);
+        ASSERT_TRUE(std::filesystem::exists(out / name)) << name;
+    }
+    // The upper half of a unit cube wet at 1 mm: about 1 + 4 * 0.5 m^2 of
+    // 1 mm (the texel centres above z = 0.5), as a closed layer.
+    const auto ply = fountain::test::read_ply(out / "film/film_0002.ply");
+    double volume = 0;
+    for (const auto& c : ply.comments)
+        if (c.rfind("water_volume ", 0) == 0) volume = std::stod(c.substr(13));
+    EXPECT_NEAR(volume, 3e-3, 0.5e-3);
+    const auto* faces = ply.find("face");
+    ASSERT_NE(faces, nullptr);
+    std::map<std::pair<int, int>, int> edges;
+    for (const auto& f : faces->rows)
+        for (int k = 0; k < 3; ++k) {
+            const int a = int(f[k]), b = int(f[(k + 1) % 3]);
+            ++edges[{std::min(a, b), std::max(a, b)}];
+        }
+    for (const auto& [e, n] : edges) ASSERT_EQ(n, 2) << e.first << "-" << e.second;
+    const int vz = ply.column("vertex", "vz");
+    ASSERT_GE(vz, 0);
+    EXPECT_FLOAT_EQ(float(ply.find("vertex")->rows[0][vz]), -0.5f);
+
+    // Geometry once, world space; the film's mesh with the wet-map UVs.
+    std::ifstream cube(out / "geometry/cube.obj"), floor(out / "geometry/floor.obj");
+    std::string line, all;
+    int vt = 0;
+    while (std::getline(cube, line)) vt += line.rfind("vt ", 0) == 0;
+    EXPECT_EQ(vt, 36);
+    float zmin = 1e9f;
+    while (std::getline(floor, line))
+        if (line.rfind("v ", 0) == 0) zmin = std::min(zmin, std::stof(line.substr(line.rfind(' '))));
+    EXPECT_FLOAT_EQ(zmin, -2.f);
+}
+
+TEST(OutputRun, ResumedRunKeepsTheEarlierFramesInTheManifest) {
+    TempDir dir;
+    const auto out = dir.path() / "out";
+    const auto state = dir.path() / "state.bin";
+    const std::string scene = FOUNTAIN_TEST_SCENES "/film_run.yaml";
+    ASSERT_EQ(run("--frames 2 --save-state " + state.string() + " --out " + out.string() + " " + scene), 0);
+    EXPECT_EQ(read_json(out / "fountain.json")["frames"], nlohmann::json({1, 2}));
+    ASSERT_EQ(run("--resume " + state.string() + " --out " + out.string() + " " + scene), 0);
+    const auto j = read_json(out / "fountain.json");
+    EXPECT_EQ(j["frames"], nlohmann::json({1, 2, 3}));
+    EXPECT_EQ(j["time_codes"], nlohmann::json({{"start", 1}, {"end", 3}}));
+}
