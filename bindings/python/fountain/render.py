@@ -34,7 +34,7 @@ def needed_files(s, frames):
     if not s.geometry:
         raise ShotError(f"{s.manifest_path}: no \"geometry\" (run with output.geometry: true)")
     spray = "spray_mesh" if s.has("spray_mesh") else "spray_vdb"  # the mesh carries velocities
-    return s.needed(frames, {"film_mesh": "surface", "pool_mesh": "wave"}, [spray])
+    return s.needed(frames, {"film_mesh": s.film_modules(), "pool_mesh": s.pool_modules()}, [spray])
 
 
 def find_blender():

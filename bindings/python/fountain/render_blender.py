@@ -231,9 +231,9 @@ def build(job):
                 show_only_on(link(bpy.data.objects.new(me.name, me), coll), f, step)
 
     if s.has("film_mesh"):
-        sequence("Film", "film_mesh", s.modules_of("surface"))
+        sequence("Film", "film_mesh", s.film_modules())
     if s.has("pool_mesh"):
-        sequence("Pool", "pool_mesh", s.modules_of("wave"), velocity=False)
+        sequence("Pool", "pool_mesh", s.pool_modules(), velocity=False)
     if s.has("spray_mesh"):
         sequence("Spray", "spray_mesh", ["spray"])
     elif s.has("spray_vdb"):

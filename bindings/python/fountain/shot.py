@@ -66,6 +66,19 @@ class Shot:
     def modules_of(self, type_name):
         return [name for name, mod in self.modules.items() if mod.get("type") == type_name]
 
+    def modules_with(self, capability):
+        """Modules answering an SDK capability (what a module is, whatever its type)."""
+        return [name for name, mod in self.modules.items() if capability in mod.get("capabilities", [])]
+
+    def film_modules(self):
+        return self.modules_with("fountain.film/1")
+
+    def pool_modules(self):
+        return self.modules_with("fountain.heightfield/1")
+
+    def spray_modules(self):
+        return self.modules_of("spray")
+
     def density(self, module):
         return float(self.modules[module].get("density", 1000.0))
 
@@ -83,15 +96,15 @@ class Shot:
         return os.path.join(self.out, self.geometry[name]["file"])
 
     def needed(self, frames, per_module, per_frame):
-        """The geometry files, and for each frame: the file of each module of
-        the type ``per_module[key]``, the files of ``per_frame`` keys and the
-        wet maps, for the keys the manifest lists (outputs switched on)."""
+        """The geometry files, and for each frame: the file of each module in
+        ``per_module[key]``, the files of ``per_frame`` keys and the wet maps,
+        for the keys the manifest lists (outputs switched on)."""
         paths = [self.geometry_path(g) for g in self.geometry]
         wet_modules = [g["wetmap_module"] for g in self.geometry.values() if "wetmap_module" in g]
         for f in frames:
-            for key, type_name in per_module.items():
+            for key, modules in per_module.items():
                 if self.has(key):
-                    paths += [self.path(key, f, m) for m in self.modules_of(type_name)]
+                    paths += [self.path(key, f, m) for m in modules]
             paths += [self.path(key, f) for key in per_frame if self.has(key)]
             if self.has("wetmap"):
                 paths += [self.path("wetmap", f, m) for m in wet_modules]

@@ -55,7 +55,8 @@ def _pxr():
 def needed_files(s):
     """Every file the stage reads or refers to, so a missing one stops the
     command before anything is written."""
-    return s.needed(s.frames, {"film_mesh": "surface", "particles": "spray", "pool_mesh": "wave"}, ["spray_vdb"])
+    per_module = {"film_mesh": s.film_modules(), "particles": s.spray_modules(), "pool_mesh": s.pool_modules()}
+    return s.needed(s.frames, per_module, ["spray_vdb"])
 
 
 def _vec3f(pxr, a):
@@ -92,7 +93,7 @@ def _write_frame_clip(pxr, s, frame, path):
     stage = Usd.Stage.CreateNew(path)
     t = Usd.TimeCode(frame)
     if s.has("film_mesh"):
-        for m in s.modules_of("surface"):
+        for m in s.film_modules():
             v, faces = _shot.read_ply_fields(s.path("film_mesh", frame, m), *FILM_FIELDS)
             mesh = UsdGeom.Mesh.Define(stage, f"{ROOT}/Film/{m}")
             _set_mesh(pxr, mesh, _shot.columns(v, "x", "y", "z"), faces, t)
@@ -101,7 +102,7 @@ def _write_frame_clip(pxr, s, frame, path):
                 "thickness", Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex).Set(
                 pxr.Vt.FloatArray.FromNumpy(v["thickness"].astype(np.float32)), t)
     if s.has("particles"):
-        for m in s.modules_of("spray"):
+        for m in s.spray_modules():
             v, _ = _shot.read_ply_fields(s.path("particles", frame, m), *PARTICLE_FIELDS)
             pts = UsdGeom.Points.Define(stage, f"{ROOT}/Spray/{m}")
             p = _shot.columns(v, "x", "y", "z")
@@ -112,7 +113,7 @@ def _write_frame_clip(pxr, s, frame, path):
             pts.CreateIdsAttr().Set(pxr.Vt.Int64Array.FromNumpy(v["id"].astype(np.int64)), t)
             pts.CreateExtentAttr().Set(_extent(pxr, p), t)
     if s.has("pool_mesh"):
-        for m in s.modules_of("wave"):
+        for m in s.pool_modules():
             v, faces = _shot.read_ply_fields(s.path("pool_mesh", frame, m), "x", "y", "z")
             mesh = UsdGeom.Mesh.Define(stage, f"{ROOT}/Pool/{m}")
             _set_mesh(pxr, mesh, _shot.columns(v, "x", "y", "z"), faces, t)
@@ -250,11 +251,11 @@ def _write_root(pxr, s, path, clip_paths):
         UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(_stone_material(stage, s, name, geo))
     per_frame = []
     if s.has("film_mesh"):
-        per_frame += [(UsdGeom.Mesh, f"{ROOT}/Film/{m}") for m in s.modules_of("surface")]
+        per_frame += [(UsdGeom.Mesh, f"{ROOT}/Film/{m}") for m in s.film_modules()]
     if s.has("pool_mesh"):
-        per_frame += [(UsdGeom.Mesh, f"{ROOT}/Pool/{m}") for m in s.modules_of("wave")]
+        per_frame += [(UsdGeom.Mesh, f"{ROOT}/Pool/{m}") for m in s.pool_modules()]
     if s.has("particles"):
-        per_frame += [(UsdGeom.Points, f"{ROOT}/Spray/{m}") for m in s.modules_of("spray")]
+        per_frame += [(UsdGeom.Points, f"{ROOT}/Spray/{m}") for m in s.spray_modules()]
     for schema, prim_path in per_frame:
         prim = schema.Define(stage, prim_path)
         if schema is UsdGeom.Mesh:
