@@ -189,6 +189,12 @@ def build(job):
     scene.cycles.use_denoising = False
     scene.cycles.max_bounces = 8
     scene.cycles.transmission_bounces = 8
+    # without a denoiser in Debian's build, keep the water's sun caustics
+    # from sparkling at a few dozen samples
+    scene.cycles.caustics_refractive = False
+    scene.cycles.caustics_reflective = False
+    scene.cycles.sample_clamp_indirect = 10.0
+    scene.cycles.blur_glossy = 1.0
     scene.render.resolution_x, scene.render.resolution_y = job["size"]
     scene.render.resolution_percentage = 100
     scene.render.fps = max(1, round(s.frame_rate))
