@@ -166,6 +166,7 @@ def test_blend_only_and_motion_blur_flag(tmp_path):
              "print('PROBE', s.render.use_motion_blur, s.render.engine, "
              "sorted(o.name for o in bpy.data.objects), "
              "[i.filepath for i in bpy.data.images if i.source == 'SEQUENCE'], "
+             "'velocity' in bpy.data.objects['film_0001'].data.attributes, "
              "s.camera.data.angle_y)")
     exe = os.environ.get("FOUNTAIN_BLENDER") or shutil.which("blender")
     r = subprocess.run([exe, "-b", str(tmp_path / "render" / "fountain.blend"), "--python-expr", probe],
@@ -174,4 +175,5 @@ def test_blend_only_and_motion_blur_flag(tmp_path):
     assert "PROBE False CYCLES" in line
     assert "'film_0000', 'film_0001'" in line and "'column'" in line and "'basin'" in line
     assert "'//../wetmap/film_0000.png'" in line  # relative to OUT/render, where the .blend lies
+    assert line.split()[-2] == "True"  # the film's vx vy vz as Cycles' velocity attribute
     assert float(line.split()[-1]) == pytest.approx(math.radians(40), rel=1e-6)
