@@ -62,7 +62,7 @@ def test_time_samples_for_every_frame(stage):
         UsdGeom.Points(stage.GetPrimAtPath("/Fountain/Spray/spray")).GetIdsAttr(),
         UsdGeom.Mesh(stage.GetPrimAtPath("/Fountain/Pool/pool")).GetPointsAttr(),
         UsdVol.OpenVDBAsset(stage.GetPrimAtPath("/Fountain/Spray/surface/surface")).GetFilePathAttr(),
-        UsdShade.Shader(stage.GetPrimAtPath("/Fountain/Materials/column/wetmap_colour")).GetInput("file").GetAttr(),
+        UsdShade.Shader(stage.GetPrimAtPath("/Fountain/Materials/stone_column/wetmap_colour")).GetInput("file").GetAttr(),
     ]
     for attr in per_frame:
         assert attr.GetTimeSamples() == [float(f) for f in FRAMES], attr.GetPath()
@@ -93,7 +93,7 @@ def test_values_follow_the_files(stage):
 
 def test_texture_path_of_frame_n(stage, stage_dir):
     for tex in ("wetmap_colour", "wetmap_roughness"):
-        file_input = UsdShade.Shader(stage.GetPrimAtPath(f"/Fountain/Materials/column/{tex}")).GetInput("file")
+        file_input = UsdShade.Shader(stage.GetPrimAtPath(f"/Fountain/Materials/stone_column/{tex}")).GetInput("file")
         for f in FRAMES:
             asset = file_input.Get(f)
             assert asset.path == f"wetmap/film_{f:04d}.png"
@@ -105,7 +105,7 @@ def test_texture_path_of_frame_n(stage, stage_dir):
 
 
 def test_stone_follows_the_wet_map(stage):
-    mat = UsdShade.Material(stage.GetPrimAtPath("/Fountain/Materials/column"))
+    mat = UsdShade.Material(stage.GetPrimAtPath("/Fountain/Materials/stone_column"))
     surface = mat.ComputeSurfaceSource()[0]
     assert surface.GetIdAttr().Get() == "UsdPreviewSurface"
     colour_src = surface.GetInput("diffuseColor").GetConnectedSources()[0][0].source
@@ -225,3 +225,15 @@ def test_usd_validators_find_nothing(stage):
     validators = validation.ValidationRegistry().GetOrLoadAllValidators()
     errors = validation.ValidationContext(validators).Validate(stage)
     assert [f"{e.GetName()}: {e.GetMessage()}" for e in errors] == []
+
+
+def test_names_usd_does_not_allow(tmp_path):
+    m = make_output(tmp_path, frames=(0, 1))
+    m["modules"]["my-pool"] = m["modules"].pop("pool")
+    (tmp_path / "fountain.json").write_text(json.dumps(m))
+    for f in (0, 1):
+        (tmp_path / "pool" / f"pool_{f:04d}.ply").rename(tmp_path / "pool" / f"my-pool_{f:04d}.ply")
+    assert usd.main([str(tmp_path)]) == 0
+    s = Usd.Stage.Open(str(tmp_path / "fountain.usda"))
+    pool = UsdGeom.Mesh(s.GetPrimAtPath("/Fountain/Pool/my_pool"))
+    assert pool.GetPointsAttr().GetTimeSamples() == [0.0, 1.0]

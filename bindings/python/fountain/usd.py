@@ -4,7 +4,7 @@ Writes ``OUT/fountain.usda``, the root layer a studio tool opens:
 
     /Fountain                      Xform, default prim; value clips per frame
       Geometry/<name>              Mesh (geometry/NAME.obj, world space) bound to
-                                   Materials/<name>: UsdPreviewSurface whose colour
+                                   Materials/stone_<name>: UsdPreviewSurface whose colour
                                    and roughness follow the wet map (file
                                    time-sampled per frame)
       Film/<module>                Mesh (film/MODULE_NNNN.ply): thickness, velocities
@@ -59,6 +59,14 @@ def needed_files(s):
     return s.needed(s.frames, per_module, ["spray_vdb"])
 
 
+def _prim(group, name):
+    """/Fountain/GROUP/NAME, NAME made a valid prim name (module and mesh
+    names may hold characters USD does not allow, such as '-')."""
+    from pxr import Tf
+
+    return f"{ROOT}/{group}/{Tf.MakeValidIdentifier(name)}"
+
+
 def _vec3f(pxr, a):
     import numpy as np
 
@@ -95,7 +103,7 @@ def _write_frame_clip(pxr, s, frame, path):
     if s.has("film_mesh"):
         for m in s.film_modules():
             v, faces = _shot.read_ply_fields(s.path("film_mesh", frame, m), *FILM_FIELDS)
-            mesh = UsdGeom.Mesh.Define(stage, f"{ROOT}/Film/{m}")
+            mesh = UsdGeom.Mesh.Define(stage, _prim("Film", m))
             _set_mesh(pxr, mesh, _shot.columns(v, "x", "y", "z"), faces, t)
             mesh.CreateVelocitiesAttr().Set(_vec3f(pxr, _shot.columns(v, "vx", "vy", "vz")), t)
             UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(
@@ -104,7 +112,7 @@ def _write_frame_clip(pxr, s, frame, path):
     if s.has("particles"):
         for m in s.spray_modules():
             v, _ = _shot.read_ply_fields(s.path("particles", frame, m), *PARTICLE_FIELDS)
-            pts = UsdGeom.Points.Define(stage, f"{ROOT}/Spray/{m}")
+            pts = UsdGeom.Points.Define(stage, _prim("Spray", m))
             p = _shot.columns(v, "x", "y", "z")
             pts.CreatePointsAttr().Set(_vec3f(pxr, p), t)
             pts.CreateVelocitiesAttr().Set(_vec3f(pxr, _shot.columns(v, "vx", "vy", "vz")), t)
@@ -115,7 +123,7 @@ def _write_frame_clip(pxr, s, frame, path):
     if s.has("pool_mesh"):
         for m in s.pool_modules():
             v, faces = _shot.read_ply_fields(s.path("pool_mesh", frame, m), "x", "y", "z")
-            mesh = UsdGeom.Mesh.Define(stage, f"{ROOT}/Pool/{m}")
+            mesh = UsdGeom.Mesh.Define(stage, _prim("Pool", m))
             _set_mesh(pxr, mesh, _shot.columns(v, "x", "y", "z"), faces, t)
             if "nx" in v.dtype.names:
                 mesh.CreateNormalsAttr().Set(_vec3f(pxr, _shot.columns(v, "nx", "ny", "nz")), t)
@@ -129,7 +137,7 @@ def _write_geometry_layer(pxr, s, path):
     stage = Usd.Stage.CreateNew(path)
     for name in s.geometry:
         points, counts, vidx, uvs, tidx = _shot.read_obj(s.geometry_path(name))
-        mesh = UsdGeom.Mesh.Define(stage, f"{ROOT}/Geometry/{name}")
+        mesh = UsdGeom.Mesh.Define(stage, _prim("Geometry", name))
         mesh.CreatePointsAttr(_vec3f(pxr, points))
         mesh.CreateFaceVertexCountsAttr(pxr.Vt.IntArray.FromNumpy(counts))
         mesh.CreateFaceVertexIndicesAttr(pxr.Vt.IntArray.FromNumpy(vidx))
@@ -169,7 +177,7 @@ def _stone_material(stage, s, name, geo):
     dry + w (wet - dry) through UsdUVTexture's scale and bias."""
     from pxr import Gf, Sdf, UsdShade
 
-    mat = UsdShade.Material.Define(stage, f"{ROOT}/Materials/{name}")
+    mat = UsdShade.Material.Define(stage, _prim("Materials", f"stone_{name}"))
     shader, _ = _surface_shader(mat)
     colour = shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f)
     rough = shader.CreateInput("roughness", Sdf.ValueTypeNames.Float)
@@ -247,15 +255,15 @@ def _write_root(pxr, s, path, clip_paths):
     water = _water_material(stage)
 
     for name, geo in s.geometry.items():
-        mesh = UsdGeom.Mesh.Define(stage, f"{ROOT}/Geometry/{name}")
+        mesh = UsdGeom.Mesh.Define(stage, _prim("Geometry", name))
         UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(_stone_material(stage, s, name, geo))
     per_frame = []
     if s.has("film_mesh"):
-        per_frame += [(UsdGeom.Mesh, f"{ROOT}/Film/{m}") for m in s.film_modules()]
+        per_frame += [(UsdGeom.Mesh, _prim("Film", m)) for m in s.film_modules()]
     if s.has("pool_mesh"):
-        per_frame += [(UsdGeom.Mesh, f"{ROOT}/Pool/{m}") for m in s.pool_modules()]
+        per_frame += [(UsdGeom.Mesh, _prim("Pool", m)) for m in s.pool_modules()]
     if s.has("particles"):
-        per_frame += [(UsdGeom.Points, f"{ROOT}/Spray/{m}") for m in s.spray_modules()]
+        per_frame += [(UsdGeom.Points, _prim("Spray", m)) for m in s.spray_modules()]
     for schema, prim_path in per_frame:
         prim = schema.Define(stage, prim_path)
         if schema is UsdGeom.Mesh:
