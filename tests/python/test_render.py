@@ -13,7 +13,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from shot_fixture import make_output, read_png
+from shot_fixture import box, make_output, read_png, write_ply
 
 from fountain import render
 
@@ -177,3 +177,24 @@ def test_blend_only_and_motion_blur_flag(tmp_path):
     assert "'//../wetmap/film_0000.png'" in line  # relative to OUT/render, where the .blend lies
     assert line.split()[-2] == "True"  # the film's vx vy vz as Cycles' velocity attribute
     assert float(line.split()[-1]) == pytest.approx(math.radians(40), rel=1e-6)
+
+
+@needs_blender
+def test_motion_blur_follows_the_velocities(tmp_path):
+    """The same frame twice with motion blur on, a film box at rest and one
+    moving at 20 m/s: only the moving box's pixels change (the rest is the
+    same bits: same scene, same samples), and they change a lot."""
+    images = []
+    for vx in (0.0, 20.0):
+        out = tmp_path / f"vx{vx:g}"
+        make_output(out, frames=(0,), outputs={"film_mesh"})
+        p, f = box((-0.4, -0.5, 0.1), (0.4, -0.2, 0.6))
+        cols = {"x": p[:, 0], "y": p[:, 1], "z": p[:, 2], "thickness": np.full(8, 0.3),
+                "vx": np.full(8, vx), "vy": np.zeros(8), "vz": np.zeros(8)}
+        write_ply(out / "film" / "film_0000.ply",
+                  [(c, "float") for c in ("x", "y", "z", "thickness", "vx", "vy", "vz")], cols, f)
+        assert render.main([str(out)] + ARGS) == 0
+        images.append(read_png(out / "render" / "frame_0000.png").astype(int))
+    diff = np.abs(images[0] - images[1]).max(axis=2)
+    assert (diff == 0).sum() > 0.8 * diff.size
+    assert (diff > 25).sum() > 100
