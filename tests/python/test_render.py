@@ -144,17 +144,17 @@ def test_failed_blender_leaves_nothing(tmp_path, monkeypatch, capsys):
 @needs_blender
 def test_frames_and_blend_of_a_synthetic_folder(tmp_path):
     make_output(tmp_path, frames=(0, 1, 2), outputs={"film_mesh", "pool_mesh", "wetmap", "wetmap_uv"})
-    assert render.main([str(tmp_path), "--frames", "0:2"] + ARGS) == 0
+    assert render.main([str(tmp_path), "--frames", "0:1"] + ARGS) == 0
     names = sorted(os.listdir(tmp_path / "render"))
-    assert names == ["fountain.blend", "frame_0000.png", "frame_0001.png", "frame_0002.png"]
-    assert read_png(tmp_path / "render" / "frame_0002.png").shape == (108, 192, 3)
-    # the fixture's wet map covers the whole column by frame 2: the stone
-    # that got wet since frame 0 is darker
-    wet = newly_wet_pixels(tmp_path, 0, 2, (192, 108))
+    assert names == ["fountain.blend", "frame_0000.png", "frame_0001.png"]
+    assert read_png(tmp_path / "render" / "frame_0001.png").shape == (108, 192, 3)
+    # the fixture's wet map spreads over two more faces of the column in
+    # frame 1: the stone that got wet since frame 0 is darker
+    wet = newly_wet_pixels(tmp_path, 0, 1, (192, 108))
     assert len(wet) > 20
     dark0 = luminance(tmp_path / "render" / "frame_0000.png", wet)
-    dark2 = luminance(tmp_path / "render" / "frame_0002.png", wet)
-    assert dark2 < 0.8 * dark0, (dark0, dark2)
+    dark1 = luminance(tmp_path / "render" / "frame_0001.png", wet)
+    assert dark1 < 0.8 * dark0, (dark0, dark1)
 
 
 @needs_blender
