@@ -108,6 +108,8 @@ TEST(SpraySheet, PlanarSheetIsOneSurfaceWithoutHolesThinnerThanFourVoxels) {
             zmin = std::min(zmin, mesh.points[i + 2]);
             zmax = std::max(zmax, mesh.points[i + 2]);
         }
+    RecordProperty("thickness_voxels", std::to_string((zmax - zmin) / kVoxel));
+    RecordProperty("volume_factor", std::to_string(surface.volume_factor()));
     EXPECT_LT(zmax - zmin, 4 * kVoxel);
     EXPECT_GT(zmax - zmin, 0.5 * kVoxel);
     // The same drops as spheres are beads: touching at single points at best.
@@ -155,7 +157,7 @@ TEST(SpraySheet, VelocityGridMatchesTheDrops) {
         ASSERT_EQ(mesh.velocity.size(), mesh.points.size());
         for (size_t i = 0; i < mesh.points.size(); i += 3)
             if (std::abs(mesh.points[i + 2]) < 0.01 && mesh.points[i] < 0.1 && mesh.points[i + 1] < 0.1)
-                EXPECT_NEAR(mesh.velocity[i + 2], -2.0, 1e-3);
+                EXPECT_NEAR(mesh.velocity[i + 2], -2.0, 1e-3) << "anisotropic " << aniso;
     }
 }
 

@@ -64,11 +64,11 @@ DropKernel make_kernel(const Eigen::Vector3d& centre, const Eigen::Matrix3d& R, 
 double iso_q() { return std::sqrt(1.0 - std::cbrt(kIsoLevel)); }
 
 std::vector<DropKernel> isotropic_kernels(const std::vector<const output::ParticleSet*>& sets, double radius_scale,
-                                          double min_radius) {
+                                          double min_radius, double reach) {
     const Drops d = gather(sets, radius_scale);
     std::vector<DropKernel> out(d.pos.size());
     for (size_t i = 0; i < out.size(); ++i) {
-        const double r = std::max(d.radius[i], min_radius);
+        const double r = std::max(d.radius[i], min_radius) * reach * iso_q();
         out[i] = make_kernel(d.pos[i], Eigen::Matrix3d::Identity(), Eigen::Vector3d::Constant(r));
         out[i].velocity = d.vel[i];
         out[i].volume = d.volume[i];
@@ -90,13 +90,18 @@ std::vector<DropKernel> anisotropic_kernels(const std::vector<const output::Part
         return Eigen::Vector3i(int(std::floor(p.x() / cell)), int(std::floor(p.y() / cell)),
                                int(std::floor(p.z() / cell)));
     };
+    // 21 bits a coordinate, offset so keys grow with z for fixed x and y:
+    // the three cells dz = -1, 0, 1 are one run of the sorted keys.
     auto key_of = [](const Eigen::Vector3i& c) {
-        return (uint64_t(uint32_t(c.x()) & 0x1fffff) << 42) | (uint64_t(uint32_t(c.y()) & 0x1fffff) << 21) |
-               uint64_t(uint32_t(c.z()) & 0x1fffff);
+        auto bits = [](int v) { return uint64_t(uint32_t(v + (1 << 20)) & 0x1fffff); };
+        return (bits(c.x()) << 42) | (bits(c.y()) << 21) | bits(c.z());
     };
     std::vector<std::pair<uint64_t, uint32_t>> sorted(n);
     for (size_t i = 0; i < n; ++i) sorted[i] = {key_of(cell_of(d.pos[i])), uint32_t(i)};
     std::sort(sorted.begin(), sorted.end());
+    std::vector<uint64_t> keys(n);
+    std::vector<Eigen::Vector3d> spos(n);  // positions in key order: the scans read memory in order
+    for (size_t k = 0; k < n; ++k) keys[k] = sorted[k].first, spos[k] = d.pos[sorted[k].second];
 
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t i = range.begin(); i != range.end(); ++i) {
@@ -107,22 +112,22 @@ std::vector<DropKernel> anisotropic_kernels(const std::vector<const output::Part
             int count = 0;
             Eigen::Vector3d mean = Eigen::Vector3d::Zero();
             Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // sum w x x^T, relative to xi
-            for (int dz = -1; dz <= 1; ++dz)
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const uint64_t key = key_of(c + Eigen::Vector3i(dx, dy, dz));
-                        auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(key, 0u));
-                        for (; it != sorted.end() && it->first == key; ++it) {
-                            const Eigen::Vector3d rel = d.pos[it->second] - xi;
-                            const double dist = rel.norm();
-                            if (dist >= h) continue;
-                            const double q = dist / h, w = 1 - q * q * q;
-                            wsum += w;
-                            mean += w * rel;
-                            second += w * rel * rel.transpose();
-                            if (it->second != i) ++count;
-                        }
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const uint64_t first = key_of(c + Eigen::Vector3i(dx, dy, -1));
+                    const uint64_t last = key_of(c + Eigen::Vector3i(dx, dy, 1));
+                    const size_t begin = size_t(std::lower_bound(keys.begin(), keys.end(), first) - keys.begin());
+                    for (size_t k = begin; k < n && keys[k] <= last; ++k) {
+                        const Eigen::Vector3d rel = spos[k] - xi;
+                        const double d2 = rel.squaredNorm();
+                        if (d2 >= h * h) continue;
+                        const double q = std::sqrt(d2) / h, w = 1 - q * q * q;
+                        wsum += w;
+                        mean += w * rel;
+                        second += w * rel * rel.transpose();
+                        if (sorted[k].second != i) ++count;
                     }
+                }
             mean /= wsum;  // the drop itself has weight 1
             const double r = d.radius[i];
             DropKernel k;
@@ -147,7 +152,10 @@ std::vector<DropKernel> anisotropic_kernels(const std::vector<const output::Part
             out[i] = k;
         }
     });
-    return out;
+    // In cell order: drops rasterised together then lie close together.
+    std::vector<DropKernel> ordered(n);
+    for (size_t k = 0; k < n; ++k) ordered[k] = out[sorted[k].second];
+    return ordered;
 }
 
 }  // namespace fountain::vdb

@@ -42,13 +42,15 @@ struct DropKernel {
 
 // The drops of all sets: radius r = cbrt(3 m / (4 pi rho)) * radius_scale,
 // at least min_radius; the iso-surface of an isolated drop is that sphere.
+// `reach` (> 0) is the support's radius in units of r: 1 / iso_q() for
+// surfacing; the velocity of spheres surfaced otherwise needs only 1.
 // OutputError for a particle with a non-finite position or velocity or a
 // negative or non-finite mass, or a set without them.
 std::vector<DropKernel> isotropic_kernels(const std::vector<const output::ParticleSet*>& sets, double radius_scale,
-                                          double min_radius);
+                                          double min_radius, double reach);
 
-// The same drops with anisotropic kernels (see above). Deterministic for
-// any thread count.
+// The same drops with anisotropic kernels (see above), in a spatial
+// order (not the input's). Deterministic for any thread count.
 std::vector<DropKernel> anisotropic_kernels(const std::vector<const output::ParticleSet*>& sets,
                                             double radius_scale);
 

@@ -8,14 +8,15 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
 #include <openvdb/tools/Interpolation.h>
-#include <openvdb/tools/LevelSetMeasure.h>
-#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/Prune.h>
+#include <openvdb/tree/LeafManager.h>
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -53,7 +54,7 @@ struct Splat {
 };
 
 Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
-    constexpr size_t kChunk = 4096;
+    constexpr size_t kChunk = 16384;
     const size_t chunks = (kernels.size() + kChunk - 1) / kChunk;
     std::vector<Splat> parts(chunks);
     tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
@@ -90,18 +91,19 @@ Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
     return all;
 }
 
-// "v": the weighted velocity sum divided by the weights, then carried two
-// voxels further out (each new voxel the mean of its active face
-// neighbours), so trilinear sampling anywhere on the surface, which lies
-// inside the kernels' reach, never blends in the zero background.
-openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s) {
+// "v": the weighted velocity sum divided by the weights, then carried
+// `passes` voxels further out (each new voxel the mean of its active face
+// neighbours), so trilinear sampling anywhere on the surface never blends
+// in the zero background: 2 when the surface lies inside the kernels'
+// reach, 3 when it lies on its edge (within sqrt(3) voxels of a corner).
+openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s, int passes) {
     openvdb::Vec3SGrid::Ptr v = s.weighted_velocity;
     auto sum = s.negative_sum->getConstAccessor();
     for (auto it = v->beginValueOn(); it; ++it) {
         const float w = -sum.getValue(it.getCoord());
         it.setValue(w > 0 ? it.getValue() / w : openvdb::Vec3s(0.f));
     }
-    for (int pass = 0; pass < 2; ++pass) {
+    for (int pass = 0; pass < passes; ++pass) {
         const openvdb::Vec3SGrid::Ptr before = v->deepCopy();
         openvdb::tools::dilateActiveValues(v->tree(), 1, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
         auto old = before->getConstAccessor();
@@ -119,6 +121,53 @@ openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s) {
     v->setName("v");
     v->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
     return v;
+}
+
+// The level set of the kernels' sum at kIsoLevel: each voxel's signed
+// distance to the iso-surface to first order, (kIsoLevel - D) / |grad D|
+// (one Newton step), within the narrow band; the zero crossing is exactly
+// where the sum crosses kIsoLevel. (A full rebuild through a mesh costs
+// more than the rest of the surfacing together.)
+openvdb::FloatGrid::Ptr level_set_of_sum(const openvdb::FloatGrid& negative_sum, double voxel) {
+    const float band = float(kHalfWidthVoxels * voxel);
+    auto grid = openvdb::FloatGrid::create(band);
+    grid->setTree(std::make_shared<openvdb::FloatTree>(negative_sum.tree(), band, openvdb::TopologyCopy()));
+    grid->setTransform(negative_sum.transform().copy());
+    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
+    const float iso = float(kIsoLevel), inv2h = float(0.5 / voxel);
+    leaves.foreach([&](openvdb::FloatTree::LeafNodeType& leaf, size_t) {
+        auto S = negative_sum.getConstAccessor();  // -D; 0 where no kernel reaches
+        for (auto it = leaf.beginValueOn(); it; ++it) {
+            const openvdb::Coord c = it.getCoord();
+            const openvdb::Vec3f g((S.getValue(c.offsetBy(1, 0, 0)) - S.getValue(c.offsetBy(-1, 0, 0))) * inv2h,
+                                   (S.getValue(c.offsetBy(0, 1, 0)) - S.getValue(c.offsetBy(0, -1, 0))) * inv2h,
+                                   (S.getValue(c.offsetBy(0, 0, 1)) - S.getValue(c.offsetBy(0, 0, -1))) * inv2h);
+            const float above = iso + S.getValue(c);  // kIsoLevel - D: < 0 inside
+            const float len = g.length();
+            float phi = len > 0 ? above / len : (above < 0 ? -band : band);
+            if (phi >= band || phi <= -band) {
+                it.setValue(phi < 0 ? -band : band);
+                it.setValueOff();
+            } else {
+                it.setValue(phi);
+            }
+        }
+    });
+    openvdb::tools::pruneLevelSet(grid->tree());
+    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    return grid;
+}
+
+// The volume a level set encloses: each voxel counts the fraction of it
+// inside, clamp(1/2 - phi / voxel, 0, 1) (exact for a plane through it);
+// tiles inside count whole.
+double enclosed_volume(const openvdb::FloatGrid& grid, double voxel) {
+    double cells = 0;
+    for (auto it = grid.cbeginValueAll(); it; ++it) {
+        const double inside = std::clamp(0.5 - double(*it) / voxel, 0.0, 1.0);
+        cells += inside * double(it.getVoxelCount());
+    }
+    return cells * voxel * voxel * voxel;
 }
 
 }  // namespace
@@ -183,8 +232,8 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
     impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
     impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
     impl->grid->insertMeta("time", openvdb::DoubleMetadata(time));
-    // The velocities through spheres of the radii rasterised above.
-    impl->velocity = velocity_grid(splat(isotropic_kernels(sets, settings.radius_scale, r_min), voxel));
+    // The velocities through the spheres rasterised above, and 3 voxels on.
+    impl->velocity = velocity_grid(splat(isotropic_kernels(sets, settings.radius_scale, r_min, 1.0), voxel), 3);
     return SpraySurface(std::move(impl));
 }
 
@@ -196,16 +245,15 @@ SpraySurface SpraySurface::build_anisotropic(const std::vector<const output::Par
     auto impl = std::make_unique<Impl>();
     impl->particles = kernels.size();
     if (s.negative_sum->activeVoxelCount() > 0) {
-        impl->grid = openvdb::tools::levelSetRebuild(*s.negative_sum, float(-kIsoLevel), float(kHalfWidthVoxels),
-                                                     float(kHalfWidthVoxels));
+        impl->grid = level_set_of_sum(*s.negative_sum, voxel);
     } else {
         impl->grid = openvdb::createLevelSet<openvdb::FloatGrid>(voxel, kHalfWidthVoxels);
     }
     double water = 0;
     for (const DropKernel& k : kernels) water += k.volume;
     if (water > 0 && impl->grid->activeVoxelCount() > 0)
-        impl->volume_factor = openvdb::tools::levelSetVolume(*impl->grid) / water;
-    impl->velocity = velocity_grid(s);
+        impl->volume_factor = enclosed_volume(*impl->grid, voxel) / water;
+    impl->velocity = velocity_grid(s, 2);
     impl->grid->setName("surface");
     impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
     impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
