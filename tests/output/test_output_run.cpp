@@ -102,3 +102,24 @@ TEST(OutputRun, ResumedRunKeepsTheEarlierFramesInTheManifest) {
     EXPECT_EQ(j["frames"], nlohmann::json({1, 2, 3}));
     EXPECT_EQ(j["time_codes"], nlohmann::json({{"start", 1}, {"end", 3}}));
 }
+
+TEST(OutputRun, PreviewDrawsTheFilmLayerOrThePoints) {
+    TempDir dir;
+    const std::string scene = FOUNTAIN_TEST_SCENES "/film_run.yaml";
+    for (const char* water : {"surface", "points"}) {
+        const auto out = dir.path() / water;
+        ASSERT_EQ(run("--frames 1 --set 'output.preview={size: [64, 48], water: " + std::string(water) + "}' --out " +
+                      out.string() + " " + scene),
+                  0);
+        EXPECT_TRUE(std::filesystem::exists(out / "preview/frame_0001.png"));
+        EXPECT_EQ(read_json(out / "fountain.json")["files"]["preview"], "preview/frame_{frame:04d}.png");
+    }
+    // The layer shows in the surface preview only (the film module has no points).
+    auto bytes = [&](const char* water) {
+        std::ifstream in(dir.path() / water / "preview/frame_0001.png", std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    EXPECT_NE(bytes("surface"), bytes("points"));
+    // A wrong value is a scene error (exit code 2).
+    EXPECT_EQ(run("--check --set 'output.preview={water: drops}' " + scene + " 2>/dev/null"), 2);
+}

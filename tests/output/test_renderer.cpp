@@ -181,3 +181,32 @@ TEST(Renderer, RenderToPngWritesTheFrame) {
     EXPECT_FALSE(is_background(img, 48, 32));
     EXPECT_TRUE(is_background(img, 0, 0));
 }
+
+TEST(Renderer, WaterSurfacesReplaceTheirModulesPoints) {
+    preview::Renderer r(W, H);
+    // A film particle at the centre, drawn as a point without a surface.
+    std::vector<double> pos = {0, 0, 0}, vel = {0, 0, 0}, mass = {0.5};
+    std::vector<uint64_t> id = {0};
+    output::ParticleSet film;
+    film.module = "film";
+    film.type = "surface";
+    film.count = 1;
+    film.position = pos.data();
+    film.velocity = vel.data();
+    film.mass = mass.data();
+    film.id = id.data();
+    output::Snapshot s;
+    s.particles.push_back(film);
+    // The film's layer: a square facing the camera at the right.
+    const std::vector<float> points = {0.6f, 0, -0.4f, 1.4f, 0, -0.4f, 1.4f, 0, 0.4f, 0.6f, 0, 0.4f};
+    const std::vector<uint32_t> triangles = {0, 1, 2, 0, 2, 3};
+    const Eigen::Vector2d point = pixel_of(0, 0, 0), layer = pixel_of(1, 0, 0);
+    Image img = r.render(s, front_camera());
+    EXPECT_FALSE(is_background(img, int(point.x()), int(point.y())));
+    EXPECT_TRUE(is_background(img, int(layer.x()), int(layer.y())));
+    img = r.render(s, front_camera(), {{{"film"}, &points, &triangles}});
+    EXPECT_TRUE(is_background(img, int(point.x()), int(point.y())));  // the point gave way to the layer
+    ASSERT_FALSE(is_background(img, int(layer.x()), int(layer.y())));
+    const uint8_t* water = img.at(int(layer.x()), int(layer.y()));
+    EXPECT_GT(water[2], water[0]);  // shaded as water
+}

@@ -371,7 +371,18 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     PreviewSettings sized = settings;
     sized.width = width();
     sized.height = height();
-    const Camera cam = make_camera(sized, s);
+    Camera cam = make_camera(sized, s);
+    // The depth range also holds the water surfaces (not in the snapshot's bounds).
+    const Eigen::Vector3d view_dir = (cam.target - cam.eye).normalized();
+    for (const WaterSurface& w : water)
+        if (w.points)
+            for (size_t i = 0; i + 2 < w.points->size(); i += 3) {
+                const Eigen::Vector3d p((*w.points)[i], (*w.points)[i + 1], (*w.points)[i + 2]);
+                const double depth = (p - cam.eye).dot(view_dir);
+                if (!std::isfinite(depth) || depth <= 0) continue;
+                cam.far = std::max(cam.far, 1.01 * depth + 1e-3);
+                cam.near = std::max(std::min(cam.near, 0.99 * depth), cam.far * 1e-4);
+            }
     Impl& r = *impl_;
     r.context.make_current();
     GlApi& gl = r.gl;
