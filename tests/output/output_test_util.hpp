@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geometry/mesh.hpp"
+#include "output/snapshot.hpp"
 
 #include <gtest/gtest.h>
 
@@ -153,6 +154,29 @@ inline Ply read_ply(const std::filesystem::path& path) {
     if (at != data.size()) throw std::runtime_error("PLY has " + std::to_string(data.size() - at) + " trailing bytes");
     return ply;
 }
+
+// Particle arrays and the ParticleSet view of them.
+struct ParticleArrays {
+    std::vector<double> pos, vel, mass;
+    std::vector<uint64_t> id;
+    void add(const double p[3], const double v[3], double m) {
+        pos.insert(pos.end(), p, p + 3);
+        vel.insert(vel.end(), v, v + 3);
+        mass.push_back(m);
+        id.push_back(id.size());
+    }
+    output::ParticleSet set(const std::string& module, const std::string& type) const {
+        output::ParticleSet s;
+        s.module = module;
+        s.type = type;
+        s.count = mass.size();
+        s.position = pos.data();
+        s.velocity = vel.data();
+        s.mass = mass.data();
+        s.id = id.data();
+        return s;
+    }
+};
 
 // An axis-aligned box [lo, hi] as a welded mesh, outward counter-clockwise.
 inline geometry::Mesh box_mesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {

@@ -11,20 +11,8 @@ using fountain::test::read_ply;
 using fountain::test::TempDir;
 
 namespace {
-struct Particles {
-    std::vector<double> pos, vel, mass;
-    std::vector<uint64_t> id;
-    ParticleSet set(const std::string& module = "film") const {
-        ParticleSet s;
-        s.module = module;
-        s.type = "surface";
-        s.count = mass.size();
-        s.position = pos.data();
-        s.velocity = vel.data();
-        s.mass = mass.data();
-        s.id = id.data();
-        return s;
-    }
+struct Particles : fountain::test::ParticleArrays {
+    ParticleSet set(const std::string& module = "film") const { return ParticleArrays::set(module, "surface"); }
 };
 Particles make(size_t n, uint64_t id_base = 0) {
     Particles p;

@@ -185,18 +185,11 @@ TEST(Renderer, RenderToPngWritesTheFrame) {
 TEST(Renderer, WaterSurfacesReplaceTheirModulesPoints) {
     preview::Renderer r(W, H);
     // A film particle at the centre, drawn as a point without a surface.
-    std::vector<double> pos = {0, 0, 0}, vel = {0, 0, 0}, mass = {0.5};
-    std::vector<uint64_t> id = {0};
-    output::ParticleSet film;
-    film.module = "film";
-    film.type = "surface";
-    film.count = 1;
-    film.position = pos.data();
-    film.velocity = vel.data();
-    film.mass = mass.data();
-    film.id = id.data();
+    test::ParticleArrays film;
+    const double zero[3] = {0, 0, 0};
+    film.add(zero, zero, 0.5);
     output::Snapshot s;
-    s.particles.push_back(film);
+    s.particles.push_back(film.set("film", "surface"));
     // The film's layer: a square facing the camera at the right.
     const std::vector<float> points = {0.6f, 0, -0.4f, 1.4f, 0, -0.4f, 1.4f, 0, 0.4f, 0.6f, 0, 0.4f};
     const std::vector<uint32_t> triangles = {0, 1, 2, 0, 2, 3};

@@ -21,26 +21,12 @@ namespace {
 constexpr double kVoxel = 1e-3;
 constexpr double kRadius = 2e-3;  // 2 voxels
 
-struct Drops {
-    std::vector<double> pos, vel, mass;
-    std::vector<uint64_t> id;
+struct Drops : test::ParticleArrays {
     void add(double x, double y, double z, double vx, double vy, double vz, double r = kRadius) {
-        pos.insert(pos.end(), {x, y, z});
-        vel.insert(vel.end(), {vx, vy, vz});
-        mass.push_back(1000.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r);
-        id.push_back(id.size());
+        const double p[3] = {x, y, z}, v[3] = {vx, vy, vz};
+        ParticleArrays::add(p, v, 1000.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r);
     }
-    output::ParticleSet set() const {
-        output::ParticleSet s;
-        s.module = "curtain";
-        s.type = "spray";
-        s.count = mass.size();
-        s.position = pos.data();
-        s.velocity = vel.data();
-        s.mass = mass.data();
-        s.id = id.data();
-        return s;
-    }
+    output::ParticleSet set() const { return ParticleArrays::set("curtain", "spray"); }
 };
 
 // n x n drops in the plane z = z0 at spacing 2 r, all moving at (0.5, 0, -2).

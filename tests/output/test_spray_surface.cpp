@@ -15,20 +15,8 @@ using namespace fountain;
 using fountain::output::OutputError;
 
 namespace {
-struct Spray {
-    std::vector<double> pos, vel, mass;
-    std::vector<uint64_t> id;
-    output::ParticleSet set() const {
-        output::ParticleSet s;
-        s.module = "spray";
-        s.type = "spray";
-        s.count = mass.size();
-        s.position = pos.data();
-        s.velocity = vel.data();
-        s.mass = mass.data();
-        s.id = id.data();
-        return s;
-    }
+struct Spray : test::ParticleArrays {
+    output::ParticleSet set() const { return ParticleArrays::set("spray", "spray"); }
 };
 double drop_mass(double r) { return 1000.0 * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 Spray random_spray(size_t n, double radius, uint32_t seed = 7) {
