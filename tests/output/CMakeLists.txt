@@ -31,7 +31,7 @@ if(TARGET fountain-engine)
   set(OUTPUT_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
   fountain_add_plugin(test_film plugins/test_film.cpp NO_INSTALL)
   set_target_properties(test_film PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${OUTPUT_TEST_PLUGIN_DIR})
-  fountain_output_test(test_output_run fountain_output_io)
+  fountain_output_test(test_output_run fountain_output)
   target_compile_definitions(test_output_run PRIVATE
     FOUNTAIN_ENGINE="$<TARGET_FILE:fountain-engine>"
     FOUNTAIN_TEST_PLUGINS="$<TARGET_FILE:test_film>,$<TARGET_FILE:test_ballistic>"

@@ -104,6 +104,7 @@ TEST(OutputRun, ResumedRunKeepsTheEarlierFramesInTheManifest) {
 }
 
 TEST(OutputRun, PreviewDrawsTheFilmLayerOrThePoints) {
+    if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
     TempDir dir;
     const std::string scene = FOUNTAIN_TEST_SCENES "/film_run.yaml";
     for (const char* water : {"surface", "points"}) {
