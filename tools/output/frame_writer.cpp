@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -145,7 +146,16 @@ FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir, const
     c.width = settings_.preview.width;
     c.height = settings_.preview.height;
     manifest_.files = output_file_patterns(settings_);
-    if (settings_.film_mesh.enabled) manifest_.film_min_thickness = settings_.film_mesh.min_thickness;
+    if (settings_.film_mesh.enabled) {
+        manifest_.film_min_thickness = settings_.film_mesh.min_thickness;
+        bool any = false;
+        for (const ModuleInfo& m : run.modules)
+            any |= std::find(m.capabilities.begin(), m.capabilities.end(), FTN_CAP_FILM) != m.capabilities.end();
+        if (!any)
+            spdlog::warn("output.film_mesh: no module answers {} (a film thickness field), so no film layers are "
+                         "written",
+                         FTN_CAP_FILM);
+    }
     if (settings_.geometry) write_geometry(start);
     manifest_.write(out_);
 }
