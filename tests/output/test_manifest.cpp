@@ -82,8 +82,23 @@ TEST(Manifest, WrittenSafelyAndReadBackForAResume) {
     Manifest m = wedge();
     m.write(dir.path());
     EXPECT_EQ(test::list_files(dir.path()), std::vector<std::string>{"fountain.json"});
-    EXPECT_EQ(manifest_frames_before(dir.path(), 3), (std::vector<int>{1, 2}));
-    EXPECT_TRUE(manifest_frames_before(dir.path() / "none", 3).empty());
+    const auto& files = m.files;
+    const auto& mods = m.run.modules;
+    EXPECT_EQ(manifest_frames_before(dir.path(), 3, 1, files, mods), (std::vector<int>{1, 2}));
+    EXPECT_TRUE(manifest_frames_before(dir.path() / "none", 3, 1, files, mods).empty());
     std::ofstream(dir.path() / "fountain.json") << "{not json";
-    EXPECT_TRUE(manifest_frames_before(dir.path(), 3).empty());
+    EXPECT_TRUE(manifest_frames_before(dir.path(), 3, 1, files, mods).empty());
+}
+
+TEST(Manifest, AResumeAfterAKillFindsTheFramesByTheirFiles) {
+    // A killed run left its start manifest (no frames) and frame files.
+    TempDir dir;
+    Manifest m;
+    m.files = {{"pool_mesh", "pool/{module}_{frame:04d}.ply"}, {"wetmap_uv", "wetmap/{module}_uv.obj"}};
+    m.run.modules = {ModuleInfo{"spray", "spray", {}, "", {}}, ModuleInfo{"pool", "wave", {}, "", {}}};
+    m.write(dir.path());
+    std::filesystem::create_directories(dir.path() / "pool");
+    for (int f : {2, 4, 6}) std::ofstream(dir.path() / "pool" / ("pool_000" + std::to_string(f) + ".ply")) << "x";
+    EXPECT_EQ(manifest_frames_before(dir.path(), 5, 2, m.files, m.run.modules), (std::vector<int>{2, 4}));
+    EXPECT_EQ(manifest_frames_before(dir.path(), 7, 2, m.files, m.run.modules), (std::vector<int>{2, 4, 6}));
 }

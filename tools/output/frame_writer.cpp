@@ -122,7 +122,17 @@ FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir, const
     // One camera for the whole run, so the preview and the final frames
     // (which read it from the manifest) show the same view.
     preview::validate_preview_settings(settings_.preview);
-    const preview::Camera cam = preview::make_camera(settings_.preview, start);
+    // A resumed run without a camera of its own keeps the framing of the run
+    // it continues (the automatic one depends on the state it starts from).
+    PreviewSettings framing = settings_.preview;
+    if (run.first_frame > 0 && !framing.has_camera)
+        if (const auto earlier = manifest_camera(out_)) {
+            framing.has_camera = true;
+            for (int k = 0; k < 3; ++k)
+                framing.eye[k] = earlier->eye[k], framing.target[k] = earlier->target[k], framing.up[k] = earlier->up[k];
+            framing.fov = earlier->fov;
+        }
+    const preview::Camera cam = preview::make_camera(framing, start);
     preview_camera_ = settings_.preview;
     preview_camera_.has_camera = true;
     for (int k = 0; k < 3; ++k) {
@@ -139,13 +149,15 @@ FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir, const
 #endif
     manifest_.run = run;
     manifest_.every = settings_.every;
-    if (run.first_frame > 0) manifest_.frames = manifest_frames_before(out_, run.first_frame + 1);
     CameraInfo& c = manifest_.camera;
     for (int k = 0; k < 3; ++k) c.eye[k] = cam.eye[k], c.target[k] = cam.target[k], c.up[k] = cam.up[k];
     c.fov = cam.fov_deg;
     c.width = settings_.preview.width;
     c.height = settings_.preview.height;
     manifest_.files = output_file_patterns(settings_);
+    if (run.first_frame > 0)
+        manifest_.frames =
+            manifest_frames_before(out_, run.first_frame + 1, settings_.every, manifest_.files, run.modules);
     if (settings_.film_mesh.enabled) {
         manifest_.film_min_thickness = settings_.film_mesh.min_thickness;
         bool any = false;

@@ -87,17 +87,74 @@ std::vector<std::pair<std::string, std::string>> output_file_patterns(const Outp
     return f;
 }
 
-std::vector<int> manifest_frames_before(const std::filesystem::path& out_dir, int before) {
+namespace {
+
+// "{frame:04d}" in a pattern: the frame number, at least four digits.
+std::string expand_frame(std::string pattern, int frame) {
+    const std::string key = "{frame:04d}";
+    size_t at = pattern.find(key);
+    if (at == std::string::npos) return pattern;
+    char digits[32];
+    std::snprintf(digits, sizeof digits, "%04d", frame);
+    return pattern.replace(at, key.size(), digits);
+}
+
+}  // namespace
+
+std::vector<int> manifest_frames_before(const std::filesystem::path& out_dir, int before, int every,
+                                        const std::vector<std::pair<std::string, std::string>>& files,
+                                        const std::vector<ModuleInfo>& modules) {
     std::vector<int> out;
-    std::ifstream in(out_dir / "fountain.json");
-    if (!in) return out;
-    const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array()) return out;
-    for (const auto& f : j["frames"])
-        if (f.is_number_integer() && f.get<int>() < before) out.push_back(f.get<int>());
+    if (std::ifstream in{out_dir / "fountain.json"}) {
+        const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+        if (j.is_object() && j.contains("frames") && j["frames"].is_array())
+            for (const auto& f : j["frames"])
+                if (f.is_number_integer() && f.get<int>() < before) out.push_back(f.get<int>());
+    }
+    // Per-frame patterns, with {module} filled in for every module.
+    std::vector<std::string> patterns;
+    for (const auto& [key, pattern] : files) {
+        if (pattern.find("{frame:04d}") == std::string::npos) continue;
+        const std::string mkey = "{module}";
+        size_t at = pattern.find(mkey);
+        if (at == std::string::npos) {
+            patterns.push_back(pattern);
+            continue;
+        }
+        for (const ModuleInfo& m : modules) patterns.push_back(std::string(pattern).replace(at, mkey.size(), m.name));
+    }
+    if (every < 1) every = 1;
+    std::error_code ec;
+    for (int f = 0; f < before; f += every)
+        for (const std::string& p : patterns)
+            if (std::filesystem::is_regular_file(out_dir / expand_frame(p, f), ec)) {
+                out.push_back(f);
+                break;
+            }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
+}
+
+std::optional<CameraInfo> manifest_camera(const std::filesystem::path& out_dir) {
+    std::ifstream in(out_dir / "fountain.json");
+    if (!in) return std::nullopt;
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object() || !j.contains("camera") || !j["camera"].is_object()) return std::nullopt;
+    const nlohmann::json& c = j["camera"];
+    auto vec3 = [&](const char* key, double* out) {
+        if (!c.contains(key) || !c[key].is_array() || c[key].size() != 3) return false;
+        for (int k = 0; k < 3; ++k) {
+            if (!c[key][k].is_number()) return false;
+            out[k] = c[key][k].get<double>();
+        }
+        return true;
+    };
+    CameraInfo cam;
+    if (!vec3("eye", cam.eye) || !vec3("target", cam.target) || !vec3("up", cam.up)) return std::nullopt;
+    if (!c.contains("fov") || !c["fov"].is_number()) return std::nullopt;
+    cam.fov = c["fov"].get<double>();
+    return cam;
 }
 
 }  // namespace fountain::output

@@ -62,8 +62,16 @@ struct Manifest {
 // The `files` entries for these settings (those switched on).
 std::vector<std::pair<std::string, std::string>> output_file_patterns(const OutputSettings& settings);
 
-// The frame numbers an existing OUT/fountain.json lists below `before`
-// (a resumed run keeps them); empty if there is no readable manifest.
-std::vector<int> manifest_frames_before(const std::filesystem::path& out_dir, int before);
+// The frames below `before` that a resumed run keeps: those the folder's
+// fountain.json lists, and those (frame % every == 0) of which a per-frame
+// file of `files` is in the folder. A run killed before it rewrote its
+// manifest still has its frames' files, so both are asked.
+std::vector<int> manifest_frames_before(const std::filesystem::path& out_dir, int before, int every,
+                                        const std::vector<std::pair<std::string, std::string>>& files,
+                                        const std::vector<ModuleInfo>& modules);
+
+// The camera an existing OUT/fountain.json gives (eye, target, up, fov), if
+// it is readable: a resumed run frames its previews as the run it continues.
+std::optional<CameraInfo> manifest_camera(const std::filesystem::path& out_dir);
 
 }  // namespace fountain::output
