@@ -6,7 +6,7 @@ endif()
 add_library(wave_fake_host STATIC fake_host.cpp)
 target_link_libraries(wave_fake_host PUBLIC fountain_wave_impl)
 
-foreach(unit solver region footprint wave_module)
+foreach(unit solver region footprint wave_module bowls)
   add_executable(test_wave_${unit} test_${unit}.cpp)
   target_link_libraries(test_wave_${unit} PRIVATE wave_fake_host GTest::gtest_main)
   gtest_discover_tests(test_wave_${unit} DISCOVERY_TIMEOUT 30)

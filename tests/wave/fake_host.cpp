@@ -120,6 +120,10 @@ void FakeHost::set(const std::string& path, const std::vector<std::array<double,
     cfg_[path] = {FTN_TYPE_LIST, 0, "", points.size()};
     for (size_t k = 0; k < points.size(); ++k) set(path + "[" + std::to_string(k) + "]", std::vector<double>{points[k][0], points[k][1]});
 }
+void FakeHost::map(const std::string& path) {
+    erase(path);
+    cfg_[path] = {FTN_TYPE_MAP, 0, "", 0};
+}
 void FakeHost::erase(const std::string& path) {
     for (auto it = cfg_.begin(); it != cfg_.end();) {
         const std::string& k = it->first;

@@ -40,6 +40,7 @@ public:
     void set(const std::string& path, const std::string& s);
     void set(const std::string& path, const std::vector<double>& list);
     void set(const std::string& path, const std::vector<std::array<double, 2>>& points);
+    void map(const std::string& path);    // an (empty) mapping, for keys under it
     void erase(const std::string& path);  // the key and everything under it
     void add_mesh(OwnedMesh m) { meshes_.push_back(std::move(m)); }
     void connect(uint32_t port) { connected_.insert(port); }

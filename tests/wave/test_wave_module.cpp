@@ -290,7 +290,7 @@ TEST(WaveModule, ImpactWaveEnergyDoesNotDependOnTheCells) {
 }
 
 // Water above the rim of a surface mesh just outside the mask spills onto
-// that mesh as particles, and the mass is what the water lost.
+// that mesh as a weir's sheet, and the mass is what the water lost.
 TEST(WaveModule, OverflowHandsWaterAboveTheRimToTheSurface) {
     FakeHost f;
     basin(f);
@@ -298,6 +298,9 @@ TEST(WaveModule, OverflowHandsWaterAboveTheRimToTheSurface) {
     f.add_mesh(testing::quad_mesh("channel", 1.52, 0.3, 2.0, 0.7, 0.29));         // rim 1 cm under the level
     f.connect(WaveModule::kOverflow);
     auto w = make(f, {"channel"});
+    ASSERT_EQ(f.log.size(), 1u);  // the rim below the still level is reported
+    EXPECT_NE(f.log[0].find("the lowest rim the water spills over (z = 0.29 m) lies below the still-water level"),
+              std::string::npos) << f.log[0];
     const double held0 = w->field_mass().held;
     for (uint64_t k = 0; k < 50; ++k) w->step(step_info(k));
     double out = f.spawned_mass(WaveModule::kOverflow);
@@ -305,10 +308,12 @@ TEST(WaveModule, OverflowHandsWaterAboveTheRimToTheSurface) {
     EXPECT_NEAR(w->field_mass().held + out, held0, 1e-11 * held0);
     const testing::Spawned& s = f.spawned.front();
     for (size_t k = 0; k < s.mass.size(); ++k) {
-        EXPECT_NEAR(s.position[3 * k], 1.55, 1e-12);  // on the channel at the outside node
+        EXPECT_NEAR(s.position[3 * k], 1.525, 1e-12);  // along the mask's edge, towards the channel
         EXPECT_DOUBLE_EQ(s.position[3 * k + 2], 0.29);
-        EXPECT_GE(s.position[3 * k + 1], 0.3 - 1e-12);
-        EXPECT_LE(s.position[3 * k + 1], 0.7 + 1e-12);
+        EXPECT_GE(s.position[3 * k + 1], 0.275 - 1e-12);
+        EXPECT_LE(s.position[3 * k + 1], 0.725 + 1e-12);
+        EXPECT_GT(s.velocity[3 * k], 0.0);  // leaving over the rim, not at rest on it
+        EXPECT_DOUBLE_EQ(s.mass[k], 0.001);
     }
 }
 

@@ -20,12 +20,19 @@ std::vector<Param> wave_parameters() {
     p.push_back(Param::make("ground", N | S, "ground height z, or the name of a geometry cast against from above")
                     .defaults("0")
                     .in("m"));
-    p.push_back(Param::make("mask", S | L,
-                            "where water may be: a geometry name (its footprint) or a polygon [[x, y], ...] "
-                            "(two points: a box); absent: the whole grid")
+    p.push_back(Param::make("mask", S | L | FTN_TYPE_MAP,
+                            "where water may be: a geometry name (its footprint), a polygon [[x, y], ...] "
+                            "(two points: a box), {circle: [cx, cy, r]} or {annulus: [cx, cy, r_inner, r_outer]}; "
+                            "absent: the whole grid")
                     .may_be_absent());
     p.push_back(Param::make("mask[]", L, "polygon point [x, y]").sized(2));
     p.push_back(Param::make("mask[][]", N, "coordinate").in("m"));
+    p.push_back(Param::make("mask.circle", L, "disk [cx, cy, r]: centre and radius").sized(3).may_be_absent());
+    p.push_back(Param::make("mask.circle[]", N, "centre coordinate or radius").in("m"));
+    p.push_back(Param::make("mask.annulus", L, "ring [cx, cy, r_inner, r_outer]: centre and the two radii")
+                    .sized(4)
+                    .may_be_absent());
+    p.push_back(Param::make("mask.annulus[]", N, "centre coordinate or radius").in("m"));
     p.push_back(Param::number("damping_rate", "0", "1/s",
                               "decay rate of the water's flow (momentum): exp(-rate t); a wave's amplitude "
                               "decays as exp(-rate t / 2)")
@@ -53,7 +60,12 @@ std::vector<Param> wave_parameters() {
                               "0: those alone"));
     p.push_back(Param::number("splash.particle_mass", "0.0001", "kg", "mass of one drop, taken from the water"));
     p.push_back(Param::map("overflow", "wave -> surface: water above the rim next to a surface module's mesh"));
-    p.push_back(Param::number("overflow.particle_mass", "0.001", "kg", "least mass handed over as one particle"));
+    p.push_back(Param::number("overflow.particle_mass", "0.001", "kg",
+                              "mass of one particle of the overflowing sheet"));
+    p.push_back(Param::number("overflow.discharge_coefficient", "0.62", "",
+                              "C_d of the weir law q = C_d (2/3) sqrt(2 g) h^(3/2) per metre of rim (0.62: a "
+                              "thin, sharp rim; about 0.58 for a broad, flat one)")
+                    .range(0.01, 2));
     p.push_back(Param::number("density", "1000", "kg/m^3", "water density").range(1e-9, 1e9));
     p.push_back(Param::integer("max_cells", "16777216",
                                "largest grid accepted (about 41 bytes per node); raise it for bigger grids"));
@@ -79,6 +91,24 @@ struct Reader {
         if (!(host.type(path) & FTN_TYPE_LIST)) fail(path, "must be a list [x, y]");
         if (host.length(path) != 2) fail(path, "must have exactly two entries [x, y]");
         return {number(path + "[0]"), number(path + "[1]")};
+    }
+    // {circle: [cx, cy, r]} or {annulus: [cx, cy, r_inner, r_outer]}.
+    Region round(const std::string& path) const {
+        const bool circle = host.has(path + ".circle"), annulus = host.has(path + ".annulus");
+        if (circle == annulus)
+            fail(path, "needs exactly one of 'circle: [cx, cy, r]' or 'annulus: [cx, cy, r_inner, r_outer]'");
+        const std::string key = path + (circle ? ".circle" : ".annulus");
+        const size_t n = circle ? 3 : 4;
+        if (!(host.type(key) & FTN_TYPE_LIST) || host.length(key) != n)
+            fail(key, circle ? "must be a list [cx, cy, r]" : "must be a list [cx, cy, r_inner, r_outer]");
+        std::array<double, 4> v{};
+        for (size_t k = 0; k < n; ++k) v[k] = number(key + "[" + std::to_string(k) + "]");
+        try {
+            return circle ? Region::circle({v[0], v[1], v[2]}, "'" + key + "'") : Region::annulus(v, "'" + key + "'");
+        } catch (const sdk::Error& e) {
+            std::string loc = host.where(key);
+            throw sdk::Error((loc.empty() ? "" : loc + ": ") + "wave '" + name + "': " + e.what());
+        }
     }
     Region region(const std::string& path) const {
         if (!(host.type(path) & FTN_TYPE_LIST)) fail(path, "must be a list of points [[x, y], ...]");
@@ -141,6 +171,8 @@ WaveConfig read_config(const sdk::Host& host, const std::string& name, double dt
     if (host.has("mask")) {
         if (host.type("mask") & FTN_TYPE_STRING)
             c.mask = host.string("mask");
+        else if (host.type("mask") & FTN_TYPE_MAP)
+            c.mask = r.round("mask");
         else
             c.mask = r.region("mask");
     }
@@ -186,6 +218,8 @@ WaveConfig read_config(const sdk::Host& host, const std::string& name, double dt
     if (!(c.splash_particle_mass > 0)) r.fail("splash.particle_mass", "must be > 0 kg");
     c.overflow_particle_mass = r.number("overflow.particle_mass");
     if (!(c.overflow_particle_mass > 0)) r.fail("overflow.particle_mass", "must be > 0 kg");
+    c.discharge_coefficient = r.number("overflow.discharge_coefficient");
+    if (!(c.discharge_coefficient > 0)) r.fail("overflow.discharge_coefficient", "must be > 0");
     c.density = r.number("density");
     if (!(c.density > 0)) r.fail("density", "must be > 0 kg/m^3");
     return c;

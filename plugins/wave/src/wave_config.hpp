@@ -25,13 +25,14 @@ struct WaveConfig {
     Grid grid;
     double level = 0;
     std::variant<double, std::string> ground = 0.0;          // height or geometry name
-    std::variant<std::monostate, Region, std::string> mask;  // whole grid, polygon, geometry name
+    std::variant<std::monostate, Region, std::string> mask;  // whole grid, region, geometry name
     double damping_rate = 0;           // 1/s: the flows decay as exp(-rate t)
     std::optional<DrainConfig> drain;
     double impact_radius = 0.05;       // m: kernel an impact's volume and momentum spread over
     double splash_threshold = 0;       // m/s of surface rise, on top of the physical criteria
     double splash_particle_mass = 1e-4;  // kg
     double overflow_particle_mass = 1e-3;  // kg
+    double discharge_coefficient = 0.62;   // C_d of the rim's weir law
     double density = 1000;
     double max_cells = 0;
 };

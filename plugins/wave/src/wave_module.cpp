@@ -16,7 +16,8 @@
 namespace fountain::wave {
 namespace {
 
-constexpr uint64_t kSplashStream = 0x5741564553504C41ull;  // "WAVESPLA"
+constexpr uint64_t kSplashStream = 0x5741564553504C41ull;    // "WAVESPLA"
+constexpr uint64_t kOverflowStream = 0x574156454F564552ull;  // "WAVEOVER"
 
 std::string fmt(double v) {
     char buf[32];
@@ -37,11 +38,12 @@ sdk::ModuleInfo WaveModule::info() {
     m.params = wave_parameters();
     m.ports = {
         {"impact", FTN_PORT_ENTRY, "surface,spray",
-         "particles below the water surface of their node are absorbed: volume m/rho and the vertical momentum "
-         "spread over impact.radius"},
+         "particles that enter the water through its surface from above are absorbed: volume m/rho and the "
+         "vertical momentum spread over impact.radius"},
         {"splash", FTN_PORT_EXIT, "spray",
          "drops where the rising surface decelerates faster than gravity, paid from the water's kinetic energy"},
-        {"overflow", FTN_PORT_EXIT, "surface", "water above the rim next to a surface module's mesh"},
+        {"overflow", FTN_PORT_EXIT, "surface",
+         "a weir's sheet over the rim of a surface module's mesh next to the mask: q = C_d (2/3) sqrt(2 g) h^(3/2)"},
     };
     return m;
 }
@@ -133,6 +135,16 @@ void WaveModule::build_solver(const ftn_create_info& info) {
     solver_ = std::make_unique<Solver>(grid, std::move(ground), std::move(mask), -info.gravity[2], config_.level);
 }
 
+// Spill faces (docs/wave.md, "overflow"). For each face between a mask
+// node and the outside, the rim is the highest top of the hand-over meshes
+// on the way out: the first point, one to four cells out along the face's
+// direction, where a mesh stands above the node's ground. A mesh top no
+// higher than the ground is the floor under a mask drawn inside its wall,
+// never a rim. The sheet leaves along the face's line with the boundary's
+// outward normal (exact for a region mask, from the mask's shape for a
+// geometry mask); a staircase of faces covers a sloping boundary of length
+// s with faces of total length s (|n_x| + |n_y|), so each face stands for
+// its length over |n_x| + |n_y| of rim.
 void WaveModule::find_spills(const ftn_create_info& info) {
     const Grid& g = config_.grid;
     const uint8_t* mask = solver_->mask();
@@ -140,27 +152,70 @@ void WaveModule::find_spills(const ftn_create_info& info) {
     for (uint32_t k = 0; k < info.handover_geometry_count; ++k)
         meshes.push_back(mesh("overflow", info.handover_geometries[k]));
     if (meshes.empty()) return;
+    auto wet = [&](long a, long b) {
+        return a >= 0 && b >= 0 && a < static_cast<long>(g.nx) && b < static_cast<long>(g.ny) && mask[g.index(a, b)];
+    };
+    // Outward normal from the mask's shape: the mean offset of the outside
+    // nodes within two cells.
+    auto shape_normal = [&](long i, long j, double ex, double ey) -> std::array<double, 2> {
+        double sx = 0, sy = 0;
+        for (long b = -2; b <= 2; ++b)
+            for (long a = -2; a <= 2; ++a)
+                if (a * a + b * b <= 4 && !wet(i + a, j + b)) sx += a * g.dx, sy += b * g.dy;
+        const double len = std::hypot(sx, sy);
+        return len > 0 ? std::array<double, 2>{sx / len, sy / len} : std::array<double, 2>{ex, ey};
+    };
+    const Region* region = std::get_if<Region>(&config_.mask);
+    size_t floors = 0;
+    double lowest_rim = std::numeric_limits<double>::infinity();
     for (size_t j = 0; j < g.ny; ++j)
         for (size_t i = 0; i < g.nx; ++i) {
-            if (!mask[g.index(i, j)]) continue;
+            const size_t c = g.index(i, j);
+            if (!mask[c]) continue;
+            const double ground = solver_->ground()[c];
             // Outside neighbours in a fixed order: -x, +x, -y, +y.
             const long di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
             for (int k = 0; k < 4; ++k) {
-                long a = static_cast<long>(i) + di[k], b = static_cast<long>(j) + dj[k];
-                if (a >= 0 && b >= 0 && a < static_cast<long>(g.nx) && b < static_cast<long>(g.ny) &&
-                    mask[g.index(a, b)])
-                    continue;  // inside the mask: water flows there by itself
-                double x = g.ox + a * g.dx, y = g.oy + b * g.dy, rim = std::numeric_limits<double>::quiet_NaN();
-                for (const ftn_mesh& m : meshes) {
-                    double z = top_height_at(m, x, y);
-                    if (!std::isnan(z) && !(z <= rim)) rim = z;
+                if (wet(long(i) + di[k], long(j) + dj[k])) continue;  // inside: water flows there by itself
+                double rim = std::numeric_limits<double>::quiet_NaN();
+                long steps = 0;
+                for (long s = 1; s <= 4 && std::isnan(rim); ++s) {
+                    const double x = g.x(i) + double(s * di[k]) * g.dx, y = g.y(j) + double(s * dj[k]) * g.dy;
+                    double top = std::numeric_limits<double>::quiet_NaN();
+                    for (const ftn_mesh& m : meshes) {
+                        double z = top_height_at(m, x, y);
+                        if (!std::isnan(z) && !(z <= top)) top = z;
+                    }
+                    if (std::isnan(top)) break;  // off the meshes: nothing to spill onto
+                    if (top > ground + 1e-9 * (1 + std::abs(ground))) rim = top, steps = s;
+                    else ++floors;
                 }
-                if (!std::isnan(rim)) {
-                    spills_.push_back({g.index(i, j), x, y, rim});
-                    break;
-                }
+                if (std::isnan(rim)) continue;
+                const double ex = di[k], ey = dj[k], off = double(steps) - 0.5;
+                Spill sp{c, g.x(i) + off * ex * g.dx, g.y(j) + off * ey * g.dy, 0.5 * ey * g.dx, 0.5 * ex * g.dy,
+                         ex, ey, rim, 0};
+                std::array<double, 2> n = region ? region->outward_normal(g.x(i) + 0.5 * ex * g.dx, g.y(j) + 0.5 * ey * g.dy)
+                                                 : shape_normal(long(i), long(j), ex, ey);
+                if (!(n[0] * ex + n[1] * ey > 0)) n = {ex, ey};  // a normal against the face: the face's own
+                sp.nx = n[0], sp.ny = n[1];
+                sp.length = (k < 2 ? g.dy : g.dx) / (std::abs(n[0]) + std::abs(n[1]));
+                spills_.push_back(sp);
+                lowest_rim = std::min(lowest_rim, rim);
             }
         }
+    owed_.assign(spills_.size(), 0.0);
+    sent_.assign(spills_.size(), 0.0);
+    std::string loc = host_.where("mask");
+    if (floors)
+        host_.warn((loc.empty() ? "" : loc + ": ") + "wave '" + name_ + "': " + std::to_string(floors) +
+                   " points next to the mask lie over a hand-over mesh no higher than the water's ground; they are "
+                   "taken as floor, not as a rim (is the mask drawn inside the bowl's wall?)");
+    if (lowest_rim < config_.level) {
+        std::string lv = host_.where("level");
+        host_.warn((lv.empty() ? "" : lv + ": ") + "wave '" + name_ + "': the lowest rim the water spills over (z = " +
+                   fmt(lowest_rim) + " m) lies below the still-water level " + fmt(config_.level) +
+                   " m: the water above it overflows from the start");
+    }
 }
 
 void WaveModule::set_height(const double* h, size_t n) {
@@ -185,7 +240,7 @@ void WaveModule::step(const ftn_step_info& info) {
     solver_->step(info.dt, config_.damping_rate);
     drain(info.dt);
     splash(info);
-    overflow();
+    overflow(info);
 }
 
 // Impact model (docs/wave.md, "impact"): the particle's volume m/rho and
@@ -252,10 +307,18 @@ void WaveModule::absorb(const double* position, double mass, const double* veloc
 size_t WaveModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t* claims) {
     const Grid& g = config_.grid;
     const double* pos = p.position();
+    const double* prev = p.position_prev() ? p.position_prev() : pos;
     size_t taken = 0;
     for (size_t k = 0; k < p.size(); ++k) {
         auto node = g.cell_at(pos[3 * k], pos[3 * k + 1]);
-        if (!node || !solver_->mask()[*node] || !(pos[3 * k + 2] < solver_->height()[*node])) continue;
+        if (!node || !solver_->mask()[*node]) continue;
+        // Only through the surface from above, into the water's depth: below
+        // the surface now, and either within the depth or having come from
+        // above the surface in this step (a fast drop that crossed it all);
+        // never a particle that was below the ground (under the pool).
+        const double z = pos[3 * k + 2], z0 = prev[3 * k + 2], h = solver_->height()[*node];
+        const double b = solver_->ground()[*node];
+        if (!(z < h) || !(z0 >= b) || !(z >= b || z0 >= h)) continue;
         claims[k] = 1;
         ++taken;
         absorb(pos + 3 * k, p.mass()[k], p.velocity() + 3 * k);
@@ -388,25 +451,56 @@ void WaveModule::splash(const ftn_step_info& info) {
     splashed_ += m * static_cast<double>(shed.size());
 }
 
-// Water above a spill node's rim leaves as one particle per node and step,
-// placed on the surface module's mesh at the outside neighbour, at rest;
-// less than overflow.particle_mass waits until more has gathered.
-void WaveModule::overflow() {
+// Overflow as a weir (docs/wave.md, "overflow"). Over a rim with head
+// h = surface - rim at its node, q = C_d (2/3) sqrt(2 g) h^(3/2) per metre
+// of rim leaves, q L dt each step (never more than the node holds above
+// the rim). It leaves as particles of overflow.particle_mass, the
+// remainder carried to the next step, so the count follows the flow and not
+// the grid; they are spread evenly along the face's line at the rim's height and move outward with the sheet's mean speed
+// over the crest, q / (2h/3) = C_d sqrt(2 g h). The depth taken is exactly
+// the mass handed over.
+void WaveModule::overflow(const ftn_step_info& info) {
     if (spills_.empty() || !host_.port_connected(kOverflow)) return;
-    const double area = config_.grid.cell_area(), rho = config_.density;
+    const double area = config_.grid.cell_area(), rho = config_.density, mp = config_.overflow_particle_mass;
+    const double law = config_.discharge_coefficient * (2.0 / 3.0) * std::sqrt(2 * gravity_);
     std::vector<double> pos, vel, mass;
-    std::vector<std::pair<size_t, double>> taken;
-    for (const Spill& s : spills_) {
-        double vol = std::min(solver_->height()[s.node] - s.rim, solver_->depth(s.node)) * area;
-        if (!(vol * rho >= config_.overflow_particle_mass)) continue;
-        pos.insert(pos.end(), {s.x, s.y, s.rim});
-        vel.insert(vel.end(), {0.0, 0.0, 0.0});
-        mass.push_back(vol * rho);
-        taken.emplace_back(s.node, vol / area);
+    std::vector<std::pair<size_t, size_t>> taken;  // spill, particles
+    std::map<size_t, double> left;                 // per node: mass above its rims not yet taken this step
+    std::vector<double> owed = owed_, sent = sent_;
+    for (size_t k = 0; k < spills_.size(); ++k) {
+        const Spill& s = spills_[k];
+        const double head = std::min(solver_->height()[s.node] - s.rim, solver_->depth(s.node));
+        if (!(head > 0)) {
+            owed[k] = 0;  // below the rim: nothing is on its way over
+            continue;
+        }
+        auto [it, fresh] = left.try_emplace(s.node, head * area * rho);
+        owed[k] = std::min(owed[k] + law * std::pow(head, 1.5) * s.length * info.dt * rho, it->second);
+        const size_t n = static_cast<size_t>(std::floor(owed[k] / mp));
+        if (n == 0) continue;
+        owed[k] -= static_cast<double>(n) * mp;
+        it->second -= static_cast<double>(n) * mp;
+        const double speed = config_.discharge_coefficient * std::sqrt(2 * gravity_ * head);
+        // The m-th particle over a face at frac(m / golden ratio) along it
+        // (from a random start): evenly spread however few leave per step.
+        const double start = ftn_random_uniform(seed_, kOverflowStream, k, 0, 0);
+        for (size_t p = 0; p < n; ++p) {
+            const double u = std::fmod(start + (sent[k] + static_cast<double>(p)) * 0.6180339887498949, 1.0);
+            const double t = 2 * u - 1;
+            pos.insert(pos.end(), {s.x + t * s.ax, s.y + t * s.ay, s.rim});
+            vel.insert(vel.end(), {speed * s.nx, speed * s.ny, 0.0});
+            mass.push_back(mp);
+        }
+        taken.emplace_back(k, n);
+        sent[k] += static_cast<double>(n);
     }
-    if (taken.empty() || !hand_over(kOverflow, pos, vel, mass, "overflow")) return;
-    for (const auto& [c, dh] : taken) solver_->add_depth(c, -dh);
-    for (double m : mass) overflowed_ += m;
+    if (!taken.empty() && !hand_over(kOverflow, pos, vel, mass, "overflow")) return;
+    owed_ = std::move(owed);
+    sent_ = std::move(sent);
+    for (const auto& [k, n] : taken) {
+        solver_->add_depth(spills_[k].node, -static_cast<double>(n) * mp / (rho * area));
+        overflowed_ += static_cast<double>(n) * mp;
+    }
 }
 
 // held: the grid's water, rho times its volume; the ledger takes it relative
@@ -432,6 +526,8 @@ void WaveModule::save_state(sdk::StateWriter& w) const {
     w.array(solver_->flow_y(), n);
     w.value(solver_->limited());
     for (double v : {absorbed_, drained_, splashed_, overflowed_}) w.value(v);
+    w.array(owed_.data(), owed_.size());
+    w.array(sent_.data(), sent_.size());
 }
 
 void WaveModule::load_state(sdk::StateReader& r) {
@@ -444,6 +540,8 @@ void WaveModule::load_state(sdk::StateReader& r) {
     const uint64_t limited = r.value<uint64_t>();
     double v[4];
     for (double& x : v) x = r.value<double>();
+    r.array(owed_.data(), owed_.size(), "the overflow's mass on its way over the rims");
+    r.array(sent_.data(), sent_.size(), "the overflow's particle counts per rim face");
     solver_->restore(h.data(), hp.data(), qx.data(), qy.data(), limited);
     absorbed_ = v[0], drained_ = v[1], splashed_ = v[2], overflowed_ = v[3];
 }

@@ -1,10 +1,11 @@
 // The "wave" module (org.fountain.wave): a Kass-Miller heightfield for a
 // basin and its channel, coupled both ways. See docs/wave.md.
 //
-// Ports: 0 "impact" (entry: absorbs surface and spray particles that are
-// below the water surface of their node), 1 "splash" (exit: drops where
-// the surface rises fast), 2 "overflow" (exit: water above the rim next to
-// a surface module's mesh, as film particles).
+// Ports: 0 "impact" (entry: absorbs surface and spray particles that enter
+// the water through its surface from above), 1 "splash" (exit: drops where
+// the surface rises fast), 2 "overflow" (exit: water over the rim of a
+// surface module's mesh next to the mask, as a weir's sheet of film
+// particles).
 #pragma once
 
 #include "solver.hpp"
@@ -45,13 +46,17 @@ public:
     double overflowed() const { return overflowed_; }
 
 private:
-    // A node at the mask's edge whose outside neighbour lies on a surface
-    // module's mesh: water above that mesh's top (the rim) spills onto it.
+    // A face between a node at the mask's edge and the outside, behind which
+    // a surface module's mesh stands higher than the node's ground: its rim.
+    // Water above the rim leaves over it as a weir (docs/wave.md, "overflow").
     struct Spill {
         size_t node;
-        double x, y, rim;
+        double x, y;    // middle of the line the sheet leaves along, at z = rim
+        double ax, ay;  // half that line: from the middle to one end
+        double nx, ny;  // outward unit normal of the mask's boundary there
+        double rim;     // the mesh's top
+        double length;  // rim length the face stands for (m)
     };
-
     // A scene geometry named by config key `key`; the error names both.
     ftn_mesh mesh(const std::string& key, const std::string& geometry) const;
     void build_solver(const ftn_create_info& info);
@@ -59,7 +64,7 @@ private:
     void absorb(const double* position, double mass, const double* velocity);
     void drain(double dt);
     void splash(const ftn_step_info& info);
-    void overflow();
+    void overflow(const ftn_step_info& info);
     // Hands particles to `port`; true if the host took them.
     bool hand_over(uint32_t port, const std::vector<double>& pos, const std::vector<double>& vel,
                    const std::vector<double>& mass, const char* what);
@@ -70,6 +75,8 @@ private:
     std::unique_ptr<Solver> solver_;
     std::vector<size_t> drain_nodes_;
     std::vector<Spill> spills_;
+    std::vector<double> owed_;  // per spill: mass (kg) past the rim not yet a whole particle
+    std::vector<double> sent_;  // per spill: particles sent so far (places the next ones)
     double absorbed_ = 0, drained_ = 0, splashed_ = 0, overflowed_ = 0;
     uint64_t seed_ = 0;
     double gravity_ = 9.81;
