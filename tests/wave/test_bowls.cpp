@@ -289,13 +289,13 @@ TEST(Bowls, BadCircleAndAnnulusNameTheKeyAndItsPlace) {
         EXPECT_NE(e.find(text), std::string::npos) << "got: " << e;
     };
     expect([](FakeHost& f) { f.set("mask.circle", std::vector<double>{1, 1, 0}); },
-           "'mask.circle': the radius must be > 0 m (got 0.000000)");
+           "'mask.circle': the radius must be > 0 m (got 0)");
     expect([](FakeHost& f) { f.set("mask.circle", std::vector<double>{1, 1, -0.5}); }, "the radius must be > 0 m");
     expect([](FakeHost& f) { f.set("mask.circle", std::vector<double>{1, 1}); }, "'mask.circle' must be a list [cx, cy, r]");
     expect([](FakeHost& f) { f.set("mask.circle", std::vector<double>{1, std::nan(""), 1}); },
            "'mask.circle[1]' must be a finite number");
     expect([](FakeHost& f) { f.set("mask.annulus", std::vector<double>{1, 1, 0.5, 0.5}); },
-           "'mask.annulus': the inner radius must be >= 0 and below the outer radius (got 0.500000 and 0.500000)");
+           "'mask.annulus': the inner radius must be >= 0 and below the outer radius (got 0.5 and 0.5)");
     expect([](FakeHost& f) { f.set("mask.annulus", std::vector<double>{1, 1, -0.1, 0.5}); },
            "the inner radius must be >= 0");
     expect([](FakeHost& f) { f.set("mask.annulus", std::vector<double>{1, 1, 0.5}); },

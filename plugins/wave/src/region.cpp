@@ -4,9 +4,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace fountain::wave {
+namespace {
+
+std::string fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+}  // namespace
 
 Region::Region(std::vector<std::array<double, 2>> points, const std::string& what) : points_(std::move(points)) {
     if (points_.size() < 2)
@@ -43,10 +53,10 @@ Region Region::circle(const std::array<double, 3>& c, const std::string& what) {
 Region Region::annulus(const std::array<double, 4>& c, const std::string& what) {
     for (double v : c)
         if (!std::isfinite(v)) throw sdk::Error(what + ": a value is not a finite number");
-    if (!(c[3] > 0)) throw sdk::Error(what + ": the radius must be > 0 m (got " + std::to_string(c[3]) + ")");
+    if (!(c[3] > 0)) throw sdk::Error(what + ": the radius must be > 0 m (got " + fmt(c[3]) + ")");
     if (!(c[2] >= 0 && c[2] < c[3]))
         throw sdk::Error(what + ": the inner radius must be >= 0 and below the outer radius (got " +
-                         std::to_string(c[2]) + " and " + std::to_string(c[3]) + ")");
+                         fmt(c[2]) + " and " + fmt(c[3]) + ")");
     Region r;
     r.kind_ = Kind::annulus;
     r.cx_ = c[0], r.cy_ = c[1], r.r_in_ = c[2], r.r_out_ = c[3];
