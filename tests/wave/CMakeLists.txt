@@ -16,9 +16,9 @@ target_link_libraries(test_wave_wave_module PRIVATE ${CMAKE_DL_LIBS})
 add_dependencies(test_wave_wave_module fountain_wave)
 
 # The core's ledger around the module, in a scene the engine runs.
-if(TARGET fountain_core AND TARGET fountain_spray)
+if(TARGET fountain_core AND TARGET fountain_spray AND TARGET fountain_surface)
   add_executable(test_wave_ledger test_wave_ledger.cpp)
   target_link_libraries(test_wave_ledger PRIVATE fountain_core GTest::gtest_main)
-  add_dependencies(test_wave_ledger fountain_spray fountain_wave)
+  add_dependencies(test_wave_ledger fountain_spray fountain_surface fountain_wave)
   gtest_discover_tests(test_wave_ledger DISCOVERY_TIMEOUT 30)
 endif()
