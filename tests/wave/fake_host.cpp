@@ -41,6 +41,17 @@ OwnedMesh quad_mesh(const std::string& name, double x0, double y0, double x1, do
     return {name, {x0, y0, z, x1, y0, z, x1, y1, z, x0, y1, z}, {0, 1, 2, 0, 2, 3}};
 }
 
+ftn_step_info step_info(double dt, uint64_t k) {
+    ftn_step_info s{};
+    s.struct_size = sizeof s;
+    s.dt = dt;
+    s.time = static_cast<double>(k) * dt;
+    s.step = k;
+    s.seed = 7;
+    s.gravity[2] = -9.81;
+    return s;
+}
+
 FakeHost::FakeHost() {
     host_.struct_size = sizeof host_;
     host_.abi = {FTN_ABI_MAJOR, FTN_ABI_MINOR, FTN_ABI_PATCH};

@@ -32,6 +32,9 @@ OwnedMesh box_mesh(const std::string& name, std::array<double, 3> lo, std::array
 // A horizontal rectangle at height z.
 OwnedMesh quad_mesh(const std::string& name, double x0, double y0, double x1, double y1, double z);
 
+// The step info the host passes: step k of dt, seed 7, gravity -9.81 z.
+ftn_step_info step_info(double dt, uint64_t k);
+
 class FakeHost {
 public:
     FakeHost();

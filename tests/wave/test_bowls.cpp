@@ -20,15 +20,14 @@ using testing::OwnedMesh;
 
 constexpr double kDt = 0.005, kG = 9.81, kCd = 0.62;
 
-ftn_step_info step_info(uint64_t k) {
-    ftn_step_info s{};
-    s.struct_size = sizeof s;
-    s.dt = kDt;
-    s.time = k * kDt;
-    s.step = k;
-    s.seed = 7;
-    s.gravity[2] = -9.81;
-    return s;
+ftn_step_info step_info(uint64_t k) { return testing::step_info(kDt, k); }
+
+// A square grid from the origin: side (m), nodes per side, still level.
+void square(FakeHost& f, double side, double nodes, double level) {
+    f.set("origin", std::vector<double>{0, 0});
+    f.set("size", std::vector<double>{side, side});
+    f.set("resolution", std::vector<double>{nodes, nodes});
+    f.set("level", level);
 }
 
 std::unique_ptr<WaveModule> make(FakeHost& f, const std::vector<std::string>& handover = {}) {
@@ -55,10 +54,7 @@ bool offer(WaveModule& w, std::array<double, 3> prev, std::array<double, 3> pos,
 // z = 0, water up to the rim at z = 0.2; the rim: a level plane at 0.2
 // around it, onto which a surface module takes the overflow.
 void round_bowl(FakeHost& f) {
-    f.set("origin", std::vector<double>{0, 0});
-    f.set("size", std::vector<double>{1.2, 1.2});
-    f.set("resolution", std::vector<double>{49, 49});
-    f.set("level", 0.2);
+    square(f, 1.2, 49, 0.2);
     f.map("mask");
     f.set("mask.circle", std::vector<double>{0.6, 0.6, 0.5});
     f.add_mesh(testing::quad_mesh("rim", -1, -1, 2.2, 2.2, 0.2));
@@ -186,10 +182,7 @@ TEST(Bowls, PolygonInsideTheWallDoesNotDrainThroughTheFloor) {
         polygon.push_back({0.6 + 0.45 * std::cos(2 * M_PI * k / 64), 0.6 + 0.45 * std::sin(2 * M_PI * k / 64)});
     for (double level : {0.1, 0.205}) {
         FakeHost f;
-        f.set("origin", std::vector<double>{0, 0});
-        f.set("size", std::vector<double>{1.2, 1.2});
-        f.set("resolution", std::vector<double>{49, 49});
-        f.set("level", level);
+        square(f, 1.2, 49, level);
         f.set("mask", polygon);
         f.set("ground", std::string("bowl"));
         f.add_mesh(bowl_mesh("bowl"));
@@ -228,11 +221,8 @@ TEST(Bowls, PolygonInsideTheWallDoesNotDrainThroughTheFloor) {
 // is taken.
 TEST(Bowls, AbsorbsOnlyThroughTheSurfaceFromAbove) {
     FakeHost f;
-    f.set("origin", std::vector<double>{0, 0});
-    f.set("size", std::vector<double>{1, 1});
-    f.set("resolution", std::vector<double>{21, 21});
+    square(f, 1, 21, 1.2);
     f.set("ground", 1.0);
-    f.set("level", 1.2);
     auto w = make(f);
     const double held0 = w->field_mass().held;
     EXPECT_FALSE(offer(*w, {0.5, 0.5, 0.9}, {0.52, 0.5, 0.88}, 1e-3));   // a film under the pool
@@ -248,10 +238,7 @@ TEST(Bowls, AbsorbsOnlyThroughTheSurfaceFromAbove) {
 
 TEST(Bowls, CircleAndAnnulusMasks) {
     FakeHost f;
-    f.set("origin", std::vector<double>{0, 0});
-    f.set("size", std::vector<double>{2, 2});
-    f.set("resolution", std::vector<double>{41, 41});
-    f.set("level", 0.1);
+    square(f, 2, 41, 0.1);
     f.map("mask");
     f.set("mask.annulus", std::vector<double>{1, 1, 0.4, 0.9});
     auto w = make(f);
@@ -271,9 +258,7 @@ TEST(Bowls, CircleAndAnnulusMasks) {
 TEST(Bowls, BadCircleAndAnnulusNameTheKeyAndItsPlace) {
     auto error = [](const std::function<void(FakeHost&)>& change) {
         FakeHost f;
-        f.set("origin", std::vector<double>{0, 0});
-        f.set("size", std::vector<double>{2, 2});
-        f.set("resolution", std::vector<double>{21, 21});
+        square(f, 2, 21, 0);
         f.map("mask");
         change(f);
         try {

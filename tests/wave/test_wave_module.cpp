@@ -33,16 +33,7 @@ std::unique_ptr<WaveModule> make(FakeHost& f, const std::vector<std::string>& ha
     return std::make_unique<WaveModule>(sdk::Host(f.host()), ci);
 }
 
-ftn_step_info step_info(uint64_t k) {
-    ftn_step_info s{};
-    s.struct_size = sizeof s;
-    s.dt = kDt;
-    s.time = k * kDt;
-    s.step = k;
-    s.seed = 7;
-    s.gravity[2] = -9.81;
-    return s;
-}
+ftn_step_info step_info(uint64_t k) { return testing::step_info(kDt, k); }
 
 std::string error_of(FakeHost& f) {
     try {
