@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -84,7 +85,7 @@ TEST(WaveLedger, BowlOverflowsThroughFilmAndSprayIntoTheBasin) {
                     << " " << b + s << "\n";
         }
     }
-    auto sim = Simulation::from_yaml(R"(
+    const std::string scene = R"(
 fountain: 1
 simulation: {dt: 0.004166666666666667, seed: 3, bounds: {min: [-1, -1, -0.5], max: [1, 1, 2]}}
 geometry:
@@ -115,8 +116,9 @@ transitions:
   - {from: spray, to: basin, on: impact}
   - {from: upper, to: film, on: overflow}
   - {from: film, to: spray, on: detach}
-)",
-                                     "bowl.yaml", dir.string(), Options{});
+)";
+    auto load = [&] { return Simulation::from_yaml(scene, "bowl.yaml", dir.string(), Options{}); };
+    auto sim = load();
     double worst = 0;
     std::vector<double> on_rim;
     std::vector<std::array<double, 2>> passed;  // into and out of the upper bowl, cumulative kg, each second
@@ -155,6 +157,19 @@ transitions:
     for (size_t k = 3; k < on_rim.size(); ++k) mean += on_rim[k] / double(on_rim.size() - 3);
     EXPECT_GT(mean, 0.0);
     for (size_t k = 3; k < on_rim.size(); ++k) EXPECT_NEAR(on_rim[k], mean, 0.25 * mean) << k;
+    // A restart halfway (the weir's carried remainders and particle counts
+    // are in the state) continues with the same bits.
+    auto first = load();
+    for (int i = 0; i < 240 * 4; ++i) first->step();
+    first->save_state((dir / "half.state").string());
+    auto resumed = load();
+    resumed->load_state((dir / "half.state").string());
+    for (int i = 0; i < 240 * 4; ++i) resumed->step();
+    EXPECT_EQ(resumed->ledger().held, l.held);
+    const ParticleStore& a = *resumed->module("film")->particles();
+    const ParticleStore& b = *sim->module("film")->particles();
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_TRUE(std::equal(a.position(), a.position() + 3 * a.size(), b.position()));
     fs::remove_all(dir);
 }
 
