@@ -50,13 +50,31 @@ bool offer(WaveModule& w, std::array<double, 3> prev, std::array<double, 3> pos,
     return w.claim(c, ps, claims.data()) == 1;
 }
 
+// A flat disk of radius r at z = 0 around (0.6, 0.6), as a 96-gon fan.
+OwnedMesh disk_mesh(const std::string& name, double r) {
+    OwnedMesh m{name, {0.6, 0.6, 0.0}, {}};
+    const uint32_t n = 96;
+    for (uint32_t k = 0; k < n; ++k) {
+        m.vertices.insert(m.vertices.end(), {0.6 + r * std::cos(2 * M_PI * k / n), 0.6 + r * std::sin(2 * M_PI * k / n), 0});
+        m.triangles.insert(m.triangles.end(), {0, 1 + k, 1 + (k + 1) % n});
+    }
+    return m;
+}
+
 // A round bowl of radius R = 0.5 m on a 1.2 m grid (2.5 cm), flat floor at
 // z = 0, water up to the rim at z = 0.2; the rim: a level plane at 0.2
-// around it, onto which a surface module takes the overflow.
-void round_bowl(FakeHost& f) {
+// around it, onto which a surface module takes the overflow. The mask is
+// the exact circle, or a disk geometry's footprint (its rim normals then
+// come from the mask's shape).
+void round_bowl(FakeHost& f, bool geometry_mask = false) {
     square(f, 1.2, 49, 0.2);
-    f.map("mask");
-    f.set("mask.circle", std::vector<double>{0.6, 0.6, 0.5});
+    if (geometry_mask) {
+        f.add_mesh(disk_mesh("disk", 0.5));
+        f.set("mask", std::string("disk"));
+    } else {
+        f.map("mask");
+        f.set("mask.circle", std::vector<double>{0.6, 0.6, 0.5});
+    }
     f.add_mesh(testing::quad_mesh("rim", -1, -1, 2.2, 2.2, 0.2));
     f.connect(WaveModule::kOverflow);
 }
@@ -74,72 +92,75 @@ double mean_surface(const WaveModule& w) {
 // passes Q on; the sheet is spread along the whole rim, moves outward at
 // C_d sqrt(2 g h), its particle count stays steady, and the ledger closes.
 TEST(Bowls, LevelRimOverflowsAtTheWeirHead) {
-    FakeHost f;
-    round_bowl(f);
-    auto w = make(f, {"rim"});
-    const double rho = 1000, Q = 1.0;  // kg/s
-    const double L = 2 * M_PI * 0.5;
-    const double head = std::pow(3 * Q / rho / (2 * kCd * std::sqrt(2 * kG) * L), 2.0 / 3.0);
-    const double held0 = w->field_mass().held;
-    const Grid& g = w->config().grid;
-    const size_t centre = *g.cell_at(0.6, 0.6);
-    const uint64_t steps = 3000, window = 400;  // 15 s (about 9 filling times), the last 2 s measured
-    double in = 0, h_sum = 0;
-    size_t first_late = 0;
-    std::vector<size_t> per_second;
-    for (uint64_t k = 0; k < steps; ++k) {
-        const double h = w->solver().height()[centre];
-        ASSERT_TRUE(offer(*w, {0.6, 0.6, h + 0.01}, {0.6, 0.6, h - 0.01}, Q * kDt, 0.0));  // fed gently
-        in += Q * kDt;
-        if (k == steps - window) first_late = f.spawned.size();
-        w->step(step_info(k));
-        if (k >= steps - window) h_sum += mean_surface(*w) - 0.2;
-    }
-    const double late_h = h_sum / window;
-    double late_out = 0;
-    size_t late_n = 0;
-    std::vector<double> angles;
-    double vr_sum = 0;
-    for (size_t s = first_late; s < f.spawned.size(); ++s) {
-        const testing::Spawned& sp = f.spawned[s];
-        for (size_t p = 0; p < sp.mass.size(); ++p) {
-            late_out += sp.mass[p];
-            ++late_n;
-            const double x = sp.position[3 * p] - 0.6, y = sp.position[3 * p + 1] - 0.6;
-            angles.push_back(std::atan2(y, x));
-            // Leaves at the rim's height, outward, at the crest's speed.
-            EXPECT_DOUBLE_EQ(sp.position[3 * p + 2], 0.2);
-            const double r = std::hypot(x, y), vr = (sp.velocity[3 * p] * x + sp.velocity[3 * p + 1] * y) / r;
-            EXPECT_NEAR(r, 0.5, 0.75 * g.dx);
-            EXPECT_NEAR(std::hypot(sp.velocity[3 * p], sp.velocity[3 * p + 1]), vr, 1e-3 * vr);  // radial
-            EXPECT_GT(vr, 0.0);
-            vr_sum += vr;
-            EXPECT_DOUBLE_EQ(sp.velocity[3 * p + 2], 0.0);
+    for (bool geometry_mask : {false, true}) {
+    SCOPED_TRACE(geometry_mask ? "geometry mask" : "circle mask");
+        FakeHost f;
+        round_bowl(f, geometry_mask);
+        auto w = make(f, {"rim"});
+        const double rho = 1000, Q = 1.0;  // kg/s
+        const double L = 2 * M_PI * 0.5;
+        const double head = std::pow(3 * Q / rho / (2 * kCd * std::sqrt(2 * kG) * L), 2.0 / 3.0);
+        const double held0 = w->field_mass().held;
+        const Grid& g = w->config().grid;
+        const size_t centre = *g.cell_at(0.6, 0.6);
+        const uint64_t steps = 3000, window = 400;  // 15 s (about 9 filling times), the last 2 s measured
+        double in = 0, h_sum = 0;
+        size_t first_late = 0;
+        std::vector<size_t> per_second;
+        for (uint64_t k = 0; k < steps; ++k) {
+            const double h = w->solver().height()[centre];
+            ASSERT_TRUE(offer(*w, {0.6, 0.6, h + 0.01}, {0.6, 0.6, h - 0.01}, Q * kDt, 0.0));  // fed gently
+            in += Q * kDt;
+            if (k == steps - window) first_late = f.spawned.size();
+            w->step(step_info(k));
+            if (k >= steps - window) h_sum += mean_surface(*w) - 0.2;
         }
+        const double late_h = h_sum / window;
+        double late_out = 0;
+        size_t late_n = 0;
+        std::vector<double> angles;
+        double vr_sum = 0;
+        for (size_t s = first_late; s < f.spawned.size(); ++s) {
+            const testing::Spawned& sp = f.spawned[s];
+            for (size_t p = 0; p < sp.mass.size(); ++p) {
+                late_out += sp.mass[p];
+                ++late_n;
+                const double x = sp.position[3 * p] - 0.6, y = sp.position[3 * p + 1] - 0.6;
+                angles.push_back(std::atan2(y, x));
+                // Leaves at the rim's height, outward, at the crest's speed.
+                EXPECT_DOUBLE_EQ(sp.position[3 * p + 2], 0.2);
+                const double r = std::hypot(x, y), vr = (sp.velocity[3 * p] * x + sp.velocity[3 * p + 1] * y) / r;
+                EXPECT_NEAR(r, 0.5, 0.75 * g.dx);
+                EXPECT_NEAR(std::hypot(sp.velocity[3 * p], sp.velocity[3 * p + 1]), vr, (geometry_mask ? 0.05 : 1e-3) * vr);  // radial (a mask's shape: within 18 degrees)
+                EXPECT_GT(vr, 0.0);
+                vr_sum += vr;
+                EXPECT_DOUBLE_EQ(sp.velocity[3 * p + 2], 0.0);
+            }
+        }
+        std::printf("weir (%s mask): head %.4f mm (law %.4f mm), outflow %.4f kg/s (fed %.4f), %zu particles in 2 s\n",
+                    geometry_mask ? "geometry" : "circle", late_h * 1e3, head * 1e3, late_out / (window * kDt), Q, late_n);
+        EXPECT_NEAR(late_h, head, 0.05 * head);
+        const double crest = kCd * std::sqrt(2 * kG * head);
+        std::printf("weir: mean speed %.4f m/s (C_d sqrt(2 g h) %.4f)\n", vr_sum / late_n, crest);
+        EXPECT_NEAR(vr_sum / late_n, crest, 0.1 * crest);
+        EXPECT_NEAR(late_out / (window * kDt), Q, 0.05 * Q);
+        // Continuous along the rim: the widest gap is a few mean spacings.
+        std::sort(angles.begin(), angles.end());
+        double widest = 2 * M_PI - (angles.back() - angles.front());
+        for (size_t k = 1; k < angles.size(); ++k) widest = std::max(widest, angles[k] - angles[k - 1]);
+        const double mean = 2 * M_PI / static_cast<double>(angles.size());
+        std::printf("weir sheet: widest gap %.2f mean spacings (%.2f mm)\n", widest / mean, widest * 0.5 * 1e3);
+        EXPECT_LT(widest, 4 * mean);
+        // Steady count: each of the last two seconds sends the same number within 2%.
+        size_t a = 0, b = 0;
+        for (size_t s = first_late; s < f.spawned.size(); ++s)
+            ((s - first_late) < (f.spawned.size() - first_late) / 2 ? a : b) += f.spawned[s].mass.size();
+        EXPECT_NEAR(static_cast<double>(a), static_cast<double>(b), 0.02 * static_cast<double>(a + b) / 2);
+        // Ledger: what came in is held or handed over, exactly.
+        const double out = f.spawned_mass(WaveModule::kOverflow);
+        EXPECT_NEAR(w->overflowed(), out, 1e-12 * out);
+        EXPECT_NEAR((w->field_mass().held - held0) - (in - out), 0.0, 1e-9 * held0);
     }
-    std::printf("weir: head %.4f mm (law %.4f mm), outflow %.4f kg/s (fed %.4f), %zu particles in 2 s\n",
-                late_h * 1e3, head * 1e3, late_out / (window * kDt), Q, late_n);
-    EXPECT_NEAR(late_h, head, 0.05 * head);
-    const double crest = kCd * std::sqrt(2 * kG * head);
-    std::printf("weir: mean speed %.4f m/s (C_d sqrt(2 g h) %.4f)\n", vr_sum / late_n, crest);
-    EXPECT_NEAR(vr_sum / late_n, crest, 0.1 * crest);
-    EXPECT_NEAR(late_out / (window * kDt), Q, 0.05 * Q);
-    // Continuous along the rim: the widest gap is a few mean spacings.
-    std::sort(angles.begin(), angles.end());
-    double widest = 2 * M_PI - (angles.back() - angles.front());
-    for (size_t k = 1; k < angles.size(); ++k) widest = std::max(widest, angles[k] - angles[k - 1]);
-    const double mean = 2 * M_PI / static_cast<double>(angles.size());
-    std::printf("weir sheet: widest gap %.2f mean spacings (%.2f mm)\n", widest / mean, widest * 0.5 * 1e3);
-    EXPECT_LT(widest, 4 * mean);
-    // Steady count: each of the last two seconds sends the same number within 2%.
-    size_t a = 0, b = 0;
-    for (size_t s = first_late; s < f.spawned.size(); ++s)
-        ((s - first_late) < (f.spawned.size() - first_late) / 2 ? a : b) += f.spawned[s].mass.size();
-    EXPECT_NEAR(static_cast<double>(a), static_cast<double>(b), 0.02 * static_cast<double>(a + b) / 2);
-    // Ledger: what came in is held or handed over, exactly.
-    const double out = f.spawned_mass(WaveModule::kOverflow);
-    EXPECT_NEAR(w->overflowed(), out, 1e-12 * out);
-    EXPECT_NEAR((w->field_mass().held - held0) - (in - out), 0.0, 1e-9 * held0);
 }
 
 // At rest at the rim's height nothing leaves: no head, no flow, no particles

@@ -196,7 +196,9 @@ void WaveModule::find_spills(const ftn_create_info& info) {
                          ex, ey, rim, 0};
                 std::array<double, 2> n = region ? region->outward_normal(g.x(i) + 0.5 * ex * g.dx, g.y(j) + 0.5 * ey * g.dy)
                                                  : shape_normal(long(i), long(j), ex, ey);
-                if (!(n[0] * ex + n[1] * ey > 0)) n = {ex, ey};  // a normal against the face: the face's own
+                // The boundary's normal even where it runs nearly along the face
+                // (a staircase's step at the boundary's extreme): the sheet
+                // leaves the bowl, not the face.
                 sp.nx = n[0], sp.ny = n[1];
                 sp.length = (k < 2 ? g.dy : g.dx) / (std::abs(n[0]) + std::abs(n[1]));
                 spills_.push_back(sp);
