@@ -257,6 +257,22 @@ TEST(Bowls, AbsorbsOnlyThroughTheSurfaceFromAbove) {
     EXPECT_NEAR(w->field_mass().held - held0, 3e-3, 1e-12 * held0);
 }
 
+// On a sloping floor a particle sliding along it into the water lies up to
+// half a cell's rise below its node's ground: still in the water, taken.
+TEST(Bowls, AbsorbsWhatSlidesDownASlopingFloorIntoTheWater) {
+    FakeHost f;
+    square(f, 1, 21, 0.3);
+    // A beach z = 0.5 x (0 .. 0.5 m) as one quad, the water over its lower part.
+    f.add_mesh(OwnedMesh{"beach", {0, 0, 0, 1, 0, 0.5, 1, 1, 0.5, 0, 1, 0}, {0, 1, 2, 0, 2, 3}});
+    f.set("ground", std::string("beach"));
+    auto w = make(f);
+    // At x = 0.33 the floor is at 0.165, in the cell of the node at x = 0.35
+    // whose ground is 0.175.
+    EXPECT_TRUE(offer(*w, {0.32, 0.5, 0.161}, {0.33, 0.5, 0.166}, 1e-3, -0.1));
+    EXPECT_FALSE(offer(*w, {0.32, 0.5, 0.05}, {0.33, 0.5, 0.06}, 1e-3));  // well below the floor: under it
+    EXPECT_DOUBLE_EQ(w->absorbed(), 1e-3);
+}
+
 TEST(Bowls, CircleAndAnnulusMasks) {
     FakeHost f;
     square(f, 2, 41, 0.1);

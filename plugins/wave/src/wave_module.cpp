@@ -58,6 +58,7 @@ WaveModule::WaveModule(const sdk::Host& host, const ftn_create_info& info)
     gravity_ = -g[2];
     config_ = read_config(host_, name_, info.dt);
     build_solver(info);
+    find_low_ground();
     find_spills(info);
     heightfield_api_.struct_size = sizeof heightfield_api_;
     heightfield_api_.get = [](void* instance, ftn_heightfield* out) {
@@ -220,6 +221,24 @@ void WaveModule::find_spills(const ftn_create_info& info) {
     }
 }
 
+// The lowest ground of each wet node and its wet neighbours: a particle on
+// a sloping floor lies up to half a cell's rise below its node's ground and
+// is still in the water; only one below this is under the pool.
+void WaveModule::find_low_ground() {
+    const Grid& g = config_.grid;
+    const double* b = solver_->ground();
+    const uint8_t* m = solver_->mask();
+    low_ground_.assign(b, b + g.cells());
+    for (size_t j = 0; j < g.ny; ++j)
+        for (size_t i = 0; i < g.nx; ++i) {
+            const size_t c = g.index(i, j);
+            if (!m[c]) continue;
+            for (size_t jj = j > 0 ? j - 1 : 0; jj <= std::min(j + 1, g.ny - 1); ++jj)
+                for (size_t ii = i > 0 ? i - 1 : 0; ii <= std::min(i + 1, g.nx - 1); ++ii)
+                    if (m[g.index(ii, jj)]) low_ground_[c] = std::min(low_ground_[c], b[g.index(ii, jj)]);
+        }
+}
+
 void WaveModule::set_height(const double* h, size_t n) {
     const Grid& g = config_.grid;
     if (n != g.cells())
@@ -317,9 +336,10 @@ size_t WaveModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
         // Only through the surface from above, into the water's depth: below
         // the surface now, and either within the depth or having come from
         // above the surface in this step (a fast drop that crossed it all);
-        // never a particle that was below the ground (under the pool).
+        // never a particle that was below the ground (under the pool). The
+        // ground here is the lowest around the node (a sloping floor).
         const double z = pos[3 * k + 2], z0 = prev[3 * k + 2], h = solver_->height()[*node];
-        const double b = solver_->ground()[*node];
+        const double b = low_ground_[*node];
         if (!(z < h) || !(z0 >= b) || !(z >= b || z0 >= h)) continue;
         claims[k] = 1;
         ++taken;

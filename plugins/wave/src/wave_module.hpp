@@ -60,6 +60,7 @@ private:
     // A scene geometry named by config key `key`; the error names both.
     ftn_mesh mesh(const std::string& key, const std::string& geometry) const;
     void build_solver(const ftn_create_info& info);
+    void find_low_ground();
     void find_spills(const ftn_create_info& info);
     void absorb(const double* position, double mass, const double* velocity);
     void drain(double dt);
@@ -74,6 +75,7 @@ private:
     WaveConfig config_;
     std::unique_ptr<Solver> solver_;
     std::vector<size_t> drain_nodes_;
+    std::vector<double> low_ground_;  // per node: lowest ground of it and its wet neighbours
     std::vector<Spill> spills_;
     std::vector<double> owed_;  // per spill: mass (kg) past the rim not yet a whole particle
     std::vector<double> sent_;  // per spill: particles sent so far (places the next ones)
