@@ -1,5 +1,6 @@
-// Wave heightfield speed: ms per Kass-Miller step at 256^2 .. 2048^2 on 1
-// and 2 threads, and a STREAM-style triad (a = b + s c, 24 bytes per
+// Wave heightfield speed: ms per Kass-Miller step at 256^2 .. 4096^2 on 1
+// and 2 threads (2048^2 and 4096^2: 170 and 690 MB of state, beyond the
+// 8-64 MiB caches of users' machines), and a STREAM-style triad (a = b + s c, 24 bytes per
 // element) for the memory-bandwidth bound. Run through run_bench.py, which
 // adds the numpy reference of the same method.
 #include "solver.hpp"
@@ -35,10 +36,13 @@ void BM_WaveStep(benchmark::State& state) {
         benchmark::DoNotOptimize(s.height());
     }
     state.counters["cells"] = static_cast<double>(g.cells());
+    state.counters["ns_per_node"] = benchmark::Counter(static_cast<double>(g.cells()) * 1e-9,
+                                                       benchmark::Counter::kIsIterationInvariantRate |
+                                                           benchmark::Counter::kInvert);
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * g.cells()));
 }
 BENCHMARK(BM_WaveStep)
-    ->ArgsProduct({{256, 512, 1024, 2048}, {1, 2}})
+    ->ArgsProduct({{256, 512, 1024, 2048, 4096}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -41,18 +41,18 @@ def main():
     print(f"STREAM triad, 8192^2 doubles (main memory): {dram[1] / 1e9:.1f} GB/s on 1 thread, "
           f"{dram[2] / 1e9:.1f} GB/s on 2")
     print()
-    print("| grid | 1 thread (ms) | 2 threads (ms) | bound 24 B/node, 2 thr (ms) | x bound | "
+    print("| grid | 1 thread (ms) | 2 threads (ms) | ns/node, 2 thr | bound 24 B/node, 2 thr (ms) | x bound | "
           "DRAM bound (ms) | x DRAM bound | numpy f64 (ms) | numpy f32 (ms) | speed-up vs f32 (2 thr) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for n in (256, 512, 1024, 2048):
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for n in (256, 512, 1024, 2048, 4096):
         t1 = r[f"BM_WaveStep/n:{n}/threads:1/real_time"]["real_time"]
         t2 = r[f"BM_WaveStep/n:{n}/threads:2/real_time"]["real_time"]
         bound = 24 * n * n / triad[2] * 1e3
         dbound = 24 * n * n / dram[2] * 1e3
-        steps = 5 if n <= 1024 else 2
+        steps = 5 if n <= 1024 else (2 if n <= 2048 else 1)
         f64 = numpy_ms(n, "float64", steps)
         f32 = numpy_ms(n, "float32", steps)
-        print(f"| {n}^2 | {t1:.2f} | {t2:.2f} | {bound:.2f} | {t2 / bound:.1f} | {dbound:.2f} | {t2 / dbound:.1f} | "
+        print(f"| {n}^2 | {t1:.2f} | {t2:.2f} | {t2 * 1e6 / (n * n):.2f} | {bound:.2f} | {t2 / bound:.1f} | {dbound:.2f} | {t2 / dbound:.1f} | "
               f"{f64:.1f} | {f32:.1f} | {f32 / t2:.1f} |")
 
 
