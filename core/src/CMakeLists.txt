@@ -7,6 +7,7 @@ if(FOUNTAIN_BUILD_ENGINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/simulation.c
     scene/config_tree.cpp
     scene/schema.cpp
     scene/scene.cpp
+    scene/yaml_guard.cpp
     sim/particle_store.cpp
     sim/emitter.cpp
     sim/simulation.cpp

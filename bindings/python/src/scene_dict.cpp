@@ -2,6 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sim/simulation.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -54,6 +57,52 @@ void emit_scalar(YAML::Emitter& out, py::handle v) {
     }
 }
 
+// A scene dict is measured before it is written: a dict or list that holds
+// itself would recurse forever, and sub-objects shared many times multiply
+// (ten lists of ten, nested ten deep, are 10^10 values). Linear in the
+// number of distinct objects: each one's size is computed once.
+constexpr size_t kMaxDictNodes = 1'000'000;
+constexpr size_t kMaxDictDepth = 256;
+
+[[noreturn]] void refuse(const std::string& where, const std::string& what) {
+    throw fountain::SceneError("<dict>", 0, 0, (where.empty() ? std::string("the scene") : where) + ": " + what);
+}
+
+struct Measure {
+    std::vector<PyObject*> open;
+    std::map<PyObject*, size_t> done;
+};
+
+size_t measure(py::handle v, const std::string& where, Measure& m) {
+    const bool dict = py::isinstance<py::dict>(v);
+    if (!dict && !py::isinstance<py::list>(v) && !py::isinstance<py::tuple>(v)) {
+        if (py::hasattr(v, "dtype") && py::hasattr(v, "size")) return 1 + v.attr("size").cast<size_t>();  // numpy
+        return 1;
+    }
+    if (auto it = m.done.find(v.ptr()); it != m.done.end()) return it->second;
+    if (std::find(m.open.begin(), m.open.end(), v.ptr()) != m.open.end()) refuse(where, "the dict or list contains itself");
+    if (m.open.size() >= kMaxDictDepth) refuse(where, "nested deeper than " + std::to_string(kMaxDictDepth) + " levels");
+    m.open.push_back(v.ptr());
+    size_t n = 1;
+    auto add = [&](size_t k) {
+        n += k;
+        if (n > kMaxDictNodes)
+            refuse(where, "the scene has more than " + std::to_string(kMaxDictNodes) + " values (a list shared many times?)");
+    };
+    if (dict) {
+        for (auto item : v.cast<py::dict>()) {
+            std::string key = py::isinstance<py::str>(item.first) ? item.first.cast<std::string>() : std::string("?");
+            add(measure(item.second, where.empty() ? key : where + "." + key, m));
+        }
+    } else {
+        size_t i = 0;
+        for (auto item : v.cast<py::sequence>()) add(measure(item, where + "[" + std::to_string(i++) + "]", m));
+    }
+    m.open.pop_back();
+    m.done.emplace(v.ptr(), n);
+    return n;
+}
+
 void emit(YAML::Emitter& out, py::handle value, const std::string& where, bool flow) {
     py::object v = normalise(value);
     if (py::isinstance<py::dict>(v)) {
@@ -73,7 +122,7 @@ void emit(YAML::Emitter& out, py::handle value, const std::string& where, bool f
         py::sequence s = v.cast<py::sequence>();
         bool all_scalars = true;
         for (auto item : s)
-            if (!is_scalar(normalise(item))) all_scalars = false;
+            if (!is_scalar(item) || !is_scalar(normalise(item))) all_scalars = false;
         if (flow || all_scalars) out << YAML::Flow;
         out << YAML::BeginSeq;
         size_t i = 0;
@@ -113,6 +162,8 @@ void record_paths(const YAML::Node& node, const std::string& path, Paths& paths)
 YamlText to_yaml(py::handle scene) {
     py::object v = normalise(scene);
     if (!py::isinstance<py::dict>(v)) throw py::type_error("a scene must be a path or a dict, not " + describe(scene));
+    Measure m;
+    measure(v, "", m);
     YAML::Emitter out;
     out.SetIndent(2);
     emit(out, v, "", false);
@@ -141,6 +192,8 @@ std::string YamlText::path_at(int line, int column) const {
 }
 
 std::string to_yaml_value(py::handle value) {
+    Measure m;
+    measure(value, "an override", m);
     YAML::Emitter out;
     emit(out, value, "", true);
     if (!out.good()) throw std::runtime_error("cannot write an override as YAML: " + out.GetLastError());

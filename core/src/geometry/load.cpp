@@ -9,8 +9,13 @@
 
 #include <Eigen/Geometry>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <new>
+#include <sstream>
 #include <system_error>
 #include <utility>
 
@@ -33,6 +38,29 @@ void check_file(const std::string& path) {
     const auto size = fs::file_size(path, ec);
     if (ec) throw GeometryError(path + ": cannot read the file size (" + ec.message() + ")");
     if (size == 0) throw GeometryError(path + ": mesh file is empty");
+}
+
+// A PLY header declares its element counts; the importer reserves memory for
+// them before reading a byte of data. Each vertex and face takes at least one
+// byte, so a count beyond the file's size is a damaged or hostile header.
+void check_ply_counts(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY: the importer decides
+    const auto size = std::filesystem::file_size(path);
+    for (int n = 0; n < 10000 && std::getline(in, line); ++n) {
+        if (line.rfind("end_header", 0) == 0) return;
+        std::istringstream words(line);
+        std::string keyword, element, count;
+        words >> keyword >> element >> count;
+        if (keyword != "element") continue;
+        errno = 0;
+        const unsigned long long v = std::strtoull(count.c_str(), nullptr, 10);
+        if (errno == ERANGE || v > size)
+            throw GeometryError(path + ": the PLY header declares " + count + " " + element +
+                                " elements, more than the file's " + std::to_string(size) +
+                                " bytes can hold (a damaged header?)");
+    }
 }
 
 Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
@@ -91,6 +119,7 @@ void append_instance(const std::string& path, const aiMesh& mesh, const Eigen::M
 
 Mesh load_mesh(const std::string& name, const std::string& path, const Transform& transform, double tolerance) {
     check_file(path);
+    check_ply_counts(path);
     if (!transform.translate.allFinite() || !transform.rotate_deg.allFinite() || !transform.scale.allFinite())
         throw GeometryError(path + ": the scene transform of '" + name + "' is not finite");
     if (transform.scale.prod() == 0.0)
@@ -98,9 +127,13 @@ Mesh load_mesh(const std::string& name, const std::string& path, const Transform
 
     Assimp::Importer importer;
     importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, kDroppedComponents);
-    const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_RemoveComponent |
-                                                       aiProcess_JoinIdenticalVertices |
-                                                       aiProcess_ValidateDataStructure);
+    const aiScene* scene = nullptr;
+    try {
+        scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_RemoveComponent |
+                                            aiProcess_JoinIdenticalVertices | aiProcess_ValidateDataStructure);
+    } catch (const std::bad_alloc&) {
+        throw GeometryError(path + ": not enough memory to read the mesh (does its header declare too many elements?)");
+    }
     if (!scene) throw GeometryError(path + ": not a readable mesh file (" + importer.GetErrorString() + ")");
     if (!scene->mRootNode || scene->mNumMeshes == 0) throw GeometryError(path + ": file contains no mesh");
 

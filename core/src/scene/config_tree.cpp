@@ -1,6 +1,9 @@
 #include "scene/config_tree.hpp"
 
+#include "scene/yaml_guard.hpp"
 #include "sim/simulation.hpp"
+
+#include <fmt/format.h>
 
 #include <fountain/plugin.h>
 
@@ -42,7 +45,10 @@ bool parse_real(const std::string& s, double* out) {
     char* end = nullptr;
     errno = 0;
     double v = std::strtod(s.c_str(), &end);
-    if (end != s.c_str() + s.size() || errno == ERANGE) return false;
+    if (end != s.c_str() + s.size()) return false;
+    // Underflow (1e-320, a denormal or zero) is a number; overflow (1e400) is
+    // read as +-inf, which the range and finiteness checks then refuse.
+    if (errno == ERANGE && std::abs(v) >= 1.0) v = v > 0 ? INFINITY : -INFINITY;
     *out = v;
     return true;
 }
@@ -152,9 +158,12 @@ void apply_override(YAML::Node& root, const std::string& assignment) {
     std::string path = assignment.substr(0, eq);
     YAML::Node value;
     try {
+        check_yaml_events(assignment.substr(eq + 1), "--set", nullptr);
         value = YAML::Load(assignment.substr(eq + 1));
     } catch (const YAML::Exception& e) {
         throw std::invalid_argument("--set " + assignment + ": the value is not valid YAML: " + e.msg);
+    } catch (const SceneError& e) {
+        throw std::invalid_argument("--set " + assignment + ": " + e.message);
     }
     // Walk by plain keys (dots); a list index [i] is allowed for existing lists.
     std::vector<std::string> keys;
@@ -178,11 +187,14 @@ void apply_override(YAML::Node& root, const std::string& assignment) {
             while (!idx.empty()) {
                 size_t close = idx.find(']');
                 std::string n = close == std::string::npos ? "" : idx.substr(1, close - 1);
-                if (close == std::string::npos || !parse_integer(n) || !list.IsSequence() ||
-                    std::stol(n) < 0 || static_cast<size_t>(std::stol(n)) >= list.size())
+                // Digits only, and few enough of them that no conversion overflows.
+                const bool digits = !n.empty() && n.size() <= 9 && n.find_first_not_of("0123456789") == std::string::npos;
+                if (close == std::string::npos || !digits || !list.IsSequence() ||
+                    std::stoul(n) >= list.size())
                     throw std::invalid_argument("--set " + assignment + ": '" + key +
-                                                "' does not name an element of an existing list");
-                size_t i = static_cast<size_t>(std::stol(n));
+                                                "' does not name an element of an existing list" +
+                                                (list.IsSequence() ? fmt::format(" (it has {})", list.size()) : ""));
+                size_t i = static_cast<size_t>(std::stoul(n));
                 idx = idx.substr(close + 1);
                 if (idx.empty() && last) {
                     list[i] = value;

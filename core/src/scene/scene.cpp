@@ -1,12 +1,15 @@
 #include "scene/scene.hpp"
 
 #include "scene/config_tree.hpp"
+#include "scene/yaml_guard.hpp"
 #include "sim/simulation.hpp"
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 
@@ -52,9 +55,31 @@ Eigen::Vector3d vec3(const std::string& file, const YAML::Node& n, const std::st
 void require_finite(const std::string& file, const YAML::Node& n, const std::string& what) {
     if (n.IsSequence()) {
         for (size_t i = 0; i < n.size(); ++i) require_finite(file, n[i], what);
+    } else if (n.IsMap()) {
+        for (auto it = n.begin(); it != n.end(); ++it) require_finite(file, it->second, what + "." + it->first.Scalar());
     } else if (value_type(n) & FTN_TYPE_NUMBER) {
         if (!std::isfinite(as_number(file, n, what))) fail_at(file, n, what + " must be finite");
     }
+}
+
+// Names that become parts of output file names (OUT/<module>/..., per
+// geometry): no path separators, NUL or control characters, not too long.
+constexpr size_t kMaxNameLength = 100;
+void check_file_name(const std::string& file, const YAML::Node& key, const std::string& what, const std::string& name) {
+    auto bad = [&](const std::string& why) {
+        std::string shown;
+        for (unsigned char c : name.substr(0, 40))
+            shown += (c < 0x20 || c == 0x7f) ? fmt::format("\\x{:02x}", c) : std::string(1, static_cast<char>(c));
+        fail_at(file, key, fmt::format("{} name '{}{}' {} (it becomes part of output file names)", what, shown,
+                                       name.size() > 40 ? "..." : "", why));
+    };
+    if (name.empty()) bad("is empty");
+    if (name.size() > kMaxNameLength) bad(fmt::format("is longer than {} characters", kMaxNameLength));
+    for (unsigned char c : name) {
+        if (c == '/' || c == '\\') bad("holds a path separator");
+        if (c < 0x20 || c == 0x7f) bad("holds a control character");
+    }
+    if (name == "." || name == "..") bad("is a folder name");
 }
 
 }  // namespace
@@ -175,8 +200,16 @@ void check_duplicate_keys(const YAML::Node& node, const std::string& file) {
 
 }  // namespace
 
+const std::vector<std::string>& scene_top_level_keys() {
+    static const std::vector<std::string> keys = {"fountain", "simulation", "geometry", "modules",
+                                                  "emitters", "transitions", "output"};
+    return keys;
+}
+
 YAML::Node parse_yaml(const std::string& text, const std::string& file) {
     try {
+        // Events first: no node is built from text that could crash or hang a walk over it.
+        check_yaml_events(text, file, &scene_top_level_keys());
         YAML::Node root = YAML::Load(text);
         check_duplicate_keys(root, file);
         return root;
@@ -199,7 +232,16 @@ void parse_simulation(SceneDesc& s, YAML::Node root) {
     s.duration = as_number(f, sim["duration"], "simulation.duration");
     require_finite(f, sim["gravity"], "simulation.gravity");
     s.gravity = vec3(f, sim["gravity"], "simulation.gravity");
-    s.seed = static_cast<uint64_t>(as_number(f, sim["seed"], "simulation.seed"));
+    // Exactly, not through a double: 2^53 + 1 would pass the range and round.
+    {
+        const std::string text = sim["seed"].Scalar();
+        errno = 0;
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+        if (text.empty() || text[0] == '-' || *end || errno == ERANGE || v > (1ull << 53))
+            fail_at(f, sim["seed"], fmt::format("simulation.seed: {} is out of range [0, 2^53 = {}]", text, 1ull << 53));
+        s.seed = v;
+    }
     require_finite(f, sim["bounds"], "simulation.bounds");
     s.bounds_min = vec3(f, sim["bounds"]["min"], "simulation.bounds.min");
     s.bounds_max = vec3(f, sim["bounds"]["max"], "simulation.bounds.max");
@@ -219,14 +261,21 @@ void parse_geometry(SceneDesc& s, YAML::Node root) {
     for (auto it = g.begin(); it != g.end(); ++it) {
         GeometryDesc d;
         d.name = it->first.Scalar();
+        check_file_name(f, it->first, "geometry", d.name);
         YAML::Node n = it->second;
         geometry_schema().validate(n, f, "geometry." + d.name);
         require_finite(f, n, "geometry." + d.name);
         std::filesystem::path p(as_string(f, n["mesh"], "geometry." + d.name + ".mesh"));
         if (p.is_relative()) p = std::filesystem::path(s.dir) / p;
         std::error_code ec;
-        if (!std::filesystem::is_regular_file(p, ec))
+        const auto kind = std::filesystem::status(p, ec).type();
+        if (kind == std::filesystem::file_type::not_found || kind == std::filesystem::file_type::none)
             fail_at(f, n["mesh"], fmt::format("geometry.{}.mesh: file not found: {}", d.name, p.string()));
+        if (kind != std::filesystem::file_type::regular)  // never opened: a FIFO would block
+            fail_at(f, n["mesh"], fmt::format("geometry.{}.mesh: {} is {}, not a mesh file", d.name, p.string(),
+                                              kind == std::filesystem::file_type::directory ? "a folder"
+                                              : kind == std::filesystem::file_type::fifo    ? "a FIFO"
+                                                                                            : "not a regular file"));
         d.mesh_path = p.lexically_normal().string();
         d.transform.translate = vec3(f, n["translate"], "translate");
         d.transform.rotate_deg = vec3(f, n["rotate_deg"], "rotate_deg");
@@ -258,6 +307,7 @@ void parse_modules(SceneDesc& s, YAML::Node root) {
         d.name = it->first.Scalar();
         if (d.name.empty() || d.name.find_first_of(" .[]>") != std::string::npos)
             fail_at(f, it->first, "module name '" + d.name + "' must be non-empty without spaces, dots, brackets or '>'");
+        check_file_name(f, it->first, "module", d.name);
         d.config = it->second;
         if (!d.config.IsMap()) fail_at(f, d.config, "modules." + d.name + " must be a mapping with a 'type'");
         YAML::Node t = d.config["type"];
@@ -343,7 +393,13 @@ void parse_transitions(SceneDesc& s, YAML::Node root) {
     for (size_t i = 0; i < t.size(); ++i) {
         YAML::Node n = t[i];
         schema.validate(n, f, "transitions[" + std::to_string(i) + "]");
-        out.push_back({n["from"].Scalar(), n["to"].Scalar(), n["on"].Scalar(), n});
+        TransitionDesc d{n["from"].Scalar(), n["to"].Scalar(), n["on"].Scalar(), n};
+        for (size_t j = 0; j < out.size(); ++j)
+            if (out[j].from == d.from && out[j].to == d.to && out[j].on == d.on)
+                fail_at(f, n, fmt::format("transitions[{}]: {} -> {} on '{}' is listed twice (first as transitions[{}], "
+                                          "line {})",
+                                          i, d.from, d.to, d.on, j, out[j].node.Mark().line + 1));
+        out.push_back(std::move(d));
     }
     s.transitions = std::move(out);
 }
@@ -427,8 +483,7 @@ SceneDesc parse_scene(YAML::Node root, const std::string& file, const std::strin
     s.root = root;
     if (!root.IsDefined() || root.IsNull()) throw SceneError(file, 1, 1, "the scene is empty");
     if (!root.IsMap()) fail_at(file, root, "the scene must be a mapping with the keys fountain, simulation, modules, ...");
-    static const std::vector<std::string> known = {"fountain", "simulation", "geometry", "modules",
-                                                   "emitters", "transitions", "output"};
+    const std::vector<std::string>& known = scene_top_level_keys();
     for (auto it = root.begin(); it != root.end(); ++it) {
         std::string key = it->first.Scalar();
         if (std::find(known.begin(), known.end(), key) == known.end()) {

@@ -62,6 +62,8 @@ struct SceneDesc {
 
 // Parse YAML text (throws SceneError with the location of a syntax error).
 YAML::Node parse_yaml(const std::string& text, const std::string& file);
+// The keys a scene's root mapping may have.
+const std::vector<std::string>& scene_top_level_keys();
 // Validate the core sections of `root` (defaults merged in place).
 SceneDesc parse_scene(YAML::Node root, const std::string& file, const std::string& dir);
 

@@ -102,6 +102,12 @@ void Schema::walk(YAML::Node& node, const std::string& schema_path, const std::s
         if ((t & FTN_TYPE_NUMBER) && (self->types & (FTN_TYPE_NUMBER | FTN_TYPE_INTEGER))) {
             double v = as_number(file, node, shown);
             if (std::isnan(v)) fail_at(file, node, shown + ": NaN is not a valid value");
+            // Without a declared range a value must still be finite and of a
+            // size whose products (areas, volumes, masses) stay finite.
+            if (!self->has_range && !(std::abs(v) <= kLargestValue))
+                fail_at(file, node,
+                        fmt::format("{}: {} is {} (a value must be finite and at most {} in size)", shown, node.Scalar(),
+                                    std::isinf(v) ? "not finite" : "too large", format_number(kLargestValue)));
             if ((self->types & FTN_TYPE_INTEGER) && !(self->types & FTN_TYPE_NUMBER) && !(t & FTN_TYPE_INTEGER))
                 fail_at(file, node, fmt::format("{}: expected a whole number, got {}", shown, node.Scalar()));
             if (self->has_range && (v < self->min || v > self->max))

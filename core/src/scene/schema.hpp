@@ -13,6 +13,10 @@
 
 namespace fountain {
 
+// The largest number a key without a declared range accepts: far beyond any
+// fountain, and small enough that a product of a few stays finite.
+inline constexpr double kLargestValue = 1e30;
+
 struct SchemaEntry {
     std::string path;  // "roughness.amplitude", "colliders[].name"
     uint32_t types = 0;
