@@ -16,7 +16,7 @@ endforeach()
 set(TEST_PLUGINS test_ballistic test_duplicate test_pool test_bad_abi test_newer_minor test_no_entry)
 
 set(CORE_TESTS test_scene_validation test_loader test_registry test_ledger test_emitters test_particle_store
-               test_abi test_cli test_scene_fuzz test_output_support test_restart)
+               test_abi test_cli test_scene_fuzz test_output_support test_restart test_hostile)
 foreach(t ${CORE_TESTS})
   add_executable(core_${t} ${t}.cpp)
   target_link_libraries(core_${t} PRIVATE fountain_core GTest::gtest_main)

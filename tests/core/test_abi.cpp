@@ -81,8 +81,12 @@ TEST(Abi, HelperBuildsDescriptorAndCatchesExceptions) {
     EXPECT_EQ(d->claim, nullptr);
     char err[64] = {0};
     void* inst = nullptr;
-    EXPECT_EQ(d->create(nullptr, nullptr, &inst, err, sizeof err), FTN_ERROR);
+    ftn_create_info info{};
+    info.struct_size = sizeof info;
+    EXPECT_EQ(d->create(nullptr, &info, &inst, err, sizeof err), FTN_ERROR);
     EXPECT_STREQ(err, "bad probe");
+    EXPECT_EQ(d->create(nullptr, nullptr, &inst, err, sizeof err), FTN_ERROR);  // refused, never dereferenced
+    EXPECT_STREQ(err, "create called without create info");
 }
 
 }  // namespace

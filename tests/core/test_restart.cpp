@@ -87,11 +87,21 @@ TEST(Restart, RefusesDamagedFilesAndChangesNothing) {
         EXPECT_EQ(fresh->module("upper")->particles()->size(), 0u);
     };
     expect_refused(bytes.substr(0, bytes.size() - 5), "truncated");
-    expect_refused(bytes + "x", "bytes follow its end");
+    expect_refused(bytes + "x", "extended");
     expect_refused("not a state", "does not start like one");
     std::string other = bytes;
-    other[20] ^= 1;  // inside the fingerprint
-    expect_refused(other, "saved from another scene");
+    other[20] ^= 1;  // inside the fingerprint: the header's checksum no longer matches
+    expect_refused(other, "the header is damaged");
+    // A whole, sound state of another scene (another seed).
+    Options seeded = test::test_options();
+    seeded.seed = 12;
+    Simulation::load(test::scene("restart.yaml"), seeded)->save_state(path);
+    std::string foreign;
+    {
+        std::ifstream in(path, std::ios::binary);
+        foreign.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    expect_refused(foreign, "saved from another scene");
     fs::remove(path);
 }
 

@@ -14,6 +14,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <csignal>
 #include <unistd.h>
 
 #include <chrono>
@@ -29,6 +30,15 @@ using fountain::Simulation;
 namespace {
 
 enum Exit { kOk = 0, kRuntime = 1, kScene = 2, kPlugin = 3, kOutput = 4, kUsage = 64 };
+
+// SIGINT/SIGTERM: the run finishes the frame it is in, writes every file
+// whole (and the state, with --save-state) and exits 128 + the signal. A
+// second signal ends the process at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) {
+    g_stop_signal = sig;
+    std::signal(sig, SIG_DFL);
+}
 
 std::string module_summary(const Simulation& sim) {
     std::string s;
@@ -159,12 +169,14 @@ int main(int argc, char** argv) {
             spdlog::warn("nothing to run: the state is at frame {} and the scene ends at frame {} (raise "
                          "simulation.duration or give --frames)",
                          first, total);
+        std::signal(SIGINT, on_stop_signal);
+        std::signal(SIGTERM, on_stop_signal);
         bool tty = isatty(STDERR_FILENO) && !quiet;
         auto t0 = std::chrono::steady_clock::now();
         int last_percent = -1;
         for (int f = first; f < total; ++f) {
             sim->step_frame();
-            stats.write(sim->stats().dump());
+            stats.write(sim->stats());
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
             writer.write(fountain::snapshot_of(*sim));
 #endif
@@ -183,6 +195,7 @@ int main(int argc, char** argv) {
                                  format_duration(elapsed));
                 }
             }
+            if (g_stop_signal) break;
         }
         if (tty) std::fprintf(stderr, "\n");
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
@@ -190,6 +203,11 @@ int main(int argc, char** argv) {
 #endif
         stats.commit();
         if (!save_state.empty()) sim->save_state(save_state);
+        if (g_stop_signal) {
+            spdlog::warn("stopped by signal {} after frame {}: the files written are whole{}", int(g_stop_signal),
+                         sim->frame(), save_state.empty() ? "" : "; --resume " + save_state + " continues");
+            return 128 + g_stop_signal;
+        }
         fountain::Ledger l = sim->ledger();
         if (!quiet)
             spdlog::info("done: {} frames in {} -> {} (emitted {:.6g} kg, imbalance {:.2e})", std::max(total - first, 0),

@@ -2,7 +2,9 @@
 
 #include "output_error.hpp"
 
+#include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 
 namespace fountain {
 
@@ -11,6 +13,34 @@ using output::OutputError;
 StatsFile::StatsFile(const std::filesystem::path& dir) : final_(dir / "stats.jsonl"), temp_(dir / "stats.jsonl.part") {
     out_.open(temp_, std::ios::binary | std::ios::trunc);
     if (!out_) throw OutputError("cannot write " + temp_.string());
+}
+
+StatsFile::~StatsFile() {
+    if (committed_) return;
+    out_.close();
+    std::error_code ec;
+    std::filesystem::remove(temp_, ec);
+}
+
+namespace {
+
+void require_finite(const nlohmann::ordered_json& j, const std::string& path, const nlohmann::ordered_json& record) {
+    if (j.is_object()) {
+        for (auto it = j.begin(); it != j.end(); ++it) require_finite(it.value(), path.empty() ? it.key() : path + "." + it.key(), record);
+    } else if (j.is_array()) {
+        for (size_t i = 0; i < j.size(); ++i) require_finite(j[i], path + "[" + std::to_string(i) + "]", record);
+    } else if (j.is_number_float() && !std::isfinite(j.get<double>())) {
+        throw std::runtime_error("frame " + (record.contains("frame") ? record["frame"].dump() : std::string("?")) +
+                                 ": the simulation's " + path + " is " + std::to_string(j.get<double>()) +
+                                 " (not finite); stopped before writing it to stats.jsonl");
+    }
+}
+
+}  // namespace
+
+void StatsFile::write(const nlohmann::ordered_json& record) {
+    require_finite(record, "", record);
+    write(record.dump());
 }
 
 void StatsFile::write(const std::string& line) {
@@ -24,6 +54,7 @@ void StatsFile::commit() {
     std::error_code ec;
     std::filesystem::rename(temp_, final_, ec);
     if (ec) throw OutputError("cannot rename " + temp_.string() + ": " + ec.message());
+    committed_ = true;
 }
 
 std::vector<std::string> stats_before(const std::filesystem::path& dir, int frame) {

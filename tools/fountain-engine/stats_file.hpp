@@ -3,6 +3,8 @@
 // final name. Shared by the CLI and Python's sim.run(out=...).
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -14,12 +16,21 @@ class StatsFile {
 public:
     // Throws output::OutputError if the folder cannot be written.
     explicit StatsFile(const std::filesystem::path& dir);
+    // Without commit() (an error, a signal that ends the process) the
+    // temporary file is removed: no stats.jsonl.part is left behind.
+    ~StatsFile();
+    StatsFile(const StatsFile&) = delete;
+    StatsFile& operator=(const StatsFile&) = delete;
     void write(const std::string& line);
+    // A record; std::runtime_error naming the key if any number in it is
+    // NaN or Inf (JSON has no such numbers: they would be written as null).
+    void write(const nlohmann::ordered_json& record);
     void commit();
 
 private:
     std::filesystem::path final_, temp_;
     std::ofstream out_;
+    bool committed_ = false;
 };
 
 // The lines of DIR/stats.jsonl for frames <= frame (none if there is no

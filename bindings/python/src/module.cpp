@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -320,7 +321,7 @@ public:
             engine([&] {
                 sim_->step_frame();
                 if (stats) {
-                    stats->write(sim_->stats().dump());
+                    stats->write(sim_->stats());
 #if defined(FOUNTAIN_WITH_FRAME_WRITER)
                     writer->write(snapshot_of(*sim_));
 #endif
@@ -520,18 +521,35 @@ void set_height(PyModule& pm, py::array_t<double, py::array::c_style | py::array
         throw py::value_error("set_height: expected an array of shape (ny, nx) = (" + std::to_string(hf.ny) + ", " +
                               std::to_string(hf.nx) + ")");
     if (!api->set_height) throw py::attribute_error("module '" + pm.module->name() + "' cannot set its height");
+    for (size_t i = 0; i < n; ++i)
+        if (!std::isfinite(h.data()[i]))
+            throw py::value_error("set_height: height[" + std::to_string(i) + "] is not finite");
+    // The water this adds or removes is booked as the ledger's `injected` line.
+    const double before = pm.module->mass();
     char err[1024] = {0};
     if (api->set_height(pm.module->instance(), h.data(), n, err, sizeof err) != FTN_OK)
         throw py::value_error(std::string("set_height: ") + (*err ? err : "failed"));
+    pm.sim->sim().add_injected(pm.module->mass() - before);
+}
+
+using EmitArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// ensure() clears the Python error when a value is no array of numbers (a
+// string, or one too large to convert): say which argument it was.
+EmitArray emit_array(py::handle v, const char* name) {
+    EmitArray a = EmitArray::ensure(v);
+    if (!a)
+        throw py::type_error(std::string("emit: ") + name + " cannot be read as an array of numbers (got " +
+                             py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>() + ")");
+    return a;
 }
 
 void emit(PyModule& pm, py::object position, py::object velocity, py::object mass) {
     pm.sim->check_access();
-    using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
+    using Arr = EmitArray;
     if (position.is_none()) throw py::value_error("emit: position= is required");
     if (mass.is_none()) throw py::value_error("emit: mass= is required (kg per particle; a scalar or one per particle)");
-    Arr pos = Arr::ensure(position);
-    if (!pos) throw py::error_already_set();
+    Arr pos = emit_array(position, "position");
     size_t n;
     if (pos.ndim() == 1 && pos.shape(0) == 3) n = 1;
     else if (pos.ndim() == 2 && pos.shape(1) == 3) n = static_cast<size_t>(pos.shape(0));
@@ -543,8 +561,7 @@ void emit(PyModule& pm, py::object position, py::object velocity, py::object mas
         zeros.assign(3 * n, 0.0);
         vel = zeros.data();
     } else {
-        va = Arr::ensure(velocity);
-        if (!va) throw py::error_already_set();
+        va = emit_array(velocity, "velocity");
         if (va.ndim() == 1 && va.shape(0) == 3 && n >= 1) {  // one velocity for all
             zeros.resize(3 * n);
             for (size_t i = 0; i < n; ++i) std::memcpy(&zeros[3 * i], va.data(), 3 * sizeof(double));
@@ -555,8 +572,7 @@ void emit(PyModule& pm, py::object position, py::object velocity, py::object mas
             throw py::value_error("emit: velocity must have shape (N, 3) like position, or (3,)");
         }
     }
-    Arr ma = Arr::ensure(mass);
-    if (!ma) throw py::error_already_set();
+    Arr ma = emit_array(mass, "mass");
     std::vector<double> masses;
     const double* m = nullptr;
     if (ma.ndim() == 0 || (ma.ndim() == 1 && ma.shape(0) == 1 && n != 1)) {
@@ -823,9 +839,11 @@ the same bits as never stopping; run() then runs the remaining frames.)doc")
             d["held"] = l.held;
             d["drained"] = l.drained;
             d["culled"] = l.culled;
+            d["injected"] = l.injected;
             d["imbalance"] = l.imbalance();
             return d;
-        }, "The mass ledger now, kg: emitted, alive, held, drained, culled, imbalance.")
+        }, "The mass ledger now, kg: emitted, alive, held, drained, culled, injected (water set from Python: "
+           "set_height, writes to particle masses), imbalance.")
         .def("stats", [](PySimulation& s) {
             s.check_access();
             return json_to_py(s.sim().stats());

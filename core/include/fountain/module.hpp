@@ -385,7 +385,10 @@ const ftn_module_desc* build() {
 
     d.create = [](const ftn_host* host, const ftn_create_info* info, void** instance, char* err,
                   size_t err_size) {
-        return guarded(err, err_size, [&] { *instance = new M(Host(host), *info); });
+        return guarded(err, err_size, [&] {
+            if (!info) throw Error("create called without create info");
+            *instance = new M(Host(host), *info);
+        });
     };
     d.destroy = [](void* instance) { delete static_cast<M*>(instance); };
     d.step = [](void* instance, const ftn_step_info* info, ftn_particles* p, char* err, size_t err_size) {

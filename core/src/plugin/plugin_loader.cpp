@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <memory>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -93,11 +94,11 @@ void PluginRegistry::load_file(const std::string& path) {
                                                                 : " (the plugin needs a newer minor version)"));
     }
     std::string name = e.name ? e.name : canon.filename().string();
-    std::vector<LoadedModuleType*> fresh;
+    std::vector<std::unique_ptr<LoadedModuleType>> fresh;  // owned until all are accepted
     for (uint32_t i = 0; i < e.module_count; ++i) {
         const ftn_module_desc* src = e.modules ? e.modules[i] : nullptr;
         if (!src) throw PluginError(fmt::format("{}: module {} has no descriptor", path, i));
-        auto* t = new LoadedModuleType();
+        auto t = std::make_unique<LoadedModuleType>();
         t->desc = copy_struct(src);
         const ftn_module_desc& d = t->desc;
         if (!d.id || !*d.id || !d.type || !*d.type || !d.create || !d.destroy || !d.step)
@@ -111,15 +112,15 @@ void PluginRegistry::load_file(const std::string& path) {
             if (std::string(other->desc.id) == d.id || std::string(other->desc.type) == d.type)
                 throw PluginError(fmt::format("{}: module id '{}' / type '{}' is already provided by {}", path, d.id,
                                               d.type, other->plugin_path));
-        for (const auto* other : fresh)
+        for (const auto& other : fresh)
             if (std::string(other->desc.id) == d.id || std::string(other->desc.type) == d.type)
                 throw PluginError(fmt::format("{}: module id '{}' declared twice", path, d.id));
         t->plugin_name = name;
         t->plugin_path = canon.string();
         t->plugin_version = e.version;
-        fresh.push_back(t);
+        fresh.push_back(std::move(t));
     }
-    types_.insert(types_.end(), fresh.begin(), fresh.end());
+    for (auto& t : fresh) types_.push_back(t.release());
     loaded_files_[canon.string()] = name;
 }
 

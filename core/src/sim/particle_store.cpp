@@ -112,7 +112,7 @@ void ParticleStore::remove(const std::vector<size_t>& removed) {
 
 void ParticleStore::reset_fate() {
     if (fate_.size() < size_) fate_.resize(std::max(size_, fate_.size() * 2));
-    std::memset(fate_.data(), 0, size_ * sizeof(uint32_t));
+    if (size_) std::memset(fate_.data(), 0, size_ * sizeof(uint32_t));  // an empty store has no buffer
     fate_count_ = 0;
 }
 

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -30,7 +31,9 @@ SceneError::SceneError(std::string f, int l, int c, std::string m)
       column(c),
       message(std::move(m)) {}
 
-double Ledger::imbalance() const { return (emitted - alive - held - drained - culled) / std::max(emitted, 1e-30); }
+double Ledger::imbalance() const {
+    return (emitted + injected - alive - held - drained - culled) / std::max(emitted + std::abs(injected), 1e-30);
+}
 
 // ---------------------------------------------------------------------------
 // Internal state
@@ -85,7 +88,10 @@ struct Simulation::Impl {
     std::vector<Emitter> emitters;
     std::vector<Batch> staged;
     std::vector<double> field_held0;  // per module (fields)
-    double emitted = 0, drained = 0, culled = 0;
+    double emitted = 0, drained = 0, culled = 0, injected = 0;
+    // Per module, the particle mass when the host last let go of the stores
+    // (end of a step, an emit, a load): a change since then is a user's write.
+    std::vector<double> alive_at_rest;
     uint64_t next_id = 1;
     uint64_t step_index = 0;
     double time = 0;
@@ -132,6 +138,10 @@ struct Simulation::Impl {
     void stage_from_store(Transition& t, ParticleStore& src, const std::vector<size_t>& which, const uint32_t* tags);
     void flush_staged();
     void route_exits(Module& m);
+    // Checks the particle masses a user may have written since the last
+    // step (positive, finite) and books the change as injected.
+    void account_user_writes();
+    void rest_stores();
     void run_claims();
     void emit_from_emitters();
     // Everything from the parsed YAML to created modules and wired transitions.
@@ -389,7 +399,8 @@ void Simulation::Impl::route_exits(Module& m) {
         spdlog::warn("module '{}': {} particles left through a port no transition uses; they are culled", m.name_,
                      unwired);
     }
-    for (uint32_t k = 0; k < ports; ++k) stage_from_store(*m.host_->exits[k], s, per_port[k], nullptr);
+    for (uint32_t k = 0; k < ports; ++k)  // an unwired port has no transition (its leavers were culled)
+        if (m.host_->exits[k]) stage_from_store(*m.host_->exits[k], s, per_port[k], nullptr);
     s.remove(removed);
 }
 
@@ -734,14 +745,25 @@ void Simulation::Impl::build(YAML::Node root, const std::string& file, const std
         void* instance = nullptr;
         ftn_status st = m.desc_.create(&h, &ci, &instance, err, sizeof err);
         if (st != FTN_OK || !instance) {
+            std::string message = *err ? err : "create failed";
+            // A plugin's message may start with the location the host gave
+            // it (config_location): use it as the error's place, once.
+            const std::string prefix = file + ":";
+            if (message.compare(0, prefix.size(), prefix) == 0) {
+                int line = 0, column = 0, used = 0;
+                if (std::sscanf(message.c_str() + prefix.size(), "%d:%d: %n", &line, &column, &used) == 2 && used > 0)
+                    throw SceneError(file, line, column,
+                                     fmt::format("modules.{} ({}): {}", m.name_, m.type_, message.substr(prefix.size() + used)));
+            }
             YAML::Node node = m.host_->config;
-            fail_at(file, node, fmt::format("modules.{} ({}): {}", m.name_, m.type_, *err ? err : "create failed"));
+            fail_at(file, node, fmt::format("modules.{} ({}): {}", m.name_, m.type_, message));
         }
         m.instance_ = instance;
     }
     I.field_held0.assign(I.modules.size(), 0.0);
     for (size_t i = 0; i < I.modules.size(); ++i)
         if (!I.modules[i]->has_particles()) I.field_held0[i] = I.modules[i]->mass();
+    I.rest_stores();
 
     // Emitters feed particle modules.
     uint32_t ei = 0;
@@ -760,8 +782,37 @@ void Simulation::Impl::build(YAML::Node root, const std::string& file, const std
 // ---------------------------------------------------------------------------
 // Stepping
 
+void Simulation::Impl::account_user_writes() {
+    for (size_t i = 0; i < modules.size(); ++i) {
+        const ParticleStore* s = modules[i]->store_.get();
+        if (!s) continue;
+        const double* m = s->mass();
+        for (size_t k = 0; k < s->size(); ++k)
+            if (!(m[k] > 0) || !std::isfinite(m[k]))
+                throw std::invalid_argument(fmt::format(
+                    "module '{}': particle {} (id {}) has mass {} kg: a mass written through a view must be "
+                    "positive and finite",
+                    modules[i]->name_, k, s->id()[k], m[k]));
+        const double now = s->total_mass();
+        injected += now - alive_at_rest[i];
+        alive_at_rest[i] = now;
+    }
+}
+
+void Simulation::Impl::rest_stores() {
+    alive_at_rest.assign(modules.size(), 0.0);
+    for (size_t i = 0; i < modules.size(); ++i)
+        if (modules[i]->store_) alive_at_rest[i] = modules[i]->store_->total_mass();
+}
+
+void Simulation::add_injected(double kg) {
+    if (!std::isfinite(kg)) throw std::invalid_argument(fmt::format("injected mass {} kg is not finite", kg));
+    impl_->injected += kg;
+}
+
 void Simulation::step() {
     Impl& I = *impl_;
+    I.account_user_writes();
     for (auto& e : script_emitters) e(*this, I.scene.dt);
     I.emit_from_emitters();
 
@@ -789,6 +840,7 @@ void Simulation::step() {
 
     I.step_index += 1;
     I.time = static_cast<double>(I.step_index) * I.scene.dt;  // no accumulated rounding
+    I.rest_stores();
     if (on_step) on_step(*this);
 }
 
@@ -824,10 +876,13 @@ Ledger Simulation::ledger() const {
     l.emitted = I.emitted;
     l.drained = I.drained;
     l.culled = I.culled;
+    l.injected = I.injected;
     for (size_t i = 0; i < I.modules.size(); ++i) {
         const Module& m = *I.modules[i];
         if (m.store_) {
-            l.alive += m.store_->total_mass();
+            const double alive = m.store_->total_mass();
+            l.alive += alive;
+            l.injected += alive - I.alive_at_rest[i];  // written since the host last let go
         } else if (m.desc_.field_mass) {
             ftn_field_mass fm{};
             fm.struct_size = sizeof fm;
@@ -869,7 +924,8 @@ nlohmann::ordered_json Simulation::stats() const {
     j["transitions"] = tr;
     Ledger l = ledger();
     j["ledger"] = {{"emitted", l.emitted}, {"alive", l.alive},     {"held", l.held},
-                   {"drained", l.drained}, {"culled", l.culled}, {"imbalance", l.imbalance()}};
+                   {"drained", l.drained}, {"culled", l.culled}, {"injected", l.injected},
+                   {"imbalance", l.imbalance()}};
     return j;
 }
 
@@ -890,6 +946,9 @@ void Simulation::emit(const std::string& name, size_t n, const double* position,
     for (size_t i = 0; i < n; ++i) ids[i] = I.next_id++;
     I.insert(*m, n, position, velocity, mass, nullptr, ids.data(), nullptr, FTN_INSERT_SCRIPT, "script");
     for (size_t i = 0; i < n; ++i) I.emitted += mass[i];
+    for (size_t i = 0; i < I.modules.size(); ++i)
+        if (I.modules[i].get() == m)
+            for (size_t k = 0; k < n; ++k) I.alive_at_rest[i] += mass[k];
 }
 
 // ---------------------------------------------------------------------------
@@ -988,18 +1047,16 @@ void Simulation::check_restartable() const {
 void Simulation::save_state(const std::string& path) const {
     const Impl& I = *impl_;
     check_restartable();
-    StateBytes b;
-    b.raw(kStateMagic, sizeof kStateMagic);
-    b.value(kStateVersion);
-    b.value(state_fingerprint(I));
-    b.value(I.step_index);
-    b.value(static_cast<int64_t>(I.frame));
-    b.value(I.emitted), b.value(I.drained), b.value(I.culled);
-    b.value(I.next_id);
-    b.value(static_cast<uint64_t>(I.modules.size()));
+    StateWriter w;
+    StateBytes& clock = w.section("clock");
+    clock.value(I.step_index);
+    clock.value(static_cast<int64_t>(I.frame));
+    clock.value(I.emitted), clock.value(I.drained), clock.value(I.culled), clock.value(ledger().injected);
+    clock.value(I.next_id);
+    clock.value(static_cast<uint64_t>(I.modules.size()));
     for (size_t i = 0; i < I.modules.size(); ++i) {
         const Module& m = *I.modules[i];
-        b.string(m.name_);
+        StateBytes& b = w.section("module " + m.name_);
         b.value(I.field_held0[i]);
         const ParticleStore* st = m.store_.get();
         b.value(static_cast<uint64_t>(st ? st->size() : 0));
@@ -1010,32 +1067,48 @@ void Simulation::save_state(const std::string& path) const {
             b.value(ch.scalar), b.value(ch.components);
             b.blob(st->data(c), st->size() * ch.stride());
         }
-        StateBytes own;
-        ftn_state_writer w{sizeof w, &own,
-                           [](void* ctx, const void* data, size_t n) { static_cast<StateBytes*>(ctx)->raw(data, n); }};
+        StateBytes& own = w.section("module " + m.name_ + " (its plugin's part)");
+        ftn_state_writer sw{sizeof sw, &own,
+                            [](void* ctx, const void* data, size_t n) { static_cast<StateBytes*>(ctx)->raw(data, n); }};
         char err[1024] = {0};
-        if (m.desc_.save_state(m.instance_, &w, err, sizeof err) != FTN_OK) I.module_failed(m, "save_state", err);
-        b.blob(own.bytes.data(), own.bytes.size());
+        if (m.desc_.save_state(m.instance_, &sw, err, sizeof err) != FTN_OK) I.module_failed(m, "save_state", err);
     }
-    b.value(static_cast<uint64_t>(I.emitters.size()));
-    for (const Emitter& e : I.emitters) b.string(e.desc().name), b.value(e.due());
-    b.value(static_cast<uint64_t>(I.transitions.size()));
-    for (const auto& t : I.transitions) b.string(t->name), b.value(t->stats.count), b.value(t->stats.mass);
-    write_state_file(path, b.bytes);
+    StateBytes& em = w.section("emitters");
+    em.value(static_cast<uint64_t>(I.emitters.size()));
+    for (const Emitter& e : I.emitters) em.string(e.desc().name), em.value(e.due());
+    StateBytes& tr = w.section("transitions");
+    tr.value(static_cast<uint64_t>(I.transitions.size()));
+    for (const auto& t : I.transitions) tr.string(t->name), tr.value(t->stats.count), tr.value(t->stats.mass);
+    write_state_file(path, w.finish(state_fingerprint(I)));
 }
+
+namespace {
+
+// Floating-point channel data must be finite: a state never resumes NaN or Inf.
+void check_finite_channel(StateCursor& c, const ChannelBuffer& ch, const unsigned char* data, size_t n,
+                          const std::string& module) {
+    auto scan = [&](auto zero) {
+        using T = decltype(zero);
+        for (size_t k = 0; k < n / sizeof(T); ++k) {
+            T v;
+            std::memcpy(&v, data + k * sizeof(T), sizeof(T));
+            if (!std::isfinite(v))
+                c.fail(fmt::format("module '{}': channel '{}' holds {} at particle {} (a state never holds NaN or Inf)",
+                                   module, ch.name, static_cast<double>(v), k / ch.components));
+        }
+    };
+    if (ch.scalar == FTN_F64) scan(0.0);
+    if (ch.scalar == FTN_F32) scan(0.0f);
+}
+
+}  // namespace
 
 void Simulation::load_state(const std::string& path) {
     Impl& I = *impl_;
     if (I.step_index != 0) throw std::runtime_error(path + ": a state loads only into a simulation that has not stepped");
-    StateCursor c(path, read_state_file(path));
-    if (c.remaining() < sizeof kStateMagic ||
-        std::memcmp(c.take(sizeof kStateMagic, "the header"), kStateMagic, sizeof kStateMagic) != 0)
-        c.fail("it does not start like one");
-    uint32_t version = c.value<uint32_t>("the header");
-    if (version != kStateVersion)
-        c.fail(fmt::format("format version {}, this build reads version {}", version, kStateVersion));
-    if (c.value<uint64_t>("the header") != state_fingerprint(I))
-        c.fail(fmt::format("it was saved from another scene than {} (or other geometry, seed or --set values; only "
+    StateReader r(path);  // every size and checksum checked here
+    if (r.fingerprint() != state_fingerprint(I))
+        r.fail(fmt::format("it was saved from another scene than {} (or other geometry, seed or --set values; only "
                            "simulation.duration and output may differ)",
                            I.scene.file));
     check_restartable();
@@ -1043,12 +1116,15 @@ void Simulation::load_state(const std::string& path) {
     // leaves the simulation as it was loaded. (Only a module refusing its
     // own part, which a state of the same scene never makes it do, can
     // leave it half loaded; the error says so.)
-    uint64_t step_index = c.value<uint64_t>("the clock");
-    int64_t frame = c.value<int64_t>("the clock");
-    double emitted = c.value<double>("the ledger"), drained = c.value<double>("the ledger"),
-           culled = c.value<double>("the ledger");
+    StateCursor c = r.section("clock");
+    uint64_t step_index = c.value<uint64_t>("the step");
+    int64_t frame = c.value<int64_t>("the frame");
+    double emitted = c.finite("the ledger's emitted mass"), drained = c.finite("the ledger's drained mass"),
+           culled = c.finite("the ledger's culled mass"), injected = c.finite("the ledger's injected mass");
     uint64_t next_id = c.value<uint64_t>("the ids");
     if (c.value<uint64_t>("the modules") != I.modules.size()) c.fail("it holds another number of modules");
+    if (!c.at_end()) c.fail("bytes follow its end");
+    if (frame < 0 || frame > INT32_MAX || step_index > (uint64_t(1) << 53)) c.fail("the clock is out of range");
     struct Part {
         size_t size = 0;
         std::vector<std::pair<const unsigned char*, size_t>> channels;
@@ -1057,42 +1133,53 @@ void Simulation::load_state(const std::string& path) {
         double held0 = 0;
     };
     std::vector<Part> parts(I.modules.size());
+    std::vector<StateCursor> owns;
     for (size_t i = 0; i < I.modules.size(); ++i) {
         const Module& m = *I.modules[i];
         Part& p = parts[i];
-        if (c.string("a module name") != m.name_) c.fail(fmt::format("module {} is not '{}'", i, m.name_));
-        p.held0 = c.value<double>("a module");
-        p.size = c.value<uint64_t>("a module");
-        uint64_t nch = c.value<uint64_t>("a module");
+        StateCursor mc = r.section("module " + m.name_);
+        p.held0 = mc.finite("the held mass at the start");
+        p.size = mc.value<uint64_t>("the particle count");
+        uint64_t nch = mc.value<uint64_t>("the channel count");
         const ParticleStore* st = m.store_.get();
-        if (nch != (st ? st->channel_count() : 0)) c.fail(fmt::format("module '{}' has other channels", m.name_));
+        if (nch != (st ? st->channel_count() : 0)) mc.fail(fmt::format("module '{}' has other channels", m.name_));
         for (size_t k = 0; k < nch; ++k) {
             const ChannelBuffer& ch = st->channel(k);
-            std::string name = c.string("a channel");
-            uint32_t scalar = c.value<uint32_t>("a channel"), components = c.value<uint32_t>("a channel");
+            std::string name = mc.string("a channel");
+            uint32_t scalar = mc.value<uint32_t>("a channel"), components = mc.value<uint32_t>("a channel");
             if (name != ch.name || scalar != ch.scalar || components != ch.components)
-                c.fail(fmt::format("module '{}': channel {} is '{}', expected '{}'", m.name_, k, name, ch.name));
+                mc.fail(fmt::format("module '{}': channel {} is '{}', expected '{}'", m.name_, k, name, ch.name));
             size_t n = 0;
-            const unsigned char* data = c.blob("a channel", &n);
-            if (n != p.size * ch.stride()) c.fail(fmt::format("module '{}': channel '{}' has the wrong size", m.name_, name));
+            const unsigned char* data = mc.blob("a channel", &n);
+            // Division, not multiplication: a damaged count must not overflow into a match.
+            if (n % ch.stride() != 0 || n / ch.stride() != p.size)
+                mc.fail(fmt::format("module '{}': channel '{}' has the wrong size", m.name_, name));
+            check_finite_channel(mc, ch, data, n, m.name_);
             p.channels.emplace_back(data, n);
         }
-        p.own = c.blob("a module's own state", &p.own_size);
+        if (!mc.at_end()) mc.fail("bytes follow its end");
+        StateCursor own = r.section("module " + m.name_ + " (its plugin's part)");
+        p.own_size = own.remaining();
+        p.own = own.take(p.own_size, "the module's own state");
     }
-    if (c.value<uint64_t>("the emitters") != I.emitters.size()) c.fail("it holds another number of emitters");
+    StateCursor ec = r.section("emitters");
+    if (ec.value<uint64_t>("the emitter count") != I.emitters.size()) ec.fail("it holds another number of emitters");
     std::vector<double> due(I.emitters.size());
     for (size_t i = 0; i < I.emitters.size(); ++i) {
-        if (c.string("an emitter") != I.emitters[i].desc().name) c.fail("its emitters differ");
-        due[i] = c.value<double>("an emitter");
+        if (ec.string("an emitter") != I.emitters[i].desc().name) ec.fail("its emitters differ");
+        due[i] = ec.finite("an emitter's mass due");
     }
-    if (c.value<uint64_t>("the transitions") != I.transitions.size()) c.fail("its transitions differ");
+    if (!ec.at_end()) ec.fail("bytes follow its end");
+    StateCursor tc = r.section("transitions");
+    if (tc.value<uint64_t>("the transition count") != I.transitions.size()) tc.fail("its transitions differ");
     std::vector<TransitionStats> tstats(I.transitions.size());
     for (size_t i = 0; i < I.transitions.size(); ++i) {
-        if (c.string("a transition") != I.transitions[i]->name) c.fail("its transitions differ");
-        tstats[i].count = c.value<uint64_t>("a transition");
-        tstats[i].mass = c.value<double>("a transition");
+        if (tc.string("a transition") != I.transitions[i]->name) tc.fail("its transitions differ");
+        tstats[i].count = tc.value<uint64_t>("a transition");
+        tstats[i].mass = tc.finite("a transition's mass");
     }
-    if (!c.at_end()) c.fail("bytes follow its end");
+    if (!tc.at_end()) tc.fail("bytes follow its end");
+    if (!r.at_end()) r.fail("sections follow the last one");
 
     for (size_t i = 0; i < I.modules.size(); ++i) {
         Module& m = *I.modules[i];
@@ -1110,6 +1197,7 @@ void Simulation::load_state(const std::string& path) {
         }
         I.field_held0[i] = p.held0;
     }
+    I.rest_stores();
     for (size_t i = 0; i < I.emitters.size(); ++i) I.emitters[i].set_due(due[i]);
     for (size_t i = 0; i < I.transitions.size(); ++i) {
         I.transitions[i]->stats.count = tstats[i].count;
@@ -1118,8 +1206,16 @@ void Simulation::load_state(const std::string& path) {
     I.step_index = step_index;
     I.time = static_cast<double>(step_index) * I.scene.dt;  // as step() computes it
     I.frame = static_cast<int>(frame);
-    I.emitted = emitted, I.drained = drained, I.culled = culled;
+    I.emitted = emitted, I.drained = drained, I.culled = culled, I.injected = injected;
     I.next_id = next_id;
+    // A module's own part is its plugin's to check; what it holds must still
+    // be finite mass, or the run would write NaN into every output.
+    const Ledger l = ledger();
+    for (double v : {l.alive, l.held, l.drained})
+        if (!std::isfinite(v))
+            throw std::runtime_error(fmt::format("{}: not a usable saved state: a module's own part holds NaN or Inf "
+                                                 "mass (the simulation is now partly loaded: load the scene again)",
+                                                 path));
 }
 
 }  // namespace fountain

@@ -49,7 +49,9 @@ struct Options {
 };
 
 struct Ledger {
-    double emitted = 0, alive = 0, held = 0, drained = 0, culled = 0;
+    // injected: water a user added (or removed, < 0) outside the physics:
+    // Python writes to particle masses or a pool's height.
+    double emitted = 0, alive = 0, held = 0, drained = 0, culled = 0, injected = 0;
     double imbalance() const;
 };
 
@@ -139,6 +141,10 @@ public:
     // Throws PluginError if a module cannot save its state (checked by
     // save_state; the CLI asks before a run that ends with one).
     void check_restartable() const;
+
+    // Books water a user added (kg > 0) or removed outside the physics, e.g.
+    // a pool height set from Python, as the ledger's `injected` line.
+    void add_injected(double kg);
 
     // Called after each step (Python hooks); an exception propagates.
     std::function<void(Simulation&)> on_step;
