@@ -7,6 +7,9 @@
 #                        the optional outputs and with only the portable
 #                        kernels, compared with the full build's outputs)
 #   bash build.sh build  install + build only
+#   bash build.sh sanitize  the core, plugins and tests under AddressSanitizer
+#                        and UndefinedBehaviorSanitizer (no optional outputs,
+#                        no Python) in ./build-sanitize; any report fails it
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 ROOT=$PWD
@@ -67,7 +70,31 @@ configure_and_build() {
   cmake --build "$BUILD" -j "$JOBS"
 }
 
+# AddressSanitizer + UndefinedBehaviorSanitizer, halting at the first report.
+sanitize() {
+  local san=${FOUNTAIN_SANITIZE_DIR:-$ROOT/build-sanitize}
+  local flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+  local launcher=()
+  if command -v ccache > /dev/null; then
+    launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  fi
+  if [ ! -f "$san/build.ninja" ]; then
+    cmake -S . -B "$san" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOUNTAIN_WITH_PREVIEW=OFF \
+      -DFOUNTAIN_WITH_OPENVDB=OFF -DFOUNTAIN_WITH_PYTHON=OFF -DFOUNTAIN_BUILD_BENCH=OFF \
+      -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+      -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" "${launcher[@]}"
+  fi
+  cmake --build "$san" -j "$JOBS"
+  ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1 \
+    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ctest --test-dir "$san" --output-on-failure -j "$JOBS"
+}
+
 install_system_packages
+if [ "$MODE" = sanitize ]; then
+  sanitize
+  exit 0
+fi
 setup_venv
 configure_and_build
 
@@ -94,7 +121,7 @@ case "$MODE" in
     bash tests/minimal_build/run.sh "$BUILD-minimal" "$JOBS" "$BUILD/bin/fountain-engine"
     ;;
   *)
-    echo "usage: bash build.sh run|test|build" >&2
+    echo "usage: bash build.sh run|test|build|sanitize" >&2
     exit 2
     ;;
 esac
