@@ -167,12 +167,21 @@ TEST(HostileValues, NonFiniteAndOverflowingValuesAreRefusedAtTheKey) {
         {"simulation.seed=9007199254740993", "simulation.seed: 9007199254740993 is out of range"},
         {"simulation.seed=18446744073709551617", "out of range"},
         {"simulation.seed=-1", "out of range"},
+        {"output.spray_vdb={voxel: 1.2e-5}", "out of range [2e-05, 10]"},
+        {"simulation.bounds={min: [-1e8, -1, -1], max: [1, 1, 1]}", ""},  // fine without spray_vdb
     };
     for (const auto& [set, what] : cases) {
         Options o = test::test_options();
         o.overrides = {set};
-        expect_scene_error(scene_with(""), what, 0, o);
+        if (what.empty())
+            EXPECT_NO_THROW(Simulation::from_yaml(scene_with(""), "h.yaml", FOUNTAIN_TEST_SCENE_DIR, o)) << set;
+        else
+            expect_scene_error(scene_with(""), what, 0, o);
     }
+    // Bounds whose voxel coordinates OpenVDB cannot hold.
+    Options o2 = test::test_options();
+    o2.overrides = {"simulation.bounds={min: [-1e8, -1, -1], max: [1, 1, 1]}", "output.spray_vdb={voxel: 0.01}"};
+    expect_scene_error(scene_with(""), "OpenVDB's coordinates hold 2^30", 0, o2);
     // The same written in the file: the error is at the value's line.
     expect_scene_error(std::string(kHead) + "modules:\n  air: {type: test_ballistic}\n  pool: {type: test_pool,\n"
                                             "    level: 1e300}\n",

@@ -169,7 +169,8 @@ const Schema& output_schema() {
         ranged(entry("preview.camera.fov", FTN_TYPE_NUMBER, "40", "deg", "vertical field of view"), 1, 179),
         entry("preview.video", FTN_TYPE_BOOL, "false", "", "also OUT/preview.mp4 when ffmpeg is installed"),
         entry("spray_vdb", FTN_TYPE_BOOL | FTN_TYPE_MAP, "false", "", "OpenVDB level set of the spray"),
-        ranged(entry("spray_vdb.voxel", FTN_TYPE_NUMBER, "0.005", "m", "voxel size"), 1e-5, 10),
+        // OpenVDB refuses a scale whose cube is below 3e-15 (voxel < 1.44e-5 m).
+        ranged(entry("spray_vdb.voxel", FTN_TYPE_NUMBER, "0.005", "m", "voxel size"), 2e-5, 10),
         ranged(entry("spray_vdb.radius_scale", FTN_TYPE_NUMBER, "1.0", "", "times the water-sphere radius"), 1e-3, 1e3),
         entry("spray_vdb.mesh", FTN_TYPE_BOOL, "false", "", "also a PLY mesh of the level set"),
         entry("particles", FTN_TYPE_BOOL, "false", "", "binary PLY per particle module and frame"),
@@ -454,6 +455,13 @@ void parse_output(SceneDesc& s, YAML::Node root) {
     if (v.IsMap()) {
         out.spray_vdb.enabled = true;
         out.spray_vdb.voxel = as_number(f, v["voxel"], "voxel");
+        // Voxel coordinates are 32-bit: the bounds must stay well inside them.
+        const double reach = std::max(s.bounds_min.cwiseAbs().maxCoeff(), s.bounds_max.cwiseAbs().maxCoeff());
+        if (reach / out.spray_vdb.voxel > 1073741824.0)
+            fail_at(f, v["voxel"], fmt::format("output.spray_vdb.voxel: simulation.bounds reach {} m, {:.3g} voxels of {} m "
+                                               "from the origin; OpenVDB's coordinates hold 2^30 (a larger voxel or "
+                                               "smaller bounds)",
+                                               reach, reach / out.spray_vdb.voxel, out.spray_vdb.voxel));
         out.spray_vdb.radius_scale = as_number(f, v["radius_scale"], "radius_scale");
         out.spray_vdb.mesh = v["mesh"].as<bool>();
     } else {
