@@ -463,6 +463,12 @@ TEST(HostileCli, SceneErrorsExitTwoAndWriteNothing) {
         EXPECT_LT(seconds_since(t0), 5.0) << name;
         EXPECT_FALSE(fs::exists(out)) << name;
     }
+    // --seed beyond the documented range: refused, never clamped.
+    for (const std::string& seed : {"99999999999999999999", "9223372036854775808", "9007199254740993", "-1", "1.5"}) {
+        CliResult r = run(plugins() + " --check --seed " + seed + " " + test::scene("good.yaml"));
+        EXPECT_EQ(r.code, 2) << seed << ": " << r.output;
+        EXPECT_NE(r.output.find("--seed " + seed + ": expected a whole number in [0, 2^53"), std::string::npos) << r.output;
+    }
     // --set with an index no integer holds; a folder given to --resume.
     CliResult r = run(plugins() + " --check --set 'simulation.gravity[99999999999999999999]=1' " + test::scene("good.yaml"));
     EXPECT_EQ(r.code, 2) << r.output;

@@ -17,6 +17,7 @@
 #include <csignal>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -90,14 +91,14 @@ int main(int argc, char** argv) {
     std::vector<std::string> plugins, overrides;
     std::string out_dir, scene, resume, save_state;
     int frames = -1, threads = 0;
-    int64_t seed = -1;
+    std::string seed;  // text: CLI11 would clamp a seed beyond int64 without a word
     bool quiet = false, check = false, list = false, json = false, version = false;
     app.add_option("--plugins", plugins, "plugin files or folders (comma separated; also FOUNTAIN_PLUGIN_PATH)")
         ->delimiter(',')
         ->allow_extra_args(false);
     app.add_option("--out", out_dir, "output folder (default: the scene's output.dir)");
     app.add_option("--frames", frames, "number of frames (default: duration x frame_rate)")->check(CLI::NonNegativeNumber);
-    app.add_option("--seed", seed, "random seed (overrides simulation.seed)")->check(CLI::NonNegativeNumber);
+    app.add_option("--seed", seed, "random seed in [0, 2^53] (overrides simulation.seed)");
     app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
     app.add_option("--set", overrides, "override a scene value: path.to.key=value (repeatable)")
         ->allow_extra_args(false);
@@ -130,7 +131,16 @@ int main(int argc, char** argv) {
     opt.plugin_paths = plugins;
     opt.threads = threads;
     opt.overrides = overrides;
-    if (seed >= 0) opt.seed = static_cast<uint64_t>(seed);
+    if (!seed.empty()) {
+        errno = 0;
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(seed.c_str(), &end, 10);
+        if (seed.find_first_not_of("0123456789") != std::string::npos || *end || errno == ERANGE || v > (1ull << 53)) {
+            std::cerr << "error: --seed " << seed << ": expected a whole number in [0, 2^53 = " << (1ull << 53) << "]\n";
+            return kScene;
+        }
+        opt.seed = v;
+    }
 
     try {
         if (list) return list_plugins(opt, json);
