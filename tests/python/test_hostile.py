@@ -162,6 +162,10 @@ def test_mass_written_through_a_view_is_booked_or_refused(jet):
     q["mass"][1] = float("nan")
     with pytest.raises(ValueError, match="module 'spray': particle 1"):
         jet.step()
+    q["mass"][1] = 1e-3
+    q["position"][2, 0] = float("inf")
+    with pytest.raises(ValueError, match=r"module 'spray': particle 2 \(id \d+\) .*position \(inf"):
+        jet.step()
 
 
 @pytest.mark.parametrize(

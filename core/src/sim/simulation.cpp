@@ -142,6 +142,9 @@ struct Simulation::Impl {
     // step (positive, finite) and books the change as injected.
     void account_user_writes();
     void rest_stores();
+    // PluginError naming the module and particle if its step left a
+    // non-finite value or a non-positive mass in its store.
+    void check_step_output(const Module& m) const;
     void run_claims();
     void emit_from_emitters();
     // Everything from the parsed YAML to created modules and wired transitions.
@@ -782,17 +785,47 @@ void Simulation::Impl::build(YAML::Node root, const std::string& file, const std
 // ---------------------------------------------------------------------------
 // Stepping
 
+namespace {
+
+// The index of the first particle with a mass that is not positive and
+// finite, or a non-finite position or velocity (not checked for particles
+// whose `fate` says they leave); size() if none.
+size_t first_bad_particle(const ParticleStore& s, const uint32_t* fate = nullptr) {
+    const double *x = s.position(), *v = s.velocity(), *m = s.mass();
+    for (size_t k = 0; k < s.size(); ++k) {
+        bool ok = m[k] > 0 && std::isfinite(m[k]);
+        if (!fate || fate[k] == FTN_FATE_STAY)
+            for (int c = 0; c < 3; ++c) ok = ok && std::isfinite(x[3 * k + c]) && std::isfinite(v[3 * k + c]);
+        if (!ok) return k;
+    }
+    return s.size();
+}
+
+std::string describe_particle(const ParticleStore& s, size_t k) {
+    const double *x = s.position() + 3 * k, *v = s.velocity() + 3 * k;
+    return fmt::format("particle {} (id {}) has mass {} kg, position ({}, {}, {}), velocity ({}, {}, {})", k, s.id()[k],
+                       s.mass()[k], x[0], x[1], x[2], v[0], v[1], v[2]);
+}
+
+}  // namespace
+
+void Simulation::Impl::check_step_output(const Module& m) const {
+    const size_t k = first_bad_particle(*m.store_, m.store_->fate());
+    if (k < m.store_->size())
+        throw PluginError(fmt::format("module '{}' ({}): after its step {} (a NaN, Inf or non-positive mass is never "
+                                      "passed on or written)",
+                                      m.name_, m.type_, describe_particle(*m.store_, k)));
+}
+
 void Simulation::Impl::account_user_writes() {
     for (size_t i = 0; i < modules.size(); ++i) {
         const ParticleStore* s = modules[i]->store_.get();
         if (!s) continue;
-        const double* m = s->mass();
-        for (size_t k = 0; k < s->size(); ++k)
-            if (!(m[k] > 0) || !std::isfinite(m[k]))
-                throw std::invalid_argument(fmt::format(
-                    "module '{}': particle {} (id {}) has mass {} kg: a mass written through a view must be "
-                    "positive and finite",
-                    modules[i]->name_, k, s->id()[k], m[k]));
+        const size_t k = first_bad_particle(*s);
+        if (k < s->size())
+            throw std::invalid_argument(fmt::format(
+                "module '{}': {}: values written through a view must be finite, masses positive",
+                modules[i]->name_, describe_particle(*s, k)));
         const double now = s->total_mass();
         injected += now - alive_at_rest[i];
         alive_at_rest[i] = now;
@@ -832,6 +865,7 @@ void Simulation::step() {
             st = m.desc_.step(m.instance_, &info, nullptr, err, sizeof err);
         }
         if (st != FTN_OK) I.module_failed(m, "step", err);
+        if (m.store_) I.check_step_output(m);
     }
     for (auto& mp : I.modules)
         if (mp->store_) I.route_exits(*mp);
