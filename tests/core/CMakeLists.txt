@@ -31,4 +31,5 @@ foreach(t ${CORE_TESTS})
 endforeach()
 target_sources(core_test_abi PRIVATE abi_layout.c)
 target_link_libraries(core_test_output_support PRIVATE fountain_frames)
+target_link_libraries(core_test_hostile PRIVATE fountain_frames)  # StatsFile
 set_source_files_properties(abi_layout.c PROPERTIES COMPILE_OPTIONS "-std=c99;-Wall;-Wextra;-pedantic")

@@ -2,6 +2,7 @@
 // quietly corrupt a run. Every case must end in a clear error naming the
 // file and the place, fast, with nothing loaded or written.
 #include "sim/state_file.hpp"
+#include "stats_file.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -417,6 +418,32 @@ TEST(HostileState, AFailedWriteLeavesNoTemporaryFile) {
     EXPECT_THROW(sim->save_state(dir + "/missing/x.state"), std::runtime_error);
     for (const auto& e : fs::recursive_directory_iterator(dir))
         EXPECT_EQ(e.path().extension(), "") << e.path();
+    fs::remove_all(dir);
+}
+
+// --- stats.jsonl -------------------------------------------------------------
+
+TEST(HostileStats, NonFiniteValuesAreNeverWrittenAndNoPartFileStays) {
+    const fs::path dir = temp("stats");
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (double bad : {NAN, INFINITY, -INFINITY}) {
+        {
+            StatsFile stats(dir);
+            nlohmann::ordered_json ok = {{"frame", 1}, {"ledger", {{"emitted", 1.0}}}};
+            stats.write(ok);
+            nlohmann::ordered_json record = {{"frame", 2}, {"modules", {{"pool", {{"mass", bad}}}}}};
+            try {
+                stats.write(record);
+                ADD_FAILURE() << "wrote " << bad;
+            } catch (const std::runtime_error& e) {
+                EXPECT_NE(std::string(e.what()).find("frame 2: the simulation's modules.pool.mass is"), std::string::npos)
+                    << e.what();
+            }
+        }  // destroyed without commit: as after an error
+        EXPECT_FALSE(fs::exists(dir / "stats.jsonl.part"));
+        EXPECT_FALSE(fs::exists(dir / "stats.jsonl"));
+    }
     fs::remove_all(dir);
 }
 
