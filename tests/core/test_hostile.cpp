@@ -337,6 +337,11 @@ TEST(HostileState, OverwrittenTruncatedAndExtendedFilesAreRefused) {
     }
     write_bytes(path, good + std::string(1000, '\0'));
     expect_state_refused(path, "truncated or extended");
+    // A sound header on a huge (sparse) file: refused from the header, within
+    // a second, without reading or allocating the 64 GB.
+    write_bytes(path, good);
+    fs::resize_file(path, uint64_t(64) << 30);
+    expect_state_refused(path, "truncated or extended");
     fs::remove(path);
 }
 

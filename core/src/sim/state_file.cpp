@@ -74,25 +74,31 @@ std::vector<unsigned char> StateWriter::finish(uint64_t fingerprint) const {
     return std::move(h.bytes);
 }
 
-StateReader::StateReader(std::string path) : path_(std::move(path)), bytes_(read_state_file(path_)) {
-    StateCursor h(path_, "the header", bytes_.data(), std::min(bytes_.size(), kHeaderSize));
-    if (bytes_.size() < sizeof kStateMagic || std::memcmp(bytes_.data(), kStateMagic, sizeof kStateMagic) != 0)
-        fail("it does not start like one");
-    h.take(sizeof kStateMagic, "the magic");
-    const uint32_t version = h.value<uint32_t>("the version");
-    if (version != kStateVersion)
-        fail(fmt::format("format version {}, this build reads version {} (save the state again with this build)",
-                         version, kStateVersion));
-    fingerprint_ = h.value<uint64_t>("the fingerprint");
-    const uint64_t count = h.value<uint64_t>("the section count");
-    const uint64_t payload_size = h.value<uint64_t>("the payload size");
-    const uint64_t payload_sum = h.value<uint64_t>("the payload checksum");
-    const size_t summed = h.remaining() >= 8 ? kHeaderSize - 8 : 0;
-    const uint64_t header_sum = h.value<uint64_t>("the header checksum");
-    if (header_sum != state_checksum(bytes_.data(), summed)) fail("the header is damaged (checksum mismatch)");
-    if (payload_size != bytes_.size() - kHeaderSize)
-        fail(fmt::format("the header says {} bytes follow it, the file has {} (truncated or extended)", payload_size,
-                         bytes_.size() - kHeaderSize));
+StateReader::StateReader(std::string path) : path_(std::move(path)) {
+    uint64_t count = 0, payload_size = 0, payload_sum = 0;
+    // The header is checked as soon as it is read: the payload is read (and
+    // allocated) only when the header is sound and agrees with the file's size.
+    auto check_header = [&](const unsigned char* data, size_t n, uint64_t file_size) {
+        StateCursor h(path_, "the header", data, n);
+        if (n < sizeof kStateMagic || std::memcmp(data, kStateMagic, sizeof kStateMagic) != 0)
+            fail("it does not start like one");
+        h.take(sizeof kStateMagic, "the magic");
+        const uint32_t version = h.value<uint32_t>("the version");
+        if (version != kStateVersion)
+            fail(fmt::format("format version {}, this build reads version {} (save the state again with this build)",
+                             version, kStateVersion));
+        fingerprint_ = h.value<uint64_t>("the fingerprint");
+        count = h.value<uint64_t>("the section count");
+        payload_size = h.value<uint64_t>("the payload size");
+        payload_sum = h.value<uint64_t>("the payload checksum");
+        const uint64_t header_sum = h.value<uint64_t>("the header checksum");
+        if (header_sum != state_checksum(data, kHeaderSize - 8)) fail("the header is damaged (checksum mismatch)");
+        if (payload_size != file_size - kHeaderSize)
+            fail(fmt::format("the header says {} bytes follow it, the file has {} (truncated or extended)", payload_size,
+                             file_size - kHeaderSize));
+    };
+    bytes_ = read_state_file(path_, kHeaderSize, check_header);
+    if (bytes_.size() != kHeaderSize + payload_size) fail("the file changed while it was read");
     // The section table: each entry's size is checked against what is left
     // before anything is taken, so a damaged size never allocates.
     StateCursor p(path_, "the section table", bytes_.data() + kHeaderSize, payload_size);
@@ -147,14 +153,18 @@ void write_state_file(const std::string& path, const std::vector<unsigned char>&
     }
 }
 
-std::vector<unsigned char> read_state_file(const std::string& path) {
+std::vector<unsigned char> read_state_file(const std::string& path, size_t header_size, const HeaderCheck& check) {
     // stat first: a FIFO is never opened (it would block), a device never read.
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0)
         throw std::runtime_error(fmt::format("{}: cannot open the saved state: {}", path, std::strerror(errno)));
     auto not_regular = [&](mode_t mode) {
-        const char* what = S_ISDIR(mode) ? "a folder" : S_ISFIFO(mode) ? "a FIFO" : S_ISCHR(mode) || S_ISBLK(mode) ? "a device" : "not a regular file";
-        throw std::runtime_error(fmt::format("{}: not a usable saved state: it is {} (give the file --save-state wrote)", path, what));
+        const char* what = S_ISDIR(mode)                     ? "a folder"
+                           : S_ISFIFO(mode)                  ? "a FIFO"
+                           : S_ISCHR(mode) || S_ISBLK(mode)  ? "a device"
+                                                             : "not a regular file";
+        throw std::runtime_error(
+            fmt::format("{}: not a usable saved state: it is {} (give the file --save-state wrote)", path, what));
     };
     if (!S_ISREG(st.st_mode)) not_regular(st.st_mode);
     const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -164,16 +174,25 @@ std::vector<unsigned char> read_state_file(const std::string& path) {
         ~Closer() { ::close(fd); }
     } closer{fd};
     if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) not_regular(st.st_mode);  // replaced since the stat
-    std::vector<unsigned char> bytes(static_cast<size_t>(st.st_size));
-    size_t got = 0;
-    while (got < bytes.size()) {
-        const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) throw std::runtime_error(fmt::format("{}: reading the saved state failed: {}", path, std::strerror(errno)));
-        if (n == 0) break;  // shrunk while reading: the size checks refuse it
-        got += static_cast<size_t>(n);
-    }
-    bytes.resize(got);
+    const uint64_t size = static_cast<uint64_t>(st.st_size);
+    std::vector<unsigned char> bytes;
+    auto read_up_to = [&](size_t n) {
+        const size_t start = bytes.size();
+        bytes.resize(start + n);
+        size_t got = 0;
+        while (got < n) {
+            const ssize_t r = ::read(fd, bytes.data() + start + got, n - got);
+            if (r < 0 && errno == EINTR) continue;
+            if (r < 0)
+                throw std::runtime_error(fmt::format("{}: reading the saved state failed: {}", path, std::strerror(errno)));
+            if (r == 0) break;  // shrunk while reading: the size checks refuse it
+            got += static_cast<size_t>(r);
+        }
+        bytes.resize(start + got);
+    };
+    read_up_to(static_cast<size_t>(std::min<uint64_t>(size, header_size)));
+    if (check) check(bytes.data(), bytes.size(), size);
+    if (size > bytes.size()) read_up_to(static_cast<size_t>(size - bytes.size()));
     return bytes;
 }
 

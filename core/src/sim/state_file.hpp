@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -115,7 +116,11 @@ private:
 
 // Whole-file IO; errors (std::runtime_error) name the file. Reading accepts
 // only a regular file (no folder, device or FIFO, which is never opened).
+// `check` sees the first `header_size` bytes (fewer if the file is shorter)
+// and the file's size before the rest is read, and throws to refuse it.
+using HeaderCheck = std::function<void(const unsigned char* data, size_t n, uint64_t file_size)>;
 void write_state_file(const std::string& path, const std::vector<unsigned char>& bytes);
-std::vector<unsigned char> read_state_file(const std::string& path);
+std::vector<unsigned char> read_state_file(const std::string& path, size_t header_size = 0,
+                                           const HeaderCheck& check = {});
 
 }  // namespace fountain
