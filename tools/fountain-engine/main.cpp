@@ -14,10 +14,10 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <csignal>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -164,6 +164,8 @@ int main(int argc, char** argv) {
             std::cerr << "error: cannot create the output folder " << out << ": " << ec.message() << "\n";
             return kOutput;
         }
+        std::signal(SIGINT, on_stop_signal);  // before any file is opened
+        std::signal(SIGTERM, on_stop_signal);
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
         fountain::output::FrameWriter writer(fountain::effective_output(*sim), out);
 #endif
@@ -179,12 +181,10 @@ int main(int argc, char** argv) {
             spdlog::warn("nothing to run: the state is at frame {} and the scene ends at frame {} (raise "
                          "simulation.duration or give --frames)",
                          first, total);
-        std::signal(SIGINT, on_stop_signal);
-        std::signal(SIGTERM, on_stop_signal);
         bool tty = isatty(STDERR_FILENO) && !quiet;
         auto t0 = std::chrono::steady_clock::now();
         int last_percent = -1;
-        for (int f = first; f < total; ++f) {
+        for (int f = first; f < total && !g_stop_signal; ++f) {
             sim->step_frame();
             stats.write(sim->stats());
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
@@ -205,7 +205,6 @@ int main(int argc, char** argv) {
                                  format_duration(elapsed));
                 }
             }
-            if (g_stop_signal) break;
         }
         if (tty) std::fprintf(stderr, "\n");
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
