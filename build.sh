@@ -79,7 +79,9 @@ sanitize() {
     launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   fi
   if [ ! -f "$san/build.ninja" ]; then
-    cmake -S . -B "$san" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOUNTAIN_WITH_PREVIEW=OFF \
+    # -O1: the usual trade for sanitizers (fast enough to run, cheaper to build); asserts on.
+    cmake -S . -B "$san" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_FLAGS_RELEASE=-O1 \
+      -DCMAKE_CXX_FLAGS_RELEASE=-O1 -DFOUNTAIN_WITH_PREVIEW=OFF \
       -DFOUNTAIN_WITH_OPENVDB=OFF -DFOUNTAIN_WITH_PYTHON=OFF -DFOUNTAIN_BUILD_BENCH=OFF \
       -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
       -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags" "${launcher[@]}"
