@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 using namespace fountain;
 
 namespace {
@@ -79,7 +81,8 @@ void expect_same(const State& a, const State& b) {
 
 // 1.5 s, then 1.5 s more: film, spray and pool all hold water by the cut.
 TEST(Restart, RunningOnFromASavedStateGivesTheSameBits) {
-    const std::string path = (std::filesystem::temp_directory_path() / "fountain_restart_test.state").string();
+    const std::string path =  // per process: other checkouts run these tests at the same time
+        (std::filesystem::temp_directory_path() / ("fountain_restart_test_" + std::to_string(getpid()) + ".state")).string();
     auto straight = load(2);
     frames(*straight, 36);
     State whole = capture(*straight, frames(*straight, 36));
@@ -100,7 +103,8 @@ TEST(Restart, RunningOnFromASavedStateGivesTheSameBits) {
 }
 
 TEST(Restart, RefusesAStateOfAnotherSceneOrATruncatedOne) {
-    const std::string path = (std::filesystem::temp_directory_path() / "fountain_restart_other.state").string();
+    const std::string path =  // per process: other checkouts run these tests at the same time
+        (std::filesystem::temp_directory_path() / ("fountain_restart_other_" + std::to_string(getpid()) + ".state")).string();
     auto sim = load(2);
     frames(*sim, 2);
     sim->save_state(path);
