@@ -9,6 +9,8 @@ if(FOUNTAIN_BUILD_ENGINE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/simulation.c
     scene/scene.cpp
     scene/emitter_desc.cpp
     scene/wind_desc.cpp
+
+    scene/yaml_guard.cpp
     sim/particle_store.cpp
     sim/curve.cpp
     sim/emitter.cpp

@@ -16,7 +16,7 @@ endforeach()
 set(TEST_PLUGINS test_ballistic test_duplicate test_pool test_bad_abi test_newer_minor test_no_entry)
 
 set(CORE_TESTS test_scene_validation test_loader test_registry test_ledger test_emitters test_particle_store
-               test_abi test_cli test_scene_fuzz test_output_support test_restart test_nozzles)
+               test_abi test_cli test_scene_fuzz test_output_support test_restart test_nozzles test_hostile)
 foreach(t ${CORE_TESTS})
   add_executable(core_${t} ${t}.cpp)
   target_link_libraries(core_${t} PRIVATE fountain_core GTest::gtest_main)
@@ -31,4 +31,5 @@ foreach(t ${CORE_TESTS})
 endforeach()
 target_sources(core_test_abi PRIVATE abi_layout.c)
 target_link_libraries(core_test_output_support PRIVATE fountain_frames)
+target_link_libraries(core_test_hostile PRIVATE fountain_frames)  # StatsFile
 set_source_files_properties(abi_layout.c PROPERTIES COMPILE_OPTIONS "-std=c99;-Wall;-Wextra;-pedantic")

@@ -16,6 +16,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +31,15 @@ using fountain::Simulation;
 namespace {
 
 enum Exit { kOk = 0, kRuntime = 1, kScene = 2, kPlugin = 3, kOutput = 4, kUsage = 64 };
+
+// SIGINT/SIGTERM: the run finishes the frame it is in, writes every file
+// whole (and the state, with --save-state) and exits 128 + the signal. A
+// second signal ends the process at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) {
+    g_stop_signal = sig;
+    std::signal(sig, SIG_DFL);
+}
 
 std::string module_summary(const Simulation& sim) {
     std::string s;
@@ -80,14 +91,14 @@ int main(int argc, char** argv) {
     std::vector<std::string> plugins, overrides;
     std::string out_dir, scene, resume, save_state;
     int frames = -1, threads = 0, checkpoint_every = 0;
-    int64_t seed = -1;
+    std::string seed;  // text: CLI11 would clamp a seed beyond int64 without a word
     bool quiet = false, check = false, list = false, json = false, version = false;
     app.add_option("--plugins", plugins, "plugin files or folders (comma separated; also FOUNTAIN_PLUGIN_PATH)")
         ->delimiter(',')
         ->allow_extra_args(false);
     app.add_option("--out", out_dir, "output folder (default: the scene's output.dir)");
     app.add_option("--frames", frames, "number of frames (default: duration x frame_rate)")->check(CLI::NonNegativeNumber);
-    app.add_option("--seed", seed, "random seed (overrides simulation.seed)")->check(CLI::NonNegativeNumber);
+    app.add_option("--seed", seed, "random seed in [0, 2^53] (overrides simulation.seed)");
     app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
     app.add_option("--set", overrides, "override a scene value: path.to.key=value (repeatable)")
         ->allow_extra_args(false);
@@ -123,7 +134,16 @@ int main(int argc, char** argv) {
     opt.plugin_paths = plugins;
     opt.threads = threads;
     opt.overrides = overrides;
-    if (seed >= 0) opt.seed = static_cast<uint64_t>(seed);
+    if (!seed.empty()) {
+        errno = 0;
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(seed.c_str(), &end, 10);
+        if (seed.find_first_not_of("0123456789") != std::string::npos || *end || errno == ERANGE || v > (1ull << 53)) {
+            std::cerr << "error: --seed " << seed << ": expected a whole number in [0, 2^53 = " << (1ull << 53) << "]\n";
+            return kScene;
+        }
+        opt.seed = v;
+    }
 
     try {
         if (list) return list_plugins(opt, json);
@@ -147,6 +167,8 @@ int main(int argc, char** argv) {
             std::cerr << "error: cannot create the output folder " << out << ": " << ec.message() << "\n";
             return kOutput;
         }
+        std::signal(SIGINT, on_stop_signal);  // before any file is opened
+        std::signal(SIGTERM, on_stop_signal);
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
         const int run_end = frames >= 0 ? sim->frame() + frames : sim->frame_count();
         fountain::output::FrameWriter writer(fountain::effective_output(*sim), out,
@@ -167,9 +189,9 @@ int main(int argc, char** argv) {
         bool tty = isatty(STDERR_FILENO) && !quiet;
         auto t0 = std::chrono::steady_clock::now();
         int last_percent = -1;
-        for (int f = first; f < total; ++f) {
+        for (int f = first; f < total && !g_stop_signal; ++f) {
             sim->step_frame();
-            stats.write(sim->stats().dump());
+            stats.write(sim->stats());
 #ifdef FOUNTAIN_HAVE_FRAME_WRITER
             writer.write(fountain::snapshot_of(*sim));
 #endif
@@ -204,6 +226,11 @@ int main(int argc, char** argv) {
 #endif
         stats.commit();
         if (!save_state.empty()) sim->save_state(save_state);
+        if (g_stop_signal) {
+            spdlog::warn("stopped by signal {} after frame {}: the files written are whole{}", int(g_stop_signal),
+                         sim->frame(), save_state.empty() ? "" : "; --resume " + save_state + " continues");
+            return 128 + g_stop_signal;
+        }
         fountain::Ledger l = sim->ledger();
         if (!quiet)
             spdlog::info("done: {} frames in {} -> {} (emitted {:.6g} kg, imbalance {:.2e})", std::max(total - first, 0),

@@ -56,6 +56,8 @@ inline Eigen::Vector3d vec3(const std::string& file, const YAML::Node& n, const 
 inline void require_finite(const std::string& file, const YAML::Node& n, const std::string& what) {
     if (n.IsSequence()) {
         for (size_t i = 0; i < n.size(); ++i) require_finite(file, n[i], what);
+    } else if (n.IsMap()) {
+        for (auto it = n.begin(); it != n.end(); ++it) require_finite(file, it->second, what + "." + it->first.Scalar());
     } else if (value_type(n) & FTN_TYPE_NUMBER) {
         if (!std::isfinite(as_number(file, n, what))) fail_at(file, n, what + " must be finite");
     }
