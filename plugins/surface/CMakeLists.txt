@@ -8,6 +8,7 @@ add_library(fountain_surface_impl STATIC
   src/film_params.cpp      # parameter schema and reading from the host
   src/edge_walk.cpp        # moving across triangles (§2.2-2.3)
   src/wet_map.cpp          # per-triangle wet/dry textures (§2.6)
+  src/thickness_field.cpp  # the film's thickness on the texels
   src/film_step.cpp        # one particle's step (§2.1, 2.5)
   src/surface_module.cpp   # the module class behind the C ABI
 )

@@ -7,7 +7,8 @@ add_library(surface_test_support STATIC fake_host.cpp film_harness.cpp)
 target_include_directories(surface_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(surface_test_support PUBLIC fountain_surface_impl fountain_geometry GTest::gtest)
 
-foreach(name incline fold closed_surfaces adhesion edge_flyoff wet_map impact insert gradient_noise determinism module_abi)
+foreach(name incline fold closed_surfaces adhesion edge_flyoff wet_map impact insert gradient_noise determinism module_abi
+             nusselt film_hold film_ponds)
   add_executable(test_surface_${name} test_${name}.cpp)
   target_link_libraries(test_surface_${name} PRIVATE surface_test_support GTest::gtest_main)
   gtest_discover_tests(test_surface_${name} DISCOVERY_TIMEOUT 30)

@@ -5,6 +5,8 @@
 namespace fountain::surface::testing {
 
 FakeHost::FakeHost() {
+    // The pre-film tests pin the report's laws; film tests set "model" to "film".
+    config_["model"] = {FTN_TYPE_STRING, 0, "report"};
     host_.struct_size = sizeof host_;
     host_.abi = {FTN_ABI_MAJOR, FTN_ABI_MINOR, FTN_ABI_PATCH};
     host_.ctx = this;

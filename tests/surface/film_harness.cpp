@@ -39,9 +39,9 @@ ftn_particles Film::view() {
     p.position_prev = prev_.data();
     p.fate = fate_.data();
     p.fate_count = &last_fate_count_;
-    channels_ = {tri_.data(), uv_.data()};
+    channels_ = {tri_.data(), uv_.data(), thick_.data()};
     p.channels = channels_.data();
-    p.channel_count = 2;
+    p.channel_count = 3;
     return p;
 }
 
@@ -56,6 +56,7 @@ uint64_t Film::emit(const Eigen::Vector3d& p, const Eigen::Vector3d& v, double m
     id_.push_back(next_id_++);
     tri_.push_back(FTN_NONE);  // the channels' declared defaults
     uv_.insert(uv_.end(), {0.0, 0.0});
+    thick_.push_back(0.0);
     fate_.push_back(0);
     ftn_insert_info info{};
     info.struct_size = sizeof info;
@@ -111,15 +112,16 @@ void Film::step() {
         mass_[w] = mass_[i];
         id_[w] = id_[i];
         tri_[w] = tri_[i];
+        thick_[w] = thick_[i];
         ++w;
     }
     pos_.resize(3 * w), vel_.resize(3 * w), prev_.resize(3 * w), uv_.resize(2 * w);
-    mass_.resize(w), id_.resize(w), tri_.resize(w), fate_.resize(w);
+    mass_.resize(w), id_.resize(w), tri_.resize(w), fate_.resize(w), thick_.resize(w);
 }
 
 void Film::clear() {
     pos_.clear(), vel_.clear(), prev_.clear(), uv_.clear();
-    mass_.clear(), id_.clear(), tri_.clear(), fate_.clear();
+    mass_.clear(), id_.clear(), tri_.clear(), fate_.clear(), thick_.clear();
 }
 
 std::vector<uint32_t> Film::claim(std::vector<double>& prev, std::vector<double>& pos, std::vector<double>& vel,

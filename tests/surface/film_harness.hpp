@@ -39,6 +39,7 @@ public:
     Eigen::Vector3d velocity(size_t i) const { return {vel_[3 * i], vel_[3 * i + 1], vel_[3 * i + 2]}; }
     Eigen::Vector3d position_prev(size_t i) const { return {prev_[3 * i], prev_[3 * i + 1], prev_[3 * i + 2]}; }
     uint32_t triangle(size_t i) const { return tri_[i]; }
+    double thickness(size_t i) const { return thick_[i]; }  // the module's channel
     double u(size_t i) const { return uv_[2 * i]; }
     double v(size_t i) const { return uv_[2 * i + 1]; }
     void set_velocity(size_t i, const Eigen::Vector3d& v) {
@@ -66,10 +67,10 @@ private:
     Eigen::Vector3d gravity_;
     uint64_t seed_, step_ = 0, next_id_ = 1;
     double time_ = 0, bounds_;
-    std::vector<double> pos_, vel_, mass_, prev_, uv_;
+    std::vector<double> pos_, vel_, mass_, prev_, uv_, thick_;
     std::vector<uint64_t> id_;
     std::vector<uint32_t> tri_, fate_;
-    std::array<void*, 2> channels_{};
+    std::array<void*, 3> channels_{};
     std::vector<Left> left_;
     size_t last_fate_count_ = 0;
 };

@@ -12,9 +12,10 @@ using namespace fountain::surface::testing;
 
 namespace {
 
-std::vector<double> run(int threads) {
+std::vector<double> run(int threads, const char* model) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     FakeHost host;
+    host.set("model", model);
     host.add_geometry("sphere", geometry::make_icosphere(1.0, 3));
     host.set("roughness.amplitude", 0.5);
     host.set("adhesion", 20.0);  // some detach, some fly off
@@ -27,18 +28,22 @@ std::vector<double> run(int threads) {
     std::vector<double> out;
     for (size_t i = 0; i < film.count(); ++i) {
         Eigen::Vector3d p = film.position(i), v = film.velocity(i);
-        out.insert(out.end(), {p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), double(film.triangle(i))});
+        out.insert(out.end(), {p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), double(film.triangle(i)), film.thickness(i)});
     }
     for (const Left& l : film.left()) out.insert(out.end(), {double(l.id), double(l.fate), l.position.x()});
     const auto& w = film.module().wet_map().texels();
     out.insert(out.end(), w.begin(), w.end());
+    const auto& h = film.module().field().thickness();  // the film's thickness field
+    out.insert(out.end(), h.begin(), h.end());
     return out;
 }
 
 TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
-    std::vector<double> a = run(1), b = run(2);
-    ASSERT_EQ(a.size(), b.size());
-    EXPECT_TRUE(a == b);
+    for (const char* model : {"report", "film"}) {
+        std::vector<double> a = run(1, model), b = run(2, model);
+        ASSERT_EQ(a.size(), b.size()) << model;
+        EXPECT_TRUE(a == b) << model;
+    }
 }
 
 }  // namespace

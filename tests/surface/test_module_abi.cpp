@@ -20,12 +20,14 @@ TEST(ModuleAbi, DescriptorDeclaresTheContract) {
     EXPECT_STREQ(d.type, "surface");
     EXPECT_EQ(d.kind, uint32_t(FTN_MODULE_PARTICLES));
     EXPECT_EQ(d.flags & FTN_MODULE_WRITES_PREV, uint32_t(FTN_MODULE_WRITES_PREV));
-    ASSERT_EQ(d.channel_count, 2u);
+    ASSERT_EQ(d.channel_count, 3u);
     EXPECT_STREQ(d.channels[0].name, "triangle");
     EXPECT_EQ(d.channels[0].scalar, uint32_t(FTN_U32));
     EXPECT_EQ(d.channels[0].default_value, 4294967295.0);
     EXPECT_STREQ(d.channels[1].name, "uv");
     EXPECT_EQ(d.channels[1].components, 2u);
+    EXPECT_STREQ(d.channels[2].name, "thickness");
+    EXPECT_EQ(d.channels[2].scalar, uint32_t(FTN_F64));
     ASSERT_EQ(d.port_count, 2u);
     EXPECT_STREQ(d.ports[0].name, "detach");
     EXPECT_EQ(d.ports[0].kind, uint32_t(FTN_PORT_EXIT));

@@ -25,6 +25,14 @@ inline Vec3 vertex(const FilmTriangle& f, int k) { return k == 0 ? f.a : (k == 1
 
 }  // namespace
 
+double edge_radius(double bend, double ell, double sharp, double sharp_angle) {
+    if (!(bend > 0)) return std::numeric_limits<double>::infinity();
+    const double curved = std::max(sharp, ell / bend);
+    double x = sharp_angle > 0 ? std::clamp((bend - 0.5 * sharp_angle) / sharp_angle, 0.0, 1.0) : 1.0;
+    double w = x * x * (3 - 2 * x);  // 0: curvature, 1: sharp
+    return std::exp((1 - w) * std::log(curved) + w * std::log(sharp));
+}
+
 WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s) {
     uint32_t crossed = 0;
     double speed = s.vel.norm();
@@ -87,7 +95,10 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
             // gravity pressing onto T_n supplies it (docs/surface.md).
             Vec3 n_next = into.cross(edge);  // T_n's normal on our side
             double R = hold.radius;
-            if (cos_bend > hold.sharp_cos) {  // tessellated curvature, not a sharp edge
+            if (hold.blend) {
+                double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
+                R = edge_radius(bend, (mesh.centroid(s.tri) - mesh.centroid(nb)).norm(), hold.radius, hold.sharp_angle);
+            } else if (cos_bend > hold.sharp_cos) {  // tessellated curvature, not a sharp edge
                 double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
                 double ell = (mesh.centroid(s.tri) - mesh.centroid(nb)).norm();
                 if (bend > 0) R = std::max(R, ell / bend);

@@ -12,7 +12,19 @@ struct EdgeHold {
     double radius = 0;          // particle radius r, m
     Vec3 gravity = Vec3::Zero();
     double sharp_cos = 0;       // cos(sharp_edge_angle): bends with cos(bend) <= this are sharp
+    // Film model: the edge radius goes over continuously from the
+    // tessellation's l / theta to `radius` (the film's thickness) around
+    // sharp_angle (rad) instead of switching there (edge_radius()).
+    bool blend = false;
+    double sharp_angle = 0;
 };
+
+// The film model's edge radius for a bend `bend` (rad) between triangles
+// whose centroids are `ell` apart: the tessellated curvature ell / bend for
+// small bends, the film's own radius `sharp` for sharp ones, and between
+// bend = sharp_angle / 2 and 3 sharp_angle / 2 a smoothstep in log R, so R
+// is continuous in the bend (docs/physics.md).
+double edge_radius(double bend, double ell, double sharp, double sharp_angle);
 
 // A particle on the surface: triangle, (u, v) inside it, tangential velocity.
 struct FilmState {

@@ -13,7 +13,17 @@ std::vector<sdk::Param> film_schema() {
     using sdk::Param;
     return {
         Param::string("geometry", "Name of the scene geometry the film flows on (welded, world space).").required(),
-        Param::number("friction", "1e-4", "kg/s", "Friction coefficient k_r: force -k_r v on a particle.")
+        Param::string("model", "Motion laws: 'film' (a film's: Nusselt drag from the thickness field, film pressure, "
+                               "adhesion per unit area) or 'report' (the report's per-particle friction and adhesion).")
+            .defaults("film"),
+        Param::number("viscosity", "1.0e-6", "m^2/s",
+                      "Kinematic viscosity nu of the film (model film): Nusselt mean speed g sin(theta) h^2 / (3 nu).")
+            .range(1e-12, kInf),
+        Param::number("kernel_radius", "0.05", "m",
+                      "Radius of the kernel that spreads each particle's water volume into the thickness field "
+                      "(across triangle edges); a few particle spacings of the thinnest film wanted.")
+            .range(0, kInf),
+        Param::number("friction", "1e-4", "kg/s", "Friction coefficient k_r: force -k_r v on a particle (model report).")
             .range(0, kInf),
         Param::number("adhesion", "50", "N/m^2",
                       "Adhesion k_a: a particle of radius r is held by k_a pi r^2 against pull-off and "
@@ -28,13 +38,15 @@ std::vector<sdk::Param> film_schema() {
         Param::number("roughness.scale", "0.05", "m", "Spatial scale of the noise (feature size).").range(1e-9, kInf),
         Param::map("wetmap", "Wet/dry texture per triangle."),
         Param::integer("wetmap.resolution", "8", "Texels per triangle side (res x res per triangle).").range(1, 64),
-        Param::number("wetmap.drying_rate", "0.5", "1/s", "Wetness decays as exp(-rate t) where no particle feeds it.")
+        Param::number("wetmap.drying_rate", "0.05", "1/s",
+                      "The visible wet layer (and the report model's trail) decays as exp(-rate t) where no particle "
+                      "feeds it; 0.05: stone stays visibly wet for tens of seconds.")
             .range(0, kInf),
         Param::number("wetmap.wet_friction_factor", "0.5", "",
-                      "Friction on a fully wet texel is friction times this factor (linear in wetness).")
+                      "Model report: friction on a fully wet texel is friction times this factor (linear in wetness).")
             .range(0, 1),
         Param::number("wetmap.saturation_flow", "0", "kg/(m s)",
-                      "Flow per unit width at which a texel's trail is fully wet (friction at wet_friction_factor); "
+                      "Model report: flow per unit width at which a texel's trail is fully wet (friction at wet_friction_factor); "
                       "less flow wets it in proportion. 0: any passing particle wets it fully.")
             .range(0, kInf),
         Param::map("impact", "Entry of spray particles that hit the mesh."),
@@ -76,6 +88,13 @@ uint32_t whole(const sdk::Host& host, const std::string& key, double lo, double 
 FilmParams read_film_params(const sdk::Host& host) {
     FilmParams p;
     p.geometry = host.string("geometry");
+    const std::string model = host.string("model");
+    if (model == "film") p.model = FilmModel::Film;
+    else if (model == "report") p.model = FilmModel::Report;
+    else
+        throw sdk::Error(host.where("model") + ": surface: 'model' must be 'film' or 'report', not '" + model + "'");
+    p.viscosity = finite(host, "viscosity");
+    p.kernel_radius = finite(host, "kernel_radius");
     p.friction = finite(host, "friction");
     p.adhesion = finite(host, "adhesion");
     p.density = finite(host, "density");

@@ -9,15 +9,22 @@
 
 namespace fountain::surface {
 
+// The motion laws: the report's per-particle ones, or a film's (Nusselt
+// drag, film pressure, adhesion per unit area; docs/physics.md).
+enum class FilmModel { Film, Report };
+
 struct FilmParams {
     std::string geometry;
+    FilmModel model = FilmModel::Film;
+    double viscosity = 1.0e-6;     // nu, m^2/s (film model)
+    double kernel_radius = 0.05;   // m: the thickness field's spreading kernel
     double friction = 1e-4;        // k_r, kg/s
     double adhesion = 50.0;        // k_a, N/m^2
     double density = 1000.0;       // rho, kg/m^3
     double roughness_amplitude = 0.0;
     double roughness_scale = 0.05; // m
     uint32_t wet_resolution = 8;
-    double drying_rate = 0.5;      // 1/s
+    double drying_rate = 0.05;     // 1/s
     double wet_friction_factor = 0.5;
     double saturation_flow = 0.0;  // kg/(m s); 0: any passing particle wets a texel fully
     double impact_normal_loss = 1.0;

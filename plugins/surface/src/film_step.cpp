@@ -8,6 +8,7 @@
 #include <emmintrin.h>
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -21,15 +22,21 @@ constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
 
 // Particle radius r = cbrt(3 m / (4 pi rho)) and the adhesion limit
 // k_a pi r^2 / m (m/s^2) that pull-off accelerations are compared with.
+// The film model also needs the particle's volume V = m / rho and
+// `height` 4r/3, a lone drop's thickness (its volume over its contact disc
+// pi r^2, so k_a / (rho height) is the report's k_a pi r^2 / m).
 struct Adhesion {
     double radius = 0;
     double accel = 0;
     double inv_mass = 0;
+    double volume = 0, height = 0;
     static Adhesion of(double mass, double k_a, double density) {
         Adhesion a;
         a.radius = std::cbrt(3.0 * mass / (4.0 * std::numbers::pi * density));
         a.accel = k_a * std::numbers::pi * a.radius * a.radius / mass;
         a.inv_mass = 1.0 / mass;
+        a.volume = mass / density;
+        a.height = 4.0 * a.radius / 3.0;
         return a;
     }
 };
@@ -125,6 +132,48 @@ template <class V>
     return walk(mesh, hold, c.params->max_crossings, c.dt, s) == WalkEnd::Stay;
 }
 
+// Model film (docs/physics.md): one particle's step in the film of
+// thickness h around it. Adhesion holds k_a / (rho h) against the pull off
+// the face; the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta)
+// h^2 / (3 nu)); the film pressure adds -g_n grad h; roughness only turns
+// the downhill pull. Returns false if it leaves through the detach port.
+template <class V>
+[[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
+                                                      uint32_t texel) {
+    const FilmMesh& mesh = *c.mesh;
+    const FilmTriangle& f = mesh.tri(s.tri);
+    const Vec3& n = f.n;
+    const FilmParams& prm = *c.params;
+    s.vel -= s.vel.dot(n) * n;
+    // The film around the particle: the field less the particle's own share
+    // (it sits on its own kernel's peak; counting it would bias h up by
+    // V w_self), and at least that share: a lone drop's floor.
+    const double own = adh.volume * c.field->self_weight(texel);
+    const double h = std::max(c.field->at(texel) - own, own);
+    const double h_hold = std::max(h, adh.height);
+    const double hold = prm.adhesion / (prm.density * h_hold);
+    const double gn = c.gravity.dot(n);
+    if (gn > hold) return false;
+
+    Vec3 acc = c.gravity - gn * n;
+    if (prm.roughness_amplitude > 0) {
+        Vec3 np = n + prm.roughness_amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
+        Vec3 rough = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
+        rough -= rough.dot(n) * n;
+        const double len = rough.norm();
+        if (len > 0) acc = rough * (acc.norm() / len);  // turned, never lengthened: nothing on a level face
+    }
+    if (gn < 0) acc += gn * c.field->gradient(f, texel);  // -g_n grad h, g_n = -g.n pressing into the face
+
+    double ratio;
+    const double x = 3.0 * prm.viscosity * c.dt / (h * h);
+    const double decay = decay_factors(x, ratio);
+    s.vel = s.vel * decay + acc * (c.dt * ratio);
+
+    EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0};
+    return walk(mesh, eh, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
+}
+
 // The loop over [begin, end), one pass per particle.
 template <class V>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
@@ -148,6 +197,7 @@ template <class V>
             const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
             __builtin_prefetch(&wet.trail()[k]);
             __builtin_prefetch(&wet.texels()[k], 1);
+            if (c.film) __builtin_prefetch(&c.field->thickness()[k]);
         }
         Vec3 p0 = load(a.position, i);
         stream(a.position_prev, i, p0);
@@ -162,7 +212,7 @@ template <class V>
         if (s.tri >= ntri) s = snap(*c.search, mesh, p0, s.vel);
         else clamp_uv(s.u, s.v);
         const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
-        const bool stays = step_particle<V>(c, adh, s, friction, texel0);
+        const bool stays = c.film ? step_particle_film<V>(c, adh, s, texel0) : step_particle<V>(c, adh, s, friction, texel0);
         Vec3 p = mesh.point(s.tri, s.u, s.v);
         store(a.position, i, p);
         store(a.velocity, i, s.vel);
@@ -177,9 +227,11 @@ template <class V>
         // The visible map is not read during the step and every write
         // stores 1, so it is set here, in any order.
         if (here != FTN_NONE) wet.set_visible(here);
-        // Moved on: leaves a trail (binary: marked now; flow: summed after the pass).
+        if (a.thickness) a.thickness[i] = here != FTN_NONE ? c.field->at(here) : 0.0;
+        // Moved on: leaves a trail (binary: marked now; flow: summed after
+        // the pass). The film model has no trail: its drag is the field's.
         if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
-        else if (here != texel0) wet.mark_trail(texel0);
+        else if (here != texel0 && !c.film) wet.mark_trail(texel0);
     }
 #if defined(FOUNTAIN_SURFACE_X86)
     _mm_sfence();  // the streaming stores are visible before the block counts as done

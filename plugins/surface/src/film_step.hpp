@@ -7,6 +7,7 @@
 #include "film_params.hpp"
 #include "gradient_noise.hpp"
 #include "mesh_search.hpp"
+#include "thickness_field.hpp"
 #include "wet_map.hpp"
 
 namespace fountain::surface {
@@ -17,6 +18,8 @@ struct StepConstants {
     const FilmParams* params = nullptr;
     const GradientNoise* noise = nullptr;
     WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
+    const ThicknessField* field = nullptr;  // built before the pass, read-only in it
+    bool film = false;                      // model film (else the report's laws)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
     double sharp_cos = 0;
@@ -39,6 +42,7 @@ struct FilmArrays {
     uint32_t* triangle = nullptr;
     double* uv = nullptr;
     uint32_t* trail = nullptr;
+    double* thickness = nullptr;  // channel: h (m) at the particle after its move; may be null
 };
 
 // Steps particles [begin, end): moves them, writes position_prev, position,

@@ -1,5 +1,7 @@
 #include "surface_module.hpp"
 
+#include <fountain/ext/film.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -50,6 +52,25 @@ ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
 
 const ftn_wetmap_api kWetmapApi = {sizeof(ftn_wetmap_api), &get_wetmap};
 
+ftn_status get_film(void* instance, ftn_film_field* out) {
+    if (!instance || !out) return FTN_INVALID_ARGUMENT;
+    const SurfaceModule& m = *static_cast<const SurfaceModule*>(instance);
+    ftn_film_field f{};
+    f.struct_size = sizeof f;
+    f.geometry = m.mesh().name().c_str();
+    f.triangle_count = m.field().triangle_count();
+    f.resolution = m.field().resolution();
+    f.thickness = m.field().thickness().data();
+    f.velocity = m.field().velocity().data();
+    f.density = m.field().density();
+    size_t n = out->struct_size && out->struct_size < sizeof f ? out->struct_size : sizeof f;
+    std::memcpy(out, &f, n);
+    out->struct_size = uint32_t(n);
+    return FTN_OK;
+}
+
+const ftn_film_api kFilmApi = {sizeof(ftn_film_api), &get_film};
+
 }  // namespace
 
 sdk::ModuleInfo SurfaceModule::info() {
@@ -57,14 +78,16 @@ sdk::ModuleInfo SurfaceModule::info() {
     m.id = "org.fountain.surface";
     m.type = "surface";
     m.version = {1, 0, 0};
-    m.doc = "Thin water film on a welded triangle mesh: tangential gravity, friction, roughness, adhesion, "
-            "convex-edge fly-off and a wet/dry map (Baas et al. 2000, section 2).";
+    m.doc = "Thin water film on a welded triangle mesh: a thickness field, a film's motion laws (Nusselt drag, film "
+            "pressure, adhesion per unit area) or the report's (friction, adhesion per particle), roughness, "
+            "convex-edge fly-off and a wet/dry map.";
     m.kind = FTN_MODULE_PARTICLES;
     m.flags = FTN_MODULE_WRITES_PREV;
     m.params = film_schema();
     m.channels = {
         {"triangle", FTN_U32, 1, double(FTN_NONE), "Index of the triangle the particle is on."},
         {"uv", FTN_F64, 2, 0.0, "Barycentric (u, v) in that triangle: P = A + u (B - A) + v (C - A)."},
+        {"thickness", FTN_F64, 1, 0.0, "Film thickness h (m) of the thickness field at the particle."},
     };
     m.ports = {
         {"detach", FTN_PORT_EXIT, "spray",
@@ -90,8 +113,10 @@ SurfaceModule::SurfaceModule(const sdk::Host& host, const ftn_create_info& info)
     std::vector<double> areas(mesh_->triangle_count());
     for (uint32_t t = 0; t < mesh_->triangle_count(); ++t)
         areas[t] = 0.5 * mesh_->tri(t).e1.cross(mesh_->tri(t).e2).norm();
+    const bool report = params_.model == FilmModel::Report;  // the film model has no friction trail
     wet_ = std::make_unique<WetMap>(mesh_->triangle_count(), params_.wet_resolution, params_.drying_rate,
-                                    params_.wet_friction_factor, params_.saturation_flow, areas);
+                                    params_.wet_friction_factor, report ? params_.saturation_flow : 0.0, areas);
+    field_ = std::make_unique<ThicknessField>(*mesh_, params_.wet_resolution, params_.kernel_radius, params_.density);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
 }
 
@@ -102,6 +127,8 @@ StepConstants SurfaceModule::constants(const double gravity[3], double dt) const
     c.params = &params_;
     c.noise = noise_.get();
     c.wet = wet_.get();
+    c.field = field_.get();
+    c.film = params_.model == FilmModel::Film;
     c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
     c.dt = dt;
     c.sharp_cos = sharp_cos_;
@@ -115,6 +142,9 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     wet_->dry(info.dt);
     const bool flow_trail = !wet_->binary_trail();
     if (flow_trail) trail_texels_.resize(n);  // every entry is written below
+    // The field from where the particles are now: read by the film laws of
+    // this step and exported until the next.
+    field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(), ps.velocity(), n);
     if (n == 0) {
         ps.set_fate_count(0);
         return;
@@ -131,6 +161,7 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     a.triangle = ps.channel<uint32_t>(kTriangleChannel);
     a.uv = ps.channel<double>(kUvChannel);
     a.trail = flow_trail ? trail_texels_.data() : nullptr;
+    a.thickness = ps.channel<double>(kThicknessChannel);
 
     // The fates are counted in the same pass (integer sums: exact for any split).
     const size_t leaving = tbb::parallel_reduce(
@@ -200,6 +231,7 @@ size_t SurfaceModule::claim(const ftn_claim_info&, sdk::Particles& ps, uint32_t*
 
 const void* SurfaceModule::capability(const char* id) {
     if (id && std::strcmp(id, FTN_CAP_WETMAP) == 0) return &kWetmapApi;
+    if (id && std::strcmp(id, FTN_CAP_FILM) == 0) return &kFilmApi;
     return nullptr;
 }
 

@@ -17,7 +17,7 @@ namespace fountain::surface {
 class SurfaceModule {
 public:
     // Channel and port indices of the descriptor.
-    static constexpr uint32_t kTriangleChannel = 0, kUvChannel = 1;
+    static constexpr uint32_t kTriangleChannel = 0, kUvChannel = 1, kThicknessChannel = 2;
     static constexpr uint32_t kDetachPort = 0, kImpactPort = 1;
     // A spray start closer than this to a plane is not "outside" it (m).
     static constexpr double kMinImpactHeight = 1e-9;
@@ -37,6 +37,7 @@ public:
     const FilmMesh& mesh() const { return *mesh_; }
     const WetMap& wet_map() const { return *wet_; }
     WetMap& wet_map() { return *wet_; }
+    const ThicknessField& field() const { return *field_; }
     const FilmParams& params() const { return params_; }
 
 private:
@@ -47,6 +48,7 @@ private:
     std::unique_ptr<MeshSearch> search_;
     std::unique_ptr<GradientNoise> noise_;
     std::unique_ptr<WetMap> wet_;
+    std::unique_ptr<ThicknessField> field_;
     std::vector<uint32_t> trail_texels_;  // per particle, scratch of step() (flow-based trail only)
     double sharp_cos_ = 0;
 };

@@ -27,6 +27,19 @@
 
 namespace fountain::surface {
 
+// Index of the texel of a res x res layout (FTN_CAP_WETMAP's) holding (u, v)
+// of triangle t; (u, v) in the closed triangle.
+inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
+    int a = int(u * res), b = int(v * res);
+    a = a < 0 ? 0 : (a >= int(res) ? int(res) - 1 : a);
+    b = b < 0 ? 0 : (b >= int(res) ? int(res) - 1 : b);
+    // On the diagonal: the used texel beside it (branch-free: it is hit at random).
+    const int over = a + b >= int(res), a_big = a > b;
+    a -= over & a_big;
+    b -= over & (a_big ^ 1);
+    return (t * res + uint32_t(b)) * res + uint32_t(a);
+}
+
 class WetMap {
 public:
     using Layer = std::vector<float, HugePageAllocator<float>>;
@@ -42,16 +55,7 @@ public:
     Layer& texels() { return texels_; }
 
     // Index of the texel holding (u, v) of triangle t; (u, v) in the closed triangle.
-    uint32_t texel(uint32_t t, double u, double v) const {
-        int a = int(u * res_), b = int(v * res_);
-        a = a < 0 ? 0 : (a >= int(res_) ? int(res_) - 1 : a);
-        b = b < 0 ? 0 : (b >= int(res_) ? int(res_) - 1 : b);
-        // On the diagonal: the used texel beside it (branch-free: it is hit at random).
-        const int over = a + b >= int(res_), a_big = a > b;
-        a -= over & a_big;
-        b -= over & (a_big ^ 1);
-        return (t * res_ + uint32_t(b)) * res_ + uint32_t(a);
-    }
+    uint32_t texel(uint32_t t, double u, double v) const { return texel_index(res_, t, u, v); }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
     // The magnitude: a binary trail's mark (mark_trail) is its sign bit.
     double friction_factor(uint32_t texel) const {
