@@ -88,3 +88,19 @@ def test_height_view_keeps_the_simulation_alive(jet_path):
     del sim
     gc.collect()
     assert h.max() == pytest.approx(level)
+
+
+def test_film_thickness_view_and_channel(film_path):
+    """The film's thickness field: a read-only (triangles, res, res) view in m
+    holding the particles' water volume; the particles carry its value."""
+    sim = fountain.Simulation(film_path)
+    sim.run(frames=4)
+    film = sim.modules["film"]
+    h = film.thickness
+    assert h.dtype == np.float64 and h.ndim == 3 and h.shape[1] == h.shape[2]
+    assert not h.flags.writeable
+    assert h.max() > 0 and h.min() >= 0
+    t = film.particles["thickness"]
+    assert t.shape == (film.count,) and (t > 0).any()
+    with pytest.raises(AttributeError):
+        sim.modules["spray"].thickness

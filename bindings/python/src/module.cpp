@@ -15,6 +15,8 @@
 #endif
 #include "output/output_error.hpp"
 
+#include <fountain/ext/film.h>
+
 #include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -510,6 +512,24 @@ py::object grid_view(PyModule& pm, const T* data, const ftn_heightfield& hf) {
     return std::move(a);
 }
 
+// A film module's thickness field (capability fountain.film/1): a
+// read-only (triangles, res, res) view in m, valid until the next step.
+py::object film_thickness(PyModule& pm) {
+    pm.sim->check_access();
+    auto* api = static_cast<const ftn_film_api*>(pm.module->capability(FTN_CAP_FILM));
+    if (!api || !api->get)
+        throw py::attribute_error("module '" + pm.module->name() + "' (" + pm.module->type() + ") has no film thickness");
+    ftn_film_field f{};
+    f.struct_size = sizeof f;
+    if (api->get(pm.module->instance(), &f) != FTN_OK || !f.thickness)
+        throw fountain::PluginError("module '" + pm.module->name() + "': film get failed");
+    const auto res = static_cast<py::ssize_t>(f.resolution), d = static_cast<py::ssize_t>(sizeof(double));
+    py::array a(py::dtype::of<double>(), {static_cast<py::ssize_t>(f.triangle_count), res, res}, {res * res * d, res * d, d},
+                f.thickness, pm.owner);
+    set_readonly(a);
+    return std::move(a);
+}
+
 void set_height(PyModule& pm, py::array_t<double, py::array::c_style | py::array::forcecast> h) {
     pm.sim->check_access();
     const ftn_heightfield_api* api = heightfield_api(pm);
@@ -693,6 +713,9 @@ Add particles (counted as emitted in the ledger): position (N, 3) or (3,),
 velocity (N, 3) or (3,) (default zero), mass a scalar or (N,) in kg. On a
 surface module they snap to the nearest point of its mesh. ValueError for
 bad shapes, a non-positive mass or non-finite values.)doc")
+        .def_property_readonly("thickness", &film_thickness,
+                               "Film thickness h (m) of a film module, a read-only (triangles, res, res) view: "
+                               "[t, b, a] is the wet-map texel (a, b) of triangle t (fountain.film/1).")
         .def_property_readonly("height", [](PyModule& pm) {
             pm.sim->check_access();
             ftn_heightfield hf = heightfield(pm);
