@@ -1,4 +1,4 @@
-# Surface film plugin: thin water film on welded triangle meshes (ALGORITHMS.md §2).
+# Surface film plugin: thin water film on welded triangle meshes (docs/surface.md, docs/physics.md).
 # The physics lives in a static PIC library so tests and benchmarks link it
 # directly; the plugin itself is one file that exports the ABI entry.
 add_library(fountain_surface_impl STATIC
@@ -6,10 +6,10 @@ add_library(fountain_surface_impl STATIC
   src/mesh_search.cpp      # Bullet BVH: nearest point, segment hits
   src/gradient_noise.cpp   # roughness: deterministic 3D vector gradient noise
   src/film_params.cpp      # parameter schema and reading from the host
-  src/edge_walk.cpp        # moving across triangles (§2.2-2.3)
-  src/wet_map.cpp          # per-triangle wet/dry textures (§2.6)
+  src/edge_walk.cpp        # moving across triangles
+  src/wet_map.cpp          # per-triangle wet/dry textures
   src/thickness_field.cpp  # the film's thickness on the texels
-  src/film_step.cpp        # one particle's step (§2.1, 2.5)
+  src/film_step.cpp        # the particles' step (both models)
   src/surface_module.cpp   # the module class behind the C ABI
 )
 set_target_properties(fountain_surface_impl PROPERTIES

@@ -49,7 +49,7 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
             s.u = u2, s.v = v2;
             break;
         }
-        // Exit edge: the smallest t in [0, 1] among edges moved towards (§2.2).
+        // Exit edge: the smallest t in [0, 1] among edges moved towards.
         double best = std::numeric_limits<double>::infinity();
         int e = -1;
         if (entry != 0 && rv < 0) best = -s.v / rv, e = 0;

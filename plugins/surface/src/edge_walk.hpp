@@ -1,4 +1,4 @@
-// Moving a particle across the mesh (§2.2-2.3): the (u, v) exit-edge walk,
+// Moving a particle across the mesh: the (u, v) exit-edge walk,
 // the convex-edge fly-off test and the fall-off at open edges.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The surface module's view of its mesh: for every triangle the frame used
-// by the (u, v) parametrisation P = A + u (B - A) + v (C - A) of §2.2, and
+// by the (u, v) parametrisation P = A + u (B - A) + v (C - A) (docs/surface.md), and
 // the adjacency needed to walk across edges.
 #pragma once
 

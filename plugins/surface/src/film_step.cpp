@@ -99,11 +99,11 @@ template <class V>
     const FilmMesh& mesh = *c.mesh;
     const Vec3& n = mesh.tri(s.tri).n;
 
-    // §2.5: gravity pulling away from the outer side beyond what adhesion holds.
+    // Gravity pulling away from the outer side beyond what adhesion holds.
     s.vel -= s.vel.dot(n) * n;  // keep the velocity tangential against rounding
     if (c.gravity.dot(n) > adh.accel) return false;
 
-    // §2.1: tangential gravity for the (rough) normal (§2.4), then onto the true plane.
+    // Tangential gravity for the (rough) normal, then onto the true plane.
     const double amplitude = c.params->roughness_amplitude;
     Vec3 np = n;
     if (amplitude > 0) np += amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
@@ -149,8 +149,12 @@ template <class V>
     // (it sits on its own kernel's peak; counting it would bias h up by
     // V w_self), and at least that share: a lone drop's floor.
     const double own = adh.volume * c.field->self_weight(texel);
-    const double h = std::max(c.field->at(texel) - own, own);
-    const double h_hold = std::max(h, adh.height);
+    const double h_texel = std::max(c.field->at(texel), own);
+    const double h = std::max(h_texel - own, own);
+    // Adhesion holds per unit area of the film around, and the particle's
+    // own share as a drop: a lone drop (h_texel = own) is held over its
+    // contact disc (height 4r/3), a particle deep in a film by the film's h.
+    const double h_hold = (h_texel - own) + adh.height * (own / h_texel);
     const double hold = prm.adhesion / (prm.density * h_hold);
     const double gn = c.gravity.dot(n);
     if (gn > hold) return false;

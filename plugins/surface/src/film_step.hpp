@@ -1,6 +1,8 @@
-// The surface particles' step: per particle the adhesion test (§2.5), the
-// velocity update (§2.1 with roughness §2.4 and wetness §2.6), the walk
-// (§2.3), the fate and the wet map marks, over a block of the host's arrays.
+// The surface particles' step: per particle the adhesion test, the
+// velocity update (the report's friction, roughness and wetness, or the
+// film model's laws from the thickness field), the walk, the fate and the
+// wet map marks, over a block of the host's arrays (docs/surface.md,
+// docs/physics.md).
 #pragma once
 
 #include "edge_walk.hpp"

@@ -1,4 +1,4 @@
-// Roughness (§2.4): a smooth, deterministic 3D vector noise. Improved
+// Roughness: a smooth, deterministic 3D vector noise. Improved
 // Perlin gradient noise (Perlin 2002: quintic fade, 16 edge gradients), with
 // three components that share the lattice hash but pick their own gradient,
 // so one evaluation costs little more than a scalar one. The permutation

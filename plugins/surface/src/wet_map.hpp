@@ -1,4 +1,4 @@
-// Wet/dry texture (§2.6): res x res texels per triangle addressed by (u, v)
+// Wet/dry texture: res x res texels per triangle addressed by (u, v)
 // as FTN_CAP_WETMAP lays them out. Every texel decays by exp(-rate dt) per
 // step. Two layers: the visible map (a particle sets the texel it is on to
 // 1) and the trail that lowers friction (fed when a particle moves out of a
