@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate the reference geometry of the wedge-cube fountain (ALGORITHMS.md §5).
+"""Generate the reference geometry of the wedge-cube fountain (docs/wedge-fountain.md).
 
 Writes, under scenes/meshes/ next to this script:
 

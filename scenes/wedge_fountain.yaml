@@ -1,6 +1,6 @@
 # Wedge-cube fountain: the default run (the low-intensity regime).
 #
-# The report's reference scene (docs/wedge-fountain.md, ALGORITHMS.md §5):
+# The report's reference scene (docs/wedge-fountain.md):
 # a column of six wedge-cut 0.5 m cube elements standing in a 2.4 m square
 # basin, a 3 m channel with the column's silhouette leaving it in +x, water
 # welling out of the top element's middle edge.
@@ -39,26 +39,25 @@ modules:
   film:
     type: surface
     geometry: column
-    # Tuned (docs/wedge-fountain.md, "Why the two regimes differ").
-    # Particles of 1e-4 kg have r = 2.9 mm.  Dry terminal speed on a vertical
-    # face m g / friction = 0.5 m/s, reached within a few cm.  Adhesion holds
-    # adhesion*pi*r^2/m = 264 m/s^2, so at a sharp convex edge a particle
-    # stays on for v^2/r below that: v below about 0.87 m/s.  The wet map
-    # feeds on the flow per width (saturation_flow): the low regime's thin
-    # film (0.17 kg/(m s)) stays nearly dry and slow and wraps round every
-    # edge, also into the overhanging notch flanks; the high regime's
-    # (1.3 kg/(m s)) runs on wet stone at up to 2 m/s and shoots off the
-    # notch lips as a curtain.
-    friction: 0.00196               # kg/s
-    adhesion: 1000                  # N/m^2
+    model: film                     # a film's laws (docs/physics.md)
+    # Particles of 1e-4 kg: the film's drag, pressure and adhesion come from
+    # the thickness field, not from the particle size.  The flow sets the
+    # film's Nusselt speed u = g sin(theta) h^2 / (3 nu): about 0.4 m/s for
+    # the low regime's 0.17 kg/(m s), 1.3-1.6 m/s for the high regime's
+    # 1.3 kg/(m s).  At a sharp convex edge the film stays while
+    # v^2 <= adhesion / density: 2 m/s for 4000 N/m^2, so the thin film
+    # wraps round the notch lips into the overhanging flanks and the thick
+    # one, thickened further where it gathers at the lips, shoots off as a
+    # curtain (docs/wedge-fountain.md, "Why the two regimes differ").
+    viscosity: 1.0e-6               # m^2/s, water
+    kernel_radius: 0.05             # m: some 40-100 particles of the film in the kernel
+    adhesion: 4000                  # N/m^2
     roughness:
       amplitude: 0.3
       scale: 0.05                   # m
     wetmap:
       resolution: 8                 # texels per triangle side (the report's 8x8)
-      drying_rate: 2.0              # 1/s
-      wet_friction_factor: 0.25
-      saturation_flow: 2.0          # kg/(m s): flow per width that wets stone fully
+      drying_rate: 0.05             # 1/s: the stone stays visibly wet for tens of seconds
   spray:
     type: spray
     colliders: [basin]              # the column is claimed by film (spray -> surface)

@@ -1,4 +1,4 @@
-// The reference scene (ALGORITHMS.md §5, issue 8): the wedge-cube fountain
+// The reference scene (docs/wedge-fountain.md): the wedge-cube fountain
 // run for 10 simulated seconds in both regimes, judged from its stats. The
 // pool runs at half resolution to keep the test short; the film and spray
 // are exactly those of the shipped scenes.
