@@ -1,6 +1,7 @@
 // Surface film step throughput: 100k and 1M particles on a 10,000-triangle
 // torus, gravity + friction + roughness on, about one edge crossing every
-// 10 steps, on 1 and 2 threads. Driven through the C descriptor (film_harness),
+// 10 steps, on 1 and 2 threads; model report (0) and film (1: the
+// thickness field built every step, kernel radius 1 cm). Driven through the C descriptor (film_harness),
 // which, like the host, compacts the particle arrays only when some leave.
 //   build-surface/bin/bench_surface
 #include "film_harness.hpp"
@@ -22,6 +23,8 @@ void BM_SurfaceStep(benchmark::State& state) {
     const size_t count = size_t(state.range(0));
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     FakeHost host;
+    host.set("model", state.range(2) ? "film" : "report");
+    host.set("kernel_radius", 0.01);      // about 1.5 texels of this torus
     host.add_geometry("torus", geometry::make_torus(1.0, 0.3, 100, 50));  // 10,000 triangles
     host.set("friction", 2e-5);           // v_inf = m g / k ~ 5 m/s for m = 1e-5
     host.set("adhesion", 1e5);            // nothing leaves: the count stays fixed
@@ -55,11 +58,15 @@ void BM_SurfaceStep(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SurfaceStep)
-    ->ArgNames({"particles", "threads"})
-    ->Args({100000, 1})
-    ->Args({100000, 2})
-    ->Args({1000000, 1})
-    ->Args({1000000, 2})
+    ->ArgNames({"particles", "threads", "film"})
+    ->Args({100000, 1, 0})
+    ->Args({100000, 1, 1})
+    ->Args({100000, 2, 0})
+    ->Args({100000, 2, 1})
+    ->Args({1000000, 1, 0})
+    ->Args({1000000, 1, 1})
+    ->Args({1000000, 2, 0})
+    ->Args({1000000, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);
