@@ -5,6 +5,7 @@
 #include <fountain/random.h>
 
 #include <gtest/gtest.h>
+#include <string>
 #include <tbb/global_control.h>
 
 using namespace fountain;
@@ -33,8 +34,10 @@ std::vector<double> run(int threads, const char* model) {
     for (const Left& l : film.left()) out.insert(out.end(), {double(l.id), double(l.fate), l.position.x()});
     const auto& w = film.module().wet_map().texels();
     out.insert(out.end(), w.begin(), w.end());
-    const auto& h = film.module().field().thickness();  // the film's thickness field
-    out.insert(out.end(), h.begin(), h.end());
+    if (std::string(model) == "film") {  // the film's thickness field
+        const auto& h = film.module().field().thickness();
+        out.insert(out.end(), h.begin(), h.end());
+    }
     return out;
 }
 

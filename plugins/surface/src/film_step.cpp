@@ -231,7 +231,7 @@ template <class V>
         // The visible map is not read during the step and every write
         // stores 1, so it is set here, in any order.
         if (here != FTN_NONE) wet.set_visible(here);
-        if (a.thickness) a.thickness[i] = here != FTN_NONE ? c.field->at(here) : 0.0;
+        if (a.thickness) a.thickness[i] = here != FTN_NONE && c.film ? c.field->at(here) : 0.0;
         // Moved on: leaves a trail (binary: marked now; flow: summed after
         // the pass). The film model has no trail: its drag is the field's.
         if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;

@@ -20,7 +20,7 @@ struct StepConstants {
     const FilmParams* params = nullptr;
     const GradientNoise* noise = nullptr;
     WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
-    const ThicknessField* field = nullptr;  // built before the pass, read-only in it
+    const ThicknessField* field = nullptr;  // model film: built before the pass, read-only in it
     bool film = false;                      // model film (else the report's laws)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
@@ -44,7 +44,7 @@ struct FilmArrays {
     uint32_t* triangle = nullptr;
     double* uv = nullptr;
     uint32_t* trail = nullptr;
-    double* thickness = nullptr;  // channel: h (m) at the particle after its move; may be null
+    double* thickness = nullptr;  // channel: h (m) at the particle after its move (0: report model); may be null
 };
 
 // Steps particles [begin, end): moves them, writes position_prev, position,

@@ -35,6 +35,16 @@ void store(double* a, size_t i, const Vec3& v) {
     a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z();
 }
 
+// Copies a capability's record into the caller's, as much of it as the
+// caller's struct_size says it knows (0: all), and says how much.
+template <class T>
+ftn_status hand_out(const T& full, T* out) {
+    size_t n = out->struct_size && out->struct_size < sizeof full ? out->struct_size : sizeof full;
+    std::memcpy(out, &full, n);
+    out->struct_size = uint32_t(n);
+    return FTN_OK;
+}
+
 ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
     if (!instance || !out) return FTN_INVALID_ARGUMENT;
     const SurfaceModule& m = *static_cast<const SurfaceModule*>(instance);
@@ -44,10 +54,7 @@ ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
     w.triangle_count = m.wet_map().triangle_count();
     w.resolution = m.wet_map().resolution();
     w.texels = m.wet_map().texels().data();
-    size_t n = out->struct_size && out->struct_size < sizeof w ? out->struct_size : sizeof w;
-    std::memcpy(out, &w, n);
-    out->struct_size = uint32_t(n);
-    return FTN_OK;
+    return hand_out(w, out);
 }
 
 const ftn_wetmap_api kWetmapApi = {sizeof(ftn_wetmap_api), &get_wetmap};
@@ -63,10 +70,7 @@ ftn_status get_film(void* instance, ftn_film_field* out) {
     f.thickness = m.field().thickness().data();
     f.velocity = m.field().velocity().data();
     f.density = m.field().density();
-    size_t n = out->struct_size && out->struct_size < sizeof f ? out->struct_size : sizeof f;
-    std::memcpy(out, &f, n);
-    out->struct_size = uint32_t(n);
-    return FTN_OK;
+    return hand_out(f, out);
 }
 
 const ftn_film_api kFilmApi = {sizeof(ftn_film_api), &get_film};
@@ -116,7 +120,10 @@ SurfaceModule::SurfaceModule(const sdk::Host& host, const ftn_create_info& info)
     const bool report = params_.model == FilmModel::Report;  // the film model has no friction trail
     wet_ = std::make_unique<WetMap>(mesh_->triangle_count(), params_.wet_resolution, params_.drying_rate,
                                     params_.wet_friction_factor, report ? params_.saturation_flow : 0.0, areas);
-    field_ = std::make_unique<ThicknessField>(*mesh_, params_.wet_resolution, params_.kernel_radius, params_.density);
+    // Only the film model has a thickness field (the report's laws do not
+    // need one, and its stencils cost memory on fine meshes).
+    if (!report)
+        field_ = std::make_unique<ThicknessField>(*mesh_, params_.wet_resolution, params_.kernel_radius, params_.density);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
 }
 
@@ -144,7 +151,8 @@ void SurfaceModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     if (flow_trail) trail_texels_.resize(n);  // every entry is written below
     // The field from where the particles are now: read by the film laws of
     // this step and exported until the next.
-    field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(), ps.velocity(), n);
+    if (field_)
+        field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(), ps.velocity(), n);
     if (n == 0) {
         ps.set_fate_count(0);
         return;
@@ -231,7 +239,7 @@ size_t SurfaceModule::claim(const ftn_claim_info&, sdk::Particles& ps, uint32_t*
 
 const void* SurfaceModule::capability(const char* id) {
     if (id && std::strcmp(id, FTN_CAP_WETMAP) == 0) return &kWetmapApi;
-    if (id && std::strcmp(id, FTN_CAP_FILM) == 0) return &kFilmApi;
+    if (id && std::strcmp(id, FTN_CAP_FILM) == 0) return field_ ? &kFilmApi : nullptr;
     return nullptr;
 }
 

@@ -37,6 +37,7 @@ public:
     const FilmMesh& mesh() const { return *mesh_; }
     const WetMap& wet_map() const { return *wet_; }
     WetMap& wet_map() { return *wet_; }
+    // The film model's thickness field (the report model has none).
     const ThicknessField& field() const { return *field_; }
     const FilmParams& params() const { return params_; }
 
@@ -48,7 +49,7 @@ private:
     std::unique_ptr<MeshSearch> search_;
     std::unique_ptr<GradientNoise> noise_;
     std::unique_ptr<WetMap> wet_;
-    std::unique_ptr<ThicknessField> field_;
+    std::unique_ptr<ThicknessField> field_;  // model film only
     std::vector<uint32_t> trail_texels_;  // per particle, scratch of step() (flow-based trail only)
     double sharp_cos_ = 0;
 };
