@@ -1,12 +1,15 @@
-// The surface particles' step: per particle the adhesion test (§2.5), the
-// velocity update (§2.1 with roughness §2.4 and wetness §2.6), the walk
-// (§2.3), the fate and the wet map marks, over a block of the host's arrays.
+// The surface particles' step: per particle the adhesion test, the
+// velocity update (the report's friction, roughness and wetness, or the
+// film model's laws from the thickness field), the walk, the fate and the
+// wet map marks, over a block of the host's arrays (docs/surface.md,
+// docs/physics.md).
 #pragma once
 
 #include "edge_walk.hpp"
 #include "film_params.hpp"
 #include "gradient_noise.hpp"
 #include "mesh_search.hpp"
+#include "thickness_field.hpp"
 #include "wet_map.hpp"
 
 namespace fountain::surface {
@@ -17,6 +20,8 @@ struct StepConstants {
     const FilmParams* params = nullptr;
     const GradientNoise* noise = nullptr;
     WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
+    const ThicknessField* field = nullptr;  // model film: built before the pass, read-only in it
+    bool film = false;                      // model film (else the report's laws)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
     double sharp_cos = 0;
@@ -39,6 +44,7 @@ struct FilmArrays {
     uint32_t* triangle = nullptr;
     double* uv = nullptr;
     uint32_t* trail = nullptr;
+    double* thickness = nullptr;  // channel: h (m) at the particle after its move (0: report model); may be null
 };
 
 // Steps particles [begin, end): moves them, writes position_prev, position,
