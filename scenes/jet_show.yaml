@@ -39,7 +39,7 @@ modules:
     resolution: [175, 47]
     level: 0.25
     ground: 0
-    damping: 0.02
+    damping_rate: 4.85
     splash: {threshold: 1.5}
 
 emitters:

@@ -81,7 +81,7 @@ modules:
         [2.1, 0.1], [1.95, 0.25], [1.75, 0.25], [1.6, 0.1], [1.45, 0.25], [1.2, 0.25],
         [1.2, 1.2], [-1.2, 1.2]
     ]
-    damping: 0.02                   # tau
+    damping_rate: 4.85              # 1/s: the flow decays as exp(-4.85 t)
     drain:
       region: [[4.05, -0.26], [4.3, -0.26], [4.3, 0.26], [4.05, 0.26]]   # last 0.25 m of the channel
       level: 0.25                   # the channel's end holds the still-water level: what flows in, flows out
