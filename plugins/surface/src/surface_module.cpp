@@ -251,6 +251,7 @@ void SurfaceModule::save_state(sdk::StateWriter& w) const {
 void SurfaceModule::load_state(sdk::StateReader& r) {
     r.array(wet_->texels().data(), wet_->texels().size(), "the wet map");
     r.array(wet_->trail().data(), wet_->trail().size(), "the wet map's trail");
+    wet_->refresh_live();
 }
 
 }  // namespace fountain::surface

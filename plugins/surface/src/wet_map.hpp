@@ -42,7 +42,7 @@ inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
 
 class WetMap {
 public:
-    using Layer = std::vector<float, HugePageAllocator<float>>;
+    using Layer = std::vector<float, ZeroedPageAllocator<float>>;
 
     // triangle_areas (m^2, one per triangle) and saturation_flow are needed
     // only for the flow-based trail (saturation_flow > 0).
@@ -74,6 +74,7 @@ public:
     void mark_trail(uint32_t texel) {
         std::atomic_ref<float> t(trail_[texel]);
         t.store(-std::fabs(t.load(std::memory_order_relaxed)), std::memory_order_relaxed);
+        touch(texel);
     }
     const Layer& trail() const { return trail_; }
     Layer& trail() { return trail_; }
@@ -82,6 +83,7 @@ public:
     // writers store 1).
     void set_visible(uint32_t texel) {
         std::atomic_ref<float>(texels_[texel]).store(1.0f, std::memory_order_relaxed);
+        touch(texel);
     }
     // One step of drying over all texels (parallel, independent texels);
     // resolves the trail marks of the last step first.
@@ -91,12 +93,23 @@ public:
     // skipped. Binary writes store 1 and flow sums run in index order, so
     // the result does not depend on the thread count.
     void wet(const std::vector<uint32_t>& visible, const std::vector<uint32_t>& trail, const double* mass);
+    // After the layers were written from outside (a resumed state): finds
+    // the triangles with a nonzero texel again.
+    void refresh_live();
 
 private:
     uint32_t tris_, res_;
     double rate_, wet_factor_;
     Layer texels_, trail_;
     std::vector<double> trail_gain_;  // per triangle: trail added per kg; empty: binary
+    // Per triangle: some texel of it was written. The others hold +0 in
+    // both layers, which drying leaves as they are, so dry() skips them and
+    // a step costs what the water touched, not the whole mesh.
+    std::vector<uint8_t> live_;
+
+    void touch(uint32_t texel) {
+        std::atomic_ref<uint8_t>(live_[texel / (res_ * res_)]).store(1, std::memory_order_relaxed);
+    }
 };
 
 }  // namespace fountain::surface
