@@ -18,3 +18,11 @@ add_dependencies(bench_core bench_null_plugin)
 if(TARGET fountain_spray)
   add_dependencies(bench_core fountain_spray)
 endif()
+
+# Loading cost against mesh size and emitter count (bench/RESULTS.md, "Cost in proportion").
+if(TARGET fountain_surface)
+  add_executable(bench_load bench_load.cpp)
+  target_link_libraries(bench_load PRIVATE fountain_core benchmark::benchmark fmt::fmt)
+  target_compile_definitions(bench_load PRIVATE FOUNTAIN_SURFACE_PLUGIN_DIR="$<TARGET_FILE_DIR:fountain_surface>")
+  add_dependencies(bench_load fountain_surface)
+endif()
