@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 namespace fountain::surface {
 
@@ -16,6 +19,16 @@ namespace {
 // Fixed-point quanta of the deposit: integer sums are exact in any order.
 constexpr double kVolumeQuantum = 1e-18;    // m^3
 constexpr double kMomentumQuantum = 1e-15;  // kg m/s
+
+// std::llrint (round to nearest in the current mode) without the library
+// call: the same instruction the C library uses on x86-64.
+inline int64_t to_quanta(double x) {
+#if defined(__SSE2__) && defined(__x86_64__)
+    return _mm_cvtsd_si64(_mm_set_sd(x));
+#else
+    return std::llrint(x);
+#endif
+}
 
 struct Texel {
     uint32_t slot;
@@ -58,10 +71,12 @@ std::vector<uint32_t> reach_of(const FilmMesh& mesh, uint32_t t, double radius, 
 ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density)
     : tris_(mesh.triangle_count()), res_(resolution), radius_(kernel_radius), rho_(density) {
     const size_t slots = size_t(tris_) * res_ * res_;
-    deposit_.assign(4 * slots, 0);
-    spread_.assign(slots, 0);
+    volume_.assign(slots, 0);
+    momentum_.assign(3 * slots, 0);
     occupied_.assign(tris_, 0);
     live_.assign(tris_, 0);
+    moving_.assign(tris_, 0);
+    spread_.assign(slots, 0);
     h_.assign(slots, 0.0);
     vel_.assign(3 * slots, 0.0f);
 
@@ -169,12 +184,12 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
             if (t >= tris_) continue;
             uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
             const double m = mass[i];
-            int64_t* d = &deposit_[4 * size_t(k)];
-            std::atomic_ref<int64_t>(d[0]).fetch_add(std::llrint(m / rho_ / kVolumeQuantum), std::memory_order_relaxed);
+            std::atomic_ref<int64_t>(volume_[k]).fetch_add(to_quanta(m / rho_ / kVolumeQuantum), std::memory_order_relaxed);
+            int64_t* p = &momentum_[3 * size_t(k)];
             for (int c = 0; c < 3; ++c)
-                std::atomic_ref<int64_t>(d[1 + c])
-                    .fetch_add(std::llrint(m * vel[3 * i + c] / kMomentumQuantum), std::memory_order_relaxed);
-            std::atomic_ref<uint8_t>(occupied_[t]).store(1, std::memory_order_relaxed);
+                std::atomic_ref<int64_t>(p[c]).fetch_add(to_quanta(m * vel[3 * i + c] / kMomentumQuantum),
+                                                         std::memory_order_relaxed);
+            if (!occupied_[t]) std::atomic_ref<uint8_t>(occupied_[t]).store(1, std::memory_order_relaxed);
         }
     });
     // Spread: every texel holding water adds V w to the texels of its row.
@@ -185,47 +200,57 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
         for (uint32_t t = r.begin(); t != r.end(); ++t) {
             if (!occupied_[t]) continue;
             for (size_t j = size_t(t) * per; j < size_t(t + 1) * per; ++j) {
-                const int64_t v = deposit_[4 * j];
+                const int64_t v = volume_[j];
                 if (v == 0) continue;
                 for (uint32_t s = start_[j]; s < start_[j + 1]; ++s)
                     std::atomic_ref<int64_t>(spread_[to_[s]])
-                        .fetch_add(std::llrint(double(v) * double(w_[s])), std::memory_order_relaxed);
+                        .fetch_add(to_quanta(double(v) * double(w_[s])), std::memory_order_relaxed);
             }
         }
     });
-    // Read out per triangle (only those within reach of water); then the
-    // sums and the deposit are cleared.
+    // Read out and clear the sums on the used texels of the triangles within
+    // reach of water; texels out of reach are zeroed once.
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 16), [&](const tbb::blocked_range<uint32_t>& r) {
         for (uint32_t t = r.begin(); t != r.end(); ++t) {
             bool near = false;
             for (uint32_t q = reach_start_[t]; q < reach_start_[t + 1] && !near; ++q) near = occupied_[reach_[q]] != 0;
             const size_t first = size_t(t) * per;
             if (!near) {
-                if (live_[t]) {
-                    std::fill(h_.begin() + first, h_.begin() + first + per, 0.0);
-                    std::fill(vel_.begin() + 3 * first, vel_.begin() + 3 * (first + per), 0.0f);
-                    live_[t] = 0;
-                }
+                if (live_[t]) std::fill(h_.begin() + first, h_.begin() + first + per, 0.0);
+                live_[t] = 0;
                 continue;
             }
             live_[t] = 1;
-            for (size_t i = first; i < first + per; ++i) {
-                h_[i] = double(spread_[i]) * kVolumeQuantum;
-                spread_[i] = 0;
-                const int64_t* d = &deposit_[4 * i];
-                for (int c = 0; c < 3; ++c)
-                    vel_[3 * i + c] = d[0] > 0 ? float(double(d[1 + c]) * kMomentumQuantum /
-                                                       (double(d[0]) * kVolumeQuantum * rho_))
-                                               : 0.0f;
-            }
+            for (uint32_t b = 0; b < res_; ++b)
+                for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
+                    h_[i] = double(spread_[i]) * kVolumeQuantum;
+                    spread_[i] = 0;
+                }
         }
     });
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 256), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t t = r.begin(); t != r.end(); ++t)
-            if (occupied_[t]) {
-                std::fill(deposit_.begin() + 4 * size_t(t) * per, deposit_.begin() + 4 * size_t(t + 1) * per, 0);
-                occupied_[t] = 0;
+    // Texel velocities (only texels with water are nonzero) and clearing,
+    // on the used texels of the triangles that held water.
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 64), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t t = r.begin(); t != r.end(); ++t) {
+            const size_t first = size_t(t) * per;
+            if (!occupied_[t]) {
+                if (moving_[t]) std::fill(vel_.begin() + 3 * first, vel_.begin() + 3 * (first + per), 0.0f);
+                moving_[t] = 0;
+                continue;
             }
+            moving_[t] = 1;
+            occupied_[t] = 0;
+            for (uint32_t b = 0; b < res_; ++b)
+                for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
+                    const int64_t v = volume_[i];
+                    int64_t* p = &momentum_[3 * i];
+                    for (int c = 0; c < 3; ++c)
+                        vel_[3 * i + c] =
+                            v > 0 ? float(double(p[c]) * kMomentumQuantum / (double(v) * kVolumeQuantum * rho_)) : 0.0f;
+                    volume_[i] = 0;
+                    p[0] = p[1] = p[2] = 0;
+                }
+        }
     });
 }
 

@@ -43,7 +43,8 @@ public:
 private:
     uint32_t tris_, res_;
     double radius_, rho_;
-    std::vector<int64_t> deposit_;   // per texel: volume, momentum x y z (fixed point), 4 each
+    std::vector<int64_t> volume_;    // per texel: deposited volume (fixed point)
+    std::vector<int64_t> momentum_;  // per texel: deposited momentum x y z (fixed point)
     std::vector<int64_t> spread_;    // per texel: h being summed (fixed point)
     std::vector<uint8_t> occupied_;  // per triangle: some particle on it this step
     std::vector<double> h_;
@@ -56,7 +57,8 @@ private:
     // Triangles whose texels reach triangle t: t's texels are all zero
     // when none of them holds a particle (nothing to gather).
     std::vector<uint32_t> reach_start_, reach_;
-    std::vector<uint8_t> live_;  // per triangle: h may be nonzero (zeroed once when it dries)
+    std::vector<uint8_t> live_;    // per triangle: h may be nonzero (zeroed once when it dries)
+    std::vector<uint8_t> moving_;  // per triangle: its velocities may be nonzero
 };
 
 }  // namespace fountain::surface
