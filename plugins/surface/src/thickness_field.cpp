@@ -189,7 +189,10 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
             for (int c = 0; c < 3; ++c)
                 std::atomic_ref<int64_t>(p[c]).fetch_add(to_quanta(m * vel[3 * i + c] / kMomentumQuantum),
                                                          std::memory_order_relaxed);
-            if (!occupied_[t]) std::atomic_ref<uint8_t>(occupied_[t]).store(1, std::memory_order_relaxed);
+            // Relaxed atomic load first: most particles land on a triangle
+            // already marked, and a plain read would race with the store.
+            std::atomic_ref<uint8_t> occupied(occupied_[t]);
+            if (!occupied.load(std::memory_order_relaxed)) occupied.store(1, std::memory_order_relaxed);
         }
     });
     // Spread: every texel holding water adds V w to the texels of its row.
