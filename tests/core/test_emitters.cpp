@@ -32,6 +32,34 @@ TEST(Emitter, RateGivesMassWithinOneParticle) {
     EXPECT_NEAR(total, 0.5 * 3.0, 0.001 + 1e-12);
 }
 
+// Recirculation: only what the pool gives is emitted (the remainder as one
+// smaller particle), the shortfall stays owed and is drawn once there is water.
+TEST(Emitter, DrawnWaterIsWhatThePoolGaveAndTheRestStaysOwed) {
+    Emitter e(base("point"), 0);
+    EmittedBatch b;
+    double pool = 0.0125, asked = 0, emitted = 0;
+    auto draw = [&](double kg) {
+        asked += kg;
+        const double got = std::min(kg, pool);
+        pool -= got;
+        return got;
+    };
+    e.emit(0, 0.1, 1, 1, b, draw);  // owes 0.05 kg, the pool holds 0.0125
+    ASSERT_EQ(b.size(), 13u);       // 12 whole particles and the half one
+    for (size_t i = 0; i < 12; ++i) EXPECT_EQ(b.mass[i], 0.001);
+    EXPECT_NEAR(b.mass[12], 0.0005, 1e-15);
+    for (double m : b.mass) emitted += m;
+    EXPECT_NEAR(emitted, 0.0125, 1e-15);
+    EXPECT_NEAR(e.due(), 0.05 - 0.0125, 1e-12);
+    e.emit(0.1, 0.1, 1, 100, b, draw);  // a dry pool: nothing
+    EXPECT_EQ(b.size(), 0u);
+    EXPECT_NEAR(e.due(), 0.1 - 0.0125, 1e-12);
+    pool = 1.0;  // refilled: the debt and this step's share come out
+    e.emit(0.2, 0.1, 1, 200, b, draw);
+    EXPECT_EQ(b.size(), 137u);
+    EXPECT_LT(e.due(), 0.001);
+}
+
 TEST(Emitter, RespectsStartAndStop) {
     EmitterDesc d = base("point");
     d.start = 1.0;

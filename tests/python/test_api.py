@@ -53,7 +53,7 @@ def test_stats_record_and_ledger(jet):
     assert s["modules"]["spray"]["particles"] == jet.modules["spray"].count > 0
     assert s["modules"]["pool"]["type"] == "wave"
     led = jet.ledger
-    assert set(led) == {"emitted", "alive", "held", "drained", "culled", "injected", "imbalance"}
+    assert set(led) == {"emitted", "alive", "held", "drained", "culled", "injected", "recirculated", "imbalance"}
     assert led == s["ledger"]
     assert led["emitted"] > 0
     total = led["alive"] + led["held"] + led["drained"] + led["culled"]

@@ -864,10 +864,12 @@ the same bits as never stopping; run() then runs the remaining frames.)doc")
             d["drained"] = l.drained;
             d["culled"] = l.culled;
             d["injected"] = l.injected;
+            d["recirculated"] = l.recirculated;
             d["imbalance"] = l.imbalance();
             return d;
         }, "The mass ledger now, kg: emitted, alive, held, drained, culled, injected (water set from Python: "
-           "set_height, writes to particle masses), imbalance.")
+           "set_height, writes to particle masses), recirculated (drawn from pools by emitters with a source), "
+           "imbalance.")
         .def("stats", [](PySimulation& s) {
             s.check_access();
             return json_to_py(s.sim().stats());

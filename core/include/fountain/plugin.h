@@ -452,6 +452,13 @@ typedef struct ftn_heightfield_api {
     /* Set the surface at rest (both time levels); n must be nx * ny. */
     ftn_status (*set_height)(void *instance, const double *height, size_t n,
                              char *err, size_t err_size);
+    /* Appended (read it through struct_size; older modules: NULL). Gives up
+     * water for an emitter that recirculates it (`source`): lowers the
+     * water by mass / density, at most all it holds, and sets *taken to the
+     * mass its own volume count lost (kg; 0 <= *taken, at most mass but
+     * for rounding). */
+    ftn_status (*withdraw)(void *instance, double mass, double *taken,
+                           char *err, size_t err_size);
 } ftn_heightfield_api;
 
 /* "fountain.wetmap/1": one res x res grey texture per triangle of a mesh,

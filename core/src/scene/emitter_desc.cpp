@@ -34,6 +34,8 @@ void add_curve(std::vector<SchemaEntry>& s, SchemaEntry value) {
 std::vector<SchemaEntry> emitter_entries() {
     std::vector<SchemaEntry> s = {
         entry("module", FTN_TYPE_STRING, std::nullopt, "", "particle module fed"),
+        optional(entry("source", FTN_TYPE_STRING, std::nullopt, "",
+                       "a pool (heightfield module) the water is drawn from (recirculation); none: new water")),
         entry("shape", FTN_TYPE_STRING, "point", "", "point | disk | segment | triangle (or give a nozzle)"),
         optional(vec("position", 3, std::nullopt, "m", "point: the point; nozzle: where it sits")),
         elems("position"),
@@ -331,6 +333,7 @@ std::vector<EmitterDesc> parse_emitters(const std::string& f, YAML::Node root) {
         require_finite(f, n["position"], where);
         for (const char* k : {"center", "normal", "a", "b", "c", "velocity"}) require_finite(f, n[k], where + "." + k);
         d.module = as_string(f, n["module"], where + ".module");
+        if (given("source")) d.source = as_string(f, n["source"], where + ".source");
         d.shape = nozzle ? "nozzle" : as_string(f, n["shape"], where + ".shape");
         d.particle_mass = as_number(f, n["particle_mass"], "particle_mass");
         d.speed_spread = as_number(f, n["speed_spread"], "speed_spread");

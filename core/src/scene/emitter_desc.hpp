@@ -38,6 +38,7 @@ struct NozzleDesc {
 
 struct EmitterDesc {
     std::string name, module, shape;  // shape "nozzle" when `nozzle` is given
+    std::string source;               // a pool to draw the water from; empty: new water
     Eigen::Vector3d position = Eigen::Vector3d::Zero(), center = Eigen::Vector3d::Zero(),
                     normal = Eigen::Vector3d::UnitZ(), a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero(),
                     c = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();

@@ -47,7 +47,8 @@ double Emitter::speed(double rate, double t) const {
     return rate / (desc_.density * z.area);
 }
 
-void Emitter::emit(double t, double dt, uint64_t seed, uint64_t first_id, EmittedBatch& out) {
+void Emitter::emit(double t, double dt, uint64_t seed, uint64_t first_id, EmittedBatch& out,
+                   const std::function<double(double)>& draw) {
     out.clear();
     const double t0 = std::max(t, desc_.start), t1 = std::min(t + dt, desc_.stop);
     if (!(t1 > t0)) return;
@@ -58,10 +59,24 @@ void Emitter::emit(double t, double dt, uint64_t seed, uint64_t first_id, Emitte
     // slipping a particle to the next step through rounding.
     auto n = static_cast<size_t>(std::floor(due_ / desc_.particle_mass * (1 + 1e-12)));
     if (n == 0) return;
-    due_ = std::max(0.0, due_ - static_cast<double>(n) * desc_.particle_mass);
+    const double asked = static_cast<double>(n) * desc_.particle_mass;
+    due_ = std::max(0.0, due_ - asked);
+    out.mass.assign(n, desc_.particle_mass);
+    if (draw) {  // only what the pool gave: whole particles, then the remainder
+        const double got = std::max(0.0, draw(asked));
+        due_ += std::max(0.0, asked - got);
+        const auto whole = static_cast<size_t>(std::floor(got / desc_.particle_mass * (1 + 1e-12)));
+        out.mass.assign(std::min(whole, n), desc_.particle_mass);
+        const double rest = got - static_cast<double>(out.mass.size()) * desc_.particle_mass;
+        // A rounding's difference goes into the last particle, a real
+        // shortfall's remainder is a particle of its own.
+        if (!out.mass.empty() && std::abs(rest) <= 1e-9 * desc_.particle_mass) out.mass.back() += rest;
+        else if (rest > 0) out.mass.push_back(rest);
+        n = out.mass.size();
+        if (n == 0) return;
+    }
     out.position.resize(3 * n);
     out.velocity.resize(3 * n);
-    out.mass.assign(n, desc_.particle_mass);
     const double rate = mass / (t1 - t0);  // the step's mean rate gives the speed
     if (desc_.shape == "nozzle") place_nozzle(n, rate, 0.5 * (t0 + t1), seed, first_id, out);
     else place_shape(n, rate, seed, first_id, out);

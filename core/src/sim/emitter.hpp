@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace fountain {
@@ -30,7 +31,12 @@ public:
     // Particles due in [t, t + dt): the rate's exact integral over the
     // active part of the step, less what earlier steps emitted. Ids
     // first_id, first_id + 1, ... seed the positions.
-    void emit(double t, double dt, uint64_t seed, uint64_t first_id, EmittedBatch& out);
+    // With `draw` (a recirculating emitter, `source`): draw(kg) takes the
+    // mass due from the pool and returns what it got; only that is emitted
+    // (whole particles, the last one holding the remainder) and the rest
+    // stays owed.
+    void emit(double t, double dt, uint64_t seed, uint64_t first_id, EmittedBatch& out,
+              const std::function<double(double)>& draw = {});
     // Exit speed at a rate (kg/s) and time: a shape's |velocity|, or
     // rate / (density * outlet area), or cv sqrt(2 g head).
     double speed(double rate, double t) const;

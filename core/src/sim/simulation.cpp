@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -32,7 +33,10 @@ SceneError::SceneError(std::string f, int l, int c, std::string m)
       message(std::move(m)) {}
 
 double Ledger::imbalance() const {
-    return (emitted + injected - alive - held - drained - culled) / std::max(emitted + std::abs(injected), 1e-30);
+    // Recirculated water is in alive and missing from held at once: not a
+    // term of the balance, but a scale of it (a closed loop emits no new water).
+    return (emitted + injected - alive - held - drained - culled) /
+           std::max(emitted + std::abs(injected) + recirculated, 1e-30);
 }
 
 // ---------------------------------------------------------------------------
@@ -86,9 +90,10 @@ struct Simulation::Impl {
     std::vector<std::unique_ptr<Module>> modules;
     std::vector<std::unique_ptr<Transition>> transitions;
     std::vector<Emitter> emitters;
+    std::vector<Module*> pools;  // per emitter: the pool it draws from (`source`), or null
     std::vector<Batch> staged;
     std::vector<double> field_held0;  // per module (fields)
-    double emitted = 0, drained = 0, culled = 0, injected = 0;
+    double emitted = 0, drained = 0, culled = 0, injected = 0, recirculated = 0;
     // Per module, the particle mass when the host last let go of the stores
     // (end of a step, an emit, a load): a change since then is a user's write.
     std::vector<double> alive_at_rest;
@@ -446,13 +451,29 @@ void Simulation::Impl::run_claims() {
 }
 
 void Simulation::Impl::emit_from_emitters() {
-    for (Emitter& e : emitters) {
-        e.emit(time, scene.dt, scene.seed, next_id, emitted_batch);
+    for (size_t ei = 0; ei < emitters.size(); ++ei) {
+        Emitter& e = emitters[ei];
+        Module* pool = pools[ei];
+        std::function<double(double)> draw;
+        if (pool)
+            draw = [&](double kg) {
+                const auto* api = static_cast<const ftn_heightfield_api*>(pool->capability(FTN_CAP_HEIGHTFIELD));
+                double taken = 0;
+                char err[512] = "";
+                if (api->withdraw(pool->instance_, kg, &taken, err, sizeof err) != FTN_OK)
+                    module_failed(*pool, "withdraw", err);
+                if (!std::isfinite(taken) || taken < 0 || taken > kg * (1 + 1e-9))
+                    throw PluginError(fmt::format("module '{}' ({}): withdraw of {} kg gave {} kg", pool->name_,
+                                                  pool->type_, kg, taken));
+                return taken;
+            };
+        e.emit(time, scene.dt, scene.seed, next_id, emitted_batch, draw);
         size_t n = emitted_batch.size();
         if (!n) continue;
         std::vector<uint64_t> ids(n);
         for (size_t i = 0; i < n; ++i) ids[i] = next_id++;
-        for (double m : emitted_batch.mass) emitted += m;
+        // Drawn from a pool: water moved (held drops, alive rises), not new.
+        for (double m : emitted_batch.mass) (pool ? recirculated : emitted) += m;
         Module* target = find(e.desc().module);
         // A nozzle's drops: into the target's channels of those names, where it has them.
         std::vector<std::pair<size_t, std::vector<std::byte>>> extras;
@@ -794,6 +815,24 @@ void Simulation::Impl::build(YAML::Node root, const std::string& file, const std
             fail_at(file, e.node["module"], fmt::format("emitters.{}: module '{}' ({}) holds no particles", e.name,
                                                         e.module, m->type_));
         I.emitters.emplace_back(e, ei++);
+        I.pools.push_back(nullptr);
+        if (e.source.empty()) continue;
+        // Recirculation: the source must be a pool that can give water, by
+        // its capability (any module offering a heightfield with withdraw).
+        Module* pool = I.find(e.source);
+        if (!pool) fail_at(file, e.node["source"], fmt::format("emitters.{}.source: unknown module '{}'", e.name, e.source));
+        const auto* api = static_cast<const ftn_heightfield_api*>(pool->capability(FTN_CAP_HEIGHTFIELD));
+        if (!api)
+            fail_at(file, e.node["source"],
+                    fmt::format("emitters.{}.source: module '{}' ({}) is not a pool: it offers no heightfield ({}) to "
+                                "draw water from",
+                                e.name, e.source, pool->type_, FTN_CAP_HEIGHTFIELD));
+        if (api->struct_size < offsetof(ftn_heightfield_api, withdraw) + sizeof api->withdraw || !api->withdraw)
+            fail_at(file, e.node["source"],
+                    fmt::format("emitters.{}.source: module '{}' ({}) cannot give water (its heightfield has no "
+                                "withdraw; a plugin built before recirculation)",
+                                e.name, e.source, pool->type_));
+        I.pools.back() = pool;
     }
 
     I.steps_per_frame = std::max(1, static_cast<int>(std::lround(1.0 / (S.frame_rate * S.dt))));
@@ -928,6 +967,7 @@ Ledger Simulation::ledger() const {
     l.drained = I.drained;
     l.culled = I.culled;
     l.injected = I.injected;
+    l.recirculated = I.recirculated;
     for (size_t i = 0; i < I.modules.size(); ++i) {
         const Module& m = *I.modules[i];
         if (m.store_) {
@@ -976,7 +1016,7 @@ nlohmann::ordered_json Simulation::stats() const {
     Ledger l = ledger();
     j["ledger"] = {{"emitted", l.emitted}, {"alive", l.alive},     {"held", l.held},
                    {"drained", l.drained}, {"culled", l.culled}, {"injected", l.injected},
-                   {"imbalance", l.imbalance()}};
+                   {"recirculated", l.recirculated}, {"imbalance", l.imbalance()}};
     return j;
 }
 
@@ -1127,6 +1167,7 @@ void Simulation::save_state(const std::string& path) const {
     StateBytes& em = w.section("emitters");
     em.value(static_cast<uint64_t>(I.emitters.size()));
     for (const Emitter& e : I.emitters) em.string(e.desc().name), em.value(e.due());
+    em.value(I.recirculated);  // last: a state saved before recirculation has none (0)
     StateBytes& tr = w.section("transitions");
     tr.value(static_cast<uint64_t>(I.transitions.size()));
     for (const auto& t : I.transitions) tr.string(t->name), tr.value(t->stats.count), tr.value(t->stats.mass);
@@ -1220,6 +1261,7 @@ void Simulation::load_state(const std::string& path) {
         if (ec.string("an emitter") != I.emitters[i].desc().name) ec.fail("its emitters differ");
         due[i] = ec.finite("an emitter's mass due");
     }
+    const double recirculated = ec.at_end() ? 0.0 : ec.finite("the ledger's recirculated mass");
     if (!ec.at_end()) ec.fail("bytes follow its end");
     StateCursor tc = r.section("transitions");
     if (tc.value<uint64_t>("the transition count") != I.transitions.size()) tc.fail("its transitions differ");
@@ -1258,6 +1300,7 @@ void Simulation::load_state(const std::string& path) {
     I.time = static_cast<double>(step_index) * I.scene.dt;  // as step() computes it
     I.frame = static_cast<int>(frame);
     I.emitted = emitted, I.drained = drained, I.culled = culled, I.injected = injected;
+    I.recirculated = recirculated;
     I.next_id = next_id;
     // A module's own part is its plugin's to check; what it holds must still
     // be finite mass, or the run would write NaN into every output.

@@ -52,6 +52,10 @@ struct Ledger {
     // injected: water a user added (or removed, < 0) outside the physics:
     // Python writes to particle masses or a pool's height.
     double emitted = 0, alive = 0, held = 0, drained = 0, culled = 0, injected = 0;
+    // recirculated: water emitters drew from a pool (`source`), cumulative.
+    // It is not new water: it left held and is in alive (or further on), so
+    // emitted + injected = alive + held + drained + culled still holds.
+    double recirculated = 0;
     double imbalance() const;
 };
 

@@ -82,6 +82,9 @@ WaveModule::WaveModule(const sdk::Host& host, const ftn_create_info& info)
     heightfield_api_.set_height = [](void* instance, const double* h, size_t n, char* err, size_t err_size) {
         return sdk::detail::guarded(err, err_size, [&] { static_cast<WaveModule*>(instance)->set_height(h, n); });
     };
+    heightfield_api_.withdraw = [](void* instance, double mass, double* taken, char* err, size_t err_size) {
+        return sdk::detail::guarded(err, err_size, [&] { *taken = static_cast<WaveModule*>(instance)->withdraw(mass); });
+    };
 }
 
 ftn_mesh WaveModule::mesh(const std::string& key, const std::string& geometry) const {
@@ -255,6 +258,40 @@ void WaveModule::set_height(const double* h, size_t n) {
                                                   : " is not a finite number"));
     }
     solver_->set_surface(h);
+}
+
+// The surface of the wet nodes drops evenly (as a pump's intake draws down a
+// basin, without making a wave); a node shallower than the drop gives what
+// it has and the rest is spread again over the nodes still wet. The mass
+// returned is rho times the sum of the exact changes of the heights, so it
+// is what volume() lost, not what was asked for.
+double WaveModule::withdraw(double mass) {
+    if (!std::isfinite(mass) || mass < 0)
+        throw sdk::Error("wave '" + name_ + "': withdraw: mass " + fmt(mass) + " kg is not a finite mass >= 0");
+    const double area = config_.grid.cell_area(), rho = config_.density;
+    const size_t n = config_.grid.cells();
+    double left = mass / (rho * area);  // the sum of depths still to remove (m)
+    double removed = 0, removed_c = 0;  // Neumaier sum of the height changes
+    for (int round = 0; round < 64 && left > 0; ++round) {
+        size_t wet = 0;
+        for (size_t c = 0; c < n; ++c)
+            if (solver_->depth(c) > 0) ++wet;
+        if (wet == 0) break;
+        const double drop = left / double(wet);
+        for (size_t c = 0; c < n; ++c) {
+            const double d = solver_->depth(c);
+            if (!(d > 0)) continue;
+            const double h0 = solver_->height()[c];
+            solver_->add_depth(c, -std::min(drop, d));
+            const double dh = h0 - solver_->height()[c];  // exact: what the volume count loses here
+            const double t = removed + dh;
+            removed_c += std::abs(removed) >= dh ? (removed - t) + dh : (dh - t) + removed;
+            removed = t;
+            left -= dh;
+        }
+        if (left <= 1e-15 * mass / (rho * area)) break;  // rounding only
+    }
+    return (removed + removed_c) * rho * area;
 }
 
 void WaveModule::step(const ftn_step_info& info) {

@@ -36,6 +36,9 @@ public:
 
     // Set the surface at rest; throws on a wrong size, NaN or negative depth.
     void set_height(const double* h, size_t n);
+    // Recirculation: lowers the water by up to mass / density (docs/wave.md,
+    // "recirculation"); returns the mass the volume count lost (kg).
+    double withdraw(double mass);
     const Solver& solver() const { return *solver_; }
     const WaveConfig& config() const { return config_; }
 

@@ -33,7 +33,7 @@ KEYS = ("sweep", "scene", "frames", "parameters", "combine", "metrics", "contact
         "retries", "timeout")
 REQUIRED = ("sweep", "scene", "parameters")
 STATS_KEYS = ("frame", "time", "modules", "transitions", "ledger")
-LEDGER_KEYS = ("emitted", "alive", "held", "drained", "culled", "injected", "imbalance")
+LEDGER_KEYS = ("emitted", "alive", "held", "drained", "culled", "injected", "recirculated", "imbalance")
 DEFAULT_TILE = (320, 180)
 DEFAULT_CHECKPOINT_EVERY = 24
 
