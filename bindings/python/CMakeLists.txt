@@ -59,7 +59,7 @@ endforeach()
 # fountain.sweep (parameter sweeps on Dask, docs/sweeps.md): a subpackage,
 # and build/bin/fountain-sweep, its command for this build tree (installed,
 # pyproject.toml's console script takes its place).
-set(FOUNTAIN_PY_SWEEP_SOURCES __init__.py __main__.py cli.py engine.py font.py runner.py sheet.py spec.py variant.py)
+set(FOUNTAIN_PY_SWEEP_SOURCES __init__.py __main__.py cli.py engine.py font.py runner.py scene_paths.py sheet.py spec.py variant.py)
 set(FOUNTAIN_PY_SWEEP_COPIED)
 foreach(f IN LISTS FOUNTAIN_PY_SWEEP_SOURCES)
   add_custom_command(OUTPUT ${FOUNTAIN_PY_PACKAGE_DIR}/sweep/${f}

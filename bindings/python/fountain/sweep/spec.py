@@ -22,12 +22,12 @@ import itertools
 import os
 import pathlib
 import random
-import re
 import subprocess
 
 import yaml
 
 from .engine import find_engine
+from .scene_paths import reach, set_path, split_path
 
 KEYS = ("sweep", "scene", "frames", "parameters", "combine", "metrics", "contact_sheet", "checkpoint_every",
         "retries", "timeout")
@@ -191,47 +191,6 @@ def _range_values(c, node, path):
 
 # ------------------------------------------------------- the scene's paths
 
-_INDEX = re.compile(r"^(.*?)((?:\[\d+\])+)$")
-
-
-def split_path(path):
-    """'a.b[2].c' -> ['a', 'b', 2, 'c'] (the --set syntax); None if malformed."""
-    parts = []
-    for key in path.split("."):
-        m = _INDEX.match(key)
-        name, idx = (m.group(1), m.group(2)) if m else (key, "")
-        if not name and not idx:
-            return None
-        if "[" in name or "]" in name:
-            return None
-        if name:
-            parts.append(name)
-        parts += [int(i) for i in re.findall(r"\[(\d+)\]", idx)]
-    return parts
-
-
-def _walk(scene, parts):
-    """How far `parts` reach into the scene: (number of parts found, the node reached)."""
-    cur = scene
-    for i, p in enumerate(parts):
-        if isinstance(p, int):
-            if not isinstance(cur, list) or p >= len(cur):
-                return i, cur
-            cur = cur[p]
-        else:
-            if not isinstance(cur, dict) or p not in cur:
-                return i, cur
-            cur = cur[p]
-    return len(parts), cur
-
-
-def set_path(scene, parts, value):
-    cur = scene
-    for p in parts[:-1]:
-        cur = cur[p]
-    cur[parts[-1]] = copy.deepcopy(value)
-
-
 def _check_with_engine(scene_file, assignments):
     """fountain-engine --check with --set values: (ok, its message)."""
     cmd = [find_engine(), "--quiet", "--check"]
@@ -253,7 +212,7 @@ def _check_parameter(c, knode, path, parts, values, sweep):
     scene = sweep.base_scene
     if parts is None:
         c.fail(knode, f"parameters: '{path}' is not a scene path (path.to.key or list[index] as in --set)")
-    found, reached = _walk(scene, parts)
+    found, reached = reach(scene, parts)
     if found == len(parts):
         return
     shown = ".".join(str(p) for p in parts[:found]) or "the scene"
