@@ -1,6 +1,6 @@
 // The film model through the engine: a hemispherical bowl fed at its
 // centre fills, then overflows its rim on all sides (issue 13; film
-// pressure -g_n grad h, docs/physics.md). After 7 s, over the last second,
+// pressure -grad(g_n h), docs/physics.md). After 7 s, over the last second,
 // the bowl holds a steady amount, the water leaving over the rim (film ->
 // spray: the rim is the mesh's open edge) equals the inflow within 5%, and
 // it leaves along at least 3/4 of the rim's length.
@@ -98,10 +98,14 @@ output: {preview: false}
                 "over the rim %.4f kg (%+.2f%%); %d of %d rim segments overflow (largest share %.3f)\n",
                 kRadius, 1000 * 2.0 / 3.0 * M_PI * std::pow(kRadius, 3), held, held0, window, inflow, out,
                 100 * (out / inflow - 1), wet_arcs, kSegments, most / out);
-    // Filled: it holds a steady amount (the film model holds some 43% of
-    // the brim-full volume when it overflows; docs/physics.md, "Film
-    // pressure"), more than half a second of inflow.
+    // Filled: it holds a steady amount, more than half a second of inflow.
+    // How full it is when it overflows is the model's known limit
+    // (docs/physics.md, "Film pressure": the water in the bowl is stirred,
+    // not at rest; measured 29% of brim-full): at least a quarter, so a law
+    // that lets the bowl run over sooner fails here.
+    const double brim_full = 1000 * 2.0 / 3.0 * M_PI * std::pow(kRadius, 3);
     EXPECT_GT(held, 0.5 * rate);
+    EXPECT_GT(held / brim_full, 0.25) << "fill fraction when it overflows";
     EXPECT_NEAR(held, held0, 0.05 * held) << "the bowl holds a steady amount";
     EXPECT_NEAR(out, inflow, 0.05 * inflow);
     EXPECT_GE(wet_arcs, 3 * kSegments / 4) << "overflow along at least 3/4 of the rim";

@@ -59,6 +59,35 @@ FilmMesh::FilmMesh(const ftn_mesh& m, const std::string& name) : name_(name) {
         for (int e = 0; e < 3; ++e)
             if (f.neighbor[e] != FTN_NONE && tris_[f.neighbor[e]].degenerate) f.neighbor[e] = FTN_NONE;
     mean_edge_ = edge_sum / (3.0 * m.triangle_count);
+    build_normal_gradients();
+}
+
+// Vertex normals weighted by the triangles' angles at the vertex (a mesh
+// of a smooth surface then gets the surface's normals, whatever its
+// triangulation), and from them each triangle's dN/dx.
+void FilmMesh::build_normal_gradients() {
+    const uint32_t nv = uint32_t(vertices_.size() / 3);
+    std::vector<Vec3> vn(nv, Vec3::Zero());
+    for (uint32_t t = 0; t < triangle_count(); ++t) {
+        const FilmTriangle& f = tris_[t];
+        if (f.degenerate) continue;
+        const Vec3 p[3] = {f.a, f.a + f.e1, f.a + f.e2};
+        for (int k = 0; k < 3; ++k) {
+            Vec3 u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
+            double angle = std::atan2(u.cross(w).norm(), u.dot(w));
+            vn[indices_[3 * size_t(t) + k]] += angle * f.n;
+        }
+    }
+    for (Vec3& n : vn)
+        if (double len = n.norm(); len > 0) n /= len;
+    normal_gradient_.assign(triangle_count(), Eigen::Matrix3d::Zero());
+    for (uint32_t t = 0; t < triangle_count(); ++t) {
+        const FilmTriangle& f = tris_[t];
+        if (f.degenerate) continue;
+        const uint32_t* idx = &indices_[3 * size_t(t)];
+        const Vec3 grad[3] = {-(f.b1 + f.b2), f.b1, f.b2};
+        for (int k = 0; k < 3; ++k) normal_gradient_[t] += vn[idx[k]] * grad[k].transpose();
+    }
 }
 
 Vec3 FilmMesh::centroid(uint32_t t) const {

@@ -51,6 +51,12 @@ public:
         const FilmTriangle& f = tris_[t];
         return f.a + u * f.e1 + v * f.e2;
     }
+    // In-plane gradient (1/m times g) of the normal gravity g_n = -g . N
+    // over triangle t, N the normal interpolated linearly from the vertex
+    // normals: zero on a plane, g sin(phi) / R up a sphere of radius R. The
+    // film's pressure -grad(g_n h) needs it on curved faces (docs/physics.md).
+    Vec3 normal_gravity_gradient(uint32_t t, const Vec3& g) const { return -(normal_gradient_[t].transpose() * g); }
+
     // (u, v) of the projection of p onto the plane of t (not clamped).
     void uv_of(uint32_t t, const Vec3& p, double& u, double& v) const {
         const FilmTriangle& f = tris_[t];
@@ -60,11 +66,17 @@ public:
     }
 
 private:
+    void build_normal_gradients();
+
     std::string name_;
     sdk::HugeVector<FilmTriangle> tris_;
     std::vector<double> vertices_;
     std::vector<uint32_t> indices_;
     double mean_edge_ = 0.0;
+    // Per triangle dN/dx: sum over its vertices of N_k (grad lambda_k)^T,
+    // N_k the vertex normals (angle-weighted), lambda_k the barycentric
+    // coordinates (grad: -b1 - b2, b1, b2). Zero for a degenerate triangle.
+    std::vector<Eigen::Matrix3d> normal_gradient_;
 };
 
 // Clamp (u, v) into the closed triangle u >= 0, v >= 0, u + v <= 1 (the

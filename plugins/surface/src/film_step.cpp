@@ -135,7 +135,7 @@ template <class V>
 // Model film (docs/physics.md): one particle's step in the film of
 // thickness h around it. Adhesion holds k_a / (rho h) against the pull off
 // the face; the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta)
-// h^2 / (3 nu)); the film pressure adds -g_n grad h; roughness only turns
+// h^2 / (3 nu)); the film pressure adds -grad(g_n h); roughness only turns
 // the downhill pull. Returns false if it leaves through the detach port.
 template <class V>
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
@@ -167,7 +167,11 @@ template <class V>
         const double len = rough.norm();
         if (len > 0) acc = rough * (acc.norm() / len);  // turned, never lengthened: nothing on a level face
     }
-    if (gn < 0) acc += gn * c.field->gradient(f, texel);  // -g_n grad h, g_n = -g.n pressing into the face
+    // The head's gradient -grad(g_n h) = -g_n grad h - h grad g_n, g_n = -g.n
+    // pressing into the face; the second term is the turn of the face
+    // under the film (zero on a plane, a level pool's rest on a bowl).
+    if (gn < 0)
+        acc += gn * c.field->gradient(f, texel) - c.field->at(texel) * mesh.normal_gravity_gradient(s.tri, c.gravity);
 
     double ratio;
     const double x = 3.0 * prm.viscosity * c.dt / (h * h);
