@@ -52,6 +52,10 @@ modules:
     viscosity: 1.0e-6               # m^2/s, water
     kernel_radius: 0.05             # m: some 40-100 particles of the film in the kernel
     adhesion: 4000                  # N/m^2
+    # Set with the regimes in view, not from the stone (a pendant drop gives
+    # about 43 N/m^2).  The capillary hold (surface_tension, off here) with
+    # water's 0.072 N/m sends 93% of the low regime through spray
+    # (docs/wedge-fountain.md, "What physics gives for k_a").
     roughness:
       amplitude: 0.3
       scale: 0.05                   # m

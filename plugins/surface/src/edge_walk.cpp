@@ -33,6 +33,12 @@ double edge_radius(double bend, double ell, double sharp, double sharp_angle) {
     return std::exp((1 - w) * std::log(curved) + w * std::log(sharp));
 }
 
+double peel_limit(double capillary, double cos_bend) {
+    const double lift = 1 - cos_bend;
+    if (!(lift > 0)) return std::numeric_limits<double>::infinity();
+    return capillary * (1 + 2 / lift);
+}
+
 WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s) {
     uint32_t crossed = 0;
     double speed = s.vel.norm();
@@ -105,7 +111,9 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
             }
             double v_perp = speed * b;
             double supply = hold.adhesion_accel - hold.gravity.dot(n_next);
-            if (v_perp * v_perp > R * supply) {
+            double limit = R * supply;
+            if (hold.capillary > 0) limit += peel_limit(hold.capillary, cos_bend);
+            if (v_perp * v_perp > limit) {
                 end = WalkEnd::FlyOff;
                 break;
             }

@@ -17,7 +17,19 @@ struct EdgeHold {
     // sharp_angle (rad) instead of switching there (edge_radius()).
     bool blend = false;
     double sharp_angle = 0;
+    // Film model: sigma / (beta rho h) (m^2/s^2), the squared speed at which
+    // the film's momentum flux across an edge equals its surface tension
+    // (docs/physics.md, "Convex edges"); 0 (the report model, or
+    // surface_tension 0): no capillary hold.
+    double capillary = 0;
 };
+
+// The capillary hold at a convex edge of bend theta (cos_bend = cos theta):
+// the film peels off when its momentum flux less its surface's tension,
+// times 1 - cos theta, exceeds the work 2 sigma of parting water from wet
+// stone, so it stays while v_perp^2 <= capillary (1 + 2 / (1 - cos theta))
+// (docs/physics.md). Added to the adhesion's R (k_a / (rho h) - g . n_next).
+double peel_limit(double capillary, double cos_bend);
 
 // The film model's edge radius for a bend `bend` (rad) between triangles
 // whose centroids are `ell` apart: the tessellated curvature ell / bend for

@@ -29,6 +29,10 @@ std::vector<sdk::Param> schema() {
                       "Adhesion k_a: a particle of radius r is held by k_a pi r^2 against pull-off and "
                       "centripetal needs.")
             .range(0, kInf),
+        Param::number("surface_tension", "0", "N/m",
+                      "Surface tension sigma (model film; water 0.072): adds the capillary hold at convex edges, "
+                      "the film peeling off when (6/5 rho v^2 h - sigma)(1 - cos bend) > 2 sigma. 0: no capillary hold.")
+            .range(0, kInf),
         Param::number("density", "1000", "kg/m^3", "Water density, gives the particle radius r = cbrt(3m/(4 pi rho)).")
             .range(1e-6, kInf),
         Param::map("roughness", "Normal perturbation by 3D gradient noise (bump mapping of the flow)."),
@@ -97,6 +101,7 @@ FilmParams read(const sdk::Host& host) {
     p.kernel_radius = finite(host, "kernel_radius");
     p.friction = finite(host, "friction");
     p.adhesion = finite(host, "adhesion");
+    p.surface_tension = finite(host, "surface_tension");
     p.density = finite(host, "density");
     p.roughness_amplitude = finite(host, "roughness.amplitude");
     p.roughness_scale = finite(host, "roughness.scale");

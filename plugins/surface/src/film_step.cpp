@@ -20,6 +20,10 @@ namespace {
 
 constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
 
+// Momentum flux of Nusselt's half-parabolic profile over rho u^2 h (u the
+// mean speed): the mean of (3/2 (2y - y^2))^2 over y in [0, 1] is 6/5.
+constexpr double kNusseltMomentum = 6.0 / 5.0;
+
 // Particle radius r = cbrt(3 m / (4 pi rho)) and the adhesion limit
 // k_a pi r^2 / m (m/s^2) that pull-off accelerations are compared with.
 // The film model also needs the particle's volume V = m / rho and
@@ -178,7 +182,11 @@ template <class V>
     const double decay = decay_factors(x, ratio);
     s.vel = s.vel * decay + acc * (c.dt * ratio);
 
-    EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0};
+    // At a convex edge: the film's momentum flux beta rho v^2 h (beta = 6/5,
+    // Nusselt's profile) against its surface tension (0 when surface_tension is).
+    const double capillary = prm.surface_tension / (kNusseltMomentum * prm.density * h);
+    EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
+                capillary};
     return walk(mesh, eh, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
 }
 
