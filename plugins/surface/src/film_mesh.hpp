@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>  // cross products
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,10 @@ public:
     // normals: zero on a plane, g sin(phi) / R up a sphere of radius R. The
     // film's pressure -grad(g_n h) needs it on curved faces (docs/physics.md).
     Vec3 normal_gravity_gradient(uint32_t t, const Vec3& g) const { return -(normal_gradient_[t].transpose() * g); }
+    // The same for every triangle, kept for the last g asked (the step reads
+    // 24 bytes a particle instead of the 72 of dN/dx). Not thread-safe: call
+    // before the parallel pass.
+    const std::vector<Vec3>& normal_gravity_gradients(const Vec3& g);
 
     // (u, v) of the projection of p onto the plane of t (not clamped).
     void uv_of(uint32_t t, const Vec3& p, double& u, double& v) const {
@@ -77,6 +82,8 @@ private:
     // N_k the vertex normals (angle-weighted), lambda_k the barycentric
     // coordinates (grad: -b1 - b2, b1, b2). Zero for a degenerate triangle.
     std::vector<Eigen::Matrix3d> normal_gradient_;
+    std::vector<Vec3> gn_gradient_;  // normal_gravity_gradients(gn_gravity_)
+    Vec3 gn_gravity_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 // Clamp (u, v) into the closed triangle u >= 0, v >= 0, u + v <= 1 (the

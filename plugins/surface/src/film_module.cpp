@@ -138,6 +138,7 @@ StepConstants FilmModule::constants(const double gravity[3], double dt) const {
     c.field = field_.get();
     c.film = params_.model == FilmModel::Film;
     c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
+    if (field_) c.gn_gradient = mesh_->normal_gravity_gradients(c.gravity).data();
     c.dt = dt;
     c.sharp_cos = sharp_cos_;
     c.inv_roughness_scale = 1.0 / params_.roughness_scale;

@@ -175,7 +175,7 @@ template <class V>
     // pressing into the face; the second term is the turn of the face
     // under the film (zero on a plane, a level pool's rest on a bowl).
     if (gn < 0)
-        acc += gn * c.field->gradient(f, texel) - c.field->at(texel) * mesh.normal_gravity_gradient(s.tri, c.gravity);
+        acc += gn * c.field->gradient(f, texel) - c.field->at(texel) * c.gn_gradient[s.tri];
 
     double ratio;
     const double x = 3.0 * prm.viscosity * c.dt / (h * h);

@@ -21,6 +21,7 @@ struct StepConstants {
     const GradientNoise* noise = nullptr;
     WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
     const ThicknessField* field = nullptr;  // model film: built before the pass, read-only in it
+    const Vec3* gn_gradient = nullptr;      // model film: per triangle, grad g_n (FilmMesh::normal_gravity_gradients)
     bool film = false;                      // model film (else the report's laws)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
