@@ -20,6 +20,10 @@ namespace {
 
 constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
 
+// Momentum flux of Nusselt's half-parabolic profile over rho u^2 h (u the
+// mean speed): the mean of (3/2 (2y - y^2))^2 over y in [0, 1] is 6/5.
+constexpr double kNusseltMomentum = 6.0 / 5.0;
+
 // Particle radius r = cbrt(3 m / (4 pi rho)) and the adhesion limit
 // k_a pi r^2 / m (m/s^2) that pull-off accelerations are compared with.
 // The film model also needs the particle's volume V = m / rho and
@@ -135,7 +139,7 @@ template <class V>
 // Model film (docs/physics.md): one particle's step in the film of
 // thickness h around it. Adhesion holds k_a / (rho h) against the pull off
 // the face; the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta)
-// h^2 / (3 nu)); the film pressure adds -g_n grad h; roughness only turns
+// h^2 / (3 nu)); the film pressure adds -grad(g_n h); roughness only turns
 // the downhill pull. Returns false if it leaves through the detach port.
 template <class V>
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
@@ -167,14 +171,22 @@ template <class V>
         const double len = rough.norm();
         if (len > 0) acc = rough * (acc.norm() / len);  // turned, never lengthened: nothing on a level face
     }
-    if (gn < 0) acc += gn * c.field->gradient(f, texel);  // -g_n grad h, g_n = -g.n pressing into the face
+    // The head's gradient -grad(g_n h) = -g_n grad h - h grad g_n, g_n = -g.n
+    // pressing into the face; the second term is the turn of the face
+    // under the film (zero on a plane, a level pool's rest on a bowl).
+    if (gn < 0)
+        acc += gn * c.field->gradient(f, texel) - c.field->at(texel) * c.gn_gradient[s.tri];
 
     double ratio;
     const double x = 3.0 * prm.viscosity * c.dt / (h * h);
     const double decay = decay_factors(x, ratio);
     s.vel = s.vel * decay + acc * (c.dt * ratio);
 
-    EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0};
+    // At a convex edge: the film's momentum flux beta rho v^2 h (beta = 6/5,
+    // Nusselt's profile) against its surface tension (0 when surface_tension is).
+    const double capillary = prm.surface_tension / (kNusseltMomentum * prm.density * h);
+    EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
+                capillary};
     return walk(mesh, eh, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
 }
 
