@@ -208,6 +208,11 @@ int main(int argc, char** argv) {
             spdlog::info("done: {} frames in {} -> {} (emitted {:.6g} kg, imbalance {:.2e})", std::max(total - first, 0),
                          format_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()),
                          out.string(), l.emitted, l.imbalance());
+        // Where the wall time went (the simulation's modules, the outputs).
+        if (!quiet) {
+            std::istringstream lines(run.timings().summary());
+            for (std::string line; std::getline(lines, line);) spdlog::info("{}", line);
+        }
         return kOk;
     } catch (const fountain::SceneError& e) {
         std::cerr << e.what() << "\n";

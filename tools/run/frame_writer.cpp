@@ -186,8 +186,12 @@ void FrameWriter::write(const Snapshot& s) {
     if (s.frame % settings_.every != 0) return;
     Water water;
     if (settings_.spray_vdb.enabled) write_spray(s, water);
-    if (settings_.film_mesh.enabled) write_films(s, water);
+    if (settings_.film_mesh.enabled) {
+        ScopedSeconds t(timings_.film);
+        write_films(s, water);
+    }
     if (settings_.preview.enabled) write_preview(s, water);
+    ScopedSeconds t(timings_.other_files);
     if (settings_.particles) write_particles(s);
     if (settings_.pool_mesh) write_pool(s);
     if (settings_.wetmap) write_wetmaps(s);
@@ -205,7 +209,15 @@ void FrameWriter::write_preview(const Snapshot& s, const Water& water) {
         if (!water.spray_modules.empty())
             surfaces.push_back({water.spray_modules, &water.spray_points, &water.spray_triangles});
     }
-    write_png(dir / (frame_name("frame_", s.frame) + ".png"), preview_->renderer.render(s, preview_camera_, surfaces));
+    Image image;
+    {
+        ScopedSeconds t(timings_.preview);
+        image = preview_->renderer.render(s, preview_camera_, surfaces);
+    }
+    {
+        ScopedSeconds t(timings_.encoding);
+        write_png(dir / (frame_name("frame_", s.frame) + ".png"), image);
+    }
     if (preview_frames_++ == 0) first_frame_ = s.frame, first_time_ = s.time;
     last_frame_ = s.frame;
     last_time_ = s.time;
@@ -225,12 +237,16 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
     std::vector<std::string> modules;
     for (const auto& p : s.particles)
         if (p.has(FTN_CAP_DROPS)) sets.push_back(&p), modules.push_back(p.module);
+    std::optional<ScopedSeconds> t(std::in_place, timings_.surfacing);
     const vdb::SpraySurface surface = vdb::SpraySurface::build(sets, settings_.spray_vdb, s.frame, s.time);
+    t.emplace(timings_.spray_files);
     const std::string base = frame_name("spray_", s.frame);
     write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp); });
     const bool preview = settings_.preview.enabled && !settings_.preview.water_points;
     if (settings_.spray_vdb.mesh || preview) {
+        t.emplace(timings_.surfacing);
         vdb::TriangleMesh mesh = surface.mesh();
+        t.emplace(timings_.spray_files);
         if (settings_.spray_vdb.mesh)
             write_mesh_ply(dir / (base + ".ply"), mesh.points, mesh.triangles, {},
                            {{{"vx", "vy", "vz"}, &mesh.velocity}});

@@ -20,6 +20,7 @@
 #include "output/manifest.hpp"
 #include "output/output_error.hpp"
 #include "output/snapshot.hpp"
+#include "run/run_timings.hpp"
 #include "scene/output_settings.hpp"
 
 #include <filesystem>
@@ -49,6 +50,8 @@ public:
     FrameWriter(const FrameWriter&) = delete;
     FrameWriter& operator=(const FrameWriter&) = delete;
 
+    // Whether write() writes anything for this frame (frame % every == 0).
+    bool writes(int frame) const { return frame >= 0 && frame % settings_.every == 0; }
     // Writes this frame's outputs if frame % every == 0.
     void write(const Snapshot& snapshot);
     // Rewrites OUT/fountain.json with the frames written; encodes
@@ -56,6 +59,8 @@ public:
     // (without ffmpeg a warning, never an error).
     void finish();
     const Manifest& manifest() const { return manifest_; }
+    // Seconds in each stage so far (read when no write is in progress).
+    const WriterTimings& timings() const { return timings_; }
 
     const std::filesystem::path& out_dir() const { return out_; }
 
@@ -78,6 +83,7 @@ private:
     PreviewSettings preview_camera_;  // settings.preview with the resolved camera
     FilmSurfacer film_surfacer_;
     std::set<std::string> obj_written_;  // wet-map modules whose MODULE_uv.obj exists
+    WriterTimings timings_;
     int preview_frames_ = 0;
     int first_frame_ = -1, last_frame_ = -1;
     double first_time_ = 0.0, last_time_ = 0.0;

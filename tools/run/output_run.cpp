@@ -3,7 +3,9 @@
 #include "output/output_error.hpp"
 #include "run/frame_writer.hpp"
 #include "run/snapshot_of.hpp"
+#include "run/step_clock.hpp"
 
+#include <chrono>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -34,12 +36,29 @@ OutputRun::~OutputRun() {
 }
 
 void OutputRun::run(const Hooks& hooks) {
+    ScopedSeconds wall(timings_.wall);
+    StepClock clock(sim_);
+    struct Tally {  // the clock's seconds reach the timings however the loop ends
+        const StepClock& clock;
+        RunTimings& t;
+        ~Tally() {
+            t.modules = clock.modules();
+            t.host = clock.host();
+        }
+    } tally{clock, timings_};
+    const WriterTimings& written = writer_->timings();
     const int every = settings_.checkpoint_every, end = settings_.last_frame;
     for (int f = sim_.frame(); f < end && !(hooks.stop && hooks.stop()); ++f) {
-        sim_.step_frame();
-        stats_->write(sim_.stats());
+        clock.step_frame();
+        ++timings_.frames;
+        {
+            ScopedSeconds t(timings_.stats);
+            stats_->write(sim_.stats());
+        }
         writer_->write(snapshot_of(sim_));
+        timings_.writer = written;
         if (every > 0 && (f + 1) % every == 0 && f + 1 < end) {
+            ScopedSeconds t(timings_.checkpoints);
             // The records up to this frame reach stats.jsonl.part before the
             // state that follows them (save_state writes a temporary file and
             // renames it): a run killed at any moment resumes from the last
@@ -53,6 +72,7 @@ void OutputRun::run(const Hooks& hooks) {
 }
 
 void OutputRun::finish() {
+    ScopedSeconds wall(timings_.wall), t(timings_.finish);
     writer_->finish();
     stats_->commit();
     finished_ = true;

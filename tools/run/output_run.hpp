@@ -14,6 +14,7 @@
 #pragma once
 
 #include "output/stats_file.hpp"
+#include "run/run_timings.hpp"
 #include "sim/simulation.hpp"
 
 #include <filesystem>
@@ -54,12 +55,15 @@ public:
     void finish();
 
     const std::filesystem::path& out_dir() const { return settings_.out; }
+    // Where the wall time went (complete after finish()).
+    const RunTimings& timings() const { return timings_; }
 
 private:
     Simulation& sim_;
     Settings settings_;
     std::unique_ptr<output::FrameWriter> writer_;
     std::unique_ptr<StatsFile> stats_;
+    RunTimings timings_;
     bool finished_ = false;
 };
 

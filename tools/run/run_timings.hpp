@@ -1,0 +1,61 @@
+// Where a run's wall time goes: the simulation (each module's step), the
+// output writer's stages, and the time the simulation waited for the
+// writer. Filled by OutputRun and FrameWriter; the CLI prints summary() at
+// the end of a run. Wall-clock seconds, never written into an output file
+// (the files stay the same bytes from run to run).
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace fountain {
+
+// Seconds in the frame writer's stages, on whichever thread writes.
+struct WriterTimings {
+    double surfacing = 0;    // the spray level set and its mesh (OpenVDB)
+    double spray_files = 0;  // writing spray_NNNN.vdb (and .ply)
+    double film = 0;         // film layers: surfacing and their .ply
+    double preview = 0;      // rendering the preview (OSMesa)
+    double encoding = 0;     // encoding and writing the preview PNGs
+    double other_files = 0;  // particles, pool meshes, wet-map atlases
+    double stats = 0;        // stats.jsonl records
+    double checkpoints = 0;  // making a saved state the folder's checkpoint
+    double total() const {
+        return surfacing + spray_files + film + preview + encoding + other_files + stats + checkpoints;
+    }
+};
+
+struct RunTimings {
+    std::vector<std::pair<std::string, double>> modules;  // each module's step, in step order
+    double host = 0;         // the rest of a step: emitting, routing, claims, the ledger
+    double stats = 0;        // building each frame's stats record
+    double snapshot = 0;     // copying a frame for the writer
+    double checkpoints = 0;  // saving the state (save_state)
+    double waiting = 0;      // the simulation waiting for the writer (a full queue, hooks)
+    double finish = 0;       // the last frames, the manifest, the video, stats.jsonl
+    double wall = 0;         // run() and finish() together
+    int frames = 0;          // frames stepped
+    int write_ahead = 0;     // frames the simulation may run ahead (0: writes in line)
+    WriterTimings writer;
+
+    double simulation() const;
+    // Two lines: the simulation thread's wall time and the writer's stages.
+    std::string summary() const;
+};
+
+// Adds the seconds of its own lifetime to a counter.
+class ScopedSeconds {
+public:
+    explicit ScopedSeconds(double& into) : into_(into), start_(std::chrono::steady_clock::now()) {}
+    ~ScopedSeconds() { into_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+    ScopedSeconds(const ScopedSeconds&) = delete;
+    ScopedSeconds& operator=(const ScopedSeconds&) = delete;
+
+private:
+    double& into_;
+    std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace fountain
