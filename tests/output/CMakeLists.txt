@@ -13,6 +13,7 @@ fountain_output_test(test_ply_writer fountain_output_io)
 fountain_output_test(test_pool_surface fountain_output_io)
 fountain_output_test(test_wetmap_atlas fountain_output_io)
 fountain_output_test(test_frame_writer fountain_run)
+fountain_output_test(test_write_queue fountain_run)
 fountain_output_test(test_camera fountain_camera)
 fountain_output_test(test_film_surface fountain_output_io)
 fountain_output_test(test_manifest fountain_output_io)
@@ -38,6 +39,12 @@ if(TARGET fountain-engine)
     FOUNTAIN_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes")
   target_link_libraries(test_output_run PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_output_run test_film test_ballistic fountain-engine)
+  # The same run in process: the writer beside the simulation.
+  fountain_output_test(test_output_pipeline fountain_run)
+  target_compile_definitions(test_output_pipeline PRIVATE
+    FOUNTAIN_TEST_PLUGINS="$<TARGET_FILE:test_film>,$<TARGET_FILE:test_ballistic>"
+    FOUNTAIN_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes")
+  add_dependencies(test_output_pipeline test_film test_ballistic)
 endif()
 
 # The example third-party plugin (examples/plugins/drip.cpp), built in the

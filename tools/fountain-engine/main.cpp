@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
     CLI::App app{"Fountain: water of fountain installations, from composed fluid modules"};
     std::vector<std::string> plugins, overrides;
     std::string out_dir, scene, resume, save_state;
-    int frames = -1, threads = 0, checkpoint_every = 0;
+    int frames = -1, threads = 0, checkpoint_every = 0, write_queue = 2;
     std::string seed;  // text: CLI11 would clamp a seed beyond int64 without a word
     bool quiet = false, check = false, list = false, json = false, version = false;
     app.add_option("--plugins", plugins, "plugin files or folders (comma separated; also FOUNTAIN_PLUGIN_PATH)")
@@ -103,6 +103,10 @@ int main(int argc, char** argv) {
     app.add_option("--checkpoint-every", checkpoint_every,
                    "every N frames, save the state to OUT/checkpoint.state (atomically) for --resume")
         ->check(CLI::NonNegativeNumber);
+    app.add_option("--write-queue", write_queue,
+                   "frames that may wait for the output writer while the simulation steps on (default 2; 0 writes "
+                   "each frame before the next is stepped)")
+        ->check(CLI::Range(0, 64));
     app.add_flag("--quiet", quiet, "no progress output");
     app.add_flag("--check", check, "validate the scene and exit");
     app.add_flag("--list-plugins", list, "list module types, versions and parameter schemas");
@@ -166,7 +170,7 @@ int main(int argc, char** argv) {
         std::signal(SIGTERM, on_stop_signal);
         const int first = sim->frame();
         const int total = frames >= 0 ? first + frames : sim->frame_count();
-        fountain::OutputRun run(*sim, {out, total, checkpoint_every});
+        fountain::OutputRun run(*sim, {out, total, checkpoint_every, write_queue});
         if (total <= first && !quiet)
             spdlog::warn("nothing to run: the state is at frame {} and the scene ends at frame {} (raise "
                          "simulation.duration or give --frames)",
@@ -176,7 +180,7 @@ int main(int argc, char** argv) {
         int last_percent = -1;
         fountain::OutputRun::Hooks hooks;
         hooks.stop = [] { return g_stop_signal != 0; };
-        hooks.after_frame = [&] {
+        hooks.stepped = [&] {  // the frame is stepped; its files may still be in the writer's queue
             const int done = sim->frame();
             double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             double eta = elapsed / (done - first) * (total - done);

@@ -63,10 +63,12 @@ void require_finite(const nlohmann::ordered_json& j, const std::string& path, co
 
 }  // namespace
 
-void StatsFile::write(const nlohmann::ordered_json& record) {
+std::string StatsFile::line_of(const nlohmann::ordered_json& record) {
     require_finite(record, "", record);
-    write(record.dump());
+    return record.dump();
 }
+
+void StatsFile::write(const nlohmann::ordered_json& record) { write(line_of(record)); }
 
 void StatsFile::write(const std::string& line) {
     out_ << line << '\n';

@@ -33,6 +33,9 @@ public:
     // A record; std::runtime_error naming the key if any number in it is
     // NaN or Inf (JSON has no such numbers: they would be written as null).
     void write(const nlohmann::ordered_json& record);
+    // The line write(record) writes, with the same check (for a record
+    // checked on one thread and written on another).
+    static std::string line_of(const nlohmann::ordered_json& record);
     void commit();
     // Leave stats.jsonl.part in place if the file is never committed: its
     // records are what a resume from a checkpoint carries on (stats_before).

@@ -1,7 +1,8 @@
 # A run that writes its outputs, above the writers (tools/output), the
 # renderer (tools/preview) and the surfacer (tools/vdb): the frame writer,
 # the simulation's snapshot, and OutputRun, shared by the CLI and Python.
-add_library(fountain_run STATIC frame_writer.cpp snapshot_of.cpp output_run.cpp run_timings.cpp step_clock.cpp)
+add_library(fountain_run STATIC frame_writer.cpp snapshot_of.cpp snapshot_copy.cpp write_queue.cpp output_run.cpp
+                              run_timings.cpp step_clock.cpp)
 target_link_libraries(fountain_run PUBLIC fountain_core fountain_output_io fountain_camera PRIVATE spdlog::spdlog fmt::fmt)
 set_target_properties(fountain_run PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(FOUNTAIN_WITH_PREVIEW)

@@ -2,10 +2,13 @@
 
 #include "output/output_error.hpp"
 #include "run/frame_writer.hpp"
+#include "run/snapshot_copy.hpp"
 #include "run/snapshot_of.hpp"
 #include "run/step_clock.hpp"
+#include "run/write_queue.hpp"
 
-#include <chrono>
+#include <spdlog/spdlog.h>
+
 #include <string>
 #include <system_error>
 #include <vector>
@@ -13,6 +16,28 @@
 namespace fs = std::filesystem;
 
 namespace fountain {
+
+namespace {
+
+// A checkpoint saved but not yet the folder's: hidden, one name per frame
+// (a later checkpoint must not overwrite one whose frames are still queued).
+fs::path pending_checkpoint(const fs::path& out, int frame) {
+    return out / (output::frame_name(".checkpoint-", frame) + ".state");
+}
+
+// Pending checkpoints a killed run left behind (never read: only
+// OUT/checkpoint.state is resumed from).
+void remove_pending_checkpoints(const fs::path& out) {
+    std::error_code ec;
+    std::vector<fs::path> stale;
+    for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind(".checkpoint-", 0) == 0 && it->path().extension() == ".state") stale.push_back(it->path());
+    }
+    for (const fs::path& p : stale) fs::remove(p, ec);
+}
+
+}  // namespace
 
 OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(std::move(settings)) {
     check_output_support(sim_);  // before the folder or any file is made
@@ -22,12 +47,24 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
         throw output::OutputError("cannot create the output folder " + settings_.out.string() + ": " + ec.message());
     writer_ = std::make_unique<output::FrameWriter>(effective_output(sim_), settings_.out,
                                                     run_info_of(sim_, settings_.last_frame), snapshot_of(sim_));
+    remove_pending_checkpoints(settings_.out);
     // A run that starts past frame 0 (resumed from a state, or continuing)
     // keeps the folder's records of the frames before it.
     stats_ = std::make_unique<StatsFile>(settings_.out, stats_before(settings_.out, sim_.frame()));
+    queue_ = std::make_unique<WriteQueue>(settings_.write_queue);
+    timings_.write_queue = queue_->capacity();
 }
 
 OutputRun::~OutputRun() {
+    // The frames already queued are written (as they would have been in
+    // line) before the stats file decides what it keeps.
+    if (std::exception_ptr failed = queue_->close()) try {
+            std::rethrow_exception(failed);
+        } catch (const std::exception& e) {
+            spdlog::error("writing the outputs of an abandoned run: {}", e.what());
+        } catch (...) {
+            spdlog::error("writing the outputs of an abandoned run failed");
+        }
     // Abandoned (an error) with a checkpoint in the folder: keep the records
     // for --resume OUT/checkpoint.state, as a killed run does.
     std::error_code ec;
@@ -38,41 +75,91 @@ OutputRun::~OutputRun() {
 void OutputRun::run(const Hooks& hooks) {
     ScopedSeconds wall(timings_.wall);
     StepClock clock(sim_);
-    struct Tally {  // the clock's seconds reach the timings however the loop ends
+    struct Tally {  // the clock's and the queue's seconds reach the timings however the loop ends
         const StepClock& clock;
+        const WriteQueue& queue;
         RunTimings& t;
         ~Tally() {
             t.modules = clock.modules();
             t.host = clock.host();
+            t.waiting = queue.waited();
         }
-    } tally{clock, timings_};
-    const WriterTimings& written = writer_->timings();
+    } tally{clock, *queue_, timings_};
+    const bool in_line = queue_->capacity() == 0;
     const int every = settings_.checkpoint_every, end = settings_.last_frame;
     for (int f = sim_.frame(); f < end && !(hooks.stop && hooks.stop()); ++f) {
         clock.step_frame();
         ++timings_.frames;
+        std::string record;
         {
             ScopedSeconds t(timings_.stats);
-            stats_->write(sim_.stats());
+            record = StatsFile::line_of(sim_.stats());  // a NaN stops the run here, before the frame's files
         }
-        writer_->write(snapshot_of(sim_));
-        timings_.writer = written;
-        if (every > 0 && (f + 1) % every == 0 && f + 1 < end) {
-            ScopedSeconds t(timings_.checkpoints);
-            // The records up to this frame reach stats.jsonl.part before the
-            // state that follows them (save_state writes a temporary file and
-            // renames it): a run killed at any moment resumes from the last
-            // whole checkpoint, finds its records, and rewrites every later
-            // record and frame file with the same bytes.
-            stats_->flush();
-            sim_.save_state((settings_.out / "checkpoint.state").string());
+        if (in_line) {
+            {
+                ScopedSeconds t(queued_.stats);
+                stats_->write(record);
+            }
+            writer_->write(snapshot_of(sim_));
+        } else {
+            std::shared_ptr<const SnapshotCopy> copy;
+            if (writer_->writes(sim_.frame())) {
+                ScopedSeconds t(timings_.snapshot);
+                copy = std::make_shared<const SnapshotCopy>(snapshot_of(sim_));
+            }
+            queue_->push([this, record = std::move(record), copy] {
+                {
+                    ScopedSeconds t(queued_.stats);
+                    stats_->write(record);
+                }
+                if (copy) writer_->write(copy->view());
+            });
         }
-        if (hooks.after_frame) hooks.after_frame();
+        if (every > 0 && (f + 1) % every == 0 && f + 1 < end) checkpoint(f + 1);
+        if (hooks.stepped) hooks.stepped();
+        if (hooks.after_frame) {
+            queue_->drain();
+            hooks.after_frame();
+        }
     }
 }
 
+void OutputRun::checkpoint(int frame) {
+    // The records up to this frame reach stats.jsonl.part before the state
+    // becomes OUT/checkpoint.state (save_state writes a temporary file and
+    // renames it): a run killed at any moment resumes from the last whole
+    // checkpoint, finds its records, and rewrites every later record and
+    // frame file with the same bytes.
+    const fs::path final_path = settings_.out / "checkpoint.state";
+    ScopedSeconds t(timings_.checkpoints);
+    if (queue_->capacity() == 0) {
+        stats_->flush();
+        sim_.save_state(final_path.string());
+        return;
+    }
+    // Saved now (the simulation moves on), claimed once the writer has
+    // written every frame up to this one.
+    const fs::path pending = pending_checkpoint(settings_.out, frame);
+    sim_.save_state(pending.string());
+    queue_->push([this, pending, final_path] {
+        ScopedSeconds t(queued_.checkpoints);
+        stats_->flush();
+        std::error_code ec;
+        fs::rename(pending, final_path, ec);
+        if (ec) throw output::OutputError("cannot rename " + pending.string() + " to " + final_path.string() + ": " +
+                                          ec.message());
+    });
+}
+
 void OutputRun::finish() {
-    ScopedSeconds wall(timings_.wall), t(timings_.finish);
+    ScopedSeconds wall(timings_.wall);
+    queue_->drain();  // the last frames
+    timings_.waiting = queue_->waited();
+    WriterTimings& w = timings_.writer;
+    w = writer_->timings();
+    w.stats = queued_.stats;
+    w.checkpoints = queued_.checkpoints;
+    ScopedSeconds t(timings_.finish);
     writer_->finish();
     stats_->commit();
     finished_ = true;

@@ -8,6 +8,15 @@
 //      is opened (after the writer: a refused setting leaves no file);
 //   4. every frame: step, its stats record, its files, a checkpoint when due;
 //   5. finish(): the manifest with its frames, the video, stats.jsonl.
+// The files of step 4 are written beside the simulation: each frame's
+// stats record and a copy of its state (SnapshotCopy) go into a bounded
+// queue (WriteQueue) that one writer thread works through in frame order,
+// so the files are the same bytes as when written in line. A checkpoint
+// is saved under a hidden name and becomes OUT/checkpoint.state on the
+// writer thread, after the records and files of every frame before it: it
+// never claims a frame that is still in the queue. An error of the writer
+// comes out of run() or finish() as it would in line (the frame's files are
+// written under temporary names, so none is left half-written).
 // Without finish() (an error) the temporary stats file is removed, unless
 // the run saves checkpoints and OUT/checkpoint.state exists: then it stays,
 // as a killed run's does, so --resume OUT/checkpoint.state keeps its records.
@@ -26,6 +35,7 @@ namespace fountain {
 namespace output {
 class FrameWriter;
 }
+class WriteQueue;
 
 class OutputRun {
 public:
@@ -33,17 +43,25 @@ public:
         std::filesystem::path out;  // the output folder
         int last_frame = 0;         // the run ends when the simulation is at this frame
         int checkpoint_every = 0;   // > 0: OUT/checkpoint.state every N frames (counted from frame 0)
+        // Frames that may wait for the writer while the simulation steps on;
+        // 0 writes each frame's files before the next frame is stepped.
+        int write_queue = 2;
     };
     // Called between frames: `stop` before each frame (true ends the run
-    // early; finish() still writes every file whole), `after_frame` once the
-    // frame's files are written. Either may throw to abandon the run.
+    // early; finish() still writes every file whole), `stepped` once the
+    // frame is stepped and queued for writing (its files may not be written
+    // yet), `after_frame` once the frame's files are written (the run waits
+    // for the writer to get there). Any may throw to abandon the run.
     struct Hooks {
         std::function<bool()> stop;
+        std::function<void()> stepped;
         std::function<void()> after_frame;
     };
 
     // Steps 1-3. The simulation must outlive the run.
     OutputRun(Simulation& sim, Settings settings);
+    // An abandoned run still writes the frames it queued (unless writing
+    // failed), so the files on disk are those of every frame stepped.
     ~OutputRun();
     OutputRun(const OutputRun&) = delete;
     OutputRun& operator=(const OutputRun&) = delete;
@@ -59,10 +77,14 @@ public:
     const RunTimings& timings() const { return timings_; }
 
 private:
+    void checkpoint(int frame);
+
     Simulation& sim_;
     Settings settings_;
     std::unique_ptr<output::FrameWriter> writer_;
     std::unique_ptr<StatsFile> stats_;
+    std::unique_ptr<WriteQueue> queue_;  // after writer_ and stats_: its jobs use them
+    WriterTimings queued_;               // the stats and checkpoint jobs' seconds (writer thread)
     RunTimings timings_;
     bool finished_ = false;
 };

@@ -17,11 +17,11 @@ std::string RunTimings::summary() const {
         "time: wall {:.2f} s for {} frames: simulation {:.2f} s ({}host {:.2f}), stats {:.2f}, snapshots {:.2f}, "
         "checkpoints {:.2f}, {} {:.2f}, finish {:.2f}\n",
         wall, frames, simulation(), per_module, host, stats, snapshot, checkpoints,
-        write_ahead > 0 ? "waiting for the writer" : "writing", write_ahead > 0 ? waiting : writer.total(), finish);
+        write_queue > 0 ? "waiting for the writer" : "writing", write_queue > 0 ? waiting : writer.total(), finish);
     const WriterTimings& w = writer;
     s += fmt::format("time: {} {:.2f} s: spray surfacing {:.2f}, spray files {:.2f}, film layers {:.2f}, "
                      "preview {:.2f}, PNG encoding {:.2f}, other files {:.2f}, stats {:.2f}, checkpoints {:.2f}",
-                     write_ahead > 0 ? fmt::format("writer beside the simulation (up to {} frames behind)", write_ahead)
+                     write_queue > 0 ? fmt::format("writer beside the simulation (up to {} frames queued)", write_queue)
                                      : std::string("writing in line (part of the simulation thread's wall)"),
                      w.total(), w.surfacing, w.spray_files, w.film, w.preview, w.encoding, w.other_files, w.stats,
                      w.checkpoints);

@@ -37,7 +37,7 @@ struct RunTimings {
     double finish = 0;       // the last frames, the manifest, the video, stats.jsonl
     double wall = 0;         // run() and finish() together
     int frames = 0;          // frames stepped
-    int write_ahead = 0;     // frames the simulation may run ahead (0: writes in line)
+    int write_queue = 0;     // frames that may wait for the writer (0: written in line)
     WriterTimings writer;
 
     double simulation() const;

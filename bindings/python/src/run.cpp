@@ -50,11 +50,19 @@ void PySimulation::run(std::optional<int> frames, py::object out) {
     // Writing what the CLI writes, as the CLI does (earlier stats records
     // kept when the run starts past frame 0, after load_state or a run()).
     OutputRun run(*sim_, {fspath(out), sim_->frame() + total, 0});
+    // Exporters run once the frame's files are written (the run waits for
+    // the writer then); Ctrl-C is checked as soon as a frame is stepped.
     OutputRun::Hooks hooks;
-    hooks.after_frame = [&] {
-        py::gil_scoped_acquire gil;
-        after_frame();
-    };
+    if (!exporters_.empty())
+        hooks.after_frame = [&] {
+            py::gil_scoped_acquire gil;
+            after_frame();
+        };
+    else
+        hooks.stepped = [&] {
+            py::gil_scoped_acquire gil;
+            after_frame();
+        };
     engine([&] {
         run.run(hooks);
         run.finish();

@@ -1,0 +1,84 @@
+// The output writer's queue: jobs in order on one thread, a bounded number
+// waiting, a failure that reaches the caller and drops the jobs after it.
+#include "run/write_queue.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+using fountain::WriteQueue;
+
+TEST(WriteQueue, RunsTheJobsInOrderOnAnotherThread) {
+    std::vector<int> order;
+    std::thread::id ran_on;
+    {
+        WriteQueue q(2);
+        for (int i = 0; i < 50; ++i)
+            q.push([&, i] {
+                order.push_back(i);
+                ran_on = std::this_thread::get_id();
+            });
+        q.drain();
+        EXPECT_EQ(order.size(), 50u);
+        EXPECT_NE(ran_on, std::this_thread::get_id());
+    }
+    for (int i = 0; i < 50; ++i) EXPECT_EQ(order[i], i);
+}
+
+TEST(WriteQueue, TheCallerWaitsWhenTheQueueIsFull) {
+    // When push(i) returns, at most `capacity` jobs wait and one runs.
+    for (int capacity : {1, 2, 3}) {
+        std::atomic<int> done{0};
+        WriteQueue q(capacity);
+        for (int i = 0; i < 40; ++i) {
+            q.push([&] {
+                std::this_thread::yield();
+                ++done;
+            });
+            EXPECT_LE(i + 1 - done.load(), capacity + 1) << "capacity " << capacity;
+        }
+        q.drain();
+        EXPECT_EQ(done.load(), 40);
+    }
+}
+
+TEST(WriteQueue, AFailureReachesTheCallerAndDropsTheLaterJobs) {
+    std::atomic<int> ran{0};
+    WriteQueue q(2);
+    q.push([&] { ++ran; });
+    q.push([] { throw std::runtime_error("disk full"); });
+    bool caught = false;
+    try {
+        for (int i = 0; i < 100; ++i) q.push([&] { ++ran; });  // some are queued before the failure is seen
+        q.drain();
+    } catch (const std::runtime_error& e) {
+        caught = true;
+        EXPECT_STREQ(e.what(), "disk full");
+    }
+    EXPECT_TRUE(caught);
+    EXPECT_EQ(ran.load(), 1);  // nothing after the failed job ran
+    EXPECT_THROW(q.push([] {}), std::runtime_error);  // and the queue stays failed
+    EXPECT_EQ(q.close(), nullptr);                     // already reported
+}
+
+TEST(WriteQueue, CloseRunsWhatIsQueuedAndHandsBackAnUnreportedFailure) {
+    std::atomic<int> ran{0};
+    WriteQueue q(3);
+    for (int i = 0; i < 3; ++i) q.push([&] { ++ran; });
+    q.push([] { throw std::runtime_error("late"); });
+    std::exception_ptr failed = q.close();
+    EXPECT_EQ(ran.load(), 3);
+    ASSERT_NE(failed, nullptr);
+    EXPECT_THROW(std::rethrow_exception(failed), std::runtime_error);
+}
+
+TEST(WriteQueue, CapacityZeroRunsEachJobAtOnce) {
+    WriteQueue q(0);
+    std::thread::id ran_on;
+    q.push([&] { ran_on = std::this_thread::get_id(); });
+    EXPECT_EQ(ran_on, std::this_thread::get_id());
+    EXPECT_THROW(q.push([] { throw std::runtime_error("x"); }), std::runtime_error);
+}

@@ -1,0 +1,87 @@
+#include "run/write_queue.hpp"
+
+#include "run/run_timings.hpp"
+
+namespace fountain {
+
+WriteQueue::WriteQueue(int capacity) : capacity_(capacity > 0 ? capacity : 0) {
+    if (capacity_ > 0) thread_ = std::thread([this] { work(); });
+}
+
+WriteQueue::~WriteQueue() { close(); }
+
+void WriteQueue::rethrow_failure() {
+    if (!failure_) return;
+    reported_ = true;
+    std::rethrow_exception(failure_);
+}
+
+void WriteQueue::push(std::function<void()> job) {
+    if (capacity_ == 0) {
+        job();
+        return;
+    }
+    std::unique_lock lock(mutex_);
+    {
+        ScopedSeconds t(waited_);
+        changed_.wait(lock, [&] { return failure_ || int(jobs_.size()) < capacity_; });
+    }
+    rethrow_failure();
+    jobs_.push_back(std::move(job));
+    changed_.notify_all();
+}
+
+void WriteQueue::drain() {
+    if (capacity_ == 0) return;
+    std::unique_lock lock(mutex_);
+    {
+        ScopedSeconds t(waited_);
+        changed_.wait(lock, [&] { return failure_ || (jobs_.empty() && !running_); });
+    }
+    rethrow_failure();
+}
+
+std::exception_ptr WriteQueue::close() noexcept {
+    if (thread_.joinable()) {
+        {
+            std::lock_guard lock(mutex_);
+            closing_ = true;
+        }
+        changed_.notify_all();
+        thread_.join();
+    }
+    std::lock_guard lock(mutex_);
+    if (reported_ || !failure_) return nullptr;
+    reported_ = true;
+    return failure_;
+}
+
+void WriteQueue::work() {
+    std::unique_lock lock(mutex_);
+    for (;;) {
+        changed_.wait(lock, [&] { return closing_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;  // closing, and nothing left
+        std::function<void()> job = std::move(jobs_.front());
+        jobs_.pop_front();
+        running_ = true;
+        lock.unlock();
+        changed_.notify_all();  // room for the next job while this one runs
+        std::exception_ptr failed;
+        try {
+            job();
+        } catch (...) {
+            failed = std::current_exception();
+        }
+        job = nullptr;  // its snapshot goes before the next one is taken
+        lock.lock();
+        running_ = false;
+        if (failed) {
+            failure_ = failed;
+            jobs_.clear();
+        }
+        changed_.notify_all();
+        if (failure_) return;
+    }
+}
+
+}  // namespace fountain
