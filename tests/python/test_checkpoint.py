@@ -84,3 +84,26 @@ def test_two_kills_after_the_same_checkpoint_keep_its_records(tmp_path):
     subprocess.run(engine(out, *resume_args(out)), check=True)
     assert (out / "stats.jsonl").read_bytes() == (ref / "stats.jsonl").read_bytes()
     assert not (out / ".stats.jsonl.part.tmp").exists()
+
+
+@pytest.mark.skipif(engine_binary() is None, reason="fountain-engine not built")
+def test_a_fresh_run_supersedes_an_older_checkpoint(tmp_path):
+    """A run started afresh (no --resume) in a folder that holds an older
+    run's checkpoint.state starts stats.jsonl.part again; killed before its
+    own first checkpoint (frame 7), it must not leave the older checkpoint
+    (frame 28) to be resumed from with the records after the kill missing."""
+    ref = tmp_path / "ref"
+    subprocess.run(engine(ref), check=True)
+    out = tmp_path / "out"
+    kill_at_frame(out, 30)
+    assert (out / "checkpoint.state").exists()
+    third = out / "preview" / "frame_0003.png"
+    third.unlink()  # written again by the fresh run: the moment to kill it
+    proc = subprocess.Popen(engine(out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # afresh
+    deadline = time.monotonic() + 60
+    while not third.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    assert proc.wait() == -signal.SIGKILL, "the fresh run finished before it was killed"
+    subprocess.run(engine(out, *resume_args(out)), check=True)
+    assert (out / "stats.jsonl").read_bytes() == (ref / "stats.jsonl").read_bytes()

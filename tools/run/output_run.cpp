@@ -48,6 +48,17 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
     writer_ = std::make_unique<output::FrameWriter>(effective_output(sim_), settings_.out,
                                                     run_info_of(sim_, settings_.last_frame), snapshot_of(sim_));
     remove_pending_checkpoints(settings_.out);
+    // A run from frame 0 keeps no earlier records, so a checkpoint an older
+    // run left in the folder no longer matches stats.jsonl.part: removed
+    // before that file is started again, so a kill before this run's first
+    // checkpoint cannot leave it to be resumed from.
+    const fs::path old_checkpoint = settings_.out / "checkpoint.state";
+    if (sim_.frame() == 0 && fs::exists(old_checkpoint, ec)) {
+        if (!fs::remove(old_checkpoint, ec) || ec)
+            throw output::OutputError("cannot remove the older " + old_checkpoint.string() +
+                                      " (this run starts at frame 0): " + ec.message());
+        spdlog::info("removed the older {}: this run starts at frame 0", old_checkpoint.string());
+    }
     // A run that starts past frame 0 (resumed from a state, or continuing)
     // keeps the folder's records of the frames before it.
     stats_ = std::make_unique<StatsFile>(settings_.out, stats_before(settings_.out, sim_.frame()));
