@@ -88,12 +88,16 @@ void OutputRun::run(const Hooks& hooks) {
     StepClock clock(sim_);
     struct Tally {  // the clock's and the queue's seconds reach the timings however the loop ends
         const StepClock& clock;
-        const WriteQueue& queue;
+        WriteQueue& queue;
         RunTimings& t;
+        double thread_cpu = thread_cpu_seconds(), process_cpu = process_cpu_seconds();
         ~Tally() {
             t.modules = clock.modules();
             t.host = clock.host();
             t.waiting = queue.waited();
+            t.cpu_simulation_thread += thread_cpu_seconds() - thread_cpu;
+            t.cpu_process += process_cpu_seconds() - process_cpu;
+            t.cpu_writer_thread = queue.cpu();
         }
     } tally{clock, *queue_, timings_};
     const bool in_line = queue_->capacity() == 0;
@@ -164,8 +168,10 @@ void OutputRun::checkpoint(int frame) {
 
 void OutputRun::finish() {
     ScopedSeconds wall(timings_.wall);
+    const double thread_cpu = thread_cpu_seconds(), process_cpu = process_cpu_seconds();
     queue_->drain();  // the last frames
     timings_.waiting = queue_->waited();
+    timings_.cpu_writer_thread = queue_->cpu();
     WriterTimings& w = timings_.writer;
     w = writer_->timings();
     w.stats = queued_.stats;
@@ -174,6 +180,8 @@ void OutputRun::finish() {
     writer_->finish();
     stats_->commit();
     finished_ = true;
+    timings_.cpu_simulation_thread += thread_cpu_seconds() - thread_cpu;
+    timings_.cpu_process += process_cpu_seconds() - process_cpu;
 }
 
 }  // namespace fountain

@@ -2,7 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <ctime>
+
 namespace fountain {
+
+namespace {
+double cpu_clock(clockid_t id) {
+    timespec t{};
+    clock_gettime(id, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+}  // namespace
+
+double thread_cpu_seconds() { return cpu_clock(CLOCK_THREAD_CPUTIME_ID); }
+double process_cpu_seconds() { return cpu_clock(CLOCK_PROCESS_CPUTIME_ID); }
 
 double RunTimings::simulation() const {
     double s = host;
@@ -25,6 +38,10 @@ std::string RunTimings::summary() const {
                                      : std::string("writing in line (part of the simulation thread's wall)"),
                      w.total(), w.surfacing, w.spray_files, w.film, w.preview, w.encoding, w.other_files, w.stats,
                      w.checkpoints);
+    s += fmt::format("\ntime: CPU {:.2f} s: simulation thread {:.2f}, writer thread {:.2f}, other threads (TBB's "
+                     "workers, the renderer's) {:.2f}",
+                     cpu_process, cpu_simulation_thread, cpu_writer_thread,
+                     cpu_process - cpu_simulation_thread - cpu_writer_thread);
     return s;
 }
 

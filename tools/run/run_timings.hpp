@@ -36,14 +36,23 @@ struct RunTimings {
     double waiting = 0;      // the simulation waiting for the writer (a full queue, hooks)
     double finish = 0;       // the last frames, the manifest, the video, stats.jsonl
     double wall = 0;         // run() and finish() together
+    // CPU seconds of run() and finish(): the whole process, the calling
+    // (simulation) thread, the writer thread; the rest ran on TBB's workers
+    // and the renderer's threads.
+    double cpu_process = 0, cpu_simulation_thread = 0, cpu_writer_thread = 0;
     int frames = 0;          // frames stepped
     int write_queue = 0;     // frames that may wait for the writer (0: written in line)
     WriterTimings writer;
 
     double simulation() const;
-    // Two lines: the simulation thread's wall time and the writer's stages.
+    // Three lines: the simulation thread's wall time, the writer's stages,
+    // the CPU time.
     std::string summary() const;
 };
+
+// CPU seconds so far of the calling thread, and of the whole process.
+double thread_cpu_seconds();
+double process_cpu_seconds();
 
 // Adds the seconds of its own lifetime to a counter.
 class ScopedSeconds {

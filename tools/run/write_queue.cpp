@@ -41,6 +41,11 @@ void WriteQueue::drain() {
     rethrow_failure();
 }
 
+double WriteQueue::cpu() {
+    std::lock_guard lock(mutex_);
+    return cpu_;
+}
+
 std::exception_ptr WriteQueue::close() noexcept {
     if (thread_.joinable()) {
         {
@@ -67,13 +72,16 @@ void WriteQueue::work() {
         lock.unlock();
         changed_.notify_all();  // room for the next job while this one runs
         std::exception_ptr failed;
+        const double cpu_before = thread_cpu_seconds();
         try {
             job();
         } catch (...) {
             failed = std::current_exception();
         }
         job = nullptr;  // its snapshot goes before the next one is taken
+        const double cpu = thread_cpu_seconds() - cpu_before;
         lock.lock();
+        cpu_ += cpu;
         running_ = false;
         if (failed) {
             failure_ = failed;

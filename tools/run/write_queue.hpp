@@ -33,6 +33,8 @@ public:
     // Seconds the caller waited in push() and drain().
     double waited() const { return waited_; }
     int capacity() const { return capacity_; }
+    // CPU seconds of the writer thread in the jobs so far (0 without a thread).
+    double cpu();
 
 private:
     void work();
@@ -44,7 +46,7 @@ private:
     std::deque<std::function<void()>> jobs_;
     bool running_ = false, closing_ = false, reported_ = false;
     std::exception_ptr failure_;
-    double waited_ = 0;
+    double waited_ = 0, cpu_ = 0;
     std::thread thread_;
 };
 
