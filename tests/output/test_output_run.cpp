@@ -192,3 +192,29 @@ TEST(OutputRun, DropsOfAModuleNotTypedSprayAreSurfaced) {
     EXPECT_GT(ply.find("vertex")->rows.size(), 100u);
     EXPECT_EQ(read_json(out / "fountain.json")["modules"]["mist"]["type"], "drip");
 }
+
+// --write-queue: how many frames may wait for the writer; every value
+// writes the same bytes, and the end-of-run summary says where the time went.
+TEST(OutputRun, WriteQueueOptionWritesTheSameFilesAndTheSummaryShowsTheTimes) {
+    TempDir dir;
+    const std::string scene = FOUNTAIN_TEST_SCENES "/film_run.yaml";
+    auto all_files = [](const std::filesystem::path& d) {
+        std::map<std::string, std::string> found;
+        for (const auto& e : std::filesystem::recursive_directory_iterator(d))
+            if (e.is_regular_file()) found[std::filesystem::relative(e.path(), d).string()] = read_text(e.path());
+        return found;
+    };
+    const auto in_line = dir.path() / "q0", queued = dir.path() / "q3", log = dir.path() / "log.txt";
+    ASSERT_EQ(run(kSixFrames + "--write-queue 0 --out " + in_line.string() + " " + scene), 0);
+    // Without --quiet: the summary on stderr.
+    const std::string cmd = std::string(FOUNTAIN_ENGINE) + " --plugins " + FOUNTAIN_TEST_PLUGINS + kSixFrames +
+                            "--write-queue 3 --out " + queued.string() + " " + scene + " 2> " + log.string();
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    EXPECT_EQ(all_files(in_line), all_files(queued));
+    const std::string summary = read_text(log);
+    EXPECT_NE(summary.find("time: wall"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("film "), std::string::npos) << summary;  // per module
+    EXPECT_NE(summary.find("writer beside the simulation (up to 3 frames queued)"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("time: CPU"), std::string::npos) << summary;
+    EXPECT_EQ(run("--write-queue -1 --check " + scene + " 2>/dev/null"), 64);  // a usage error
+}
