@@ -16,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 using fountain::OutputRun;
 using fountain::Simulation;
@@ -24,11 +25,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::unique_ptr<Simulation> film_scene(int frames) {
+std::unique_ptr<Simulation> film_scene(int frames, std::vector<std::string> overrides = {}) {
     fountain::Options opt;
     std::stringstream plugins(FOUNTAIN_TEST_PLUGINS);
     for (std::string p; std::getline(plugins, p, ',');) opt.plugin_paths.push_back(p);
-    opt.overrides = {"simulation.duration=" + std::to_string(frames / 25.0)};  // 25 frames/s
+    opt.overrides = std::move(overrides);
+    opt.overrides.push_back("simulation.duration=" + std::to_string(frames / 25.0));  // 25 frames/s
     return Simulation::load(FOUNTAIN_TEST_SCENES "/film_run.yaml", opt);
 }
 
@@ -43,8 +45,9 @@ std::map<std::string, std::string> files(const fs::path& dir) {
     return found;
 }
 
-std::map<std::string, std::string> run_into(const fs::path& out, int write_queue, int checkpoint_every = 0) {
-    auto sim = film_scene(12);
+std::map<std::string, std::string> run_into(const fs::path& out, int write_queue, int checkpoint_every = 0,
+                                            std::vector<std::string> overrides = {}) {
+    auto sim = film_scene(12, std::move(overrides));
     OutputRun run(*sim, {out, 12, checkpoint_every, write_queue});
     run.run();
     run.finish();
@@ -65,6 +68,15 @@ TEST(OutputPipeline, SameBytesAsWritingInLine) {
         ASSERT_EQ(queued.size(), in_line.size()) << "queue " << q;  // no pending checkpoint is left either
         for (const auto& [name, bytes] : in_line) EXPECT_TRUE(queued.at(name) == bytes) << name << ", queue " << q;
     }
+}
+
+TEST(OutputPipeline, AStatsOnlyRunListsTheSameFrames) {
+    // No frame file switched on: the queue carries no state, only the clock.
+    TempDir dir;
+    const std::vector<std::string> off = {"output.film_mesh=false", "output.particles=false", "output.geometry=false"};
+    const auto in_line = run_into(dir.path() / "q0", 0, 0, off), queued = run_into(dir.path() / "q2", 2, 0, off);
+    ASSERT_EQ(in_line.size(), 2u);  // fountain.json, stats.jsonl
+    EXPECT_TRUE(in_line == queued);
 }
 
 TEST(OutputPipeline, ACheckpointClaimsOnlyFramesWhoseFilesAreWritten) {

@@ -52,6 +52,12 @@ public:
 
     // Whether write() writes anything for this frame (frame % every == 0).
     bool writes(int frame) const { return frame >= 0 && frame % settings_.every == 0; }
+    // Whether write() reads more of a snapshot than its frame and time (some
+    // per-frame file is switched on).
+    bool reads_state() const {
+        return settings_.preview.enabled || settings_.spray_vdb.enabled || settings_.particles ||
+               settings_.pool_mesh || settings_.wetmap || settings_.film_mesh.enabled;
+    }
     // Writes this frame's outputs if frame % every == 0.
     void write(const Snapshot& snapshot);
     // Rewrites OUT/fountain.json with the frames written; encodes
