@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 #include <algorithm>
 #include <cmath>
@@ -60,6 +61,8 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     qx_.assign(grid_.cells() + grid_.nx, 0.0);
     qy_.assign(grid_.cells() + grid_.nx, 0.0);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
+    cq_.resize(grid_.cells());
+    column_state_.resize(4 * grid_.nx);
 }
 
 void Solver::set_surface(const double* h) {
@@ -72,13 +75,13 @@ void Solver::set_surface(const double* h) {
 void Solver::step(double dt, double rate) {
     // The flows' own decay over dt, exact for any dt: exp(-rate dt).
     const double keep = std::exp(-rate * dt);
-    sweep_rows(dt, keep);     // hp_ <- h* (rows), x flows
-    sweep_columns(dt, keep);  // hp_ <- h(n) (columns, RHS h*), y flows
+    sweep_rows(dt, keep);     // hp_ <- d' of the columns over h* (rows), cq_ <- q; x flows
+    sweep_columns(dt, keep);  // hp_ <- h(n) (columns' back substitution), y flows
     std::swap(h_, hp_);       // h_ = h(n), hp_ = h(n-1)
     if (std::any_of(negative_.begin(), negative_.end(), [](uint8_t f) { return f != 0; })) limit_outflow(dt);
 }
 
-// Rows: RHS from h(n-1), h(n-2); the result h* overwrites h(n-2) in hp_.
+// Rows: RHS from h(n-1) and both old flows; h* overwrites h(n-2) in hp_.
 // Per group of kRows rows, three tight passes over a scratch laid out
 // node-major (`i * kRows + r`), so that every pass vectorises:
 //   1. per row, contiguous in i: depth, the face coefficients e and the RHS;
@@ -216,72 +219,55 @@ FOUNTAIN_WAVE_CLONES void row_group(
     }
 }
 
-// One block of up to column_width(nx) adjacent columns, top to bottom and back; returns
-// whether a node of the block went below the ground.
-// The y flows of the block's faces are updated in place from the solution,
-// in the back substitution: Q' = k Q + e dy/dt (h_j - h_{j+1}).
-FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double keep, double iy, double ref,
-                                       const double* __restrict H, const double* __restrict B,
-                                       const uint8_t* __restrict M, double* __restrict QY, double* __restrict P,
-                                       double* __restrict q, size_t blk) {
+// The columns' forward recurrence over rows j0..j1-1 of columns c0..c1-1,
+// right after the row sweep of those rows (their h* still in the cache):
+// row j's face to row j + 1 (none past the last row), q into CQ and d'
+// over the RHS in P. The recurrence state of each column (EL, QP, DP and
+// DN, the depth of the row to come) carries over from the rows before.
+// Chunks of kCols columns keep that state in L1 across the rows.
+FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
+                                         const double* __restrict B, const uint8_t* __restrict M,
+                                         double* __restrict P, double* __restrict CQ, double* __restrict EL,
+                                         double* __restrict QP, double* __restrict DP, double* __restrict DN,
+                                         size_t j0, size_t j1, size_t c0, size_t c1) {
+    for (size_t a = c0; a < c1; a += kCols) {
+        const size_t b = std::min(c1, a + kCols);
+        for (size_t j = j0; j < j1; ++j) {
+            const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
+            const double open = j + 1 < ny ? 1.0 : 0.0;
+            for (size_t c = a; c < b; ++c) {
+                const double elc = EL[c], h0 = H[o0 + c], d0 = DN[c];
+                const double h1 = H[o1 + c], d1 = raw_depth(h1, B[o1 + c]);
+                const double er = open * face(ky, h0, d0, M[o0 + c], h1, d1, M[o1 + c]);
+                const double m = 1 / (1 + elc + er - elc * QP[c]);
+                QP[c] = er * m;
+                DP[c] = (P[o0 + c] + elc * DP[c]) * m;
+                CQ[o0 + c] = QP[c];
+                P[o0 + c] = DP[c];
+                EL[c] = er, DN[c] = d1;
+            }
+        }
+    }
+}
+
+// The back substitution of one block of up to column_width(nx) adjacent
+// columns, top row down, over q (CQ) and d' (P); returns whether a node of
+// the block went below the ground. The y flows of the block's faces are
+// updated in place from the solution: Q' = k Q + e dy/dt (h_j - h_{j+1}).
+FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double iy, double ref,
+                                      const double* __restrict H, const double* __restrict B,
+                                      const uint8_t* __restrict M, const double* __restrict CQ,
+                                      double* __restrict QY, double* __restrict P, size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
-    double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
-    for (size_t c = 0; c < w; ++c) {
-        el[c] = 0, qp[c] = 0, dpp[c] = 0;
-        dn[c] = raw_depth(H[i0 + c], B[i0 + c]);
-    }
-    // Forward recurrence, two rows per pass over the block so the state
-    // stays in registers between them: row j's face to row j + 1 (none past
-    // the last row), q, and d' over the RHS in P.
-    for (size_t j = 0; j < ny; j += 2) {
-        const size_t o0 = j * nx + i0, o1 = o0 + nx;
-        const bool two = j + 1 < ny;                              // rows j and j + 1
-        const size_t o2 = j + 2 < ny ? o1 + nx : (two ? o1 : o0);  // row above the last one done
-        const double open0 = two ? 1.0 : 0.0, open1 = j + 2 < ny ? 1.0 : 0.0;
-        double* __restrict q0 = q + j * cw;
-        double* __restrict q1 = q0 + cw;
-        if (two)
-            for (size_t c = 0; c < w; ++c) {
-                double elc = el[c], qpc = qp[c], dppc = dpp[c];
-                double h0 = H[o0 + c], d0 = dn[c];
-                double h1 = H[o1 + c], d1 = raw_depth(h1, B[o1 + c]);
-                double er = open0 * face(ky, h0, d0, M[o0 + c], h1, d1, M[o1 + c]);
-                double m = 1 / (1 + elc + er - elc * qpc);
-                qpc = er * m;
-                dppc = (P[o0 + c] + elc * dppc) * m;
-                q0[c] = qpc;
-                P[o0 + c] = dppc;
-                elc = er;
-                double h2 = H[o2 + c], d2 = raw_depth(h2, B[o2 + c]);
-                er = open1 * face(ky, h1, d1, M[o1 + c], h2, d2, M[o2 + c]);
-                m = 1 / (1 + elc + er - elc * qpc);
-                qpc = er * m;
-                dppc = (P[o1 + c] + elc * dppc) * m;
-                q1[c] = qpc;
-                P[o1 + c] = dppc;
-                el[c] = er, qp[c] = qpc, dpp[c] = dppc, dn[c] = d2;
-            }
-        else
-            for (size_t c = 0; c < w; ++c) {  // the last row alone: no face above
-                double h0 = H[o0 + c], d0 = dn[c];
-                double er = open0 * face(ky, h0, d0, M[o0 + c], h0, d0, M[o0 + c]);
-                double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
-                qp[c] = er * m;
-                dpp[c] = (P[o0 + c] + el[c] * dpp[c]) * m;
-                q0[c] = qp[c];
-                P[o0 + c] = dpp[c];
-                el[c] = er;
-            }
-    }
-    // Back substitution, top row down. The face to the row above is worked
-    // out again from h(n-1) (the same e as the forward pass: the same
-    // operations on the same values), cheaper than storing it.
+    // The face to the row above is worked out again from h(n-1) (the same e
+    // as the forward pass: the same operations on the same values), cheaper
+    // than storing it.
     alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
     alignas(64) double hu[kCols], du[kCols];
     alignas(64) uint8_t mu[kCols];
     for (size_t j = ny; j-- > 0;) {
         const size_t o = j * nx + i0;
-        const double* __restrict qj = q + j * cw;
+        const double* __restrict qj = CQ + o;
         const double open = j + 1 < ny ? 1.0 : 0.0;
         for (size_t c = 0; c < w; ++c) {
             const double h0 = H[o + c], d0 = raw_depth(h0, B[o + c]);
@@ -302,40 +288,67 @@ FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double k
 
 }  // namespace
 
+// Rows and the columns' forward recurrence in one pass over the grid: each
+// group of kRows rows is solved along x (in parallel with other groups),
+// and the columns' recurrence then runs over the same rows while their h*
+// is still in the cache, in row order (it is a chain down each column), on
+// the left and the right half of the columns as two stages, so that two
+// groups can be at it at once. q goes to cq_ (one double a node), d'
+// over h* in hp_.
 void Solver::sweep_rows(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), cx = dt / grid_.dx, cy = dt / grid_.dy,
-                 ix = grid_.dx / dt;
+    const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy),
+                 cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
     const double* B = b_.data();
     const uint8_t* M = m_.data();
     const double* QY = qy_.data() + nx;
     double* QX = qx_.data() + nx;
     double* P = hp_.data();
-    size_t groups = (ny + kRows - 1) / kRows;
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, groups, 1),
-        [=, this](const tbb::blocked_range<size_t>& range) {
-            FlushSubnormals flush;
-            std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
-            for (size_t g = range.begin(); g != range.end(); ++g)
-                row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, M, QY, QX, P, s.data(), g);
-        },
-        tbb::simple_partitioner());
+    double* CQ = cq_.data();
+    double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
+    std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
+    for (size_t c = 0; c < nx; ++c) DN[c] = raw_depth(H[c], B[c]);
+    const size_t groups = (ny + kRows - 1) / kRows, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
+    size_t next = 0;
+    auto forward = [=](size_t g, size_t c0, size_t c1) {
+        FlushSubnormals flush;
+        column_forward(nx, ny, ky, H, B, M, P, CQ, EL, QP, DP, DN, g * kRows, std::min(ny, (g + 1) * kRows), c0, c1);
+    };
+    tbb::parallel_pipeline(
+        8,
+        tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
+                                       [&](tbb::flow_control& fc) {
+                                           if (next == groups) fc.stop();
+                                           return next++;
+                                       }) &
+            tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel,
+                                             [=, this](size_t g) {
+                                                 FlushSubnormals flush;
+                                                 std::vector<double>& s = scratch_.local();
+                                                 s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
+                                                 row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, M, QY, QX, P,
+                                                           s.data(), g);
+                                                 return g;
+                                             }) &
+            tbb::make_filter<size_t, size_t>(tbb::filter_mode::serial_in_order,
+                                             [=](size_t g) {
+                                                 forward(g, 0, half);
+                                                 return g;
+                                             }) &
+            tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [=](size_t g) { forward(g, half, nx); }));
 }
 
-// Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
-// The forward sweep overwrites the RHS with d' in place, so only q (one
-// double per node of the block) lives in scratch; wide blocks make each
-// visit of a row's memory page do up to kCols nodes of work. Each block's loops
-// run over contiguous columns and vectorise.
+// The columns' back substitution: e again from h(n-1) (in h_), d' from
+// hp_, q from cq_; h(n) into hp_. Blocks of adjacent columns, in parallel;
+// each block's loops run over contiguous columns and vectorise.
 void Solver::sweep_columns(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
     const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt;
     const double* H = h_.data();
     const double* B = b_.data();
     const uint8_t* M = m_.data();
+    const double* CQ = cq_.data();
     double* QY = qy_.data() + nx;
     double* P = hp_.data();
     size_t blocks = negative_.size();
@@ -343,10 +356,8 @@ void Solver::sweep_columns(double dt, double keep) {
         tbb::blocked_range<size_t>(0, blocks, 1),
         [=, this](const tbb::blocked_range<size_t>& range) {
             FlushSubnormals flush;
-            std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), column_width(nx) * ny));
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_block(nx, ny, ky, keep, iy, ref_, H, B, M, QY, P, s.data(), blk);
+                negative_[blk] = column_back(nx, ny, ky, keep, iy, ref_, H, B, M, CQ, QY, P, blk);
         },
         tbb::simple_partitioner());
 }
