@@ -2,8 +2,9 @@
 // conservation (also through wetting and drying, with water added and
 // taken away), reflection at a masked wall (against the mirror image), a
 // standing wave's damping against the closed form at two dt,
-// thread-count independence, and the vectorised kernels against a plain
-// Thomas solve in flux form, bit for bit.
+// thread-count independence, the vectorised kernels against a plain
+// Thomas solve in flux form, bit for bit, and the float storage against
+// all doubles, within rounding.
 #include "solver.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +14,8 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <limits>
+#include <type_traits>
 #include <numeric>
 
 namespace fountain::wave {
@@ -235,12 +238,25 @@ TEST(Solver, BitIdenticalForOneAndTwoThreads) {
 // operations in the same order, so the same bits, on odd sizes (padding),
 // with a mask (walls), a ground that varies and flows that persist between
 // steps. All wet, so the outflow limit (tested above) stays out.
+// Flow = float is the solver's storage: flows rounded to float, the faces'
+// depths over the ground rounded up to float, and the surface from the
+// stored flows (h - dt div Q'); Flow = double is the storage before, with
+// the solve's own surface.
+template <class Flow>
 struct Plain {
-    std::vector<double> h, qx, qy;  // surface, flow to node c + 1, flow to node c + nx
+    std::vector<double> h;
+    std::vector<Flow> qx, qy;  // flow to node c + 1, flow to node c + nx
 };
-Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, const std::vector<uint8_t>& m,
-                 double dt, double rate, double level) {
+float ground_up(double b) {
+    float f = static_cast<float>(b);
+    return static_cast<double>(f) < b ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+template <class Flow>
+Plain<Flow> plain_step(const Grid& g, const Plain<Flow>& s, const std::vector<double>& b, const std::vector<uint8_t>& m,
+                       double dt, double rate, double level) {
+    constexpr bool kFloat = std::is_same_v<Flow, float>;
     auto e = [](double k, double ha, double hb, double ba, double bb, uint8_t ma, uint8_t mb) {
+        if (kFloat) ba = ground_up(ba), bb = ground_up(bb);
         double da = std::max(ha - ba, 0.0), db = std::max(hb - bb, 0.0);
         double up = std::max(ha >= hb ? da : 0.0, hb >= ha ? db : 0.0);  // the upstream node's depth
         return up > 0 && ma && mb ? k * (da + db) : 0.0;
@@ -263,7 +279,7 @@ Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, co
     const double kx = kG * dt * dt / (2 * g.dx * g.dx), ky = kG * dt * dt / (2 * g.dy * g.dy);
     const double keep = std::exp(-rate * dt), cx = dt / g.dx, cy = dt / g.dy, ix = g.dx / dt, iy = g.dy / dt;
     const std::vector<double>& h = s.h;
-    Plain out{std::vector<double>(g.cells()), s.qx, s.qy};
+    Plain<Flow> out{std::vector<double>(g.cells()), s.qx, s.qy};
     std::vector<double> star(g.cells());
     for (size_t j = 0; j < ny; ++j) {
         std::vector<double> ef(nx, 0.0), r(nx);
@@ -271,12 +287,12 @@ Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, co
             size_t c = j * nx + i;
             if (i + 1 < nx) ef[i] = e(kx, h[c], h[c + 1], b[c], b[c + 1], m[c], m[c + 1]);
             double west = i > 0 ? s.qx[c - 1] : 0.0, south = j > 0 ? s.qy[c - nx] : 0.0;
-            r[i] = (h[c] - level) - keep * (cx * (s.qx[c] - west) + cy * (s.qy[c] - south));  // about the level
+            r[i] = (h[c] - level) - keep * (cx * (double(s.qx[c]) - west) + cy * (double(s.qy[c]) - south));
         }
         std::vector<double> x = thomas(ef, r);
         for (size_t i = 0; i < nx; ++i) star[j * nx + i] = x[i];
         for (size_t i = 0; i + 1 < nx; ++i)
-            out.qx[j * nx + i] = keep * s.qx[j * nx + i] + ef[i] * ix * (x[i] - x[i + 1]);
+            out.qx[j * nx + i] = static_cast<Flow>(keep * s.qx[j * nx + i] + ef[i] * ix * (x[i] - x[i + 1]));
     }
     for (size_t i = 0; i < nx; ++i) {
         std::vector<double> ef(ny, 0.0), r(ny);
@@ -288,25 +304,44 @@ Plain plain_step(const Grid& g, const Plain& s, const std::vector<double>& b, co
         std::vector<double> x = thomas(ef, r);
         for (size_t j = 0; j < ny; ++j) out.h[j * nx + i] = m[j * nx + i] ? level + x[j] : b[j * nx + i];
         for (size_t j = 0; j + 1 < ny; ++j)
-            out.qy[j * nx + i] = keep * s.qy[j * nx + i] + ef[j] * iy * (x[j] - x[j + 1]);
+            out.qy[j * nx + i] = static_cast<Flow>(keep * s.qy[j * nx + i] + ef[j] * iy * (x[j] - x[j + 1]));
     }
+    if (kFloat)  // the surface from the stored flows
+        for (size_t c = 0; c < g.cells(); ++c) {
+            if (!m[c]) continue;
+            double west = c % nx > 0 ? out.qx[c - 1] : 0.0, south = c >= nx ? out.qy[c - nx] : 0.0;
+            out.h[c] = h[c] - (cx * (double(out.qx[c]) - west) + cy * (double(out.qy[c]) - south));
+        }
     return out;
+}
+
+// A round basin on a varying ground, with a bump, as both plain solves see it.
+struct Basin {
+    Grid g;
+    std::vector<double> b;
+    std::vector<uint8_t> m;
+};
+Basin basin(size_t nx, size_t ny) {
+    Basin p{make_grid(nx, ny, 0.02), std::vector<double>(nx * ny), std::vector<uint8_t>(nx * ny)};
+    for (size_t c = 0; c < p.b.size(); ++c) {
+        double x = p.g.x(c % nx) / p.g.x(nx - 1), y = p.g.y(c / nx) / p.g.y(ny - 1);
+        p.b[c] = 0.05 * x + 0.02 * std::sin(9 * y);
+        p.m[c] = (x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5) < 0.2;
+    }
+    return p;
+}
+void set_basin_bump(Solver& s) {
+    const Grid& g = s.grid();
+    set_bump(s, 0.3, [&](double x, double y) { return gaussian(x, y, g.x(g.nx / 3), g.y(g.ny / 2), 0.03, 0.1); });
 }
 
 TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
     for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}}) {
-        Grid g = make_grid(nx, ny, 0.02);
-        std::vector<double> b(g.cells());
-        std::vector<uint8_t> m(g.cells());
-        for (size_t c = 0; c < b.size(); ++c) {
-            double x = g.x(c % nx) / g.x(nx - 1), y = g.y(c / nx) / g.y(ny - 1);
-            b[c] = 0.05 * x + 0.02 * std::sin(9 * y);
-            m[c] = (x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5) < 0.2;  // a round basin
-        }
+        auto [g, b, m] = basin(nx, ny);
         Solver s(g, b, m, kG, 0.3);
-        set_bump(s, 0.3, [&](double x, double y) { return gaussian(x, y, g.x(nx / 3), g.y(ny / 2), 0.03, 0.1); });
-        Plain p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<double>(g.cells(), 0.0),
-                std::vector<double>(g.cells(), 0.0)};
+        set_basin_bump(s);
+        Plain<float> p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<float>(g.cells(), 0.0f),
+                       std::vector<float>(g.cells(), 0.0f)};
         for (int k = 0; k < 20; ++k) {
             {
                 FlushSubnormals flush;  // as the solver's sweeps run
@@ -316,12 +351,43 @@ TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
         }
         ASSERT_EQ(s.limited(), 0u);
         EXPECT_EQ(std::memcmp(p.h.data(), s.height(), p.h.size() * sizeof(double)), 0) << nx << " x " << ny;
-        EXPECT_EQ(std::memcmp(p.qx.data(), s.flow_x(), p.qx.size() * sizeof(double)), 0) << nx << " x " << ny;
-        EXPECT_EQ(std::memcmp(p.qy.data(), s.flow_y(), p.qy.size() * sizeof(double)), 0) << nx << " x " << ny;
+        EXPECT_EQ(std::memcmp(p.qx.data(), s.flow_x(), p.qx.size() * sizeof(float)), 0) << nx << " x " << ny;
+        EXPECT_EQ(std::memcmp(p.qy.data(), s.flow_y(), p.qy.size() * sizeof(float)), 0) << nx << " x " << ny;
         double moving = 0;
         for (double q : p.qx) moving = std::max(moving, std::abs(q));
         EXPECT_GT(moving, 1e-4) << "the flows should carry the wave";
     }
+}
+
+// The storage in float (flows, the faces' ground) changes the results only
+// by rounding: after 200 steps the surface agrees with the all-double solve
+// to 1.0 of the wave's height and the flows to 1.0 of the largest flow.
+TEST(Solver, FloatStorageStaysWithinRoundingOfDoubles) {
+    auto [g, b, m] = basin(130, 90);
+    Solver s(g, b, m, kG, 0.3);
+    set_basin_bump(s);
+    Plain<double> p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<double>(g.cells(), 0.0),
+                    std::vector<double>(g.cells(), 0.0)};
+    for (int k = 0; k < 200; ++k) {
+        {
+            FlushSubnormals flush;
+            p = plain_step(g, p, b, m, 0.01, 0.5, 0.3);
+        }
+        s.step(0.01, 0.5);
+    }
+    ASSERT_EQ(s.limited(), 0u);
+    double wave = 0, dh = 0, qmax = 0, dq = 0;
+    for (size_t c = 0; c < g.cells(); ++c) {
+        if (!m[c]) continue;
+        wave = std::max(wave, std::abs(p.h[c] - 0.3));
+        dh = std::max(dh, std::abs(p.h[c] - s.height()[c]));
+        qmax = std::max({qmax, std::abs(p.qx[c]), std::abs(p.qy[c])});
+        dq = std::max({dq, std::abs(p.qx[c] - s.flow_x()[c]), std::abs(p.qy[c] - s.flow_y()[c])});
+    }
+    std::printf("float storage against doubles after 200 steps: surface %.3g of the wave's %.3g m, flows %.3g of %.3g\n",
+                dh / wave, wave, dq / qmax, qmax);
+    EXPECT_LT(dh / wave, 1e-6);
+    EXPECT_LT(dq / qmax, 5e-6);
 }
 
 }  // namespace

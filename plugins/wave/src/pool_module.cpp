@@ -367,8 +367,8 @@ void PoolModule::splash(const ftn_step_info& info) {
     const Grid& g = params_.grid;
     const double* h = solver_->height();
     const double* hp = solver_->height_prev();
-    const double* qx = solver_->flow_x();
-    const double* qy = solver_->flow_y();
+    const float* qx = solver_->flow_x();
+    const float* qy = solver_->flow_y();
     const uint8_t* mk = solver_->mask();
     const double m = params_.splash_particle_mass, area = g.cell_area(), rho = params_.density, grav = gravity_;
     const double delta = m / (rho * area);  // depth one drop takes
@@ -467,8 +467,11 @@ void PoolModule::save_state(sdk::StateWriter& w) const {
     const size_t n = solver_->grid().cells();
     w.array(solver_->height(), n);
     w.array(solver_->height_prev(), n);
-    w.array(solver_->flow_x(), n);
-    w.array(solver_->flow_y(), n);
+    // The flows as doubles, as before they were stored as floats (exact).
+    for (const float* q : {solver_->flow_x(), solver_->flow_y()}) {
+        std::vector<double> d(q, q + n);
+        w.array(d.data(), n);
+    }
     w.value(solver_->limited());
     for (double v : {absorbed_, drained_, splashed_, overflowed_}) w.value(v);
     w.array(owed_.data(), owed_.size());

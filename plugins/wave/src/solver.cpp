@@ -58,8 +58,13 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
     hp_ = h_;
-    qx_.assign(grid_.cells() + grid_.nx, 0.0);
-    qy_.assign(grid_.cells() + grid_.nx, 0.0);
+    bf_.resize(grid_.cells());
+    for (size_t c = 0; c < b_.size(); ++c) {
+        float f = static_cast<float>(b_[c]);
+        bf_[c] = static_cast<double>(f) < b_[c] ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+    }
+    qx_.assign(grid_.cells() + grid_.nx, 0.0f);
+    qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
     cq_.resize(grid_.cells());
     column_state_.resize(4 * grid_.nx);
@@ -68,8 +73,8 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
 void Solver::set_surface(const double* h) {
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? h[c] : b_[c];
     hp_ = h_;
-    std::fill(qx_.begin(), qx_.end(), 0.0);
-    std::fill(qy_.begin(), qy_.end(), 0.0);
+    std::fill(qx_.begin(), qx_.end(), 0.0f);
+    std::fill(qy_.begin(), qy_.end(), 0.0f);
 }
 
 void Solver::step(double dt, double rate) {
@@ -128,7 +133,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // x flows are updated in place. cx = dt/dx, cy = dt/dy, ix = dx/dt.
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
-    const double* __restrict B, const uint8_t* __restrict M, const double* __restrict QY, double* __restrict QX,
+    const float* __restrict B, const uint8_t* __restrict M, const float* __restrict QY, float* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
@@ -148,16 +153,20 @@ FOUNTAIN_WAVE_CLONES void row_group(
             continue;
         }
         const double* __restrict h = H + (j0 + r) * nx;
-        const double* __restrict b = B + (j0 + r) * nx;
+        const float* __restrict b = B + (j0 + r) * nx;
         const uint8_t* __restrict m = M + (j0 + r) * nx;
-        const double* __restrict qx = QX + (j0 + r) * nx;
-        const double* __restrict qy = QY + (j0 + r) * nx;
-        const double* __restrict qs = qy - nx;  // the faces below the row
+        const float* __restrict qx = QX + (j0 + r) * nx;
+        const float* __restrict qy = QY + (j0 + r) * nx;
+        const float* __restrict qs = qy - nx;  // the faces below the row
+        // The flows' differences in double (exact for two floats).
+        auto rhs = [&](size_t i) {
+            return (h[i] - ref) - keep * (cx * (double(qx[i]) - double(qx[i - 1])) + cy * (double(qy[i]) - double(qs[i])));
+        };
         for (size_t i = 0; i + 1 < nx; ++i) {
             er[i] = face(kx, h[i], raw_depth(h[i], b[i]), m[i], h[i + 1], raw_depth(h[i + 1], b[i + 1]), m[i + 1]);
-            rr[i] = (h[i] - ref) - keep * (cx * (qx[i] - qx[i - 1]) + cy * (qy[i] - qs[i]));
+            rr[i] = rhs(i);
         }
-        rr[nx - 1] = (h[nx - 1] - ref) - keep * (cx * (qx[nx - 1] - qx[nx - 2]) + cy * (qy[nx - 1] - qs[nx - 1]));
+        rr[nx - 1] = rhs(nx - 1);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -214,8 +223,8 @@ FOUNTAIN_WAVE_CLONES void row_group(
     for (size_t r = 0; r < rows; ++r) {
         const double* __restrict er = E + r * ls;
         const double* __restrict p = P + (j0 + r) * nx;
-        double* __restrict qx = QX + (j0 + r) * nx;
-        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]);
+        float* __restrict qx = QX + (j0 + r) * nx;
+        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = static_cast<float>(keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]));
     }
 }
 
@@ -226,7 +235,7 @@ FOUNTAIN_WAVE_CLONES void row_group(
 // DN, the depth of the row to come) carries over from the rows before.
 // Chunks of kCols columns keep that state in L1 across the rows.
 FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
-                                         const double* __restrict B, const uint8_t* __restrict M,
+                                         const float* __restrict B, const uint8_t* __restrict M,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
                                          size_t j0, size_t j1, size_t c0, size_t c1) {
@@ -252,36 +261,64 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
 
 // The back substitution of one block of up to column_width(nx) adjacent
 // columns, top row down, over q (CQ) and d' (P); returns whether a node of
-// the block went below the ground. The y flows of the block's faces are
-// updated in place from the solution: Q' = k Q + e dy/dt (h_j - h_{j+1}).
-FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double iy, double ref,
-                                      const double* __restrict H, const double* __restrict B,
+// the block went below (the float) ground. The y flows of the block's faces
+// are updated in place from the solution: Q' = k Q + e dy/dt (x_j - x_{j+1}).
+// The surface then comes from the stored flows, h(n) = h(n-1) - dt div Q'
+// (the solve's own h(n) up to the flows' rounding to float), so that what
+// the flows say moved is what moved: volume goes from node to node exactly
+// and the outflow limit works on the same numbers. A row is done once the
+// face below it is known, one row after its own.
+FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double cx, double cy, double iy,
+                                      const double* __restrict H, const float* __restrict B,
                                       const uint8_t* __restrict M, const double* __restrict CQ,
-                                      double* __restrict QY, double* __restrict P, size_t blk) {
+                                      const float* __restrict QX, float* __restrict QY, double* __restrict P,
+                                      size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     // The face to the row above is worked out again from h(n-1) (the same e
     // as the forward pass: the same operations on the same values), cheaper
-    // than storing it.
+    // than storing it. hu, du, mu: h(n-1), depth and mask of the row above.
     alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
     alignas(64) double hu[kCols], du[kCols];
     alignas(64) uint8_t mu[kCols];
-    for (size_t j = ny; j-- > 0;) {
-        const size_t o = j * nx + i0;
+    // Surface at n of a node: h(n-1) less the net outflow of its four faces
+    // (QX[-1] of a row's first node is the row before's last face, always
+    // 0; outside the mask the ground stays, exactly).
+    auto surface = [&](double h, uint8_t m, const float* qx, double qy_above, double qy_below) {
+        return m ? h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below)) : h;
+    };
+    {  // the top row: no face above
+        const size_t o = (ny - 1) * nx + i0;
+        for (size_t c = 0; c < w; ++c) {
+            const double h0 = H[o + c];
+            hu[c] = h0, du[c] = raw_depth(h0, B[o + c]), mu[c] = M[o + c];
+            x[c] = P[o + c];
+            QY[o + c] = static_cast<float>(keep * QY[o + c]);
+        }
+    }
+    for (size_t j = ny - 1; j-- > 0;) {
+        const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
-        const double open = j + 1 < ny ? 1.0 : 0.0;
         for (size_t c = 0; c < w; ++c) {
             const double h0 = H[o + c], d0 = raw_depth(h0, B[o + c]);
             const uint8_t m0 = M[o + c];
-            const double e = open * face(ky, h0, d0, m0, open > 0 ? hu[c] : h0, open > 0 ? du[c] : d0, open > 0 ? mu[c] : m0);
-            hu[c] = h0, du[c] = d0, mu[c] = m0;
+            const double e = face(ky, h0, d0, m0, hu[c], du[c], mu[c]);
             const double above = x[c];
             x[c] = P[o + c] + qj[c] * x[c];
-            QY[o + c] = keep * QY[o + c] + e * iy * (x[c] - above);
-            const double hn = m0 ? ref + x[c] : B[o + c];  // outside the mask: the ground, exactly
-            P[o + c] = hn;
-            double d = (hn - B[o + c]) * static_cast<double>(m0);
+            const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
+            // Row j + 1 is complete: both its y faces are known.
+            const double hn = surface(hu[c], mu[c], QX + ou + c, QY[ou + c], qn);
+            P[ou + c] = hn;
+            const double d = (hn - B[ou + c]) * static_cast<double>(mu[c]);  // below bf: perhaps below b
             lowest[c] = d < lowest[c] ? d : lowest[c];
+            QY[o + c] = qn;
+            hu[c] = h0, du[c] = d0, mu[c] = m0;
         }
+    }
+    for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
+        const double hn = surface(hu[c], mu[c], QX + i0 + c, QY[i0 + c], 0.0);
+        P[i0 + c] = hn;
+        const double d = (hn - B[i0 + c]) * static_cast<double>(mu[c]);
+        lowest[c] = d < lowest[c] ? d : lowest[c];
     }
     return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
 }
@@ -300,10 +337,10 @@ void Solver::sweep_rows(double dt, double keep) {
     const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy),
                  cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
-    const double* B = b_.data();
+    const float* B = bf_.data();
     const uint8_t* M = m_.data();
-    const double* QY = qy_.data() + nx;
-    double* QX = qx_.data() + nx;
+    const float* QY = qy_.data() + nx;
+    float* QX = qx_.data() + nx;
     double* P = hp_.data();
     double* CQ = cq_.data();
     double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
@@ -344,12 +381,14 @@ void Solver::sweep_rows(double dt, double keep) {
 // each block's loops run over contiguous columns and vectorise.
 void Solver::sweep_columns(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt;
+    const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt, cx = dt / grid_.dx,
+                 cy = dt / grid_.dy;
     const double* H = h_.data();
-    const double* B = b_.data();
+    const float* B = bf_.data();
     const uint8_t* M = m_.data();
     const double* CQ = cq_.data();
-    double* QY = qy_.data() + nx;
+    const float* QX = qx_.data() + nx;
+    float* QY = qy_.data() + nx;
     double* P = hp_.data();
     size_t blocks = negative_.size();
     tbb::parallel_for(
@@ -357,7 +396,7 @@ void Solver::sweep_columns(double dt, double keep) {
         [=, this](const tbb::blocked_range<size_t>& range) {
             FlushSubnormals flush;
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_back(nx, ny, ky, keep, iy, ref_, H, B, M, CQ, QY, P, blk);
+                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, M, CQ, QX, QY, P, blk);
         },
         tbb::simple_partitioner());
 }
@@ -375,12 +414,12 @@ void Solver::limit_outflow(double dt) {
     std::fill(negative_.begin(), negative_.end(), 0);
     const size_t nx = grid_.nx, ny = grid_.ny, n = grid_.cells();
     const double cx = dt / grid_.dx, cy = dt / grid_.dy;
-    double* QX = qx_.data() + nx;
-    double* QY = qy_.data() + nx;
+    float* QX = qx_.data() + nx;
+    float* QY = qy_.data() + nx;
     // The faces of node c: x to the right, x from the left, y above, y below;
     // the depth a face's flow moves per step, positive out of c.
     struct Face {
-        double* q;
+        float* q;
         double out_per_q;
         size_t other;
     };
@@ -421,7 +460,7 @@ void Solver::limit_outflow(double dt) {
                 const double back = out - out * keep[k];  // depth not given after all
                 h_[c] += back;
                 h_[f[a].other] -= back;
-                *f[a].q *= keep[k];
+                *f[a].q = static_cast<float>(*f[a].q * keep[k]);
                 if (!done[f[a].other] && h_[f[a].other] < b_[f[a].other]) next.push_back(f[a].other);
             }
         }
@@ -468,8 +507,8 @@ double Solver::volume() const {
 // Kinetic energy per area of the face flows: rho Q^2 / (2 d) over the face's
 // mean depth (a face with no water carries none).
 namespace {
-double kinetic(const Grid& g, const double* h, const double* b, const uint8_t* m, const double* qx,
-                      const double* qy, double rho) {
+double kinetic(const Grid& g, const double* h, const double* b, const uint8_t* m, const float* qx, const float* qy,
+               double rho) {
     double ke = 0;
     auto d = [&](size_t c) { return m[c] ? std::max(h[c] - b[c], 0.0) : 0.0; };
     for (size_t j = 0; j < g.ny; ++j)
@@ -477,11 +516,11 @@ double kinetic(const Grid& g, const double* h, const double* b, const uint8_t* m
             const size_t c = g.index(i, j);
             if (i + 1 < g.nx && qx[c] != 0) {
                 double df = 0.5 * (d(c) + d(c + 1));
-                if (df > 0) ke += qx[c] * qx[c] / df;
+                if (df > 0) ke += double(qx[c]) * qx[c] / df;
             }
             if (j + 1 < g.ny && qy[c] != 0) {
                 double df = 0.5 * (d(c) + d(c + g.nx));
-                if (df > 0) ke += qy[c] * qy[c] / df;
+                if (df > 0) ke += double(qy[c]) * qy[c] / df;
             }
         }
     return 0.5 * rho * ke * g.cell_area();

@@ -73,9 +73,11 @@ public:
     const double* height() const { return h_.data(); }
     const double* height_prev() const { return hp_.data(); }  // surface before the last step
     // Flow across the face to node c + 1 (x) and c + nx (y), m^2/s (depth
-    // times velocity); 0 across walls and the grid's edge.
-    const double* flow_x() const { return qx_.data() + grid_.nx; }
-    const double* flow_y() const { return qy_.data() + grid_.nx; }
+    // times velocity); 0 across walls and the grid's edge. Stored as float:
+    // the flows are momentum, and volume moves through the surface's solve
+    // (double), so their rounding changes no volume.
+    const float* flow_x() const { return qx_.data() + grid_.nx; }
+    const float* flow_y() const { return qy_.data() + grid_.nx; }
     const double* ground() const { return b_.data(); }
     const uint8_t* mask() const { return m_.data(); }
     double depth(size_t c) const { return m_[c] ? std::max(h_[c] - b_[c], 0.0) : 0.0; }
@@ -103,20 +105,21 @@ public:
         hp_[c] += dh;
     }
     // Add flow (m^2/s) across the face from c to c + 1 (x) or c + nx (y).
-    void add_flow_x(size_t c, double q) { qx_[grid_.nx + c] += q; }
-    void add_flow_y(size_t c, double q) { qy_[grid_.nx + c] += q; }
-    void set_flow_x(size_t c, double q) { qx_[grid_.nx + c] = q; }
-    void set_flow_y(size_t c, double q) { qy_[grid_.nx + c] = q; }
+    void add_flow_x(size_t c, double q) { qx_[grid_.nx + c] = static_cast<float>(qx_[grid_.nx + c] + q); }
+    void add_flow_y(size_t c, double q) { qy_[grid_.nx + c] = static_cast<float>(qy_[grid_.nx + c] + q); }
+    void set_flow_x(size_t c, double q) { qx_[grid_.nx + c] = static_cast<float>(q); }
+    void set_flow_y(size_t c, double q) { qy_[grid_.nx + c] = static_cast<float>(q); }
 
     // Nodes whose outflow was limited to what they held, so far (diagnostics).
     uint64_t limited() const { return limited_; }
 
-    // The state exactly as saved (restarts).
+    // The state exactly as saved (restarts; the flows saved as doubles hold
+    // floats, so they come back exactly).
     void restore(const double* h, const double* hp, const double* qx, const double* qy, uint64_t limited) {
         std::copy(h, h + h_.size(), h_.begin());
         std::copy(hp, hp + hp_.size(), hp_.begin());
-        std::copy(qx, qx + h_.size(), qx_.begin() + grid_.nx);
-        std::copy(qy, qy + h_.size(), qy_.begin() + grid_.nx);
+        for (size_t c = 0; c < h_.size(); ++c)
+            qx_[grid_.nx + c] = static_cast<float>(qx[c]), qy_[grid_.nx + c] = static_cast<float>(qy[c]);
         limited_ = limited;
     }
 
@@ -128,9 +131,13 @@ private:
     Grid grid_;
     double g_, ref_;  // gravity; the still level the sweeps solve about
     sdk::HugeVector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
+    // The ground as the sweeps read it: the least float >= b, so their
+    // depth max(h - bf, 0) is never more than the water there is, and
+    // h < bf catches every node below b (limit_outflow then checks b).
+    sdk::HugeVector<float> bf_;
     // Flows, one row of zeros in front (face c at [nx + c]) so that the
     // faces before row 0 and before node 0 read as 0.
-    sdk::HugeVector<double> qx_, qy_;
+    sdk::HugeVector<float> qx_, qy_;
     sdk::HugeVector<uint8_t> m_;
     sdk::HugeVector<double> cq_;      // the columns' Thomas q, one a node (scratch of the step)
     std::vector<double> column_state_;  // the columns' recurrence between row groups: 4 nx
