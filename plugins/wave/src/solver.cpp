@@ -283,8 +283,10 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     // Surface at n of a node: h(n-1) less the net outflow of its four faces
     // (QX[-1] of a row's first node is the row before's last face, always
     // 0; outside the mask the ground stays, exactly).
+    // Worked out for every node, then selected, so the loop has no branch.
     auto surface = [&](double h, uint8_t m, const float* qx, double qy_above, double qy_below) {
-        return m ? h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below)) : h;
+        const double flux = h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
+        return m ? flux : h;
     };
     {  // the top row: no face above
         const size_t o = (ny - 1) * nx + i0;
