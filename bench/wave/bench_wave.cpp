@@ -1,8 +1,13 @@
 // Wave heightfield speed: ms per Kass-Miller step at 256^2 .. 4096^2 on 1
-// and 2 threads (2048^2 and 4096^2: 170 and 690 MB of state, beyond the
-// 8-64 MiB caches of users' machines), and a STREAM-style triad (a = b + s c, 24 bytes per
-// element) for the memory-bandwidth bound. Run through run_bench.py, which
-// adds the numpy reference of the same method.
+// and 2 threads (2048^2 and 4096^2: 190 and 755 MB of state, beyond the
+// 8-64 MiB caches of users' machines; 4096^2 also beyond this machine's
+// 480 MiB L3), and a STREAM-style triad (a = b + s c, 24 bytes per
+// element) for the memory-bandwidth bound, on 2048^2 doubles (96 MiB, in
+// a big L3) and 8192^2 (1.5 GiB, main memory). Times are the process's CPU
+// time (both threads' on 2), so that other load on a shared machine does
+// not count; the ratios to the triad, measured the same way in the same
+// run, are what an idle machine's wall times give. Run through
+// run_bench.py, which adds the numpy reference of the same method.
 #include "solver.hpp"
 
 #include <benchmark/benchmark.h>
@@ -42,15 +47,15 @@ void BM_WaveStep(benchmark::State& state) {
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * g.cells()));
 }
 BENCHMARK(BM_WaveStep)
-    ->ArgsProduct({{256, 512, 1024, 2048, 4096}, {1, 2}})
+    ->ArgsProduct({{256, 1024, 2048, 4096}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 
 // a[i] = b[i] + s c[i] over n^2 doubles: 24 bytes per element (STREAM
 // counts no write-allocate). Blocks of 64 Ki elements across TBB threads.
-// 1024^2 and 2048^2 are the grids' own working sets (they fit this
-// machine's 480 MiB L3); 8192^2 (1.5 GiB) measures main memory.
+// 2048^2 (96 MiB) fits a big L3 as the grids up to 2048^2 do; 8192^2
+// (1.5 GiB) measures main memory.
 void BM_Triad(benchmark::State& state) {
     const size_t n = static_cast<size_t>(state.range(0)), cells = n * n;
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(1)));
@@ -66,10 +71,10 @@ void BM_Triad(benchmark::State& state) {
     state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * cells * 24));
 }
 BENCHMARK(BM_Triad)
-    ->ArgsProduct({{1024, 2048, 8192}, {1, 2}})
+    ->ArgsProduct({{2048, 8192}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 

@@ -3,7 +3,7 @@ e from d = max(h - b, 0) with the walled / upstream-dry face rule, rows
 then columns, Thomas algorithm vectorised over all lines of a sweep).
 
     python numpy_wave.py --n 1024 --dtype float32 --steps 5
-prints ms per step. Also importable: step(h, hp, b, mask, kx, ky, tau)."""
+prints ms of CPU time per step. Also importable: step(h, hp, b, mask, kx, ky, tau)."""
 import argparse
 import time
 
@@ -77,10 +77,10 @@ def main():
     h, hp = step(h, hp, b, mask, k, k, 0.0)  # warm up
     best = float("inf")
     for _ in range(a.steps):
-        t0 = time.perf_counter()
+        t0 = time.process_time()  # CPU time: other load on the machine does not count
         h, hp = step(h, hp, b, mask, k, k, 0.0)
-        best = min(best, time.perf_counter() - t0)
-    print(f"numpy {a.dtype} n={n}: {best * 1e3:.1f} ms per step (best of {a.steps})")
+        best = min(best, time.process_time() - t0)
+    print(f"numpy {a.dtype} n={n}: {best * 1e3:.1f} ms per step (CPU time, best of {a.steps})")
 
 
 if __name__ == "__main__":
