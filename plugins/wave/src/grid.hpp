@@ -31,8 +31,9 @@ struct Grid {
     }
 };
 
-// Bytes of state per node: h, h_prev, ground, the x and y flows (double),
-// mask (uint8); the solver's per-thread scratch is small by comparison.
-inline constexpr size_t kBytesPerCell = 5 * sizeof(double) + sizeof(uint8_t);
+// Bytes per node the solver holds: h, h_prev, ground and the columns' q
+// (double), the ground as the sweeps read it and the x and y flows (float),
+// the mask (uint8); the per-thread scratch is small by comparison.
+inline constexpr size_t kBytesPerCell = 4 * sizeof(double) + 3 * sizeof(float) + sizeof(uint8_t);
 
 }  // namespace fountain::wave

@@ -68,7 +68,7 @@ std::vector<Param> schema() {
                     .range(0.01, 2));
     p.push_back(Param::number("density", "1000", "kg/m^3", "water density").range(1e-9, 1e9));
     p.push_back(Param::integer("max_cells", "16777216",
-                               "largest grid accepted (about 41 bytes per node); raise it for bigger grids"));
+                               "largest grid accepted (about 45 bytes per node); raise it for bigger grids"));
     return p;
 }
 
