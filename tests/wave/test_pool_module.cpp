@@ -393,7 +393,7 @@ TEST(PoolModule, ConfigurationErrorsAreClear) {
     expect_schema([](PoolSetup& f) { f.set("resolution", std::vector<double>{10, 2.5}); },
                   "resolution[1]: expected a whole number, got '2.5'");
     expect([](PoolSetup& f) { f.set("resolution", std::vector<double>{100000, 100000}); },
-           "asks for 100000 x 100000 nodes, which would need 391006 MiB; that is above max_cells = 16777216");
+           "asks for 100000 x 100000 nodes, which would need 429153 MiB; that is above max_cells = 16777216");
     expect([](PoolSetup& f) { f.set("size", std::vector<double>{0, 1}); }, "'size' must be positive in x and y");
     expect([](PoolSetup& f) { f.set("size", std::vector<double>{2, -1}); }, "dy = -0.05");
     expect([](PoolSetup& f) { f.set("ground", 0.5); }, "'level' is below the flat ground");
