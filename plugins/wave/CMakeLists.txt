@@ -4,6 +4,7 @@ add_library(fountain_wave_impl STATIC
   src/region.cpp
   src/footprint.cpp
   src/solver.cpp
+  src/solver_measures.cpp
   src/pool_params.cpp
   src/pool_module.cpp
   src/spill.cpp)
@@ -20,6 +21,8 @@ set_target_properties(fountain_wave_impl PROPERTIES
 # contraction); only the hot TU gets it.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off;-Wno-psabi")
+  # The volume's compensated sum must not be contracted either.
+  set_source_files_properties(src/solver_measures.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
 
 fountain_add_plugin(fountain_wave SOURCES src/entry.cpp LINK fountain_wave_impl)
