@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 #include <algorithm>
 #include <cmath>
@@ -57,28 +58,35 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     h_.resize(grid_.cells());
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
     hp_ = h_;
-    qx_.assign(grid_.cells() + grid_.nx, 0.0);
-    qy_.assign(grid_.cells() + grid_.nx, 0.0);
+    bf_.resize(grid_.cells());
+    for (size_t c = 0; c < b_.size(); ++c) {
+        float f = static_cast<float>(b_[c]);
+        bf_[c] = static_cast<double>(f) < b_[c] ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+    }
+    qx_.assign(grid_.cells() + grid_.nx, 0.0f);
+    qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
+    cq_.resize(grid_.cells());
+    column_state_.resize(4 * grid_.nx);
 }
 
 void Solver::set_surface(const double* h) {
     for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? h[c] : b_[c];
     hp_ = h_;
-    std::fill(qx_.begin(), qx_.end(), 0.0);
-    std::fill(qy_.begin(), qy_.end(), 0.0);
+    std::fill(qx_.begin(), qx_.end(), 0.0f);
+    std::fill(qy_.begin(), qy_.end(), 0.0f);
 }
 
 void Solver::step(double dt, double rate) {
     // The flows' own decay over dt, exact for any dt: exp(-rate dt).
     const double keep = std::exp(-rate * dt);
-    sweep_rows(dt, keep);     // hp_ <- h* (rows), x flows
-    sweep_columns(dt, keep);  // hp_ <- h(n) (columns, RHS h*), y flows
+    sweep_rows(dt, keep);     // hp_ <- d' of the columns over h* (rows), cq_ <- q; x flows
+    sweep_columns(dt, keep);  // hp_ <- h(n) (columns' back substitution), y flows
     std::swap(h_, hp_);       // h_ = h(n), hp_ = h(n-1)
     if (std::any_of(negative_.begin(), negative_.end(), [](uint8_t f) { return f != 0; })) limit_outflow(dt);
 }
 
-// Rows: RHS from h(n-1), h(n-2); the result h* overwrites h(n-2) in hp_.
+// Rows: RHS from h(n-1) and both old flows; h* overwrites h(n-2) in hp_.
 // Per group of kRows rows, three tight passes over a scratch laid out
 // node-major (`i * kRows + r`), so that every pass vectorises:
 //   1. per row, contiguous in i: depth, the face coefficients e and the RHS;
@@ -125,7 +133,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // x flows are updated in place. cx = dt/dx, cy = dt/dy, ix = dx/dt.
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
-    const double* __restrict B, const uint8_t* __restrict M, const double* __restrict QY, double* __restrict QX,
+    const float* __restrict B, const uint8_t* __restrict M, const float* __restrict QY, float* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
@@ -145,16 +153,20 @@ FOUNTAIN_WAVE_CLONES void row_group(
             continue;
         }
         const double* __restrict h = H + (j0 + r) * nx;
-        const double* __restrict b = B + (j0 + r) * nx;
+        const float* __restrict b = B + (j0 + r) * nx;
         const uint8_t* __restrict m = M + (j0 + r) * nx;
-        const double* __restrict qx = QX + (j0 + r) * nx;
-        const double* __restrict qy = QY + (j0 + r) * nx;
-        const double* __restrict qs = qy - nx;  // the faces below the row
+        const float* __restrict qx = QX + (j0 + r) * nx;
+        const float* __restrict qy = QY + (j0 + r) * nx;
+        const float* __restrict qs = qy - nx;  // the faces below the row
+        // The flows' differences in double (exact for two floats).
+        auto rhs = [&](size_t i) {
+            return (h[i] - ref) - keep * (cx * (double(qx[i]) - double(qx[i - 1])) + cy * (double(qy[i]) - double(qs[i])));
+        };
         for (size_t i = 0; i + 1 < nx; ++i) {
             er[i] = face(kx, h[i], raw_depth(h[i], b[i]), m[i], h[i + 1], raw_depth(h[i + 1], b[i + 1]), m[i + 1]);
-            rr[i] = (h[i] - ref) - keep * (cx * (qx[i] - qx[i - 1]) + cy * (qy[i] - qs[i]));
+            rr[i] = rhs(i);
         }
-        rr[nx - 1] = (h[nx - 1] - ref) - keep * (cx * (qx[nx - 1] - qx[nx - 2]) + cy * (qy[nx - 1] - qs[nx - 1]));
+        rr[nx - 1] = rhs(nx - 1);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -211,142 +223,182 @@ FOUNTAIN_WAVE_CLONES void row_group(
     for (size_t r = 0; r < rows; ++r) {
         const double* __restrict er = E + r * ls;
         const double* __restrict p = P + (j0 + r) * nx;
-        double* __restrict qx = QX + (j0 + r) * nx;
-        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]);
+        float* __restrict qx = QX + (j0 + r) * nx;
+        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = static_cast<float>(keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]));
     }
 }
 
-// One block of up to column_width(nx) adjacent columns, top to bottom and back; returns
-// whether a node of the block went below the ground.
-// The y flows of the block's faces are updated in place from the solution,
-// in the back substitution: Q' = k Q + e dy/dt (h_j - h_{j+1}).
-FOUNTAIN_WAVE_CLONES bool column_block(size_t nx, size_t ny, double ky, double keep, double iy, double ref,
-                                       const double* __restrict H, const double* __restrict B,
-                                       const uint8_t* __restrict M, double* __restrict QY, double* __restrict P,
-                                       double* __restrict q, size_t blk) {
+// The columns' forward recurrence over rows j0..j1-1 of columns c0..c1-1,
+// right after the row sweep of those rows (their h* still in the cache):
+// row j's face to row j + 1 (none past the last row), q into CQ and d'
+// over the RHS in P. The recurrence state of each column (EL, QP, DP and
+// DN, the depth of the row to come) carries over from the rows before.
+// Chunks of kCols columns keep that state in L1 across the rows.
+FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
+                                         const float* __restrict B, const uint8_t* __restrict M,
+                                         double* __restrict P, double* __restrict CQ, double* __restrict EL,
+                                         double* __restrict QP, double* __restrict DP, double* __restrict DN,
+                                         size_t j0, size_t j1, size_t c0, size_t c1) {
+    for (size_t a = c0; a < c1; a += kCols) {
+        const size_t b = std::min(c1, a + kCols);
+        for (size_t j = j0; j < j1; ++j) {
+            const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
+            const double open = j + 1 < ny ? 1.0 : 0.0;
+            for (size_t c = a; c < b; ++c) {
+                const double elc = EL[c], h0 = H[o0 + c], d0 = DN[c];
+                const double h1 = H[o1 + c], d1 = raw_depth(h1, B[o1 + c]);
+                const double er = open * face(ky, h0, d0, M[o0 + c], h1, d1, M[o1 + c]);
+                const double m = 1 / (1 + elc + er - elc * QP[c]);
+                QP[c] = er * m;
+                DP[c] = (P[o0 + c] + elc * DP[c]) * m;
+                CQ[o0 + c] = QP[c];
+                P[o0 + c] = DP[c];
+                EL[c] = er, DN[c] = d1;
+            }
+        }
+    }
+}
+
+// The back substitution of one block of up to column_width(nx) adjacent
+// columns, top row down, over q (CQ) and d' (P); returns whether a node of
+// the block went below (the float) ground. The y flows of the block's faces
+// are updated in place from the solution: Q' = k Q + e dy/dt (x_j - x_{j+1}).
+// The surface then comes from the stored flows, h(n) = h(n-1) - dt div Q'
+// (the solve's own h(n) up to the flows' rounding to float), so that what
+// the flows say moved is what moved: volume goes from node to node exactly
+// and the outflow limit works on the same numbers. A row is done once the
+// face below it is known, one row after its own.
+FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double cx, double cy, double iy,
+                                      const double* __restrict H, const float* __restrict B,
+                                      const uint8_t* __restrict M, const double* __restrict CQ,
+                                      const float* __restrict QX, float* __restrict QY, double* __restrict P,
+                                      size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
-    double el[kCols], qp[kCols], dpp[kCols], dn[kCols];
-    for (size_t c = 0; c < w; ++c) {
-        el[c] = 0, qp[c] = 0, dpp[c] = 0;
-        dn[c] = raw_depth(H[i0 + c], B[i0 + c]);
-    }
-    // Forward recurrence, two rows per pass over the block so the state
-    // stays in registers between them: row j's face to row j + 1 (none past
-    // the last row), q, and d' over the RHS in P.
-    for (size_t j = 0; j < ny; j += 2) {
-        const size_t o0 = j * nx + i0, o1 = o0 + nx;
-        const bool two = j + 1 < ny;                              // rows j and j + 1
-        const size_t o2 = j + 2 < ny ? o1 + nx : (two ? o1 : o0);  // row above the last one done
-        const double open0 = two ? 1.0 : 0.0, open1 = j + 2 < ny ? 1.0 : 0.0;
-        double* __restrict q0 = q + j * cw;
-        double* __restrict q1 = q0 + cw;
-        if (two)
-            for (size_t c = 0; c < w; ++c) {
-                double elc = el[c], qpc = qp[c], dppc = dpp[c];
-                double h0 = H[o0 + c], d0 = dn[c];
-                double h1 = H[o1 + c], d1 = raw_depth(h1, B[o1 + c]);
-                double er = open0 * face(ky, h0, d0, M[o0 + c], h1, d1, M[o1 + c]);
-                double m = 1 / (1 + elc + er - elc * qpc);
-                qpc = er * m;
-                dppc = (P[o0 + c] + elc * dppc) * m;
-                q0[c] = qpc;
-                P[o0 + c] = dppc;
-                elc = er;
-                double h2 = H[o2 + c], d2 = raw_depth(h2, B[o2 + c]);
-                er = open1 * face(ky, h1, d1, M[o1 + c], h2, d2, M[o2 + c]);
-                m = 1 / (1 + elc + er - elc * qpc);
-                qpc = er * m;
-                dppc = (P[o1 + c] + elc * dppc) * m;
-                q1[c] = qpc;
-                P[o1 + c] = dppc;
-                el[c] = er, qp[c] = qpc, dpp[c] = dppc, dn[c] = d2;
-            }
-        else
-            for (size_t c = 0; c < w; ++c) {  // the last row alone: no face above
-                double h0 = H[o0 + c], d0 = dn[c];
-                double er = open0 * face(ky, h0, d0, M[o0 + c], h0, d0, M[o0 + c]);
-                double m = 1 / (1 + el[c] + er - el[c] * qp[c]);
-                qp[c] = er * m;
-                dpp[c] = (P[o0 + c] + el[c] * dpp[c]) * m;
-                q0[c] = qp[c];
-                P[o0 + c] = dpp[c];
-                el[c] = er;
-            }
-    }
-    // Back substitution, top row down. The face to the row above is worked
-    // out again from h(n-1) (the same e as the forward pass: the same
-    // operations on the same values), cheaper than storing it.
+    // The face to the row above is worked out again from h(n-1) (the same e
+    // as the forward pass: the same operations on the same values), cheaper
+    // than storing it. hu, du, mu: h(n-1), depth and mask of the row above.
     alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
     alignas(64) double hu[kCols], du[kCols];
     alignas(64) uint8_t mu[kCols];
-    for (size_t j = ny; j-- > 0;) {
-        const size_t o = j * nx + i0;
-        const double* __restrict qj = q + j * cw;
-        const double open = j + 1 < ny ? 1.0 : 0.0;
+    // Surface at n of a node: h(n-1) less the net outflow of its four faces
+    // (QX[-1] of a row's first node is the row before's last face, always
+    // 0; outside the mask the ground stays, exactly).
+    // Worked out for every node, then selected, so the loop has no branch.
+    auto surface = [&](double h, uint8_t m, const float* qx, double qy_above, double qy_below) {
+        const double flux = h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
+        return m ? flux : h;
+    };
+    {  // the top row: no face above
+        const size_t o = (ny - 1) * nx + i0;
+        for (size_t c = 0; c < w; ++c) {
+            const double h0 = H[o + c];
+            hu[c] = h0, du[c] = raw_depth(h0, B[o + c]), mu[c] = M[o + c];
+            x[c] = P[o + c];
+            QY[o + c] = static_cast<float>(keep * QY[o + c]);
+        }
+    }
+    for (size_t j = ny - 1; j-- > 0;) {
+        const size_t o = j * nx + i0, ou = o + nx;
+        const double* __restrict qj = CQ + o;
         for (size_t c = 0; c < w; ++c) {
             const double h0 = H[o + c], d0 = raw_depth(h0, B[o + c]);
             const uint8_t m0 = M[o + c];
-            const double e = open * face(ky, h0, d0, m0, open > 0 ? hu[c] : h0, open > 0 ? du[c] : d0, open > 0 ? mu[c] : m0);
-            hu[c] = h0, du[c] = d0, mu[c] = m0;
+            const double e = face(ky, h0, d0, m0, hu[c], du[c], mu[c]);
             const double above = x[c];
             x[c] = P[o + c] + qj[c] * x[c];
-            QY[o + c] = keep * QY[o + c] + e * iy * (x[c] - above);
-            const double hn = m0 ? ref + x[c] : B[o + c];  // outside the mask: the ground, exactly
-            P[o + c] = hn;
-            double d = (hn - B[o + c]) * static_cast<double>(m0);
+            const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
+            // Row j + 1 is complete: both its y faces are known.
+            const double hn = surface(hu[c], mu[c], QX + ou + c, QY[ou + c], qn);
+            P[ou + c] = hn;
+            const double d = (hn - B[ou + c]) * static_cast<double>(mu[c]);  // below bf: perhaps below b
             lowest[c] = d < lowest[c] ? d : lowest[c];
+            QY[o + c] = qn;
+            hu[c] = h0, du[c] = d0, mu[c] = m0;
         }
+    }
+    for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
+        const double hn = surface(hu[c], mu[c], QX + i0 + c, QY[i0 + c], 0.0);
+        P[i0 + c] = hn;
+        const double d = (hn - B[i0 + c]) * static_cast<double>(mu[c]);
+        lowest[c] = d < lowest[c] ? d : lowest[c];
     }
     return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
 }
 
 }  // namespace
 
+// Rows and the columns' forward recurrence in one pass over the grid: each
+// group of kRows rows is solved along x (in parallel with other groups),
+// and the columns' recurrence then runs over the same rows while their h*
+// is still in the cache, in row order (it is a chain down each column), on
+// the left and the right half of the columns as two stages, so that two
+// groups can be at it at once. q goes to cq_ (one double a node), d'
+// over h* in hp_.
 void Solver::sweep_rows(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), cx = dt / grid_.dx, cy = dt / grid_.dy,
-                 ix = grid_.dx / dt;
+    const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy),
+                 cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
-    const double* B = b_.data();
+    const float* B = bf_.data();
     const uint8_t* M = m_.data();
-    const double* QY = qy_.data() + nx;
-    double* QX = qx_.data() + nx;
+    const float* QY = qy_.data() + nx;
+    float* QX = qx_.data() + nx;
     double* P = hp_.data();
-    size_t groups = (ny + kRows - 1) / kRows;
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, groups, 1),
-        [=, this](const tbb::blocked_range<size_t>& range) {
-            FlushSubnormals flush;
-            std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
-            for (size_t g = range.begin(); g != range.end(); ++g)
-                row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, M, QY, QX, P, s.data(), g);
-        },
-        tbb::simple_partitioner());
+    double* CQ = cq_.data();
+    double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
+    std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
+    for (size_t c = 0; c < nx; ++c) DN[c] = raw_depth(H[c], B[c]);
+    const size_t groups = (ny + kRows - 1) / kRows, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
+    size_t next = 0;
+    auto forward = [=](size_t g, size_t c0, size_t c1) {
+        FlushSubnormals flush;
+        column_forward(nx, ny, ky, H, B, M, P, CQ, EL, QP, DP, DN, g * kRows, std::min(ny, (g + 1) * kRows), c0, c1);
+    };
+    tbb::parallel_pipeline(
+        8,
+        tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
+                                       [&](tbb::flow_control& fc) {
+                                           if (next == groups) fc.stop();
+                                           return next++;
+                                       }) &
+            tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel,
+                                             [=, this](size_t g) {
+                                                 FlushSubnormals flush;
+                                                 std::vector<double>& s = scratch_.local();
+                                                 s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
+                                                 row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, M, QY, QX, P,
+                                                           s.data(), g);
+                                                 return g;
+                                             }) &
+            tbb::make_filter<size_t, size_t>(tbb::filter_mode::serial_in_order,
+                                             [=](size_t g) {
+                                                 forward(g, 0, half);
+                                                 return g;
+                                             }) &
+            tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [=](size_t g) { forward(g, half, nx); }));
 }
 
-// Columns: e from h(n-1) (in h_), RHS h* (in hp_), result h(n) into hp_.
-// The forward sweep overwrites the RHS with d' in place, so only q (one
-// double per node of the block) lives in scratch; wide blocks make each
-// visit of a row's memory page do up to kCols nodes of work. Each block's loops
-// run over contiguous columns and vectorise.
+// The columns' back substitution: e again from h(n-1) (in h_), d' from
+// hp_, q from cq_; h(n) into hp_. Blocks of adjacent columns, in parallel;
+// each block's loops run over contiguous columns and vectorise.
 void Solver::sweep_columns(double dt, double keep) {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt;
+    const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt, cx = dt / grid_.dx,
+                 cy = dt / grid_.dy;
     const double* H = h_.data();
-    const double* B = b_.data();
+    const float* B = bf_.data();
     const uint8_t* M = m_.data();
-    double* QY = qy_.data() + nx;
+    const double* CQ = cq_.data();
+    const float* QX = qx_.data() + nx;
+    float* QY = qy_.data() + nx;
     double* P = hp_.data();
     size_t blocks = negative_.size();
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, blocks, 1),
         [=, this](const tbb::blocked_range<size_t>& range) {
             FlushSubnormals flush;
-            std::vector<double>& s = scratch_.local();
-            s.resize(std::max(s.size(), column_width(nx) * ny));
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_block(nx, ny, ky, keep, iy, ref_, H, B, M, QY, P, s.data(), blk);
+                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, M, CQ, QX, QY, P, blk);
         },
         tbb::simple_partitioner());
 }
@@ -364,12 +416,12 @@ void Solver::limit_outflow(double dt) {
     std::fill(negative_.begin(), negative_.end(), 0);
     const size_t nx = grid_.nx, ny = grid_.ny, n = grid_.cells();
     const double cx = dt / grid_.dx, cy = dt / grid_.dy;
-    double* QX = qx_.data() + nx;
-    double* QY = qy_.data() + nx;
+    float* QX = qx_.data() + nx;
+    float* QY = qy_.data() + nx;
     // The faces of node c: x to the right, x from the left, y above, y below;
     // the depth a face's flow moves per step, positive out of c.
     struct Face {
-        double* q;
+        float* q;
         double out_per_q;
         size_t other;
     };
@@ -410,7 +462,7 @@ void Solver::limit_outflow(double dt) {
                 const double back = out - out * keep[k];  // depth not given after all
                 h_[c] += back;
                 h_[f[a].other] -= back;
-                *f[a].q *= keep[k];
+                *f[a].q = static_cast<float>(*f[a].q * keep[k]);
                 if (!done[f[a].other] && h_[f[a].other] < b_[f[a].other]) next.push_back(f[a].other);
             }
         }
@@ -420,80 +472,6 @@ void Solver::limit_outflow(double dt) {
         for (size_t c : next)
             if (h_[c] < b_[c]) below.push_back(c);
     }
-}
-
-// Compensated (Neumaier) sums per row and over the rows, in a fixed order:
-// the ledger takes held = rho * volume relative to the start, and a pool
-// holds thousands of times what has been emitted in the first steps, so the
-// sum must be good to about one rounding of the total.
-namespace {
-struct Sum {
-    double s = 0, c = 0;
-    void add(double v) {
-        double t = s + v;
-        c += std::abs(s) >= std::abs(v) ? (s - t) + v : (v - t) + s;
-        s = t;
-    }
-    double value() const { return s + c; }
-};
-}  // namespace
-
-double Solver::volume() const {
-    const size_t nx = grid_.nx, ny = grid_.ny;
-    std::vector<Sum> rows(ny);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, ny, 16), [&](const tbb::blocked_range<size_t>& range) {
-        for (size_t j = range.begin(); j != range.end(); ++j) {
-            Sum s;
-            for (size_t i = 0, c = j * nx; i < nx; ++i, ++c)
-                if (m_[c]) s.add(h_[c] - b_[c]);
-            rows[j] = s;
-        }
-    });
-    Sum total;  // fixed order: independent of threads
-    for (const Sum& r : rows) total.add(r.s), total.add(r.c);
-    return total.value() * grid_.cell_area();
-}
-
-// Kinetic energy per area of the face flows: rho Q^2 / (2 d) over the face's
-// mean depth (a face with no water carries none).
-namespace {
-double kinetic(const Grid& g, const double* h, const double* b, const uint8_t* m, const double* qx,
-                      const double* qy, double rho) {
-    double ke = 0;
-    auto d = [&](size_t c) { return m[c] ? std::max(h[c] - b[c], 0.0) : 0.0; };
-    for (size_t j = 0; j < g.ny; ++j)
-        for (size_t i = 0; i < g.nx; ++i) {
-            const size_t c = g.index(i, j);
-            if (i + 1 < g.nx && qx[c] != 0) {
-                double df = 0.5 * (d(c) + d(c + 1));
-                if (df > 0) ke += qx[c] * qx[c] / df;
-            }
-            if (j + 1 < g.ny && qy[c] != 0) {
-                double df = 0.5 * (d(c) + d(c + g.nx));
-                if (df > 0) ke += qy[c] * qy[c] / df;
-            }
-        }
-    return 0.5 * rho * ke * g.cell_area();
-}
-}  // namespace
-
-double Solver::energy(double rho) const {
-    double pe = 0;
-    for (size_t c = 0; c < h_.size(); ++c)
-        if (m_[c]) pe += 0.5 * (h_[c] * h_[c] - b_[c] * b_[c]);
-    return rho * g_ * pe * grid_.cell_area() + kinetic(grid_, h_.data(), b_.data(), m_.data(), flow_x(), flow_y(), rho);
-}
-
-double Solver::wave_energy(double rho) const {
-    double sum = 0, wet = 0;
-    for (size_t c = 0; c < h_.size(); ++c)
-        if (depth(c) > 0) sum += h_[c], wet += 1;
-    if (!(wet > 0)) return 0;
-    const double mean = sum / wet;
-    double pe = 0;
-    for (size_t c = 0; c < h_.size(); ++c)
-        if (depth(c) > 0) pe += 0.5 * (h_[c] - mean) * (h_[c] - mean);
-    return rho * g_ * pe * grid_.cell_area() + kinetic(grid_, h_.data(), b_.data(), m_.data(), flow_x(), flow_y(), rho);
 }
 
 }  // namespace fountain::wave
