@@ -201,7 +201,13 @@ template <class V>
             const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
             __builtin_prefetch(&wet.trail()[k]);
             __builtin_prefetch(&wet.texels()[k], 1);
-            if (c.film) __builtin_prefetch(&c.field->thickness()[k]);
+            if (c.film) {
+                const double* h = c.field->h_at(k);
+                __builtin_prefetch(h);
+                __builtin_prefetch(h - prm.wet_resolution);
+                __builtin_prefetch(h + prm.wet_resolution);
+                __builtin_prefetch(c.field->self_at(k));
+            }
         }
         Vec3 p0 = load(a.position, i);
         stream(a.position_prev, i, p0);

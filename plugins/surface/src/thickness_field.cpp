@@ -4,6 +4,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,8 +17,8 @@ namespace fountain::surface {
 
 namespace {
 
-// Fixed-point quanta of the deposit: integer sums are exact in any order.
-constexpr double kVolumeQuantum = 1e-18;    // m^3
+// Fixed-point quantum of the deposit's momenta (volumes: kVolumeQuantum):
+// integer sums are exact in any order.
 constexpr double kMomentumQuantum = 1e-15;  // kg m/s
 
 // std::llrint (round to nearest in the current mode) without the library
@@ -50,13 +51,12 @@ struct ThicknessField::Stencil {
 
 ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density)
     : mesh_(mesh), tris_(mesh.triangle_count()), res_(resolution), radius_(kernel_radius), rho_(density),
-      volume_(slots()), momentum_(3 * slots()), spread_(slots()), h_(slots()), vel_(3 * slots()), norm_(slots()),
-      self_(slots()) {
+      volume_(slots()), spread_volume_(slots()), momentum_(3 * slots()), spread_(slots()), h_(slots()),
+      vel_(3 * slots()), norm_(slots()), self_(slots()) {
     for (uint32_t k = 0; k < res_; ++k) centre_.push_back((k + 0.5) / res_);
     occupied_.assign(tris_, 0);
-    near_.assign(tris_, 0);
-    live_.assign(tris_, 0);
-    moving_.assign(tris_, 0);
+    held_.assign(tris_, 0);
+    count_.assign(tris_, 0);
     stencil_.resize(tris_);
     bound_.resize(tris_);
     for (uint32_t t = 0; t < tris_; ++t) {
@@ -171,106 +171,110 @@ double ThicknessField::self_weight_of(uint32_t texel) const {
     return 0.0;  // not a used texel
 }
 
-// Every texel of t holding water adds V w to the texels of its row. Each
-// term is rounded to the quantum on its own, so the integer sums do not
-// depend on the order (or the thread count).
-void ThicknessField::spread_from(uint32_t t) {
+// Every texel of t whose volume changed from V (spread now) to V' adds
+// round(V' w) - round(V w) to the texels of its row: the sums then hold
+// each term round(V' w) rounded on its own, as a spread from zero would.
+void ThicknessField::spread_change(uint32_t t, uint32_t lo, uint32_t hi,
+                                   std::vector<std::pair<uint32_t, int64_t>>& other) {
     const Stencil& st = *stencil_[t];
-    auto add = [&](uint32_t to, int64_t v, float w) {
-        std::atomic_ref<int64_t>(spread_[to]).fetch_add(to_quanta(double(v) * double(w)), std::memory_order_relaxed);
+    const uint32_t first_own = lo * res_ * res_, own = (hi - lo) * res_ * res_;
+    auto put = [&](uint32_t to, int64_t v, int64_t was, float w) {
+        const int64_t d = to_quanta(double(v) * double(w)) - to_quanta(double(was) * double(w));
+        if (to - first_own < own) add(to, d);
+        else other.emplace_back(to, d);
     };
     const size_t first = size_t(t) * res_ * res_;
-    if (st.stored()) {
-        uint32_t k = 0;
-        for (uint32_t b = 0; b < res_; ++b)
-            for (size_t j = first + size_t(b) * res_, end = j + (res_ - b); j < end; ++j, ++k) {
-                const int64_t v = volume_[j];
-                if (v == 0) continue;
-                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) add(st.to[s], v, st.w[s]);
-            }
-        return;
-    }
-    // Long rows, summed on the fly with the same weights as stored ones.
+    uint32_t k = 0;
     for (uint32_t b = 0; b < res_; ++b)
-        for (uint32_t a = 0; a + b < res_; ++a) {
-            const uint32_t i = (t * res_ + b) * res_ + a;
-            const int64_t v = volume_[i];
-            if (v == 0) continue;
+        for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i, ++k) {
+            const int64_t v = volume_[i], was = spread_volume_[i];
+            if (v == was) continue;
+            spread_volume_[i] = v;
+            if (st.stored()) {
+                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) put(st.to[s], v, was, st.w[s]);
+                continue;
+            }
+            // Long rows, summed on the fly with the same weights as stored ones.
+            const uint32_t a = uint32_t(i - first - size_t(b) * res_);
             const double z = norm_[i];
-            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach,
-                    [&](uint32_t j, double w, double) { add(j, v, float(w / z)); });
+            for_row(uint32_t(i), mesh_.point(t, centre_[a], centre_[b]), st.reach,
+                    [&](uint32_t j, double w, double) { put(j, v, was, float(w / z)); });
         }
 }
 
+// One range of triangles per thread, about equal in last step's particles
+// (the cut only shares out the work: results do not depend on it).
+void ThicknessField::plan_ranges() {
+    const uint32_t parts = std::clamp<uint32_t>(uint32_t(tbb::this_task_arena::max_concurrency()), 1, std::max(tris_, 1u));
+    uint64_t total = 0;
+    for (uint32_t c : count_) total += c;
+    cut_.assign(1, 0);
+    uint64_t seen = 0;
+    for (uint32_t t = 0; t < tris_ && cut_.size() < parts; ++t) {
+        seen += count_[t] + (total == 0);  // no particles yet: equal triangle counts
+        if (seen * parts >= (total + (total == 0) * tris_) * cut_.size()) cut_.push_back(t + 1);
+    }
+    while (cut_.size() <= parts) cut_.push_back(tris_);
+}
+
 void ThicknessField::build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n) {
-    // Deposit: each particle's volume and momentum into its texel.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            uint32_t t = tri[i];
-            if (t >= tris_) continue;
-            uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
+    plan_ranges();
+    const size_t ranges = cut_.size() - 1;
+    const uint32_t per = res_ * res_;
+    // Deposit: each particle's volume and momentum into its texel, each
+    // range's thread taking the particles on its triangles.
+    tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
+        const uint32_t lo = cut_[r], hi = cut_[r + 1];
+        std::fill(count_.begin() + lo, count_.begin() + hi, 0u);
+        double last_mass = -1;
+        int64_t volume = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const uint32_t t = tri[i];
+            if (t - lo >= hi - lo) continue;  // another range's, or not on the mesh (t >= triangle count)
+            const uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
             const double m = mass[i];
-            std::atomic_ref<int64_t>(volume_[k]).fetch_add(to_quanta(m / rho_ / kVolumeQuantum), std::memory_order_relaxed);
+            if (m != last_mass) volume = to_quanta(m / rho_ / kVolumeQuantum), last_mass = m;
+            volume_[k] += volume;
             int64_t* p = &momentum_[3 * size_t(k)];
-            for (int c = 0; c < 3; ++c)
-                std::atomic_ref<int64_t>(p[c]).fetch_add(to_quanta(m * vel[3 * i + c] / kMomentumQuantum),
-                                                         std::memory_order_relaxed);
-            // Relaxed atomic load first: most particles land on a triangle
-            // already marked, and a plain read would race with the store.
-            std::atomic_ref<uint8_t> occupied(occupied_[t]);
-            if (!occupied.load(std::memory_order_relaxed)) occupied.store(1, std::memory_order_relaxed);
+            for (int c = 0; c < 3; ++c) p[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
+            ++count_[t];
+            occupied_[t] = 1;
         }
     });
-    // The occupied triangles; stencils for those that never held water.
-    wet_.clear();
+    // The triangles whose texels may change (water on them now or last
+    // step); stencils for those that never held water.
+    active_.clear();
     std::vector<uint32_t> fresh;
     for (uint32_t t = 0; t < tris_; ++t)
-        if (occupied_[t]) {
-            wet_.push_back(t);
+        if (occupied_[t] || held_[t]) {
+            active_.push_back(t);
             if (!stencil_[t]) fresh.push_back(t);
         }
     tbb::parallel_for(tbb::blocked_range<size_t>(0, fresh.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t q = r.begin(); q != r.end(); ++q) build_stencil(fresh[q]);
     });
-    // Spread, and mark the triangles within reach of water (all markers store 1).
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, wet_.size(), 4), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t q = r.begin(); q != r.end(); ++q) {
-            spread_from(wet_[q]);
-            for (uint32_t g : stencil_[wet_[q]]->reach) std::atomic_ref<uint8_t>(near_[g]).store(1, std::memory_order_relaxed);
-        }
+    // Spread the changes: each range's thread its source triangles, writing
+    // the texels of its range; entries reaching other ranges are added after.
+    std::vector<std::vector<std::pair<uint32_t, int64_t>>> other(ranges);
+    tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
+        const uint32_t lo = cut_[r], hi = cut_[r + 1];
+        auto q = std::lower_bound(active_.begin(), active_.end(), lo);
+        for (; q != active_.end() && *q < hi; ++q) spread_change(*q, lo, hi, other[r]);
     });
-    // Read out and clear the sums on the used texels of the triangles within
-    // reach of water; texels out of reach are zeroed once.
-    const uint32_t per = res_ * res_;
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 16), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t t = r.begin(); t != r.end(); ++t) {
-            const size_t first = size_t(t) * per;
-            if (!near_[t]) {
-                if (live_[t]) std::fill(h_.begin() + first, h_.begin() + first + per, 0.0);
-                live_[t] = 0;
-                continue;
-            }
-            near_[t] = 0;
-            live_[t] = 1;
-            for (uint32_t b = 0; b < res_; ++b)
-                for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
-                    h_[i] = double(spread_[i]) * kVolumeQuantum;
-                    spread_[i] = 0;
-                }
-        }
-    });
+    for (const auto& list : other)
+        for (const auto& [to, d] : list) add(to, d);
     // Texel velocities (only texels with water are nonzero) and clearing,
     // on the used texels of the triangles that held water.
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 64), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t t = r.begin(); t != r.end(); ++t) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t q = r.begin(); q != r.end(); ++q) {
+            const uint32_t t = active_[q];
             const size_t first = size_t(t) * per;
-            if (!occupied_[t]) {
-                if (moving_[t]) std::fill(vel_.begin() + 3 * first, vel_.begin() + 3 * (first + per), 0.0f);
-                moving_[t] = 0;
+            held_[t] = occupied_[t];
+            occupied_[t] = 0;
+            if (!held_[t]) {
+                std::fill(vel_.begin() + 3 * first, vel_.begin() + 3 * (first + per), 0.0f);
                 continue;
             }
-            moving_[t] = 1;
-            occupied_[t] = 0;
             for (uint32_t b = 0; b < res_; ++b)
                 for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
                     const int64_t v = volume_[i];

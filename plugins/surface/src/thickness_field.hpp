@@ -12,10 +12,20 @@
 // step instead of stored. The per-texel tables come zeroed from the system
 // and their pages are only mapped where water is.
 //
+// Cost follows the change: the spread sums persist from step to step and
+// each step only adds the difference of the texels whose volume changed
+// (a slow film changes few). The deposit and the spread write without
+// atomics: the triangles are cut into one range per thread, balanced by
+// the last step's particle counts, and each thread writes only the texels
+// of its range; the few row entries that reach another range are added
+// after.
+//
 // Determinism: the deposit and the spread sum integers (fixed-point
-// volumes, momenta and thicknesses, relaxed atomics; each term rounded on
-// its own), and integer sums do not depend on their order. A row gives the
-// same weights stored or summed on the fly.
+// volumes, momenta and thicknesses; each term rounded on its own), and
+// integer sums do not depend on their order or on how the work is cut. A
+// texel's spread terms round(V w) are the same whether added whole or as
+// the change round(V' w) - round(V w) from the last step, and a row gives
+// the same weights stored or summed on the fly.
 #pragma once
 
 #include "film_mesh.hpp"
@@ -66,6 +76,10 @@ public:
     // In-plane gradient of h at texel k of triangle f: differences with the
     // neighbouring texels of the triangle (h itself is spread across edges).
     Vec3 gradient(const FilmTriangle& f, uint32_t k) const;
+    // The lines at, self_weight and gradient read at texel k (the film
+    // laws' loads are random over the mesh), for the step to fetch early.
+    const double* h_at(uint32_t k) const { return h_.data() + k; }
+    const float* self_at(uint32_t k) const { return self_.data() + k; }
 
     // What the stencils hold now: triangles with a stencil, and stored row
     // entries (for tests and benchmarks of memory).
@@ -75,25 +89,27 @@ public:
 private:
     struct Stencil;
     struct Texel;
+    static constexpr double kVolumeQuantum = 1e-18;  // m^3: fixed-point quantum of volumes and h
 
     const FilmMesh& mesh_;
     uint32_t tris_, res_;
     double radius_, rho_;
     std::vector<double> centre_;    // (k + 0.5) / res: texel centres' u and v
     std::vector<double> bound_;     // per triangle: centroid to farthest vertex
-    Table<int64_t> volume_;         // per texel: deposited volume (fixed point)
+    Table<int64_t> volume_;         // per texel: this step's deposited volume (fixed point)
+    Table<int64_t> spread_volume_;  // per texel: the volume its row holds spread now
     Table<int64_t> momentum_;       // per texel: deposited momentum x y z (fixed point)
-    Table<int64_t> spread_;         // per texel: h being summed (fixed point)
+    Table<int64_t> spread_;         // per texel: h (fixed point), kept from step to step
     Table<double> h_;
     Table<float> vel_;
     Table<double> norm_;            // per texel: Z = sum_i W A_i of its row (0: no stencil yet)
     Table<float> self_;             // per texel: its own weight in its row (0: no stencil yet)
     std::vector<uint8_t> occupied_; // per triangle: some particle on it this step
-    std::vector<uint8_t> near_;     // per triangle: within reach of an occupied one this step
-    std::vector<uint8_t> live_;     // per triangle: h may be nonzero (zeroed once when it dries)
-    std::vector<uint8_t> moving_;   // per triangle: its velocities may be nonzero
+    std::vector<uint8_t> held_;     // per triangle: some particle on it last step (velocities, spread rows set)
+    std::vector<uint32_t> count_;   // per triangle: particles on it last step (balances the ranges)
+    std::vector<uint32_t> cut_;     // range r of the threads' work: triangles [cut_[r], cut_[r + 1])
     std::vector<std::unique_ptr<Stencil>> stencil_;  // per triangle; built when water first comes
-    std::vector<uint32_t> wet_;     // this step: the occupied triangles, ascending
+    std::vector<uint32_t> active_;  // this step: triangles occupied now or last step, ascending
     std::atomic<size_t> stencil_count_{0}, stored_entries_{0};
 
     size_t slots() const { return size_t(tris_) * res_ * res_; }
@@ -102,7 +118,13 @@ private:
     template <class F>
     void for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, F&& f) const;
     void build_stencil(uint32_t t);
-    void spread_from(uint32_t t);
+    void plan_ranges();
+    // Adds t's spread changes; entries outside [lo, hi) go to `other`.
+    void spread_change(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other);
+    void add(uint32_t texel, int64_t d) {
+        spread_[texel] += d;
+        h_[texel] = double(spread_[texel]) * kVolumeQuantum;
+    }
     double self_weight_of(uint32_t texel) const;
 };
 
