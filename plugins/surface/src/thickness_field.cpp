@@ -41,21 +41,30 @@ struct ThicknessField::Texel {
 
 // A triangle's stencil: the triangles its texels reach and, when short
 // enough to store, its texels' rows (texel k of texels_of: entries
-// [start[k], start[k + 1]) of to / w, h_to += w V).
+// [start[k], start[k + 1]) of row, h_to += w V; destination and weight side
+// by side, so a row is one or two cache lines).
 struct ThicknessField::Stencil {
+    struct Entry {
+        uint32_t to;
+        float w;
+    };
     std::vector<uint32_t> reach;
-    std::vector<uint32_t> start, to;
-    std::vector<float> w;
+    std::vector<uint32_t> start;
+    std::vector<Entry> row;
     bool stored() const { return !start.empty(); }
 };
 
 ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density)
     : mesh_(mesh), tris_(mesh.triangle_count()), res_(resolution), radius_(kernel_radius), rho_(density),
-      volume_(slots()), spread_volume_(slots()), momentum_(3 * slots()), spread_(slots()), h_(slots()),
+      deposit_(slots()), spread_volume_(slots()), spread_(slots()), h_(slots()),
       vel_(3 * slots()), norm_(slots()), self_(slots()) {
     for (uint32_t k = 0; k < res_; ++k) centre_.push_back((k + 0.5) / res_);
-    occupied_.assign(tris_, 0);
-    held_.assign(tris_, 0);
+    words_ = (res_ * res_ + 63) / 64;
+    wet_now_.assign(size_t(tris_) * words_, 0);
+    wet_last_.assign(size_t(tris_) * words_, 0);
+    used_.assign(res_ * res_, 0);
+    for (uint32_t b = 0, k = 0; b < res_; ++b)
+        for (uint32_t a = 0; a + b < res_; ++a) used_[b * res_ + a] = k++;
     count_.assign(tris_, 0);
     stencil_.resize(tris_);
     bound_.resize(tris_);
@@ -140,17 +149,13 @@ void ThicknessField::build_stencil(uint32_t t) {
     }
     if (entries <= size_t(kCachedRowLength) * mine.size()) {
         st->start.reserve(mine.size() + 1);
-        st->to.reserve(entries);
-        st->w.reserve(entries);
+        st->row.reserve(entries);
         for (const Texel& i : mine) {
-            st->start.push_back(uint32_t(st->to.size()));
+            st->start.push_back(uint32_t(st->row.size()));
             const double z = norm_[i.slot];
-            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) {
-                st->to.push_back(j);
-                st->w.push_back(float(w / z));
-            });
+            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) { st->row.push_back({j, float(w / z)}); });
         }
-        st->start.push_back(uint32_t(st->to.size()));
+        st->start.push_back(uint32_t(st->row.size()));
         stored_entries_.fetch_add(entries, std::memory_order_relaxed);
     }
     stencil_[t] = std::move(st);
@@ -171,35 +176,63 @@ double ThicknessField::self_weight_of(uint32_t texel) const {
     return 0.0;  // not a used texel
 }
 
+bool ThicknessField::any(const std::vector<uint64_t>& mask, uint32_t t) const {
+    for (uint32_t w = 0; w < words_; ++w)
+        if (mask[size_t(t) * words_ + w]) return true;
+    return false;
+}
+
 // Every texel of t whose volume changed from V (spread now) to V' adds
 // round(V' w) - round(V w) to the texels of its row: the sums then hold
 // each term round(V' w) rounded on its own, as a spread from zero would.
-void ThicknessField::spread_change(uint32_t t, uint32_t lo, uint32_t hi,
-                                   std::vector<std::pair<uint32_t, int64_t>>& other) {
+// Only texels with water now or last step can change.
+void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other) {
     const Stencil& st = *stencil_[t];
-    const uint32_t first_own = lo * res_ * res_, own = (hi - lo) * res_ * res_;
+    const uint32_t per = res_ * res_, first_own = lo * per, own = (hi - lo) * per;
+    const uint32_t first = t * per;
     auto put = [&](uint32_t to, int64_t v, int64_t was, float w) {
         const int64_t d = to_quanta(double(v) * double(w)) - to_quanta(double(was) * double(w));
         if (to - first_own < own) add(to, d);
         else other.emplace_back(to, d);
     };
-    const size_t first = size_t(t) * res_ * res_;
-    uint32_t k = 0;
-    for (uint32_t b = 0; b < res_; ++b)
-        for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i, ++k) {
-            const int64_t v = volume_[i], was = spread_volume_[i];
-            if (v == was) continue;
+    // The texels whose volume changed; velocities and clearing meanwhile.
+    uint32_t changed[64];
+    int64_t volume[64];
+    for (uint32_t word = 0; word < words_; ++word) {
+        uint64_t& now = wet_now_[size_t(t) * words_ + word];
+        uint64_t& last = wet_last_[size_t(t) * words_ + word];
+        uint32_t count = 0;
+        for (uint64_t bits = now | last; bits; bits &= bits - 1) {
+            const uint32_t l = word * 64 + uint32_t(__builtin_ctzll(bits)), i = first + l;
+            Deposit& d = deposit_[i];
+            const int64_t v = d.volume;
+            if (v != spread_volume_[i]) {
+                volume[count] = v, changed[count++] = l;
+                if (st.stored()) __builtin_prefetch(st.row.data() + st.start[used_[l]]);
+            }
+            float* u = &vel_[3 * size_t(i)];
+            for (int c = 0; c < 3; ++c)
+                u[c] = v > 0 ? float(double(d.momentum[c]) * kMomentumQuantum / (double(v) * kVolumeQuantum * rho_)) : 0.0f;
+            d = Deposit{};
+        }
+        last = now;
+        now = 0;
+        for (uint32_t q = 0; q < count; ++q) {
+            const uint32_t l = changed[q], i = first + l;
+            const int64_t v = volume[q], was = spread_volume_[i];
             spread_volume_[i] = v;
             if (st.stored()) {
-                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) put(st.to[s], v, was, st.w[s]);
+                const uint32_t k = used_[l];
+                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) put(st.row[s].to, v, was, st.row[s].w);
                 continue;
             }
             // Long rows, summed on the fly with the same weights as stored ones.
-            const uint32_t a = uint32_t(i - first - size_t(b) * res_);
+            const uint32_t a = l % res_, b = l / res_;
             const double z = norm_[i];
-            for_row(uint32_t(i), mesh_.point(t, centre_[a], centre_[b]), st.reach,
+            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach,
                     [&](uint32_t j, double w, double) { put(j, v, was, float(w / z)); });
         }
+    }
 }
 
 // One range of triangles per thread, about equal in last step's particles
@@ -228,28 +261,42 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
         std::fill(count_.begin() + lo, count_.begin() + hi, 0u);
         double last_mass = -1;
         int64_t volume = 0;
-        for (size_t i = 0; i < n; ++i) {
-            const uint32_t t = tri[i];
-            if (t - lo >= hi - lo) continue;  // another range's, or not on the mesh (t >= triangle count)
-            const uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
-            const double m = mass[i];
-            if (m != last_mass) volume = to_quanta(m / rho_ / kVolumeQuantum), last_mass = m;
-            volume_[k] += volume;
-            int64_t* p = &momentum_[3 * size_t(k)];
-            for (int c = 0; c < 3; ++c) p[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
-            ++count_[t];
-            occupied_[t] = 1;
+        // In chunks: the chunk's texels are found and fetched first, so the
+        // sums do not wait on memory one particle at a time.
+        constexpr size_t kChunk = 64;
+        uint32_t mine[kChunk], texel[kChunk];
+        for (size_t begin = 0; begin < n; begin += kChunk) {
+            const size_t end = std::min(n, begin + kChunk);
+            uint32_t count = 0;
+            for (size_t i = begin; i < end; ++i) {
+                const uint32_t t = tri[i];
+                if (t - lo >= hi - lo) continue;  // another range's, or not on the mesh (t >= triangle count)
+                const uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
+                __builtin_prefetch(&deposit_[k], 1);
+                mine[count] = uint32_t(i - begin), texel[count++] = k;
+            }
+            for (uint32_t q = 0; q < count; ++q) {
+                const size_t i = begin + mine[q];
+                const double m = mass[i];
+                if (m != last_mass) volume = to_quanta(m / rho_ / kVolumeQuantum), last_mass = m;
+                Deposit& d = deposit_[texel[q]];
+                d.volume += volume;
+                for (int c = 0; c < 3; ++c) d.momentum[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
+                const uint32_t t = tri[i], l = texel[q] - t * per;
+                ++count_[t];
+                wet_now_[size_t(t) * words_ + l / 64] |= uint64_t(1) << (l % 64);
+            }
         }
     });
     // The triangles whose texels may change (water on them now or last
     // step); stencils for those that never held water.
     active_.clear();
     std::vector<uint32_t> fresh;
-    for (uint32_t t = 0; t < tris_; ++t)
-        if (occupied_[t] || held_[t]) {
-            active_.push_back(t);
-            if (!stencil_[t]) fresh.push_back(t);
-        }
+    for (uint32_t t = 0; t < tris_; ++t) {
+        const bool now = any(wet_now_, t);
+        if (now || any(wet_last_, t)) active_.push_back(t);
+        if (now && !stencil_[t]) fresh.push_back(t);
+    }
     tbb::parallel_for(tbb::blocked_range<size_t>(0, fresh.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t q = r.begin(); q != r.end(); ++q) build_stencil(fresh[q]);
     });
@@ -259,34 +306,10 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
     tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
         const uint32_t lo = cut_[r], hi = cut_[r + 1];
         auto q = std::lower_bound(active_.begin(), active_.end(), lo);
-        for (; q != active_.end() && *q < hi; ++q) spread_change(*q, lo, hi, other[r]);
+        for (; q != active_.end() && *q < hi; ++q) update(*q, lo, hi, other[r]);
     });
     for (const auto& list : other)
         for (const auto& [to, d] : list) add(to, d);
-    // Texel velocities (only texels with water are nonzero) and clearing,
-    // on the used texels of the triangles that held water.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t q = r.begin(); q != r.end(); ++q) {
-            const uint32_t t = active_[q];
-            const size_t first = size_t(t) * per;
-            held_[t] = occupied_[t];
-            occupied_[t] = 0;
-            if (!held_[t]) {
-                std::fill(vel_.begin() + 3 * first, vel_.begin() + 3 * (first + per), 0.0f);
-                continue;
-            }
-            for (uint32_t b = 0; b < res_; ++b)
-                for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
-                    const int64_t v = volume_[i];
-                    int64_t* p = &momentum_[3 * i];
-                    for (int c = 0; c < 3; ++c)
-                        vel_[3 * i + c] =
-                            v > 0 ? float(double(p[c]) * kMomentumQuantum / (double(v) * kVolumeQuantum * rho_)) : 0.0f;
-                    volume_[i] = 0;
-                    p[0] = p[1] = p[2] = 0;
-                }
-        }
-    });
 }
 
 Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k) const {

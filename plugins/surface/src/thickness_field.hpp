@@ -96,16 +96,24 @@ private:
     double radius_, rho_;
     std::vector<double> centre_;    // (k + 0.5) / res: texel centres' u and v
     std::vector<double> bound_;     // per triangle: centroid to farthest vertex
-    Table<int64_t> volume_;         // per texel: this step's deposited volume (fixed point)
+    // Per texel, this step's deposit (fixed point): volume and momentum x y
+    // z in one 32-byte record, a single cache line for a particle's four sums.
+    struct alignas(32) Deposit {
+        int64_t volume, momentum[3];
+    };
+    Table<Deposit> deposit_;
     Table<int64_t> spread_volume_;  // per texel: the volume its row holds spread now
-    Table<int64_t> momentum_;       // per texel: deposited momentum x y z (fixed point)
     Table<int64_t> spread_;         // per texel: h (fixed point), kept from step to step
     Table<double> h_;
     Table<float> vel_;
     Table<double> norm_;            // per texel: Z = sum_i W A_i of its row (0: no stencil yet)
     Table<float> self_;             // per texel: its own weight in its row (0: no stencil yet)
-    std::vector<uint8_t> occupied_; // per triangle: some particle on it this step
-    std::vector<uint8_t> held_;     // per triangle: some particle on it last step (velocities, spread rows set)
+    // Per triangle, words_ bit masks over its texel slots: the texels a
+    // particle is on this step, and last step (where velocities and spread
+    // volumes may be nonzero). The per-texel work visits only these.
+    uint32_t words_;
+    std::vector<uint64_t> wet_now_, wet_last_;
+    std::vector<uint32_t> used_;    // per slot of a triangle: its index among the used texels (rows' order)
     std::vector<uint32_t> count_;   // per triangle: particles on it last step (balances the ranges)
     std::vector<uint32_t> cut_;     // range r of the threads' work: triangles [cut_[r], cut_[r + 1])
     std::vector<std::unique_ptr<Stencil>> stencil_;  // per triangle; built when water first comes
@@ -119,8 +127,10 @@ private:
     void for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, F&& f) const;
     void build_stencil(uint32_t t);
     void plan_ranges();
-    // Adds t's spread changes; entries outside [lo, hi) go to `other`.
-    void spread_change(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other);
+    bool any(const std::vector<uint64_t>& mask, uint32_t t) const;
+    // Adds t's spread changes (entries outside triangles [lo, hi) go to
+    // `other`), sets its velocities and clears its deposit.
+    void update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other);
     void add(uint32_t texel, int64_t d) {
         spread_[texel] += d;
         h_[texel] = double(spread_[texel]) * kVolumeQuantum;
