@@ -62,6 +62,7 @@ ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double
     words_ = (res_ * res_ + 63) / 64;
     wet_now_.assign(size_t(tris_) * words_, 0);
     wet_last_.assign(size_t(tris_) * words_, 0);
+    moving_.assign(size_t(tris_) * words_, 0);
     used_.assign(res_ * res_, 0);
     for (uint32_t b = 0, k = 0; b < res_; ++b)
         for (uint32_t a = 0; a + b < res_; ++a) used_[b * res_ + a] = k++;
@@ -195,7 +196,7 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
         if (to - first_own < own) add(to, d);
         else other.emplace_back(to, d);
     };
-    // The texels whose volume changed; velocities and clearing meanwhile.
+    // The texels whose volume changed.
     uint32_t changed[64];
     int64_t volume[64];
     for (uint32_t word = 0; word < words_; ++word) {
@@ -204,16 +205,11 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
         uint32_t count = 0;
         for (uint64_t bits = now | last; bits; bits &= bits - 1) {
             const uint32_t l = word * 64 + uint32_t(__builtin_ctzll(bits)), i = first + l;
-            Deposit& d = deposit_[i];
-            const int64_t v = d.volume;
+            const int64_t v = deposit_[i].volume;
             if (v != spread_volume_[i]) {
                 volume[count] = v, changed[count++] = l;
                 if (st.stored()) __builtin_prefetch(st.row.data() + st.start[used_[l]]);
             }
-            float* u = &vel_[3 * size_t(i)];
-            for (int c = 0; c < 3; ++c)
-                u[c] = v > 0 ? float(double(d.momentum[c]) * kMomentumQuantum / (double(v) * kVolumeQuantum * rho_)) : 0.0f;
-            d = Deposit{};
         }
         last = now;
         now = 0;
@@ -251,9 +247,18 @@ void ThicknessField::plan_ranges() {
 }
 
 void ThicknessField::build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n) {
+    const uint32_t per = res_ * res_;
+    // Last build's deposit (kept for velocity()) is cleared: the triangles
+    // of last step's list hold all of it.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t q = r.begin(); q != r.end(); ++q)
+            for (uint32_t word = 0, t = active_[q]; word < words_; ++word)
+                for (uint64_t bits = wet_last_[size_t(t) * words_ + word]; bits; bits &= bits - 1)
+                    deposit_[size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits))] = Deposit{};
+    });
+    vel_current_ = false;
     plan_ranges();
     const size_t ranges = cut_.size() - 1;
-    const uint32_t per = res_ * res_;
     // Deposit: each particle's volume and momentum into its texel, each
     // range's thread taking the particles on its triangles.
     tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
@@ -310,6 +315,31 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
     });
     for (const auto& list : other)
         for (const auto& [to, d] : list) add(to, d);
+}
+
+const ThicknessField::Table<float>& ThicknessField::velocity() const {
+    if (vel_current_) return vel_;
+    // Texels with water at the last build get its mean velocity (0 if its
+    // volume rounds to nothing); those that had one before and are dry now, 0.
+    const uint32_t per = res_ * res_;
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 256), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t t = r.begin(); t != r.end(); ++t)
+            for (uint32_t word = 0; word < words_; ++word) {
+                const size_t at = size_t(t) * words_ + word;
+                for (uint64_t bits = wet_last_[at] | moving_[at]; bits; bits &= bits - 1) {
+                    const size_t i = size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits));
+                    const Deposit& d = deposit_[i];
+                    const int64_t v = d.volume;
+                    for (int c = 0; c < 3; ++c)
+                        vel_[3 * i + c] = v > 0 ? float(double(d.momentum[c]) * kMomentumQuantum /
+                                                        (double(v) * kVolumeQuantum * rho_))
+                                                : 0.0f;
+                }
+                moving_[at] = wet_last_[at];
+            }
+    });
+    vel_current_ = true;
+    return vel_;
 }
 
 Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k) const {

@@ -63,7 +63,9 @@ public:
     double kernel_radius() const { return radius_; }
     double density() const { return rho_; }
     const Table<double>& thickness() const { return h_; }
-    const Table<float>& velocity() const { return vel_; }
+    // The texels' mean velocities, worked out from the deposit when first
+    // asked after a build (outputs ask once a frame; the laws never do).
+    const Table<float>& velocity() const;
 
     double at(uint32_t texel) const { return h_[texel]; }
     // h that a volume V alone in texel k makes there: V * self_weight(k)
@@ -105,7 +107,8 @@ private:
     Table<int64_t> spread_volume_;  // per texel: the volume its row holds spread now
     Table<int64_t> spread_;         // per texel: h (fixed point), kept from step to step
     Table<double> h_;
-    Table<float> vel_;
+    mutable Table<float> vel_;
+    mutable bool vel_current_ = true;  // vel_ is of the last build's deposit
     Table<double> norm_;            // per texel: Z = sum_i W A_i of its row (0: no stencil yet)
     Table<float> self_;             // per texel: its own weight in its row (0: no stencil yet)
     // Per triangle, words_ bit masks over its texel slots: the texels a
@@ -113,6 +116,7 @@ private:
     // volumes may be nonzero). The per-texel work visits only these.
     uint32_t words_;
     std::vector<uint64_t> wet_now_, wet_last_;
+    mutable std::vector<uint64_t> moving_;  // per triangle, the same masks: where vel_ may be nonzero
     std::vector<uint32_t> used_;    // per slot of a triangle: its index among the used texels (rows' order)
     std::vector<uint32_t> count_;   // per triangle: particles on it last step (balances the ranges)
     std::vector<uint32_t> cut_;     // range r of the threads' work: triangles [cut_[r], cut_[r + 1])
@@ -129,7 +133,7 @@ private:
     void plan_ranges();
     bool any(const std::vector<uint64_t>& mask, uint32_t t) const;
     // Adds t's spread changes (entries outside triangles [lo, hi) go to
-    // `other`), sets its velocities and clears its deposit.
+    // `other`).
     void update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other);
     void add(uint32_t texel, int64_t d) {
         spread_[texel] += d;
