@@ -1,10 +1,13 @@
 // Surface film step throughput: 100k and 1M particles on a 10,000-triangle
 // torus, gravity + friction + roughness on, about one edge crossing every
 // 10 steps, on 1 and 2 threads; model report (0) and film (1: the
-// thickness field built every step, kernel radius 1 cm). The module runs under
-// the real host (fountain_testing's ModuleHost); the timed step is its own,
-// through its descriptor on the host's store (ModuleHost::step_unchecked).
-//   build-surface/bin/bench_surface
+// thickness field built every step, kernel radius 1 cm); 10k and 10M
+// particles on 2 threads for the cost per particle beyond any cache, and a
+// STREAM-style triad over 8192^2 doubles as that run's memory bound. The
+// module runs under the real host (fountain_testing's ModuleHost); the timed
+// step is its own, through its descriptor on the host's store
+// (ModuleHost::step_unchecked). Figures are CPU times of the main thread.
+//   build/bin/bench_surface
 #include "geometry/primitives.hpp"
 #include "module_host.hpp"
 #include "film_module.hpp"
@@ -13,8 +16,11 @@
 #include <fountain/random.h>
 
 #include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <memory>
 
 using namespace fountain;
@@ -68,6 +74,14 @@ void BM_SurfaceStep(benchmark::State& state) {
         state.ResumeTiming();
     }
     state.SetItemsProcessed(int64_t(steps * count));
+    // Bytes the step moves per particle through the host's arrays (a count
+    // of the code's loads and stores, not a measurement): reads position,
+    // velocity, mass, triangle, uv (76 B); writes position_prev (24 B,
+    // streamed) and position, velocity, triangle, uv, thickness (76 B, each
+    // line also read for ownership); the film model's deposit reads triangle
+    // and uv again, mass and velocity (52 B) on each of its ranges' threads.
+    const double ranges = state.range(2) ? double(state.range(1)) : 0.0;
+    state.counters["bytes_per_particle_step"] = 76 + 24 + 2 * 76 + 52 * ranges;
     state.counters["steps_per_crossing"] = double(steps * count) / double(crossed ? crossed : 1);
     state.counters["left"] = double(left);  // fates set (adhesion holds all: none)
 }
@@ -82,9 +96,37 @@ BENCHMARK(BM_SurfaceStep)
     ->Args({1000000, 1, 1})
     ->Args({1000000, 2, 0})
     ->Args({1000000, 2, 1})
+    ->Args({10000, 2, 0})
+    ->Args({10000, 2, 1})
+    ->Args({10000000, 2, 0})
+    ->Args({10000000, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);
+
+// a = b + s c over three arrays of 8192^2 doubles (512 MiB each, far beyond
+// any cache): 24 B per element (32 B where the store's line is read first),
+// on the same threads as the film's step.
+void BM_Triad(benchmark::State& state) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(state.range(0)));
+    const size_t n = size_t(8192) * 8192;
+    std::unique_ptr<double[]> a(new double[n]), b(new double[n]), c(new double[n]);
+    auto fill = [&](double* x, double v) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+            std::fill(x + r.begin(), x + r.end(), v);
+        });
+    };
+    fill(a.get(), 0), fill(b.get(), 1), fill(c.get(), 2);
+    for (auto _ : state) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t i = r.begin(); i != r.end(); ++i) a[i] = b[i] + 3.0 * c[i];
+        });
+        benchmark::DoNotOptimize(a[n / 2]);
+    }
+    state.SetBytesProcessed(int64_t(state.iterations() * n * 24));
+}
+
+BENCHMARK(BM_Triad)->ArgNames({"threads"})->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 }  // namespace
 

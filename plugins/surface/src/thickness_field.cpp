@@ -342,18 +342,4 @@ const ThicknessField::Table<float>& ThicknessField::velocity() const {
     return vel_;
 }
 
-Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k) const {
-    const uint32_t per = res_ * res_, rem = k % per, b = rem / res_, a = rem % res_;
-    const double* h = &h_[k];
-    auto diff = [&](bool minus, bool plus, ptrdiff_t step) {
-        if (minus && plus) return 0.5 * res_ * (h[step] - h[-step]);
-        if (plus) return res_ * (h[step] - h[0]);
-        if (minus) return res_ * (h[0] - h[-step]);
-        return 0.0;
-    };
-    const bool room = a + b + 1 < res_;  // (a + 1, b) and (a, b + 1) are used texels
-    double hu = diff(a > 0, room, 1), hv = diff(b > 0, room, ptrdiff_t(res_));
-    return hu * f.b1 + hv * f.b2;
-}
-
 }  // namespace fountain::surface
