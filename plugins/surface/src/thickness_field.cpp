@@ -3,6 +3,7 @@
 #include "wet_map.hpp"  // texel_index
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -234,7 +235,10 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
 // One range of triangles per thread, about equal in last step's particles
 // (the cut only shares out the work: results do not depend on it).
 void ThicknessField::plan_ranges() {
-    const uint32_t parts = std::clamp<uint32_t>(uint32_t(tbb::this_task_arena::max_concurrency()), 1, std::max(tris_, 1u));
+    // The threads this step may use: the arena's, under any global limit.
+    const size_t threads = std::min(size_t(tbb::this_task_arena::max_concurrency()),
+                                    tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    const uint32_t parts = std::clamp<uint32_t>(uint32_t(threads), 1, std::max(tris_, 1u));
     uint64_t total = 0;
     for (uint32_t c : count_) total += c;
     cut_.assign(1, 0);
