@@ -54,8 +54,9 @@ public:
     ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density);
     ~ThicknessField();
 
-    // Builds h and the texel velocities from the particles (tri[i] >=
-    // triangle count: not on the mesh yet, skipped). Parallel, deterministic.
+    // Builds h from the particles (tri[i] >= triangle count: not on the
+    // mesh yet, skipped) and keeps their deposit for velocity(). Parallel,
+    // deterministic; not safe while velocity() runs.
     void build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n);
 
     uint32_t resolution() const { return res_; }
