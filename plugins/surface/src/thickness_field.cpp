@@ -3,7 +3,9 @@
 #include "wet_map.hpp"  // texel_index
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,8 +18,8 @@ namespace fountain::surface {
 
 namespace {
 
-// Fixed-point quanta of the deposit: integer sums are exact in any order.
-constexpr double kVolumeQuantum = 1e-18;    // m^3
+// Fixed-point quantum of the deposit's momenta (volumes: kVolumeQuantum):
+// integer sums are exact in any order.
 constexpr double kMomentumQuantum = 1e-15;  // kg m/s
 
 // std::llrint (round to nearest in the current mode) without the library
@@ -40,23 +42,32 @@ struct ThicknessField::Texel {
 
 // A triangle's stencil: the triangles its texels reach and, when short
 // enough to store, its texels' rows (texel k of texels_of: entries
-// [start[k], start[k + 1]) of to / w, h_to += w V).
+// [start[k], start[k + 1]) of row, h_to += w V; destination and weight side
+// by side, so a row is one or two cache lines).
 struct ThicknessField::Stencil {
+    struct Entry {
+        uint32_t to;
+        float w;
+    };
     std::vector<uint32_t> reach;
-    std::vector<uint32_t> start, to;
-    std::vector<float> w;
+    std::vector<uint32_t> start;
+    std::vector<Entry> row;
     bool stored() const { return !start.empty(); }
 };
 
 ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density)
     : mesh_(mesh), tris_(mesh.triangle_count()), res_(resolution), radius_(kernel_radius), rho_(density),
-      volume_(slots()), momentum_(3 * slots()), spread_(slots()), h_(slots()), vel_(3 * slots()), norm_(slots()),
-      self_(slots()) {
+      deposit_(slots()), spread_volume_(slots()), spread_(slots()), h_(slots()),
+      vel_(3 * slots()), norm_(slots()), self_(slots()) {
     for (uint32_t k = 0; k < res_; ++k) centre_.push_back((k + 0.5) / res_);
-    occupied_.assign(tris_, 0);
-    near_.assign(tris_, 0);
-    live_.assign(tris_, 0);
-    moving_.assign(tris_, 0);
+    words_ = (res_ * res_ + 63) / 64;
+    wet_now_.assign(size_t(tris_) * words_, 0);
+    wet_last_.assign(size_t(tris_) * words_, 0);
+    moving_.assign(size_t(tris_) * words_, 0);
+    used_.assign(res_ * res_, 0);
+    for (uint32_t b = 0, k = 0; b < res_; ++b)
+        for (uint32_t a = 0; a + b < res_; ++a) used_[b * res_ + a] = k++;
+    count_.assign(tris_, 0);
     stencil_.resize(tris_);
     bound_.resize(tris_);
     for (uint32_t t = 0; t < tris_; ++t) {
@@ -140,17 +151,13 @@ void ThicknessField::build_stencil(uint32_t t) {
     }
     if (entries <= size_t(kCachedRowLength) * mine.size()) {
         st->start.reserve(mine.size() + 1);
-        st->to.reserve(entries);
-        st->w.reserve(entries);
+        st->row.reserve(entries);
         for (const Texel& i : mine) {
-            st->start.push_back(uint32_t(st->to.size()));
+            st->start.push_back(uint32_t(st->row.size()));
             const double z = norm_[i.slot];
-            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) {
-                st->to.push_back(j);
-                st->w.push_back(float(w / z));
-            });
+            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) { st->row.push_back({j, float(w / z)}); });
         }
-        st->start.push_back(uint32_t(st->to.size()));
+        st->start.push_back(uint32_t(st->row.size()));
         stored_entries_.fetch_add(entries, std::memory_order_relaxed);
     }
     stencil_[t] = std::move(st);
@@ -171,132 +178,172 @@ double ThicknessField::self_weight_of(uint32_t texel) const {
     return 0.0;  // not a used texel
 }
 
-// Every texel of t holding water adds V w to the texels of its row. Each
-// term is rounded to the quantum on its own, so the integer sums do not
-// depend on the order (or the thread count).
-void ThicknessField::spread_from(uint32_t t) {
+bool ThicknessField::any(const std::vector<uint64_t>& mask, uint32_t t) const {
+    for (uint32_t w = 0; w < words_; ++w)
+        if (mask[size_t(t) * words_ + w]) return true;
+    return false;
+}
+
+// Every texel of t whose volume changed from V (spread now) to V' adds
+// round(V' w) - round(V w) to the texels of its row: the sums then hold
+// each term round(V' w) rounded on its own, as a spread from zero would.
+// Only texels with water now or last step can change.
+void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other) {
     const Stencil& st = *stencil_[t];
-    auto add = [&](uint32_t to, int64_t v, float w) {
-        std::atomic_ref<int64_t>(spread_[to]).fetch_add(to_quanta(double(v) * double(w)), std::memory_order_relaxed);
+    const uint32_t per = res_ * res_, first_own = lo * per, own = (hi - lo) * per;
+    const uint32_t first = t * per;
+    auto put = [&](uint32_t to, int64_t v, int64_t was, float w) {
+        const int64_t d = to_quanta(double(v) * double(w)) - to_quanta(double(was) * double(w));
+        if (to - first_own < own) add(to, d);
+        else other.emplace_back(to, d);
     };
-    const size_t first = size_t(t) * res_ * res_;
-    if (st.stored()) {
-        uint32_t k = 0;
-        for (uint32_t b = 0; b < res_; ++b)
-            for (size_t j = first + size_t(b) * res_, end = j + (res_ - b); j < end; ++j, ++k) {
-                const int64_t v = volume_[j];
-                if (v == 0) continue;
-                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) add(st.to[s], v, st.w[s]);
+    // The texels whose volume changed.
+    uint32_t changed[64];
+    int64_t volume[64];
+    for (uint32_t word = 0; word < words_; ++word) {
+        uint64_t& now = wet_now_[size_t(t) * words_ + word];
+        uint64_t& last = wet_last_[size_t(t) * words_ + word];
+        uint32_t count = 0;
+        for (uint64_t bits = now | last; bits; bits &= bits - 1) {
+            const uint32_t l = word * 64 + uint32_t(__builtin_ctzll(bits)), i = first + l;
+            const int64_t v = deposit_[i].volume;
+            if (v != spread_volume_[i]) {
+                volume[count] = v, changed[count++] = l;
+                if (st.stored()) __builtin_prefetch(st.row.data() + st.start[used_[l]]);
             }
-        return;
-    }
-    // Long rows, summed on the fly with the same weights as stored ones.
-    for (uint32_t b = 0; b < res_; ++b)
-        for (uint32_t a = 0; a + b < res_; ++a) {
-            const uint32_t i = (t * res_ + b) * res_ + a;
-            const int64_t v = volume_[i];
-            if (v == 0) continue;
+        }
+        last = now;
+        now = 0;
+        for (uint32_t q = 0; q < count; ++q) {
+            const uint32_t l = changed[q], i = first + l;
+            const int64_t v = volume[q], was = spread_volume_[i];
+            spread_volume_[i] = v;
+            if (st.stored()) {
+                const uint32_t k = used_[l];
+                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) put(st.row[s].to, v, was, st.row[s].w);
+                continue;
+            }
+            // Long rows, summed on the fly with the same weights as stored ones.
+            const uint32_t a = l % res_, b = l / res_;
             const double z = norm_[i];
             for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach,
-                    [&](uint32_t j, double w, double) { add(j, v, float(w / z)); });
+                    [&](uint32_t j, double w, double) { put(j, v, was, float(w / z)); });
         }
+    }
+}
+
+// One range of triangles per thread, about equal in last step's particles
+// (the cut only shares out the work: results do not depend on it).
+void ThicknessField::plan_ranges() {
+    // The threads this step may use: the arena's, under any global limit.
+    const size_t threads = std::min(size_t(tbb::this_task_arena::max_concurrency()),
+                                    tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    const uint32_t parts = std::clamp<uint32_t>(uint32_t(threads), 1, std::max(tris_, 1u));
+    uint64_t total = 0;
+    for (uint32_t c : count_) total += c;
+    cut_.assign(1, 0);
+    uint64_t seen = 0;
+    for (uint32_t t = 0; t < tris_ && cut_.size() < parts; ++t) {
+        seen += count_[t] + (total == 0);  // no particles yet: equal triangle counts
+        if (seen * parts >= (total + (total == 0) * tris_) * cut_.size()) cut_.push_back(t + 1);
+    }
+    while (cut_.size() <= parts) cut_.push_back(tris_);
 }
 
 void ThicknessField::build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n) {
-    // Deposit: each particle's volume and momentum into its texel.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            uint32_t t = tri[i];
-            if (t >= tris_) continue;
-            uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
-            const double m = mass[i];
-            std::atomic_ref<int64_t>(volume_[k]).fetch_add(to_quanta(m / rho_ / kVolumeQuantum), std::memory_order_relaxed);
-            int64_t* p = &momentum_[3 * size_t(k)];
-            for (int c = 0; c < 3; ++c)
-                std::atomic_ref<int64_t>(p[c]).fetch_add(to_quanta(m * vel[3 * i + c] / kMomentumQuantum),
-                                                         std::memory_order_relaxed);
-            // Relaxed atomic load first: most particles land on a triangle
-            // already marked, and a plain read would race with the store.
-            std::atomic_ref<uint8_t> occupied(occupied_[t]);
-            if (!occupied.load(std::memory_order_relaxed)) occupied.store(1, std::memory_order_relaxed);
+    const uint32_t per = res_ * res_;
+    // Last build's deposit (kept for velocity()) is cleared: the triangles
+    // of last step's list hold all of it.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t q = r.begin(); q != r.end(); ++q)
+            for (uint32_t word = 0, t = active_[q]; word < words_; ++word)
+                for (uint64_t bits = wet_last_[size_t(t) * words_ + word]; bits; bits &= bits - 1)
+                    deposit_[size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits))] = Deposit{};
+    });
+    vel_current_ = false;
+    plan_ranges();
+    const size_t ranges = cut_.size() - 1;
+    // Deposit: each particle's volume and momentum into its texel, each
+    // range's thread taking the particles on its triangles.
+    tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
+        const uint32_t lo = cut_[r], hi = cut_[r + 1];
+        std::fill(count_.begin() + lo, count_.begin() + hi, 0u);
+        double last_mass = -1;
+        int64_t volume = 0;
+        // In chunks: the chunk's texels are found and fetched first, so the
+        // sums do not wait on memory one particle at a time.
+        constexpr size_t kChunk = 64;
+        uint32_t mine[kChunk], texel[kChunk];
+        for (size_t begin = 0; begin < n; begin += kChunk) {
+            const size_t end = std::min(n, begin + kChunk);
+            uint32_t count = 0;
+            for (size_t i = begin; i < end; ++i) {
+                const uint32_t t = tri[i];
+                if (t - lo >= hi - lo) continue;  // another range's, or not on the mesh (t >= triangle count)
+                const uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
+                __builtin_prefetch(&deposit_[k], 1);
+                mine[count] = uint32_t(i - begin), texel[count++] = k;
+            }
+            for (uint32_t q = 0; q < count; ++q) {
+                const size_t i = begin + mine[q];
+                const double m = mass[i];
+                if (m != last_mass) volume = to_quanta(m / rho_ / kVolumeQuantum), last_mass = m;
+                Deposit& d = deposit_[texel[q]];
+                d.volume += volume;
+                for (int c = 0; c < 3; ++c) d.momentum[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
+                const uint32_t t = tri[i], l = texel[q] - t * per;
+                ++count_[t];
+                wet_now_[size_t(t) * words_ + l / 64] |= uint64_t(1) << (l % 64);
+            }
         }
     });
-    // The occupied triangles; stencils for those that never held water.
-    wet_.clear();
+    // The triangles whose texels may change (water on them now or last
+    // step); stencils for those that never held water.
+    active_.clear();
     std::vector<uint32_t> fresh;
-    for (uint32_t t = 0; t < tris_; ++t)
-        if (occupied_[t]) {
-            wet_.push_back(t);
-            if (!stencil_[t]) fresh.push_back(t);
-        }
+    for (uint32_t t = 0; t < tris_; ++t) {
+        const bool now = any(wet_now_, t);
+        if (now || any(wet_last_, t)) active_.push_back(t);
+        if (now && !stencil_[t]) fresh.push_back(t);
+    }
     tbb::parallel_for(tbb::blocked_range<size_t>(0, fresh.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t q = r.begin(); q != r.end(); ++q) build_stencil(fresh[q]);
     });
-    // Spread, and mark the triangles within reach of water (all markers store 1).
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, wet_.size(), 4), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t q = r.begin(); q != r.end(); ++q) {
-            spread_from(wet_[q]);
-            for (uint32_t g : stencil_[wet_[q]]->reach) std::atomic_ref<uint8_t>(near_[g]).store(1, std::memory_order_relaxed);
-        }
+    // Spread the changes: each range's thread its source triangles, writing
+    // the texels of its range; entries reaching other ranges are added after.
+    std::vector<std::vector<std::pair<uint32_t, int64_t>>> other(ranges);
+    tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
+        const uint32_t lo = cut_[r], hi = cut_[r + 1];
+        auto q = std::lower_bound(active_.begin(), active_.end(), lo);
+        for (; q != active_.end() && *q < hi; ++q) update(*q, lo, hi, other[r]);
     });
-    // Read out and clear the sums on the used texels of the triangles within
-    // reach of water; texels out of reach are zeroed once.
-    const uint32_t per = res_ * res_;
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 16), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t t = r.begin(); t != r.end(); ++t) {
-            const size_t first = size_t(t) * per;
-            if (!near_[t]) {
-                if (live_[t]) std::fill(h_.begin() + first, h_.begin() + first + per, 0.0);
-                live_[t] = 0;
-                continue;
-            }
-            near_[t] = 0;
-            live_[t] = 1;
-            for (uint32_t b = 0; b < res_; ++b)
-                for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
-                    h_[i] = double(spread_[i]) * kVolumeQuantum;
-                    spread_[i] = 0;
-                }
-        }
-    });
-    // Texel velocities (only texels with water are nonzero) and clearing,
-    // on the used texels of the triangles that held water.
-    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 64), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t t = r.begin(); t != r.end(); ++t) {
-            const size_t first = size_t(t) * per;
-            if (!occupied_[t]) {
-                if (moving_[t]) std::fill(vel_.begin() + 3 * first, vel_.begin() + 3 * (first + per), 0.0f);
-                moving_[t] = 0;
-                continue;
-            }
-            moving_[t] = 1;
-            occupied_[t] = 0;
-            for (uint32_t b = 0; b < res_; ++b)
-                for (size_t i = first + size_t(b) * res_, end = i + (res_ - b); i < end; ++i) {
-                    const int64_t v = volume_[i];
-                    int64_t* p = &momentum_[3 * i];
-                    for (int c = 0; c < 3; ++c)
-                        vel_[3 * i + c] =
-                            v > 0 ? float(double(p[c]) * kMomentumQuantum / (double(v) * kVolumeQuantum * rho_)) : 0.0f;
-                    volume_[i] = 0;
-                    p[0] = p[1] = p[2] = 0;
-                }
-        }
-    });
+    for (const auto& list : other)
+        for (const auto& [to, d] : list) add(to, d);
 }
 
-Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k) const {
-    const uint32_t per = res_ * res_, rem = k % per, b = rem / res_, a = rem % res_;
-    const double* h = &h_[k];
-    auto diff = [&](bool minus, bool plus, ptrdiff_t step) {
-        if (minus && plus) return 0.5 * res_ * (h[step] - h[-step]);
-        if (plus) return res_ * (h[step] - h[0]);
-        if (minus) return res_ * (h[0] - h[-step]);
-        return 0.0;
-    };
-    const bool room = a + b + 1 < res_;  // (a + 1, b) and (a, b + 1) are used texels
-    double hu = diff(a > 0, room, 1), hv = diff(b > 0, room, ptrdiff_t(res_));
-    return hu * f.b1 + hv * f.b2;
+const ThicknessField::Table<float>& ThicknessField::velocity() const {
+    if (vel_current_) return vel_;
+    // Texels with water at the last build get its mean velocity (0 if its
+    // volume rounds to nothing); those that had one before and are dry now, 0.
+    const uint32_t per = res_ * res_;
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 256), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t t = r.begin(); t != r.end(); ++t)
+            for (uint32_t word = 0; word < words_; ++word) {
+                const size_t at = size_t(t) * words_ + word;
+                for (uint64_t bits = wet_last_[at] | moving_[at]; bits; bits &= bits - 1) {
+                    const size_t i = size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits));
+                    const Deposit& d = deposit_[i];
+                    const int64_t v = d.volume;
+                    for (int c = 0; c < 3; ++c)
+                        vel_[3 * i + c] = v > 0 ? float(double(d.momentum[c]) * kMomentumQuantum /
+                                                        (double(v) * kVolumeQuantum * rho_))
+                                                : 0.0f;
+                }
+                moving_[at] = wet_last_[at];
+            }
+    });
+    vel_current_ = true;
+    return vel_;
 }
 
 }  // namespace fountain::surface
