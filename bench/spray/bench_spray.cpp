@@ -74,12 +74,13 @@ Scene make_drop(size_t n, double speed) {
 
 // `setup` may change the parameters and the scene (wind) before the host loads them.
 std::unique_ptr<ModuleHost> make_spray(const Scene& s, double dt,
-                                       const std::function<void(ModuleConfig&, SceneSettings&)>& setup = {}) {
+                                       const std::function<void(ModuleConfig&, SceneSettings&)>& setup = {},
+                                       const fountain::testing::BumpyGround& on = ground()) {
     ModuleConfig config;
     SceneSettings scene;
     scene.name = "spray";
     scene.dt = dt;
-    fountain::geometry::Mesh mesh = ground().mesh("ground");
+    fountain::geometry::Mesh mesh = on.mesh("ground");
     mesh.restitution = 0.3;
     mesh.friction = 0.3;
     if (setup) setup(config, scene);
@@ -184,8 +185,8 @@ BENCHMARK(BM_Spray)
 // The naive peer: a dynamics world of rigid spheres over the same ground.
 class RigidSpheres {
 public:
-    explicit RigidSpheres(const Scene& s) {
-        mesh_ = ground().mesh("ground");
+    explicit RigidSpheres(const Scene& s, const fountain::testing::BumpyGround& on = ground()) {
+        mesh_ = on.mesh("ground");
         arrays_ = std::make_unique<btTriangleIndexVertexArray>(
             int(mesh_.triangles.size() / 3), reinterpret_cast<int*>(mesh_.triangles.data()), 3 * int(sizeof(int)),
             int(mesh_.vertices.size() / 3), mesh_.vertices.data(), 3 * int(sizeof(double)));
@@ -296,6 +297,88 @@ BENCHMARK(BM_TunnelRigidSpheres)
     ->ArgsProduct({{10000}, {2, 20}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+
+// Collision-heavy: drops raining onto and resting on a bumpy ground of 10k
+// triangles (71 x 71 cells over 10 x 10 m, z in [0, 0.3] like the scene
+// above). Three quarters start 0.05-1.05 m above the ground and have landed,
+// bounced and come to rest (or slid into the ground's pits) by the time the
+// timing starts; a quarter start 2.5-4 m up and rain down during it. Both
+// the spray and the rigid-sphere peer fly kRainSettle steps untimed from the
+// same start, then the timed kRainSteps (one per iteration).
+constexpr int kRainSettle = 60, kRainSteps = 40;
+
+const fountain::testing::BumpyGround& rain_ground() {
+    static const fountain::testing::BumpyGround g(71, 10.0, 0.0, 0.05, 23);  // 10082 triangles
+    return g;
+}
+
+Scene make_rain(size_t n) {
+    Scene s;
+    s.x.resize(n);
+    s.v.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        auto u = [&](int k) { return ftn_random_uniform(5, 0, i, 0, k); };
+        const double x = 0.5 + 9 * u(0), y = 0.5 + 9 * u(1);
+        const double above = i % 4 == 0 ? 2.5 + 1.5 * u(2) : 0.05 + u(2);
+        s.x[i] = Vector3d(x, y, rain_ground().height(x, y) + above);
+        s.v[i] = Vector3d(u(3) - 0.5, u(4) - 0.5, -u(5));
+    }
+    return s;
+}
+
+// Where the drops are after a run: resting (within 1 mm of the ground,
+// slower than 1 cm/s), in the air, or off the ground's area.
+void count_rain(benchmark::State& state, ModuleHost& h) {
+    size_t resting = 0, off = 0;
+    for (size_t i = 0; i < h.count(); ++i) {
+        const Vector3d x = h.position(i);
+        if (x.x() < 0 || x.y() < 0 || x.x() > 10 || x.y() > 10) ++off;
+        else if (x.z() < rain_ground().height(x.x(), x.y()) + 1e-3 && h.velocity(i).norm() < 0.01) ++resting;
+    }
+    state.counters["resting"] = double(resting) / double(h.count());
+    state.counters["off_ground"] = double(off) / double(h.count());
+}
+
+void BM_SprayRain(benchmark::State& state) {
+    const size_t n = size_t(state.range(0));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
+    auto h = make_spray(make_rain(n), kDt, {}, rain_ground());
+    h->instance<SprayModule>().set_contact_cache(state.range(2) != 0);
+    for (int i = 0; i < kRainSettle; ++i) step(state, *h);
+    size_t hits = 0, casts = 0, cached = 0;
+    for (auto _ : state) {
+        step(state, *h);
+        const StepTally& t = h->instance<SprayModule>().last_tally();
+        hits += t.hits;
+        casts += t.casts;
+        cached += t.contact_queries;
+    }
+    const double drop_steps = double(state.iterations() * n);
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+    state.counters["casts"] = double(casts) / drop_steps;
+    state.counters["cached"] = double(cached) / drop_steps;
+    state.counters["hits"] = double(hits) / drop_steps;
+    count_rain(state, *h);
+}
+// cache 0: every segment near the ground is cast (the code before the
+// contact cache; the same results).
+BENCHMARK(BM_SprayRain)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({10000, 1, 0})->Args({10000, 2, 0})->Args({10000, 1, 1})->Args({10000, 2, 1})
+    ->Args({100000, 2, 0})->Args({100000, 2, 1})->Args({1000000, 2, 0})->Args({1000000, 2, 1})
+    ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+void BM_RigidSphereRain(benchmark::State& state) {
+    const size_t n = size_t(state.range(0));
+    RigidSpheres peer(make_rain(n), rain_ground());
+    for (int i = 0; i < kRainSettle; ++i) peer.step(kDt);
+    for (auto _ : state) peer.step(kDt);
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_RigidSphereRain)
+    ->ArgName("particles")
+    ->Arg(1000)->Arg(10000)
+    ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 

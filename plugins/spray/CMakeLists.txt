@@ -4,6 +4,7 @@ add_library(fountain_spray_impl STATIC
   src/cell_slab.cpp       # per-cell bound of the mesh's pieces
   src/occupancy_grid.cpp  # broad phase cells per collider
   src/collider_set.cpp    # Bullet world, BVH shapes, segment casts
+  src/contact_regions.cpp # per triangle: where only a few triangles can be hit
   src/spray_params.cpp    # parameter schema and reading
   src/free_flight.cpp     # vectorised drag-free flight (the fast path)
   src/spray_step.cpp      # flight, bounces, culling (TBB)

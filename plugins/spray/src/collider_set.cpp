@@ -45,7 +45,8 @@ void check_mesh(const ftn_mesh& m) {
 }  // namespace
 
 ColliderSet::Entry::Entry(const ColliderSpec& spec)
-    : name(spec.mesh.name ? spec.mesh.name : ""), material(spec.material), grid((check_mesh(spec.mesh), spec.mesh)) {
+    : name(spec.mesh.name ? spec.mesh.name : ""), material(spec.material), mesh(spec.mesh),
+      grid((check_mesh(spec.mesh), spec.mesh)) {
     const ftn_mesh& m = spec.mesh;
     btIndexedMesh part;
     part.m_numTriangles = int(m.triangle_count);
@@ -82,6 +83,9 @@ ColliderSet::ColliderSet(const std::vector<ColliderSpec>& specs) {
         hi_ = hi_.cwiseMax(e->grid.hi());
         entries_.push_back(std::move(e));
     }
+    std::vector<ContactRegions::Source> sources;
+    for (const auto& e : entries_) sources.push_back({&e->mesh, e->shape.get(), 16.0 * e->grid.cell() * e->grid.cell()});
+    regions_ = std::make_unique<ContactRegions>(sources, entries_.empty() ? 0.0 : (hi_ - lo_).maxCoeff());
 }
 
 ColliderSet::~ColliderSet() {
@@ -103,7 +107,8 @@ bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
         ClosestTriangle cb(from, to, best);
         // Short segments: the BVH's box query over the segment's bounds is
         // ~1.8x faster than its ray walk (measured, bench/RESULTS.md); long
-        // ones would gather too many triangles that way.
+        // ones would gather too many triangles that way. (ContactRegions'
+        // short2 is this bound.)
         if ((b - a).squaredNorm() < 16.0 * e.grid.cell() * e.grid.cell())
             e.shape->processAllTriangles(&cb, btVector3(lo.x(), lo.y(), lo.z()), btVector3(hi.x(), hi.y(), hi.z()));
         else
@@ -118,6 +123,66 @@ bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
         }
     }
     return found;
+}
+
+ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                      Hit& hit) const {
+    const ContactRegions& r = *regions_;
+    if (!((b - a).squaredNorm() < r.short2(t))) return ContactQuery::Unknown;
+    const uint32_t* list = &t;
+    uint32_t count = 1;
+    if (!r.inside_inner(t, a, b)) {
+        if (!r.inside(t, a, b)) return ContactQuery::Unknown;
+        list = r.list(t);
+        count = r.list_size(t);
+    }
+    const btVector3 from(a.x(), a.y(), a.z()), to(b.x(), b.y(), b.z());
+    double best = 1.0;
+    uint32_t winner = kNoContact;
+    btVector3 normal(0, 0, 0);
+    bool tie = false;
+    for (uint32_t k = 0; k < count; ++k) {
+        const uint32_t u = list[k];
+        if (!r.may_cross(u, a, b)) continue;
+        const Entry& e = *entries_[r.collider_of(u)];
+        const uint32_t local = r.local_of(u);
+        // The vertices as the BVH hands them over (mesh scaling 1).
+        btVector3 tri[3];
+        for (int j = 0; j < 3; ++j) {
+            const double* p = e.mesh.vertices + 3 * size_t(e.mesh.triangles[3 * size_t(local) + j]);
+            tri[j].setValue(p[0], p[1], p[2]);
+        }
+        ClosestTriangle cb(from, to, 1.0);
+        cb.btTriangleRaycastCallback::processTriangle(tri, 0, int(local));
+        if (cb.hit_triangle < 0) continue;
+        if (cb.m_hitFraction < best) {
+            best = cb.m_hitFraction;
+            winner = u;
+            normal = cb.hit_normal;
+            tie = false;
+        } else if (cb.m_hitFraction == best) {
+            tie = true;
+        }
+    }
+    if (winner == kNoContact) return ContactQuery::Miss;
+    if (tie) return ContactQuery::Unknown;
+    // Bullet's box query meets the winner only if the bounds overlap.
+    const Entry& e = *entries_[r.collider_of(winner)];
+    const uint32_t local = r.local_of(winner);
+    Eigen::Vector3d tlo = Eigen::Vector3d::Constant(INFINITY), thi = -tlo;
+    for (int j = 0; j < 3; ++j) {
+        const double* p = e.mesh.vertices + 3 * size_t(e.mesh.triangles[3 * size_t(local) + j]);
+        const Eigen::Vector3d q(p[0], p[1], p[2]);
+        tlo = tlo.cwiseMin(q);
+        thi = thi.cwiseMax(q);
+    }
+    if ((a.cwiseMax(b).array() < tlo.array()).any() || (a.cwiseMin(b).array() > thi.array()).any())
+        return ContactQuery::Unknown;
+    hit.fraction = best;
+    hit.normal = {normal.x(), normal.y(), normal.z()};
+    hit.collider = r.collider_of(winner);
+    hit.triangle = local;
+    return ContactQuery::Hit;
 }
 
 }  // namespace fountain::spray

@@ -10,6 +10,7 @@
 // broadphase and is not safe to call concurrently).
 #pragma once
 
+#include "contact_regions.hpp"
 #include "occupancy_grid.hpp"
 
 #include <fountain/plugin.h>
@@ -49,6 +50,13 @@ struct Hit {
     uint32_t triangle = FTN_NONE;   // LocalShapeInfo-style triangle index
 };
 
+// A cached query's outcome: the segment's hit, that it has none, or that
+// the cache cannot tell (cast instead).
+enum class ContactQuery { Unknown, Miss, Hit };
+
+// A drop's last contact triangle (ContactRegions numbering), or none.
+constexpr uint32_t kNoContact = FTN_NONE;
+
 class ColliderSet {
 public:
     explicit ColliderSet(const std::vector<ColliderSpec>& specs);
@@ -87,10 +95,26 @@ public:
     bool first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit, size_t* queries = nullptr,
                    bool may_hit_passed = false) const;
 
+    // The first hit along a->b, as first_hit() would give it, from triangle
+    // t's contact region alone: without the broad phase or a BVH walk. The
+    // region vouches for the segment when it lies inside it (only the
+    // region's triangles can be hit there), it is short enough for
+    // first_hit() to take Bullet's box query (which reaches every triangle
+    // whose bounds the segment's bounds meet), the first hit is unique
+    // (Bullet would keep whichever of a tie it meets first) and the
+    // segment's bounds meet the hit triangle's. The region's triangles are
+    // tested with Bullet's own ray-triangle test, so the hit has the cast's
+    // bits. Thread-safe.
+    ContactQuery contact_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit) const;
+    // The contact triangle of a hit, in the regions' numbering.
+    uint32_t contact_of(const Hit& hit) const { return regions_->first(hit.collider) + hit.triangle; }
+    const ContactRegions& regions() const { return *regions_; }
+
 private:
     struct Entry {
         std::string name;
         Material material;
+        ftn_mesh mesh;  // the spec's (arrays outlive the set)
         OccupancyGrid grid;
         std::unique_ptr<btTriangleIndexVertexArray> arrays;
         std::unique_ptr<btBvhTriangleMeshShape> shape;
@@ -104,6 +128,7 @@ private:
     std::unique_ptr<btBroadphaseInterface> broadphase_;
     std::unique_ptr<btCollisionWorld> world_;
     std::vector<std::unique_ptr<Entry>> entries_;
+    std::unique_ptr<ContactRegions> regions_;
     Eigen::Vector3d lo_, hi_;  // union of the colliders' grid bounds
 };
 

@@ -147,6 +147,9 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     a.drag_scale = ps.channel<double>(kDragScaleChannel);
     a.breakup_age = ps.channel<double>(kBreakupAgeChannel);
     a.fate = ps.fate();
+    contacts_.resize(a.count);
+    a.id = ps.id();
+    a.contact = contacts_.data();
     tally_ = stepper_->step(sp, a);
     ps.set_fate_count(tally_.fates());
     if (tally_.first_bad != StepTally::none) {
@@ -157,6 +160,11 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
           << ", mass " << a.mass[i] << " kg (left unchanged)";
         throw sdk::Error(s.str());
     }
+}
+
+void SprayModule::set_contact_cache(bool on) {
+    stepper_ = std::make_unique<Stepper>(
+        *colliders_, CollisionParams{params_.drag, params_.max_bounces, params_.surface_offset, on});
 }
 
 void SprayModule::insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count) {

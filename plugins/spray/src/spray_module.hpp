@@ -33,6 +33,9 @@ public:
     // For tests and benchmarks.
     const ColliderSet& colliders() const { return *colliders_; }
     const StepTally& last_tally() const { return tally_; }
+    // Off: every segment near a collider is cast (the same results; for
+    // tests and benchmarks that compare the two).
+    void set_contact_cache(bool on);
 
 private:
     std::string error_prefix() const { return "spray '" + name_ + "': "; }
@@ -42,6 +45,7 @@ private:
     std::unique_ptr<ColliderSet> colliders_;
     std::unique_ptr<Stepper> stepper_;
     StepTally tally_;
+    std::vector<Contact> contacts_;  // per particle: its contact cache
     ftn_wind_field wind_{};
     bool windy_ = false;
 };

@@ -77,7 +77,8 @@ bool outside(const Vec3& x, const StepParams& sp) {
 }  // namespace
 
 uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
-                          size_t& casts, size_t& hits, bool broad_phase_passed) const {
+                          size_t& casts, size_t& hits, bool broad_phase_passed, uint32_t* contact,
+                          size_t* contact_queries) const {
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
@@ -86,13 +87,22 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         const Flight flight(x, v, g_eff, drag, wind);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)) {
+        // The contact cache first: the cast's answer where it can tell.
+        const ContactQuery q =
+            contact && *contact != kNoContact ? colliders_.contact_hit(*contact, x, x1, hit) : ContactQuery::Unknown;
+        if (q != ContactQuery::Unknown && contact_queries) ++*contact_queries;
+        const bool found = q == ContactQuery::Unknown
+                               ? colliders_.near_bounds(x, x1) &&
+                                     colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)
+                               : q == ContactQuery::Hit;
+        if (!found) {
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
             return FTN_FATE_STAY;
         }
         ++hits;
+        if (contact) *contact = colliders_.contact_of(hit);
         const Vec3& n = hit.normal;
         const Vec3 seg = x1 - x;
         const Vec3 p_hit = x + hit.fraction * seg;
@@ -161,7 +171,8 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         drag.quadratic *= s;
         if (sp.wind && s != 0.0) ftn_wind_at(sp.wind, x.data(), sp.time, wind.data());
     }
-    uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed);
+    uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed,
+                            contact_slot(a, i), &c.contact_queries);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;
@@ -197,11 +208,17 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
             }
             const unsigned f = flag[p / 4] >> (p % 4);  // bit 0: near; bit 4: outside or not finite
             bool passed = false;                         // through the broad phase
+            bool full = (f & 0x10u) != 0;
             if ((f & 0x11u) == 1u) {
                 const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
-                passed = colliders_.may_hit(Vec3(x0[0], x0[1], x0[2]), Vec3(x1[0], x1[1], x1[2]));
+                const Vec3 a0(x0[0], x0[1], x0[2]), a1(x1[0], x1[1], x1[2]);
+                // Inside its contact region: the full path asks the cache
+                // instead of the broad phase and Bullet.
+                const uint32_t* contact = contact_slot(a, k);
+                if (contact && *contact != kNoContact && colliders_.regions().inside(*contact, a0, a1)) full = true;
+                else full = passed = colliders_.may_hit(a0, a1);
             }
-            if (passed || (f & 0x10u)) {
+            if (full) {
                 for (int d = 0; d < 3; ++d) {
                     a.position[3 * k + d] = a.position_prev[3 * k + d];
                     a.velocity[3 * k + d] = v_old[3 * p + d];
@@ -221,7 +238,8 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
 }
 
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
-    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
+    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, contact_queries{0},
+        first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
     const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
     // Blocks of equal size, two per thread (at least 1024 particles): a
@@ -239,6 +257,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
             culled_age += c.age;
             casts += c.casts;
             hits += c.hits;
+            contact_queries += c.contact_queries;
             size_t cur = first_bad.load();
             while (c.bad < cur && !first_bad.compare_exchange_weak(cur, c.bad)) {
             }
@@ -250,6 +269,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     t.culled_age = culled_age;
     t.casts = casts;
     t.hits = hits;
+    t.contact_queries = contact_queries;
     t.first_bad = first_bad;
     return t;
 }

@@ -28,6 +28,17 @@ struct CollisionParams {
     Drag drag;
     int max_bounces = 8;
     double surface_offset = 1e-6;
+    // Query a drop's last contact triangle's region before casting (the
+    // same hits, fewer casts; off only to compare the two).
+    bool contact_cache = true;
+};
+
+// A drop's contact cache: the triangle of its last hit, for the particle id
+// it was recorded for. Only a hint: any triangle's region gives the cast's
+// answer or none, so a stale or foreign entry changes no result.
+struct Contact {
+    uint64_t id = ~uint64_t(0);
+    uint32_t triangle = kNoContact;
 };
 
 // Host-owned storage for one call (xyz interleaved, as in ftn_particles).
@@ -43,6 +54,9 @@ struct ParticleArrays {
     const double* drag_scale = nullptr;
     const double* breakup_age = nullptr;
     uint32_t* fate = nullptr;  // zeroed by the host; only non-zero fates are written
+    // Per particle, or null (no contact cache): its id, and its cache entry.
+    const uint64_t* id = nullptr;
+    Contact* contact = nullptr;
 };
 
 struct StepTally {
@@ -52,6 +66,7 @@ struct StepTally {
     size_t culled_age = 0;
     size_t casts = 0;         // Bullet queries: segments that passed a collider's broad phase
     size_t hits = 0;          // collisions resolved (bounces and drains)
+    size_t contact_queries = 0;  // segments the contact cache answered (no cast)
     size_t first_bad = none;  // lowest index with a non-finite state (left unchanged)
     size_t fates() const { return drained + culled_bounds + culled_age; }
 };
@@ -72,12 +87,15 @@ public:
         return advance(x, v, dt, g, p_.drag, Vec3::Zero(), casts, hits, broad_phase_passed);
     }
     // The same with this particle's drag and the wind at its start.
+    // contact: the particle's last contact triangle (kNoContact: none),
+    // tried before a cast and updated by every hit; null: no cache.
     uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind, size_t& casts,
-                     size_t& hits, bool broad_phase_passed = false) const;
+                     size_t& hits, bool broad_phase_passed = false, uint32_t* contact = nullptr,
+                     size_t* contact_queries = nullptr) const;
 
 private:
     struct Counts {
-        size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, bad = StepTally::none;
+        size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, contact_queries = 0, bad = StepTally::none;
     };
     // Particles [begin, end): through `fly` (null with drag) where it can,
     // step_one() where not.
@@ -86,6 +104,14 @@ private:
     // The full path of particle i: finite check, advance(), fates.
     void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c,
                   bool broad_phase_passed = false) const;
+    // Particle i's contact triangle slot (reset if recorded for another
+    // particle), or null without a cache.
+    uint32_t* contact_slot(const ParticleArrays& a, size_t i) const {
+        if (!a.contact || !p_.contact_cache) return nullptr;
+        Contact& c = a.contact[i];
+        if (c.id != a.id[i]) c = {a.id[i], kNoContact};
+        return &c.triangle;
+    }
 
     const ColliderSet& colliders_;
     CollisionParams p_;

@@ -1,0 +1,96 @@
+// Contact regions: what lets a drop that rests, slides or bounces on a mesh
+// skip the full cast. For every collider triangle T a region around it (the
+// prism over T grown about its incentre, a band of +-h along its normal) and
+// the list of every triangle, of any collider, that could be hit inside it
+// (T, the neighbours that reach in, anything else passing through). A
+// segment that lies inside T's region can only be hit by those triangles, so
+// testing them with Bullet's own ray-triangle test gives exactly the hit the
+// cast would (see ColliderSet::contact_hit for the remaining conditions).
+//
+// Conservative like the occupancy grid: triangles are taken enlarged by 1e-3
+// about their centroids (Bullet accepts hits slightly outside an edge), the
+// region inflated by far more than rounding.
+#pragma once
+
+#include <fountain/plugin.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+class btBvhTriangleMeshShape;
+
+namespace fountain::spray {
+
+class ContactRegions {
+public:
+    static constexpr uint32_t kMaxList = 24;  // triangles a region may list; else it shrinks
+
+    struct Source {
+        const ftn_mesh* mesh;                  // world space
+        const btBvhTriangleMeshShape* shape;   // its BVH (to find neighbours)
+        double short2;                         // segments shorter than sqrt(short2) take Bullet's box query
+    };
+    // The colliders, and the largest extent of their union bounds.
+    ContactRegions(const std::vector<Source>& sources, double extent);
+
+    // Triangle numbers over all colliders: collider c's triangle k is
+    // first(c) + k.
+    uint32_t first(size_t collider) const { return first_[collider]; }
+    uint32_t size() const { return uint32_t(region_.size()); }
+    uint32_t collider_of(uint32_t t) const { return region_[t].collider; }
+    uint32_t local_of(uint32_t t) const { return t - first_[region_[t].collider]; }
+
+    // Whether the segment a->b lies inside triangle t's region (false if t
+    // has none).
+    bool inside(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Region& r = region_[t];
+        return r.count != 0 && contains(r, r.e, r.h, a) && contains(r, r.e, r.h, b);
+    }
+    // Whether it lies inside the inner region, where t alone can be hit.
+    bool inside_inner(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Region& r = region_[t];
+        return r.h_inner >= 0.0 && contains(r, r.e_inner, r.h_inner, a) && contains(r, r.e_inner, r.h_inner, b);
+    }
+    // Segments at least this long (squared) take Bullet's ray walk in some
+    // collider of t's list, whose hits the region cannot vouch for.
+    double short2(uint32_t t) const { return region_[t].short2; }
+    // The triangles that can be hit inside t's region.
+    const uint32_t* list(uint32_t t) const { return list_.data() + region_[t].first; }
+    uint32_t list_size(uint32_t t) const { return region_[t].count; }
+    // False only when the segment a->b certainly stays strictly on one side
+    // of triangle t's plane (so Bullet's test of t cannot pass).
+    bool may_cross(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Region& r = region_[t];
+        const double sa = r.n.dot(a) - r.d, sb = r.n.dot(b) - r.d;
+        return !((sa > r.margin && sb > r.margin) || (sa < -r.margin && sb < -r.margin));
+    }
+
+    size_t bytes() const { return region_.size() * sizeof(Region) + list_.size() * sizeof(uint32_t); }
+
+private:
+    struct Region {
+        Eigen::Vector3d n = Eigen::Vector3d::Zero();  // unit normal of the triangle's plane
+        double d = 0.0;                                // n.p on the plane
+        double margin = 0.0;                           // for may_cross: far above both sides' rounding
+        double h = 0.0;                                // band half-width along n
+        Eigen::Vector3d m[3];                          // outward in-plane normals of the grown edges
+        double e[3] = {0, 0, 0};                       // m[k].p on grown edge k
+        double h_inner = -1.0;                         // the inner region's band (< 0: none)
+        double e_inner[3] = {0, 0, 0};                 // its (shrunk) edges
+        double short2 = 0.0;
+        uint32_t collider = 0, first = 0, count = 0;   // count 0: no region
+    };
+    static bool contains(const Region& r, const double* e, double h, const Eigen::Vector3d& p) {
+        return std::abs(r.n.dot(p) - r.d) <= h && r.m[0].dot(p) <= e[0] && r.m[1].dot(p) <= e[1] &&
+               r.m[2].dot(p) <= e[2];
+    }
+
+    std::vector<uint32_t> first_;
+    std::vector<Region> region_;
+    std::vector<uint32_t> list_;
+};
+
+}  // namespace fountain::spray
