@@ -1,0 +1,256 @@
+// The contact cache: a segment inside a triangle's contact region gets from
+// ColliderSet::contact_hit the very hit (fraction, normal, collider,
+// triangle: the same bits) that first_hit's cast gives; scenes of drops
+// raining, resting, sliding from triangle to triangle and over folds, and
+// kicked into the ground while resting, give the same bits with the cache
+// and without it, never end behind a surface, and cast far less.
+#include "spray_setup.hpp"
+#include "spray_module.hpp"
+
+#include "geometry/primitives.hpp"
+
+#include <fountain/random.h>
+
+#include <Eigen/Geometry>
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+using namespace fountain::spray;
+using Eigen::Vector3d;
+
+namespace {
+
+ColliderSpec spec(const fountain::geometry::Mesh& m) { return {m.view(), Material{0.3, 0.3, false}}; }
+
+Vector3d vertex(const fountain::geometry::Mesh& m, uint32_t t, int k) {
+    const uint32_t v = m.triangles[3 * t + k];
+    return {m.vertices[3 * v], m.vertices[3 * v + 1], m.vertices[3 * v + 2]};
+}
+
+bool same(const Hit& a, const Hit& b) {
+    return a.fraction == b.fraction && a.normal == b.normal && a.collider == b.collider && a.triangle == b.triangle;
+}
+
+// Segments around triangles of `meshes`: from a point on or near the
+// triangle (up to `spread` off it along its normal and across its edges) by
+// up to `reach` in any direction; contact_hit of that triangle against
+// first_hit. Returns how many the cache answered.
+size_t compare_segments(const std::vector<fountain::geometry::Mesh>& meshes, double spread, double reach,
+                        uint64_t seed, size_t count) {
+    std::vector<ColliderSpec> specs;
+    for (const auto& m : meshes) specs.push_back(spec(m));
+    const ColliderSet set(specs);
+    size_t answered = 0, hits = 0;
+    for (uint64_t k = 0; k < count; ++k) {
+        auto u = [&](int j) { return ftn_random_uniform(seed, 1, k, 0, j); };
+        const size_t c = size_t(u(0) * double(meshes.size()));
+        const auto& m = meshes[c];
+        const uint32_t t = uint32_t(u(1) * double(m.triangles.size() / 3));
+        // Barycentric coordinates in [-0.2, 1.2]: also just past the edges.
+        double w0 = 1.4 * u(2) - 0.2, w1 = 1.4 * u(3) - 0.2;
+        if (u(4) < 0.5) w0 = std::min(w0, 1.0 - w1);
+        const Vector3d p0 = vertex(m, t, 0), p1 = vertex(m, t, 1), p2 = vertex(m, t, 2);
+        const Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
+        const Vector3d a = p0 + w0 * (p1 - p0) + w1 * (p2 - p0) + spread * (2 * u(5) - 1) * n;
+        const Vector3d b = a + reach * Vector3d(2 * u(6) - 1, 2 * u(7) - 1, 2 * u(8) - 1);
+        Hit cast, cached;
+        const bool found = set.first_hit(a, b, cast);
+        const ContactQuery q = set.contact_hit(set.regions().first(c) + t, a, b, cached);
+        if (q == ContactQuery::Unknown) continue;
+        ++answered;
+        EXPECT_EQ(q == ContactQuery::Hit, found) << "segment " << k;
+        if (found && q == ContactQuery::Hit) {
+            ++hits;
+            EXPECT_TRUE(same(cast, cached)) << "segment " << k << ": fraction " << cast.fraction << " vs "
+                                            << cached.fraction << ", triangle " << cast.triangle << " vs "
+                                            << cached.triangle;
+        }
+    }
+    EXPECT_GT(hits, count / 10);  // many real hits among them
+    return answered;
+}
+
+}  // namespace
+
+TEST(ContactCache, RegionAnswersAreTheCastsOnABumpyGround) {
+    const fountain::testing::BumpyGround ground(40, 4.0, 0.0, 0.3, 11);
+    const size_t n = 200000;
+    // Resting and sliding drops: a few mm off the face, moving by a few mm.
+    EXPECT_GT(compare_segments({ground.mesh("ground")}, 2e-3, 5e-3, 3, n), n / 2);
+    // Bouncing ones: a few cm.
+    EXPECT_GT(compare_segments({ground.mesh("ground")}, 3e-2, 3e-2, 4, n), n / 10);
+}
+
+TEST(ContactCache, RegionAnswersAreTheCastsOnAThinBoxOverAGround) {
+    // Two colliders, thin box edges, a gentle ground under the box.
+    const fountain::testing::BumpyGround ground(20, 2.0, -0.05, 0.02, 5);
+    std::vector<fountain::geometry::Mesh> meshes{
+        ground.mesh("ground"), fountain::testing::box_mesh("slab", Vector3d(0.5, 0.5, 0.0), Vector3d(1.5, 1.5, 0.02))};
+    const size_t n = 200000;
+    EXPECT_GT(compare_segments(meshes, 5e-3, 5e-3, 6, n), n / 4);
+}
+
+namespace {
+
+fountain::geometry::Mesh with_material(fountain::geometry::Mesh m, double e, double mu) {
+    m.restitution = e;
+    m.friction = mu;
+    return m;
+}
+
+struct Outcome {
+    std::vector<double> state;  // positions, then velocities
+    size_t casts = 0, cached = 0, hits = 0;
+};
+
+// `steps` steps of the scene, with or without the contact cache; `between`
+// runs after each step (it may change velocities).
+template <class Between>
+Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vector<Vector3d>& v, int steps, bool cache,
+        Between between) {
+    ModuleHost h(spray_type(), s.config, s.meshes, s.scene);
+    spray_of(h).set_contact_cache(cache);
+    h.emit(x, v, std::vector<double>(x.size(), 1e-4));
+    Outcome r;
+    for (int i = 0; i < steps; ++i) {
+        h.step();
+        const StepTally& t = spray_of(h).last_tally();
+        r.casts += t.casts;
+        r.cached += t.contact_queries;
+        r.hits += t.hits;
+        between(h, i);
+    }
+    for (size_t i = 0; i < h.count(); ++i)
+        for (int d = 0; d < 3; ++d) r.state.push_back(h.position(i)[d]);
+    for (size_t i = 0; i < h.count(); ++i)
+        for (int d = 0; d < 3; ++d) r.state.push_back(h.velocity(i)[d]);
+    return r;
+}
+
+Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vector<Vector3d>& v, int steps, bool cache) {
+    return run(s, x, v, steps, cache, [](ModuleHost&, int) {});
+}
+
+// Drops 0.05-1.05 m over a bumpy ground, falling, bouncing, resting and
+// sliding into its pits.
+void rain(const fountain::testing::BumpyGround& g, size_t n, uint64_t seed, std::vector<Vector3d>& x,
+          std::vector<Vector3d>& v) {
+    for (size_t i = 0; i < n; ++i) {
+        auto u = [&](int k) { return ftn_random_uniform(seed, 0, i, 0, k); };
+        const double px = 0.2 + (g.size() - 0.4) * u(0), py = 0.2 + (g.size() - 0.4) * u(1);
+        x.emplace_back(px, py, g.height(px, py) + 0.05 + u(2));
+        v.emplace_back(u(3) - 0.5, u(4) - 0.5, -u(5));
+    }
+}
+
+// Drops that went from above the ground to below it in the last step, over
+// its area (a drop that flew off its edge and passes beneath is not one).
+size_t tunnelled(const ModuleHost& h, const fountain::testing::BumpyGround& g) {
+    auto depth = [&](const Vector3d& p) {
+        const bool over = p.x() > 0 && p.y() > 0 && p.x() < g.size() && p.y() < g.size();
+        return over ? g.height(p.x(), p.y()) - p.z() : NAN;
+    };
+    size_t n = 0;
+    for (size_t i = 0; i < h.count(); ++i)
+        if (depth(h.position_prev(i)) <= 1e-9 && depth(h.position(i)) > 1e-9) ++n;
+    return n;
+}
+
+}  // namespace
+
+TEST(ContactCache, RainOnBumpyGroundsGivesTheSameBitsAsCasting) {
+    for (double amplitude : {0.05, 0.3}) {
+        const fountain::testing::BumpyGround g(30, 3.0, 0.0, amplitude, 19);
+        SpraySetup s;
+        s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
+        std::vector<Vector3d> x, v;
+        rain(g, 3000, 8, x, v);
+        const Outcome cast = run(s, x, v, 150, false), cached = run(s, x, v, 150, true);
+        ASSERT_EQ(cast.state.size(), cached.state.size());
+        EXPECT_TRUE(cast.state == cached.state) << "amplitude " << amplitude;
+        EXPECT_EQ(cast.hits, cached.hits);
+        EXPECT_GT(cast.hits, 3000u * 100);  // collision-heavy: most drops rest or slide
+        EXPECT_LT(cached.casts, cast.casts / 5) << "amplitude " << amplitude;
+        EXPECT_GT(cached.cached, cast.hits / 2);
+    }
+}
+
+TEST(ContactCache, SameBitsForOneAndTwoThreads) {
+    const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.1, 21);
+    auto go = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        SpraySetup s;
+        s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
+        std::vector<Vector3d> x, v;
+        rain(g, 5000, 9, x, v);
+        return run(s, x, v, 100, true).state;
+    };
+    EXPECT_TRUE(go(1) == go(2));
+}
+
+TEST(ContactCache, SlidesOffACachedTriangleOntoItsNeighboursAndOverAFold) {
+    // Folds of 8 x 8 squares a face: drops slide along the flat face over
+    // many triangles, then to the edge: bent up, they climb the bent face
+    // and slide back through the crease; bent down, they stop at the edge
+    // (what casting does too: Bullet's edge tolerance lets the bent face's
+    // plane, which rises just behind the edge, catch a drop sliding 1 um
+    // over the flat face).
+    for (double bend : {25.0, -25.0}) {
+        SpraySetup s;
+        s.add_geometry(with_material(fountain::testing::named("fold", fountain::geometry::make_fold(2.0, 1.0, bend, 8)),
+                                     0.0, 0.05));
+        const double b = bend * M_PI / 180.0;
+        // Height above the surface under (y, z): the flat face for y <= 0,
+        // the bent one's plane beyond.
+        auto height = [&](const Vector3d& p) { return p.y() <= 0 ? p.z() : p.z() * std::cos(b) + p.y() * std::sin(b); };
+        const std::vector<Vector3d> x{Vector3d(0.1, -1.8, 1e-4), Vector3d(-0.2, -1.5, 2e-3)};
+        const std::vector<Vector3d> v{Vector3d(0, 2.0, 0), Vector3d(0.1, 3.0, -0.1)};
+        double lowest = INFINITY, slid = 0;  // the farthest along y in contact with the flat face
+        bool crossed = false;
+        auto check = [&](ModuleHost& h, int) {
+            for (size_t i = 0; i < h.count(); ++i) {
+                const Vector3d p = h.position(i);
+                if (std::abs(p.x()) < 0.5 && p.y() > -2.0 && p.y() < 2.0 * std::cos(b)) lowest = std::min(lowest, height(p));
+                if (p.y() > 0.05 && height(p) < 1e-3) crossed = true;
+                if (p.y() < 0 && height(p) < 1e-3) slid = std::max(slid, p.y() - x[i].y());
+            }
+        };
+        const Outcome cached = run(s, x, v, 150, true, check), cast = run(s, x, v, 150, false);
+        EXPECT_TRUE(cast.state == cached.state) << "bend " << bend;
+        EXPECT_GE(lowest, 0.0) << "bend " << bend;  // never behind a face
+        EXPECT_GT(slid, 1.4) << "bend " << bend;     // over ~10 triangles of the flat face
+        if (bend < 0) EXPECT_TRUE(crossed) << "bend " << bend;  // and up the bent one
+        EXPECT_GT(cached.cached, cached.hits / 2) << "bend " << bend;
+        EXPECT_LT(cached.casts, cast.casts / 3) << "bend " << bend;
+    }
+}
+
+TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
+    // Drops come to rest (or slide into pits) for 80 steps, then every few
+    // steps are kicked down and sideways into the bumps at up to 30 m/s:
+    // segments inside and far outside their cached contact regions.
+    const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.2, 31);
+    SpraySetup s;
+    s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
+    std::vector<Vector3d> x, v;
+    rain(g, 3000, 10, x, v);
+    size_t worst = 0;
+    auto kick = [&](ModuleHost& h, int step) {
+        worst = std::max(worst, tunnelled(h, g));
+        if (step < 80 || step % 5 != 0) return;
+        for (size_t i = 0; i < h.count(); ++i) {
+            auto u = [&](int k) { return ftn_random_uniform(12, uint64_t(step), i, 0, k); };
+            const double speed = i % 3 == 0 ? 30.0 : i % 3 == 1 ? 3.0 : 0.3;
+            h.set_velocity(i, h.velocity(i) + speed * Vector3d(2 * u(0) - 1, 2 * u(1) - 1, -u(2)));
+        }
+    };
+    const Outcome cached = run(s, x, v, 120, true, kick);
+    EXPECT_EQ(worst, 0u);
+    const Outcome cast = run(s, x, v, 120, false, kick);
+    EXPECT_TRUE(cast.state == cached.state);
+    EXPECT_GT(cached.cached, cached.hits / 2);
+}
