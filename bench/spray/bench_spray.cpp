@@ -305,7 +305,9 @@ BENCHMARK(BM_TunnelRigidSpheres)
 // timing starts; a quarter start 2.5-4 m up and rain down during it. Both
 // the spray and the rigid-sphere peer fly kRainSettle steps untimed from the
 // same start, then the timed kRainSteps (one per iteration).
-constexpr int kRainSettle = 60, kRainSteps = 40;
+// A later window (kRainLate steps untimed) finds nearly every drop at rest
+// in the ground's pits and creases.
+constexpr int kRainSettle = 60, kRainSteps = 40, kRainLate = 300;
 
 const fountain::testing::BumpyGround& rain_ground() {
     static const fountain::testing::BumpyGround g(71, 10.0, 0.0, 0.05, 23);  // 10082 triangles
@@ -344,7 +346,8 @@ void BM_SprayRain(benchmark::State& state) {
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     auto h = make_spray(make_rain(n), kDt, {}, rain_ground());
     h->instance<SprayModule>().set_contact_cache(state.range(2) != 0);
-    for (int i = 0; i < kRainSettle; ++i) step(state, *h);
+    const int settle = state.range(3) ? kRainLate : kRainSettle;
+    for (int i = 0; i < settle; ++i) step(state, *h);
     size_t hits = 0, casts = 0, cached = 0;
     for (auto _ : state) {
         step(state, *h);
@@ -363,21 +366,23 @@ void BM_SprayRain(benchmark::State& state) {
 // cache 0: every segment near the ground is cast (the code before the
 // contact cache; the same results).
 BENCHMARK(BM_SprayRain)
-    ->ArgNames({"particles", "threads", "cache"})
-    ->Args({10000, 1, 0})->Args({10000, 2, 0})->Args({10000, 1, 1})->Args({10000, 2, 1})
-    ->Args({100000, 2, 0})->Args({100000, 2, 1})->Args({1000000, 2, 0})->Args({1000000, 2, 1})
+    ->ArgNames({"particles", "threads", "cache", "late"})
+    ->Args({10000, 1, 0, 0})->Args({10000, 2, 0, 0})->Args({10000, 1, 1, 0})->Args({10000, 2, 1, 0})
+    ->Args({10000, 2, 0, 1})->Args({10000, 2, 1, 1})
+    ->Args({100000, 2, 0, 0})->Args({100000, 2, 1, 0})->Args({1000000, 2, 0, 0})->Args({1000000, 2, 1, 0})
     ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_RigidSphereRain(benchmark::State& state) {
     const size_t n = size_t(state.range(0));
     RigidSpheres peer(make_rain(n), rain_ground());
-    for (int i = 0; i < kRainSettle; ++i) peer.step(kDt);
+    const int settle = state.range(1) ? kRainLate : kRainSettle;
+    for (int i = 0; i < settle; ++i) peer.step(kDt);
     for (auto _ : state) peer.step(kDt);
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
 }
 BENCHMARK(BM_RigidSphereRain)
-    ->ArgName("particles")
-    ->Arg(1000)->Arg(10000)
+    ->ArgNames({"particles", "late"})
+    ->Args({1000, 0})->Args({10000, 0})->Args({10000, 1})
     ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace

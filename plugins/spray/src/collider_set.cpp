@@ -143,7 +143,7 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
     bool tie = false;
     for (uint32_t k = 0; k < count; ++k) {
         const uint32_t u = list[k];
-        if (!r.may_cross(u, a, b)) continue;
+        if (!r.may_hit(u, a, b)) continue;
         const Entry& e = *entries_[r.collider_of(u)];
         const uint32_t local = r.local_of(u);
         // The vertices as the BVH hands them over (mesh scaling 1).

@@ -97,6 +97,9 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
             const double r_in = area2 / per;
             const V3 centre = (l[1] * p[0] + l[2] * p[1] + l[0] * p[2]) / per;  // incentre
             for (int k = 0; k < 3; ++k) rg.m[k] = (p[(k + 1) % 3] - p[k]).cross(rg.n).normalized();
+            const V3 g = (p[0] + p[1] + p[2]) / 3.0;
+            for (int k = 0; k < 3; ++k)
+                rg.edge[k] = rg.m[k].dot(g) + (1.0 + kEnlarge) * rg.m[k].dot(p[k] - g) + rg.margin;
             // The region for grow factor f (about the incentre) and band h,
             // inflated by mu; the triangles whose enlarged form meets it.
             auto gather = [&](double f, double h, std::vector<uint32_t>& out) {
@@ -160,8 +163,10 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
             }
         }
     });
+    plane_.resize(total);
     for (uint32_t t = 0; t < total; ++t) {
         Region& rg = region_[t];
+        plane_[t] = {{rg.n.x(), rg.n.y(), rg.n.z()}, rg.d, rg.margin};
         rg.first = uint32_t(list_.size());
         rg.count = uint32_t(lists[t].size());
         list_.insert(list_.end(), lists[t].begin(), lists[t].end());

@@ -60,23 +60,38 @@ public:
     // The triangles that can be hit inside t's region.
     const uint32_t* list(uint32_t t) const { return list_.data() + region_[t].first; }
     uint32_t list_size(uint32_t t) const { return region_[t].count; }
-    // False only when the segment a->b certainly stays strictly on one side
-    // of triangle t's plane (so Bullet's test of t cannot pass).
-    bool may_cross(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    // False only when Bullet's test of triangle t certainly fails on the
+    // segment a->b: it stays strictly on one side of t's plane, or beyond
+    // one edge of the enlarged triangle (its crossing lies outside).
+    bool may_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Plane& q = plane_[t];
+        const double sa = q.n[0] * a[0] + q.n[1] * a[1] + q.n[2] * a[2] - q.d,
+                     sb = q.n[0] * b[0] + q.n[1] * b[1] + q.n[2] * b[2] - q.d;
+        if ((sa > q.margin && sb > q.margin) || (sa < -q.margin && sb < -q.margin)) return false;
         const Region& r = region_[t];
-        const double sa = r.n.dot(a) - r.d, sb = r.n.dot(b) - r.d;
-        return !((sa > r.margin && sb > r.margin) || (sa < -r.margin && sb < -r.margin));
+        for (int k = 0; k < 3; ++k)
+            if (r.m[k].dot(a) > r.edge[k] && r.m[k].dot(b) > r.edge[k]) return false;
+        return true;
     }
 
-    size_t bytes() const { return region_.size() * sizeof(Region) + list_.size() * sizeof(uint32_t); }
+    size_t bytes() const {
+        return region_.size() * (sizeof(Region) + sizeof(Plane)) + list_.size() * sizeof(uint32_t);
+    }
 
 private:
+    // The plane test's data apart (40 bytes a triangle), so that the test
+    // over a region's list reads little memory.
+    struct Plane {
+        double n[3] = {0, 0, 0}, d = 0.0, margin = 0.0;
+    };
     struct Region {
         Eigen::Vector3d n = Eigen::Vector3d::Zero();  // unit normal of the triangle's plane
         double d = 0.0;                                // n.p on the plane
-        double margin = 0.0;                           // for may_cross: far above both sides' rounding
+        double margin = 0.0;                           // for may_hit: far above both sides' rounding
+        Eigen::Vector3d m[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+                                                       // outward in-plane normals of the edges
+        double edge[3] = {INFINITY, INFINITY, INFINITY};  // m[k].p on the enlarged triangle's edge k, plus margin
         double h = 0.0;                                // band half-width along n
-        Eigen::Vector3d m[3];                          // outward in-plane normals of the grown edges
         double e[3] = {0, 0, 0};                       // m[k].p on grown edge k
         double h_inner = -1.0;                         // the inner region's band (< 0: none)
         double e_inner[3] = {0, 0, 0};                 // its (shrunk) edges
@@ -90,6 +105,7 @@ private:
 
     std::vector<uint32_t> first_;
     std::vector<Region> region_;
+    std::vector<Plane> plane_;
     std::vector<uint32_t> list_;
 };
 
