@@ -47,18 +47,24 @@ struct Scene {
 // 10% start within 0.3 m above the ground (so their segments reach cells
 // that hold triangles and go to Bullet), 90% higher up, in 1.5..10 m;
 // velocities uniform in [-2, 2]^3 m/s.
-Scene make_scene(size_t n) {
+// n particles; one(i, u, x, v) sets particle i from u(k), its k-th uniform
+// draw of stream `seed`.
+template <class F>
+Scene generate(size_t n, uint64_t seed, F one) {
     Scene s;
     s.x.resize(n);
     s.v.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(3, 0, i, 0, k); };
-        const double x = 0.5 + 9 * u(0), y = 0.5 + 9 * u(1);
-        const double z = i % 10 == 0 ? ground().height(x, y) + 0.01 + 0.29 * u(2) : 1.5 + 8.5 * u(2);
-        s.x[i] = Vector3d(x, y, z);
-        s.v[i] = Vector3d(4 * u(3) - 2, 4 * u(4) - 2, 4 * u(5) - 2);
-    }
+    for (size_t i = 0; i < n; ++i) one(i, [&](int k) { return ftn_random_uniform(seed, 0, i, 0, k); }, s.x[i], s.v[i]);
     return s;
+}
+
+Scene make_scene(size_t n) {
+    return generate(n, 3, [](size_t i, auto u, Vector3d& x, Vector3d& v) {
+        const double px = 0.5 + 9 * u(0), py = 0.5 + 9 * u(1);
+        const double z = i % 10 == 0 ? ground().height(px, py) + 0.01 + 0.29 * u(2) : 1.5 + 8.5 * u(2);
+        x = Vector3d(px, py, z);
+        v = Vector3d(4 * u(3) - 2, 4 * u(4) - 2, 4 * u(5) - 2);
+    });
 }
 
 // Down at `speed` from 1-3 m: a test of tunnelling, not of speed.
@@ -179,7 +185,7 @@ BENCHMARK(BM_Spray)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_Spray)
     ->ArgNames({"particles", "threads"})
-    ->Args({1000000, 1})->Args({1000000, 2})->Iterations(kResetEvery)
+    ->Args({1000000, 1})->Args({1000000, 2})->Args({10000000, 2})->Iterations(kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // The naive peer: a dynamics world of rigid spheres over the same ground.
@@ -315,17 +321,12 @@ const fountain::testing::BumpyGround& rain_ground() {
 }
 
 Scene make_rain(size_t n) {
-    Scene s;
-    s.x.resize(n);
-    s.v.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(5, 0, i, 0, k); };
-        const double x = 0.5 + 9 * u(0), y = 0.5 + 9 * u(1);
+    return generate(n, 5, [](size_t i, auto u, Vector3d& x, Vector3d& v) {
+        const double px = 0.5 + 9 * u(0), py = 0.5 + 9 * u(1);
         const double above = i % 4 == 0 ? 2.5 + 1.5 * u(2) : 0.05 + u(2);
-        s.x[i] = Vector3d(x, y, rain_ground().height(x, y) + above);
-        s.v[i] = Vector3d(u(3) - 0.5, u(4) - 0.5, -u(5));
-    }
-    return s;
+        x = Vector3d(px, py, rain_ground().height(px, py) + above);
+        v = Vector3d(u(3) - 0.5, u(4) - 0.5, -u(5));
+    });
 }
 
 // Where the drops are after a run: resting (within 1 mm of the ground,
@@ -361,6 +362,8 @@ void BM_SprayRain(benchmark::State& state) {
     state.counters["casts"] = double(casts) / drop_steps;
     state.counters["cached"] = double(cached) / drop_steps;
     state.counters["hits"] = double(hits) / drop_steps;
+    const ContactRegions& r = h->instance<SprayModule>().colliders().regions();
+    state.counters["region_bytes_per_triangle"] = double(r.bytes()) / double(r.size());
     count_rain(state, *h);
 }
 // cache 0: every segment near the ground is cast (the code before the
@@ -370,6 +373,7 @@ BENCHMARK(BM_SprayRain)
     ->Args({10000, 1, 0, 0})->Args({10000, 2, 0, 0})->Args({10000, 1, 1, 0})->Args({10000, 2, 1, 0})
     ->Args({10000, 2, 0, 1})->Args({10000, 2, 1, 1})
     ->Args({100000, 2, 0, 0})->Args({100000, 2, 1, 0})->Args({1000000, 2, 0, 0})->Args({1000000, 2, 1, 0})
+    ->Args({10000000, 2, 1, 0})  // ~2.3 GB
     ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_RigidSphereRain(benchmark::State& state) {
