@@ -163,15 +163,22 @@ size_t tunnelled(const ModuleHost& h, const fountain::testing::BumpyGround& g) {
 }  // namespace
 
 TEST(ContactCache, RainOnBumpyGroundsGivesTheSameBitsAsCasting) {
-    for (double amplitude : {0.05, 0.3}) {
+    // Gentle and steep grounds without drag (the vectorised flight first),
+    // and the gentle one with drag (every drop through the full path).
+    for (auto [amplitude, drag] : {std::pair{0.05, false}, std::pair{0.3, false}, std::pair{0.05, true}}) {
         const fountain::testing::BumpyGround g(30, 3.0, 0.0, amplitude, 19);
         SpraySetup s;
+        if (drag) {
+            s.config.map("drag");
+            s.config.set("drag.linear", 0.1);
+            s.config.set("drag.quadratic", 0.05);
+        }
         s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
         std::vector<Vector3d> x, v;
         rain(g, 3000, 8, x, v);
         const Outcome cast = run(s, x, v, 150, false), cached = run(s, x, v, 150, true);
         ASSERT_EQ(cast.state.size(), cached.state.size());
-        EXPECT_TRUE(cast.state == cached.state) << "amplitude " << amplitude;
+        EXPECT_TRUE(cast.state == cached.state) << "amplitude " << amplitude << ", drag " << drag;
         EXPECT_EQ(cast.hits, cached.hits);
         EXPECT_GT(cast.hits, 3000u * 100);  // collision-heavy: most drops rest or slide
         EXPECT_LT(cached.casts, cast.casts / 5) << "amplitude " << amplitude;
