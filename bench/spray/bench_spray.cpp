@@ -142,13 +142,16 @@ void BM_Spray(benchmark::State& state) {
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     const Scene scene = make_scene(n);
     auto h = make_spray(scene, kDt);
-    size_t hits = 0, casts = 0;
+    h->instance<SprayModule>().set_contact_cache(state.range(2) != 0);
+    size_t hits = 0, casts = 0, cached = 0;
     run_windows(state, *h, [&] {
         hits += h->instance<SprayModule>().last_tally().hits;
         casts += h->instance<SprayModule>().last_tally().casts;
+        cached += h->instance<SprayModule>().last_tally().contact_queries;
     });
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
     state.counters["cast_fraction"] = double(casts) / double(state.iterations() * n);
+    state.counters["cached"] = double(cached) / double(state.iterations() * n);
     state.counters["hits_per_step"] = double(hits) / double(state.iterations());
 }
 // What air costs: 100k particles of the same scene, 1 thread, drag off (the
@@ -175,17 +178,19 @@ BENCHMARK(BM_SprayAir)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // Whole windows of kResetEvery steps, so every size sees the same physics.
+// cache 0: without the contact cache (the same results).
 BENCHMARK(BM_Spray)
-    ->ArgNames({"particles", "threads"})
-    ->Args({10000, 1})->Args({10000, 2})->Iterations(10 * kResetEvery)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({10000, 1, 1})->Args({10000, 2, 1})->Args({10000, 1, 0})->Iterations(10 * kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_Spray)
-    ->ArgNames({"particles", "threads"})
-    ->Args({100000, 1})->Args({100000, 2})->Iterations(2 * kResetEvery)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({100000, 1, 1})->Args({100000, 2, 1})->Iterations(2 * kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_Spray)
-    ->ArgNames({"particles", "threads"})
-    ->Args({1000000, 1})->Args({1000000, 2})->Args({10000000, 2})->Iterations(kResetEvery)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({1000000, 1, 1})->Args({1000000, 1, 0})->Args({1000000, 2, 1})->Args({10000000, 2, 1})
+    ->Iterations(kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // The naive peer: a dynamics world of rigid spheres over the same ground.

@@ -261,3 +261,25 @@ TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
     EXPECT_TRUE(cast.state == cached.state);
     EXPECT_GT(cached.cached, cached.hits / 2);
 }
+
+TEST(ContactCache, BouncingDropsAreLeftToTheBroadPhase) {
+    // Restitution 0.9: every landing sends the drop off far faster than
+    // gravity's speed over a step, so it forgets the contact and flies (and
+    // lands again) through the broad phase and the cast, exactly as without
+    // the cache: the same casts, no cached queries.
+    const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.05, 21);
+    SpraySetup s;
+    s.add_geometry(with_material(g.mesh("ground"), 0.9, 0.0));
+    std::vector<Vector3d> x, v;
+    for (size_t i = 0; i < 2000; ++i) {
+        auto u = [&](int k) { return ftn_random_uniform(13, 0, i, 0, k); };
+        const double px = 0.5 + 2.0 * u(0), py = 0.5 + 2.0 * u(1);
+        x.emplace_back(px, py, g.height(px, py) + 0.2 + u(2));
+        v.emplace_back(0.2 * (u(3) - 0.5), 0.2 * (u(4) - 0.5), 0.0);
+    }
+    const Outcome cached = run(s, x, v, 90, true), cast = run(s, x, v, 90, false);
+    EXPECT_TRUE(cast.state == cached.state);
+    EXPECT_GT(cached.hits, 2000u);  // every drop has landed at least once
+    EXPECT_EQ(cached.cached, 0u);
+    EXPECT_EQ(cached.casts, cast.casts);
+}

@@ -96,13 +96,17 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
                                      colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)
                                : q == ContactQuery::Hit;
         if (!found) {
+            // A step without a hit forgets the contact: the region serves
+            // drops in touch (resting, sliding, caught again within a
+            // step); a drop flying off after a bounce is left to the broad
+            // phase, which rejects it more cheaply than the region's tests.
+            if (contact && bounce == 0 && *contact != kNoContact) *contact = kNoContact;
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
             return FTN_FATE_STAY;
         }
         ++hits;
-        if (contact) *contact = colliders_.contact_of(hit);
         const Vec3& n = hit.normal;
         const Vec3 seg = x1 - x;
         const Vec3 p_hit = x + hit.fraction * seg;
@@ -132,6 +136,10 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         double vn_out = -mat.restitution * vn;
         const bool resting = gn < 0.0 && vn_out < -gn * T;
         if (resting) vn_out = 0.0;
+        // Remembered only if the drop stays in touch (leaves no faster than
+        // gravity's speed over a step): one bouncing off flies past the
+        // broad phase more cheaply than through the region's tests.
+        if (contact) *contact = vn_out <= g.norm() * dt ? colliders_.contact_of(hit) : kNoContact;
         const double impulse = vn_out - vn;
         const double st = vt.norm();
         if (st > 0.0) vt *= std::max(st - mat.friction * impulse, 0.0) / st;
@@ -214,9 +222,14 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
                 const Vec3 a0(x0[0], x0[1], x0[2]), a1(x1[0], x1[1], x1[2]);
                 // Inside its contact region: the full path asks the cache
                 // instead of the broad phase and Bullet.
-                const uint32_t* contact = contact_slot(a, k);
-                if (contact && *contact != kNoContact && colliders_.regions().inside(*contact, a0, a1)) full = true;
-                else full = passed = colliders_.may_hit(a0, a1);
+                // (Only a remembered contact reads the particle's id.)
+                uint32_t* contact = a.contact && a.contact[k].triangle != kNoContact ? contact_slot(a, k) : nullptr;
+                if (contact && *contact != kNoContact && colliders_.regions().inside(*contact, a0, a1)) {
+                    full = true;
+                } else {
+                    full = passed = colliders_.may_hit(a0, a1);
+                    if (!full && contact && *contact != kNoContact) *contact = kNoContact;  // no hit this step
+                }
             }
             if (full) {
                 for (int d = 0; d < 3; ++d) {
