@@ -47,18 +47,24 @@ struct Scene {
 // 10% start within 0.3 m above the ground (so their segments reach cells
 // that hold triangles and go to Bullet), 90% higher up, in 1.5..10 m;
 // velocities uniform in [-2, 2]^3 m/s.
-Scene make_scene(size_t n) {
+// n particles; one(i, u, x, v) sets particle i from u(k), its k-th uniform
+// draw of stream `seed`.
+template <class F>
+Scene generate(size_t n, uint64_t seed, F one) {
     Scene s;
     s.x.resize(n);
     s.v.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(3, 0, i, 0, k); };
-        const double x = 0.5 + 9 * u(0), y = 0.5 + 9 * u(1);
-        const double z = i % 10 == 0 ? ground().height(x, y) + 0.01 + 0.29 * u(2) : 1.5 + 8.5 * u(2);
-        s.x[i] = Vector3d(x, y, z);
-        s.v[i] = Vector3d(4 * u(3) - 2, 4 * u(4) - 2, 4 * u(5) - 2);
-    }
+    for (size_t i = 0; i < n; ++i) one(i, [&](int k) { return ftn_random_uniform(seed, 0, i, 0, k); }, s.x[i], s.v[i]);
     return s;
+}
+
+Scene make_scene(size_t n) {
+    return generate(n, 3, [](size_t i, auto u, Vector3d& x, Vector3d& v) {
+        const double px = 0.5 + 9 * u(0), py = 0.5 + 9 * u(1);
+        const double z = i % 10 == 0 ? ground().height(px, py) + 0.01 + 0.29 * u(2) : 1.5 + 8.5 * u(2);
+        x = Vector3d(px, py, z);
+        v = Vector3d(4 * u(3) - 2, 4 * u(4) - 2, 4 * u(5) - 2);
+    });
 }
 
 // Down at `speed` from 1-3 m: a test of tunnelling, not of speed.
@@ -74,12 +80,13 @@ Scene make_drop(size_t n, double speed) {
 
 // `setup` may change the parameters and the scene (wind) before the host loads them.
 std::unique_ptr<ModuleHost> make_spray(const Scene& s, double dt,
-                                       const std::function<void(ModuleConfig&, SceneSettings&)>& setup = {}) {
+                                       const std::function<void(ModuleConfig&, SceneSettings&)>& setup = {},
+                                       const fountain::testing::BumpyGround& on = ground()) {
     ModuleConfig config;
     SceneSettings scene;
     scene.name = "spray";
     scene.dt = dt;
-    fountain::geometry::Mesh mesh = ground().mesh("ground");
+    fountain::geometry::Mesh mesh = on.mesh("ground");
     mesh.restitution = 0.3;
     mesh.friction = 0.3;
     if (setup) setup(config, scene);
@@ -135,13 +142,16 @@ void BM_Spray(benchmark::State& state) {
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     const Scene scene = make_scene(n);
     auto h = make_spray(scene, kDt);
-    size_t hits = 0, casts = 0;
+    h->instance<SprayModule>().set_contact_cache(state.range(2) != 0);
+    size_t hits = 0, casts = 0, cached = 0;
     run_windows(state, *h, [&] {
         hits += h->instance<SprayModule>().last_tally().hits;
         casts += h->instance<SprayModule>().last_tally().casts;
+        cached += h->instance<SprayModule>().last_tally().contact_queries;
     });
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
     state.counters["cast_fraction"] = double(casts) / double(state.iterations() * n);
+    state.counters["cached"] = double(cached) / double(state.iterations() * n);
     state.counters["hits_per_step"] = double(hits) / double(state.iterations());
 }
 // What air costs: 100k particles of the same scene, 1 thread, drag off (the
@@ -168,24 +178,26 @@ BENCHMARK(BM_SprayAir)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // Whole windows of kResetEvery steps, so every size sees the same physics.
+// cache 0: without the contact cache (the same results).
 BENCHMARK(BM_Spray)
-    ->ArgNames({"particles", "threads"})
-    ->Args({10000, 1})->Args({10000, 2})->Iterations(10 * kResetEvery)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({10000, 1, 1})->Args({10000, 2, 1})->Args({10000, 1, 0})->Iterations(10 * kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_Spray)
-    ->ArgNames({"particles", "threads"})
-    ->Args({100000, 1})->Args({100000, 2})->Iterations(2 * kResetEvery)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({100000, 1, 1})->Args({100000, 2, 1})->Iterations(2 * kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_Spray)
-    ->ArgNames({"particles", "threads"})
-    ->Args({1000000, 1})->Args({1000000, 2})->Iterations(kResetEvery)
+    ->ArgNames({"particles", "threads", "cache"})
+    ->Args({1000000, 1, 1})->Args({1000000, 1, 0})->Args({1000000, 2, 1})->Args({10000000, 2, 1})
+    ->Iterations(kResetEvery)
     ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // The naive peer: a dynamics world of rigid spheres over the same ground.
 class RigidSpheres {
 public:
-    explicit RigidSpheres(const Scene& s) {
-        mesh_ = ground().mesh("ground");
+    explicit RigidSpheres(const Scene& s, const fountain::testing::BumpyGround& on = ground()) {
+        mesh_ = on.mesh("ground");
         arrays_ = std::make_unique<btTriangleIndexVertexArray>(
             int(mesh_.triangles.size() / 3), reinterpret_cast<int*>(mesh_.triangles.data()), 3 * int(sizeof(int)),
             int(mesh_.vertices.size() / 3), mesh_.vertices.data(), 3 * int(sizeof(double)));
@@ -296,6 +308,91 @@ BENCHMARK(BM_TunnelRigidSpheres)
     ->ArgsProduct({{10000}, {2, 20}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+
+// Collision-heavy: drops raining onto and resting on a bumpy ground of 10k
+// triangles (71 x 71 cells over 10 x 10 m, z in [0, 0.3] like the scene
+// above). Three quarters start 0.05-1.05 m above the ground and have landed,
+// bounced and come to rest (or slid into the ground's pits) by the time the
+// timing starts; a quarter start 2.5-4 m up and rain down during it. Both
+// the spray and the rigid-sphere peer fly kRainSettle steps untimed from the
+// same start, then the timed kRainSteps (one per iteration).
+// A later window (kRainLate steps untimed) finds nearly every drop at rest
+// in the ground's pits and creases.
+constexpr int kRainSettle = 60, kRainSteps = 40, kRainLate = 300;
+
+const fountain::testing::BumpyGround& rain_ground() {
+    static const fountain::testing::BumpyGround g(71, 10.0, 0.0, 0.05, 23);  // 10082 triangles
+    return g;
+}
+
+Scene make_rain(size_t n) {
+    return generate(n, 5, [](size_t i, auto u, Vector3d& x, Vector3d& v) {
+        const double px = 0.5 + 9 * u(0), py = 0.5 + 9 * u(1);
+        const double above = i % 4 == 0 ? 2.5 + 1.5 * u(2) : 0.05 + u(2);
+        x = Vector3d(px, py, rain_ground().height(px, py) + above);
+        v = Vector3d(u(3) - 0.5, u(4) - 0.5, -u(5));
+    });
+}
+
+// Where the drops are after a run: resting (within 1 mm of the ground,
+// slower than 1 cm/s), in the air, or off the ground's area.
+void count_rain(benchmark::State& state, ModuleHost& h) {
+    size_t resting = 0, off = 0;
+    for (size_t i = 0; i < h.count(); ++i) {
+        const Vector3d x = h.position(i);
+        if (x.x() < 0 || x.y() < 0 || x.x() > 10 || x.y() > 10) ++off;
+        else if (x.z() < rain_ground().height(x.x(), x.y()) + 1e-3 && h.velocity(i).norm() < 0.01) ++resting;
+    }
+    state.counters["resting"] = double(resting) / double(h.count());
+    state.counters["off_ground"] = double(off) / double(h.count());
+}
+
+void BM_SprayRain(benchmark::State& state) {
+    const size_t n = size_t(state.range(0));
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
+    auto h = make_spray(make_rain(n), kDt, {}, rain_ground());
+    h->instance<SprayModule>().set_contact_cache(state.range(2) != 0);
+    const int settle = state.range(3) ? kRainLate : kRainSettle;
+    for (int i = 0; i < settle; ++i) step(state, *h);
+    size_t hits = 0, casts = 0, cached = 0;
+    for (auto _ : state) {
+        step(state, *h);
+        const StepTally& t = h->instance<SprayModule>().last_tally();
+        hits += t.hits;
+        casts += t.casts;
+        cached += t.contact_queries;
+    }
+    const double drop_steps = double(state.iterations() * n);
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+    state.counters["casts"] = double(casts) / drop_steps;
+    state.counters["cached"] = double(cached) / drop_steps;
+    state.counters["hits"] = double(hits) / drop_steps;
+    const ContactRegions& r = h->instance<SprayModule>().colliders().regions();
+    state.counters["region_bytes_per_triangle"] = double(r.bytes()) / double(r.size());
+    count_rain(state, *h);
+}
+// cache 0: every segment near the ground is cast (the code before the
+// contact cache; the same results).
+BENCHMARK(BM_SprayRain)
+    ->ArgNames({"particles", "threads", "cache", "late"})
+    ->Args({10000, 1, 0, 0})->Args({10000, 2, 0, 0})->Args({10000, 1, 1, 0})->Args({10000, 2, 1, 0})
+    ->Args({10000, 2, 0, 1})->Args({10000, 2, 1, 1})
+    ->Args({100000, 2, 0, 0})->Args({100000, 2, 1, 0})->Args({1000000, 2, 0, 0})->Args({1000000, 2, 1, 0})
+    ->Args({10000000, 2, 1, 0})  // ~2.3 GB
+    ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+void BM_RigidSphereRain(benchmark::State& state) {
+    const size_t n = size_t(state.range(0));
+    RigidSpheres peer(make_rain(n), rain_ground());
+    const int settle = state.range(1) ? kRainLate : kRainSettle;
+    for (int i = 0; i < settle; ++i) peer.step(kDt);
+    for (auto _ : state) peer.step(kDt);
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_RigidSphereRain)
+    ->ArgNames({"particles", "late"})
+    ->Args({1000, 0})->Args({10000, 0})->Args({10000, 1})
+    ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 

@@ -77,7 +77,8 @@ bool outside(const Vec3& x, const StepParams& sp) {
 }  // namespace
 
 uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
-                          size_t& casts, size_t& hits, bool broad_phase_passed) const {
+                          size_t& casts, size_t& hits, bool broad_phase_passed, uint32_t* contact,
+                          size_t* contact_queries) const {
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
@@ -86,7 +87,20 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         const Flight flight(x, v, g_eff, drag, wind);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        if (!colliders_.near_bounds(x, x1) || !colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)) {
+        // The contact cache first: the cast's answer where it can tell.
+        const ContactQuery q =
+            contact && *contact != kNoContact ? colliders_.contact_hit(*contact, x, x1, hit) : ContactQuery::Unknown;
+        if (q != ContactQuery::Unknown && contact_queries) ++*contact_queries;
+        const bool found = q == ContactQuery::Unknown
+                               ? colliders_.near_bounds(x, x1) &&
+                                     colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)
+                               : q == ContactQuery::Hit;
+        if (!found) {
+            // A step without a hit forgets the contact: the region serves
+            // drops in touch (resting, sliding, caught again within a
+            // step); a drop flying off after a bounce is left to the broad
+            // phase, which rejects it more cheaply than the region's tests.
+            if (contact && bounce == 0 && *contact != kNoContact) *contact = kNoContact;
             x = x1;
             v = flight.velocity(T);
             slow_tangential(v, support_n, support_decel * T);
@@ -122,6 +136,10 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         double vn_out = -mat.restitution * vn;
         const bool resting = gn < 0.0 && vn_out < -gn * T;
         if (resting) vn_out = 0.0;
+        // Remembered only if the drop stays in touch (leaves no faster than
+        // gravity's speed over a step): one bouncing off flies past the
+        // broad phase more cheaply than through the region's tests.
+        if (contact) *contact = vn_out <= g.norm() * dt ? colliders_.contact_of(hit) : kNoContact;
         const double impulse = vn_out - vn;
         const double st = vt.norm();
         if (st > 0.0) vt *= std::max(st - mat.friction * impulse, 0.0) / st;
@@ -161,7 +179,8 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         drag.quadratic *= s;
         if (sp.wind && s != 0.0) ftn_wind_at(sp.wind, x.data(), sp.time, wind.data());
     }
-    uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed);
+    uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed,
+                            contact_slot(a, i), &c.contact_queries);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;
@@ -197,11 +216,22 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
             }
             const unsigned f = flag[p / 4] >> (p % 4);  // bit 0: near; bit 4: outside or not finite
             bool passed = false;                         // through the broad phase
+            bool full = (f & 0x10u) != 0;
             if ((f & 0x11u) == 1u) {
                 const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
-                passed = colliders_.may_hit(Vec3(x0[0], x0[1], x0[2]), Vec3(x1[0], x1[1], x1[2]));
+                const Vec3 a0(x0[0], x0[1], x0[2]), a1(x1[0], x1[1], x1[2]);
+                // Inside its contact region: the full path asks the cache
+                // instead of the broad phase and Bullet.
+                // (Only a remembered contact reads the particle's id.)
+                uint32_t* contact = a.contact && a.contact[k].triangle != kNoContact ? contact_slot(a, k) : nullptr;
+                if (contact && *contact != kNoContact && colliders_.regions().inside(*contact, a0, a1)) {
+                    full = true;
+                } else {
+                    full = passed = colliders_.may_hit(a0, a1);
+                    if (!full && contact && *contact != kNoContact) *contact = kNoContact;  // no hit this step
+                }
             }
-            if (passed || (f & 0x10u)) {
+            if (full) {
                 for (int d = 0; d < 3; ++d) {
                     a.position[3 * k + d] = a.position_prev[3 * k + d];
                     a.velocity[3 * k + d] = v_old[3 * p + d];
@@ -221,7 +251,8 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
 }
 
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
-    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, first_bad{StepTally::none};
+    std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, contact_queries{0},
+        first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
     const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
     // Blocks of equal size, two per thread (at least 1024 particles): a
@@ -239,6 +270,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
             culled_age += c.age;
             casts += c.casts;
             hits += c.hits;
+            contact_queries += c.contact_queries;
             size_t cur = first_bad.load();
             while (c.bad < cur && !first_bad.compare_exchange_weak(cur, c.bad)) {
             }
@@ -250,6 +282,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     t.culled_age = culled_age;
     t.casts = casts;
     t.hits = hits;
+    t.contact_queries = contact_queries;
     t.first_bad = first_bad;
     return t;
 }
