@@ -112,6 +112,18 @@ struct Param {
     }
 };
 
+// Hands `full` out into the caller's `out`, whose struct_size says how much
+// of the struct the caller knows (0: all of it; an older caller knows less):
+// copies what both sides know and sets out->struct_size to what was
+// written, so the caller never reads past its own struct.
+template <class T>
+ftn_status hand_out(const T& full, T* out) {
+    const size_t n = out->struct_size && out->struct_size < sizeof full ? out->struct_size : sizeof full;
+    std::memcpy(out, &full, n);
+    out->struct_size = uint32_t(n);
+    return FTN_OK;
+}
+
 namespace detail {
 
 // The C descriptor of `p`; its strings point into `p`, which must outlive it.
@@ -442,7 +454,7 @@ const ftn_module_desc* build() {
             return guarded(err, sizeof err, [&] {
                 ftn_field_mass fm = static_cast<const M*>(instance)->field_mass();
                 fm.struct_size = sizeof fm;
-                std::memcpy(out, &fm, out->struct_size && out->struct_size < sizeof fm ? out->struct_size : sizeof fm);
+                hand_out(fm, out);
             });
         };
     }

@@ -37,14 +37,6 @@ void store(double* a, size_t i, const Vec3& v) {
 
 // Copies a capability's record into the caller's, as much of it as the
 // caller's struct_size says it knows (0: all), and says how much.
-template <class T>
-ftn_status hand_out(const T& full, T* out) {
-    size_t n = out->struct_size && out->struct_size < sizeof full ? out->struct_size : sizeof full;
-    std::memcpy(out, &full, n);
-    out->struct_size = uint32_t(n);
-    return FTN_OK;
-}
-
 ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
     if (!instance || !out) return FTN_INVALID_ARGUMENT;
     const FilmModule& m = *static_cast<const FilmModule*>(instance);
@@ -54,7 +46,7 @@ ftn_status get_wetmap(void* instance, ftn_wetmap* out) {
     w.triangle_count = m.wet_map().triangle_count();
     w.resolution = m.wet_map().resolution();
     w.texels = m.wet_map().texels().data();
-    return hand_out(w, out);
+    return sdk::hand_out(w, out);
 }
 
 const ftn_wetmap_api kWetmapApi = {sizeof(ftn_wetmap_api), &get_wetmap};
@@ -70,7 +62,7 @@ ftn_status get_film(void* instance, ftn_film_field* out) {
     f.thickness = m.field().thickness().data();
     f.velocity = m.field().velocity().data();
     f.density = m.field().density();
-    return hand_out(f, out);
+    return sdk::hand_out(f, out);
 }
 
 const ftn_film_api kFilmApi = {sizeof(ftn_film_api), &get_film};

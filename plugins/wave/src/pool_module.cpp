@@ -71,8 +71,7 @@ PoolModule::PoolModule(const sdk::Host& host, const ftn_create_info& info)
         hf.ground = w.solver_->ground();
         hf.mask = w.solver_->mask();
         hf.level = w.params_.level;
-        std::memcpy(out, &hf, out->struct_size && out->struct_size < sizeof hf ? out->struct_size : sizeof hf);
-        return FTN_OK;
+        return sdk::hand_out(hf, out);
     };
     heightfield_api_.set_height = [](void* instance, const double* h, size_t n, char* err, size_t err_size) {
         return sdk::detail::guarded(err, err_size, [&] { static_cast<PoolModule*>(instance)->set_height(h, n); });
