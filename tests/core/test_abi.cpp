@@ -117,3 +117,25 @@ TEST(Abi, WindIsTheSameInCAndCppAndHasItsAmplitude) {
     ftn_wind calm{};
     EXPECT_FALSE(ftn_wind_any(&calm));
 }
+
+// A struct handed out to a caller that knows only its first fields (an
+// older host): those are copied, the rest of the caller's struct is left
+// alone, and struct_size says what was written.
+TEST(Abi, HandOutCopiesWhatTheCallerKnows) {
+    ftn_field_mass full{};
+    full.struct_size = sizeof full;
+    full.held = 2.5;
+    full.drained = 1.25;
+    ftn_field_mass older{};
+    older.struct_size = uint32_t(offsetof(ftn_field_mass, drained));
+    older.drained = -7;
+    EXPECT_EQ(fountain::sdk::hand_out(full, &older), FTN_OK);
+    EXPECT_EQ(older.struct_size, offsetof(ftn_field_mass, drained));
+    EXPECT_EQ(older.held, 2.5);
+    EXPECT_EQ(older.drained, -7);
+
+    ftn_field_mass current{};  // struct_size 0: the caller knows all of it
+    fountain::sdk::hand_out(full, &current);
+    EXPECT_EQ(current.struct_size, sizeof full);
+    EXPECT_EQ(current.drained, 1.25);
+}
