@@ -120,8 +120,8 @@ void OutputRun::run(const Hooks& hooks) {
             std::shared_ptr<const SnapshotCopy> copy;
             if (writer_->writes(sim_.frame())) {
                 ScopedSeconds t(timings_.snapshot);
-                output::Snapshot clock{sim_.frame(), sim_.time(), {}, {}, {}, {}, {}};  // enough for the manifest
-                copy = std::make_shared<const SnapshotCopy>(writer_->reads_state() ? snapshot_of(sim_) : clock);
+                output::Snapshot frame_only{sim_.frame(), sim_.time(), {}, {}, {}, {}, {}};  // enough for the manifest
+                copy = std::make_shared<const SnapshotCopy>(writer_->reads_state() ? snapshot_of(sim_) : frame_only);
             }
             queue_->push([this, record = std::move(record), copy] {
                 {
