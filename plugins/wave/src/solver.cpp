@@ -31,22 +31,22 @@ static_assert(kRows % 4 == 0);
 
 // Both written without branches so the line loops vectorise.
 
-// Depth of water at a node as the faces use it: max(h - b, 0), without the
-// mask. face() multiplies by both nodes' masks, so a masked-out node's depth
-// never reaches a nonzero e (e * 0 = 0 for finite values), and for two
-// masked-in nodes this is their depth: the same e as with masked depths.
-inline double raw_depth(double h, double b) { return std::max(h - b, 0.0); }
+// Height of the surface over the sweeps' ground, h - bf: the depth where
+// it is > 0, and NaN outside the mask, where bf is NaN (the constructor),
+// so that the sweeps read no mask: NaN compares false and selects 0.
+inline double lift(double h, float b) { return h - static_cast<double>(b); }
+inline double wet(double r) { return r > 0 ? r : 0.0; }
 
-// e across the face between nodes a and b: k (d_a + d_b), or 0 if walled
-// (a node outside the mask) or if the upstream node is dry. The upstream
-// node is the one with the higher surface (if level, the deeper). The
-// selections are 0/1 multipliers of finite values >= 0, so the products are
-// exactly the selected values; without branches the line loops vectorise
-// (GCC needs -fno-trapping-math for it, see CMakeLists.txt).
-inline double face(double k, double ha, double da, uint8_t ma, double hb, double db, uint8_t mb) {
-    double up = std::max(da * static_cast<double>(ha >= hb), db * static_cast<double>(hb >= ha));
-    double e = k * (da + db) * static_cast<double>(up > 0);
-    return e * static_cast<double>(ma & mb);
+// e across the face between nodes a and b from their surfaces and lifts:
+// k (d_a + d_b), or 0 if walled (a node outside the mask, a NaN lift) or
+// if the upstream node is dry. The upstream node is the one with the
+// higher surface (if level, either that is wet). Written as selections
+// without branches so the line loops vectorise (GCC needs
+// -fno-trapping-math for it, see CMakeLists.txt).
+inline double face(double k, double ha, double ra, double hb, double rb) {
+    const bool inside = (ra == ra) & (rb == rb);
+    const bool up_wet = ((ha >= hb) & (ra > 0)) | ((hb >= ha) & (rb > 0));
+    return inside & up_wet ? k * (wet(ra) + wet(rb)) : 0.0;
 }
 
 }  // namespace
@@ -62,6 +62,7 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     for (size_t c = 0; c < b_.size(); ++c) {
         float f = static_cast<float>(b_[c]);
         bf_[c] = static_cast<double>(f) < b_[c] ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+        if (!m_[c]) bf_[c] = std::numeric_limits<float>::quiet_NaN();  // walls, see lift()
     }
     qx_.assign(grid_.cells() + grid_.nx, 0.0f);
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
@@ -133,7 +134,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // x flows are updated in place. cx = dt/dx, cy = dt/dy, ix = dx/dt.
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
-    const float* __restrict B, const uint8_t* __restrict M, const float* __restrict QY, float* __restrict QX,
+    const float* __restrict B, const float* __restrict QY, float* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
@@ -154,7 +155,6 @@ FOUNTAIN_WAVE_CLONES void row_group(
         }
         const double* __restrict h = H + (j0 + r) * nx;
         const float* __restrict b = B + (j0 + r) * nx;
-        const uint8_t* __restrict m = M + (j0 + r) * nx;
         const float* __restrict qx = QX + (j0 + r) * nx;
         const float* __restrict qy = QY + (j0 + r) * nx;
         const float* __restrict qs = qy - nx;  // the faces below the row
@@ -163,7 +163,7 @@ FOUNTAIN_WAVE_CLONES void row_group(
             return (h[i] - ref) - keep * (cx * (double(qx[i]) - double(qx[i - 1])) + cy * (double(qy[i]) - double(qs[i])));
         };
         for (size_t i = 0; i + 1 < nx; ++i) {
-            er[i] = face(kx, h[i], raw_depth(h[i], b[i]), m[i], h[i + 1], raw_depth(h[i + 1], b[i + 1]), m[i + 1]);
+            er[i] = face(kx, h[i], lift(h[i], b[i]), h[i + 1], lift(h[i + 1], b[i + 1]));
             rr[i] = rhs(i);
         }
         rr[nx - 1] = rhs(nx - 1);
@@ -232,10 +232,10 @@ FOUNTAIN_WAVE_CLONES void row_group(
 // right after the row sweep of those rows (their h* still in the cache):
 // row j's face to row j + 1 (none past the last row), q into CQ and d'
 // over the RHS in P. The recurrence state of each column (EL, QP, DP and
-// DN, the depth of the row to come) carries over from the rows before.
+// DN, the lift of the row to come) carries over from the rows before.
 // Chunks of kCols columns keep that state in L1 across the rows.
 FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
-                                         const float* __restrict B, const uint8_t* __restrict M,
+                                         const float* __restrict B,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
                                          size_t j0, size_t j1, size_t c0, size_t c1) {
@@ -246,8 +246,8 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
             const double open = j + 1 < ny ? 1.0 : 0.0;
             for (size_t c = a; c < b; ++c) {
                 const double elc = EL[c], h0 = H[o0 + c], d0 = DN[c];
-                const double h1 = H[o1 + c], d1 = raw_depth(h1, B[o1 + c]);
-                const double er = open * face(ky, h0, d0, M[o0 + c], h1, d1, M[o1 + c]);
+                const double h1 = H[o1 + c], d1 = lift(h1, B[o1 + c]);
+                const double er = open * face(ky, h0, d0, h1, d1);
                 const double m = 1 / (1 + elc + er - elc * QP[c]);
                 QP[c] = er * m;
                 DP[c] = (P[o0 + c] + elc * DP[c]) * m;
@@ -270,29 +270,28 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
 // face below it is known, one row after its own.
 FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double cx, double cy, double iy,
                                       const double* __restrict H, const float* __restrict B,
-                                      const uint8_t* __restrict M, const double* __restrict CQ,
+                                      const double* __restrict CQ,
                                       const float* __restrict QX, float* __restrict QY, double* __restrict P,
                                       size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     // The face to the row above is worked out again from h(n-1) (the same e
     // as the forward pass: the same operations on the same values), cheaper
-    // than storing it. hu, du, mu: h(n-1), depth and mask of the row above.
-    alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least depth per column (masked: 0)
+    // than storing it. hu, du: h(n-1) and lift of the row above.
+    alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least lift per column (from 0; NaN outside the mask never counts)
     alignas(64) double hu[kCols], du[kCols];
-    alignas(64) uint8_t mu[kCols];
     // Surface at n of a node: h(n-1) less the net outflow of its four faces
     // (QX[-1] of a row's first node is the row before's last face, always
     // 0; outside the mask the ground stays, exactly).
     // Worked out for every node, then selected, so the loop has no branch.
-    auto surface = [&](double h, uint8_t m, const float* qx, double qy_above, double qy_below) {
+    auto surface = [&](double h, double r, const float* qx, double qy_above, double qy_below) {
         const double flux = h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
-        return m ? flux : h;
+        return r == r ? flux : h;
     };
     {  // the top row: no face above
         const size_t o = (ny - 1) * nx + i0;
         for (size_t c = 0; c < w; ++c) {
             const double h0 = H[o + c];
-            hu[c] = h0, du[c] = raw_depth(h0, B[o + c]), mu[c] = M[o + c];
+            hu[c] = h0, du[c] = lift(h0, B[o + c]);
             x[c] = P[o + c];
             QY[o + c] = static_cast<float>(keep * QY[o + c]);
         }
@@ -301,25 +300,24 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
         const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
         for (size_t c = 0; c < w; ++c) {
-            const double h0 = H[o + c], d0 = raw_depth(h0, B[o + c]);
-            const uint8_t m0 = M[o + c];
-            const double e = face(ky, h0, d0, m0, hu[c], du[c], mu[c]);
+            const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
+            const double e = face(ky, h0, d0, hu[c], du[c]);
             const double above = x[c];
             x[c] = P[o + c] + qj[c] * x[c];
             const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
             // Row j + 1 is complete: both its y faces are known.
-            const double hn = surface(hu[c], mu[c], QX + ou + c, QY[ou + c], qn);
+            const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
             P[ou + c] = hn;
-            const double d = (hn - B[ou + c]) * static_cast<double>(mu[c]);  // below bf: perhaps below b
+            const double d = lift(hn, B[ou + c]);  // below bf: perhaps below b (NaN outside: no)
             lowest[c] = d < lowest[c] ? d : lowest[c];
             QY[o + c] = qn;
-            hu[c] = h0, du[c] = d0, mu[c] = m0;
+            hu[c] = h0, du[c] = d0;
         }
     }
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
-        const double hn = surface(hu[c], mu[c], QX + i0 + c, QY[i0 + c], 0.0);
+        const double hn = surface(hu[c], du[c], QX + i0 + c, QY[i0 + c], 0.0);
         P[i0 + c] = hn;
-        const double d = (hn - B[i0 + c]) * static_cast<double>(mu[c]);
+        const double d = lift(hn, B[i0 + c]);
         lowest[c] = d < lowest[c] ? d : lowest[c];
     }
     return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
@@ -340,19 +338,18 @@ void Solver::sweep_rows(double dt, double keep) {
                  cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
     const float* B = bf_.data();
-    const uint8_t* M = m_.data();
     const float* QY = qy_.data() + nx;
     float* QX = qx_.data() + nx;
     double* P = hp_.data();
     double* CQ = cq_.data();
     double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
     std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
-    for (size_t c = 0; c < nx; ++c) DN[c] = raw_depth(H[c], B[c]);
+    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[c]);
     const size_t groups = (ny + kRows - 1) / kRows, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
-        column_forward(nx, ny, ky, H, B, M, P, CQ, EL, QP, DP, DN, g * kRows, std::min(ny, (g + 1) * kRows), c0, c1);
+        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * kRows, std::min(ny, (g + 1) * kRows), c0, c1);
     };
     tbb::parallel_pipeline(
         8,
@@ -366,7 +363,7 @@ void Solver::sweep_rows(double dt, double keep) {
                                                  FlushSubnormals flush;
                                                  std::vector<double>& s = scratch_.local();
                                                  s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
-                                                 row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, M, QY, QX, P,
+                                                 row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, QY, QX, P,
                                                            s.data(), g);
                                                  return g;
                                              }) &
@@ -387,7 +384,6 @@ void Solver::sweep_columns(double dt, double keep) {
                  cy = dt / grid_.dy;
     const double* H = h_.data();
     const float* B = bf_.data();
-    const uint8_t* M = m_.data();
     const double* CQ = cq_.data();
     const float* QX = qx_.data() + nx;
     float* QY = qy_.data() + nx;
@@ -398,7 +394,7 @@ void Solver::sweep_columns(double dt, double keep) {
         [=, this](const tbb::blocked_range<size_t>& range) {
             FlushSubnormals flush;
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, M, CQ, QX, QY, P, blk);
+                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, CQ, QX, QY, P, blk);
         },
         tbb::simple_partitioner());
 }

@@ -133,7 +133,8 @@ private:
     sdk::HugeVector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
     // The ground as the sweeps read it: the least float >= b, so their
     // depth max(h - bf, 0) is never more than the water there is, and
-    // h < bf catches every node below b (limit_outflow then checks b).
+    // h < bf catches every node below b (limit_outflow then checks b);
+    // NaN outside the mask, so the sweeps need not read the mask.
     sdk::HugeVector<float> bf_;
     // Flows, one row of zeros in front (face c at [nx + c]) so that the
     // faces before row 0 and before node 0 read as 0.
