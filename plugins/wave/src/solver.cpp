@@ -16,8 +16,9 @@ namespace {
 // so several independent lines are interleaved to keep the FPU busy. Rows
 // go in groups of kRows; columns in blocks of kCols adjacent columns, so
 // each step of the recurrence reads contiguous memory (and vectorises).
-constexpr size_t kRows = 16;
+constexpr size_t kRows = 16;  // most rows in a group
 constexpr size_t kCols = 512;  // widest column block
+constexpr size_t kAhead = 2;   // rows a column block fetches ahead
 // Row scratch stride: one cache line more than the padded row, so that the
 // sixteen rows of E and R that the forward pass reads together fall in
 // different L1 sets (at a multiple of 4 KiB they share one and thrash it).
@@ -27,7 +28,11 @@ inline size_t row_stride(size_t nx) { return ((nx + 3) & ~size_t(3)) + 8; }
 // allows, for two threads. Each column's arithmetic is the same for any
 // width, so results do not depend on it.
 inline size_t column_width(size_t nx) { return std::clamp<size_t>(((nx + 1) / 2 + 7) / 8 * 8, 256, kCols); }
-static_assert(kRows % 4 == 0);
+// Rows in a group: 16 (four vectors of four rows in flight hide the
+// division's latency), or 8 on wide grids, where sixteen rows of scratch
+// (32 bytes a node) would not stay in a core's L2 (2 MiB and less). Each
+// row's arithmetic is the same for any group size.
+inline size_t group_rows(size_t nx) { return 4 * kRows * row_stride(nx) * sizeof(double) <= (size_t(1) << 20) ? kRows : kRows / 2; }
 
 // Both written without branches so the line loops vectorise.
 
@@ -132,6 +137,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 // registers, same results.
 // QX, QY: the flows of face 0 (QX[-1] and QY[-nx..-1] read as 0); the
 // x flows are updated in place. cx = dt/dx, cy = dt/dy, ix = dx/dt.
+template <size_t kRows>
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
     const float* __restrict B, const float* __restrict QY, float* __restrict QX,
@@ -299,6 +305,20 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
+        if (j >= kAhead) {
+            // The rows kAhead down, fetched ahead: each row of the block is
+            // a short run at a new page, where the hardware's prefetch has
+            // not yet seen a stream (grids beyond the cache).
+            const size_t f = o - kAhead * nx;
+            for (size_t c = 0; c < w; c += 8) {
+                __builtin_prefetch(H + f + c), __builtin_prefetch(CQ + f + c);
+                __builtin_prefetch(P + f + c, 1);
+            }
+            for (size_t c = 0; c < w; c += 16) {
+                __builtin_prefetch(B + f + c), __builtin_prefetch(QY + f + c, 1);
+                __builtin_prefetch(QX + f + nx + c);
+            }
+        }
         for (size_t c = 0; c < w; ++c) {
             const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
             const double e = face(ky, h0, d0, hu[c], du[c]);
@@ -345,11 +365,11 @@ void Solver::sweep_rows(double dt, double keep) {
     double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
     std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
     for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[c]);
-    const size_t groups = (ny + kRows - 1) / kRows, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
+    const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
-        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * kRows, std::min(ny, (g + 1) * kRows), c0, c1);
+        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1);
     };
     tbb::parallel_pipeline(
         8,
@@ -363,8 +383,8 @@ void Solver::sweep_rows(double dt, double keep) {
                                                  FlushSubnormals flush;
                                                  std::vector<double>& s = scratch_.local();
                                                  s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
-                                                 row_group(nx, ny, kx, keep, cx, cy, ix, ref_, H, B, QY, QX, P,
-                                                           s.data(), g);
+                                                 (gr == kRows ? row_group<kRows> : row_group<kRows / 2>)(
+                                                     nx, ny, kx, keep, cx, cy, ix, ref_, H, B, QY, QX, P, s.data(), g);
                                                  return g;
                                              }) &
             tbb::make_filter<size_t, size_t>(tbb::filter_mode::serial_in_order,
