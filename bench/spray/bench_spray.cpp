@@ -351,34 +351,39 @@ void BM_SprayRain(benchmark::State& state) {
     const size_t n = size_t(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     auto h = make_spray(make_rain(n), kDt, {}, rain_ground());
-    h->instance<SprayModule>().set_contact_cache(state.range(2) != 0);
+    h->instance<SprayModule>().set_contact_cache(state.range(2) >= 1);
+    h->instance<SprayModule>().set_keep_contact(state.range(2) >= 2);
     const int settle = state.range(3) ? kRainLate : kRainSettle;
     for (int i = 0; i < settle; ++i) step(state, *h);
-    size_t hits = 0, casts = 0, cached = 0;
+    size_t hits = 0, casts = 0, cached = 0, supported = 0;
     for (auto _ : state) {
         step(state, *h);
         const StepTally& t = h->instance<SprayModule>().last_tally();
         hits += t.hits;
         casts += t.casts;
         cached += t.contact_queries;
+        supported += t.supported;
     }
     const double drop_steps = double(state.iterations() * n);
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
     state.counters["casts"] = double(casts) / drop_steps;
     state.counters["cached"] = double(cached) / drop_steps;
     state.counters["hits"] = double(hits) / drop_steps;
+    state.counters["supported"] = double(supported) / drop_steps;
     const ContactRegions& r = h->instance<SprayModule>().colliders().regions();
     state.counters["region_bytes_per_triangle"] = double(r.bytes()) / double(r.size());
     count_rain(state, *h);
 }
-// cache 0: every segment near the ground is cast (the code before the
-// contact cache; the same results).
+// contact 0: every segment near the ground is cast, and a resting drop
+// falls and is caught again every step (the code before the contact cache);
+// 1: the contact cache (the same results as 0); 2: resting drops keep their
+// face as support (the model now; other results, see test_contact_cache).
 BENCHMARK(BM_SprayRain)
-    ->ArgNames({"particles", "threads", "cache", "late"})
-    ->Args({10000, 1, 0, 0})->Args({10000, 2, 0, 0})->Args({10000, 1, 1, 0})->Args({10000, 2, 1, 0})
-    ->Args({10000, 2, 0, 1})->Args({10000, 2, 1, 1})
-    ->Args({100000, 2, 0, 0})->Args({100000, 2, 1, 0})->Args({1000000, 2, 0, 0})->Args({1000000, 2, 1, 0})
-    ->Args({10000000, 2, 1, 0})  // ~2.3 GB
+    ->ArgNames({"particles", "threads", "contact", "late"})
+    ->Args({10000, 1, 0, 0})->Args({10000, 1, 1, 0})->Args({10000, 1, 2, 0})->Args({10000, 2, 2, 0})
+    ->Args({10000, 2, 1, 1})->Args({10000, 2, 2, 1})
+    ->Args({100000, 2, 1, 0})->Args({100000, 2, 2, 0})->Args({1000000, 2, 1, 0})->Args({1000000, 2, 2, 0})
+    ->Args({10000000, 2, 2, 0})  // ~2.3 GB
     ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_RigidSphereRain(benchmark::State& state) {

@@ -3,7 +3,7 @@
 if(NOT TARGET fountain_spray_impl OR NOT TARGET fountain_testing)
   return()
 endif()
-foreach(unit ballistics free_flight occupancy_grid collider_set contact_cache spray_step spray_module plugin_entry)
+foreach(unit ballistics free_flight occupancy_grid collider_set contact_cache kept_contact spray_step spray_module plugin_entry)
   add_executable(test_spray_${unit} test_${unit}.cpp)
   target_include_directories(test_spray_${unit} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_spray_${unit} PRIVATE fountain_spray_impl fountain_testing GTest::gtest_main ${CMAKE_DL_LIBS})

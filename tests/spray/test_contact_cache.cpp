@@ -104,7 +104,7 @@ fountain::geometry::Mesh with_material(fountain::geometry::Mesh m, double e, dou
 
 struct Outcome {
     std::vector<double> state;  // positions, then velocities
-    size_t casts = 0, cached = 0, hits = 0;
+    size_t casts = 0, cached = 0, hits = 0, supported = 0;
 };
 
 // `steps` steps of the scene, with or without the contact cache; `between`
@@ -122,6 +122,7 @@ Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vect
         r.casts += t.casts;
         r.cached += t.contact_queries;
         r.hits += t.hits;
+        r.supported += t.supported;
         between(h, i);
     }
     for (size_t i = 0; i < h.count(); ++i)
@@ -180,9 +181,18 @@ TEST(ContactCache, RainOnBumpyGroundsGivesTheSameBitsAsCasting) {
         ASSERT_EQ(cast.state.size(), cached.state.size());
         EXPECT_TRUE(cast.state == cached.state) << "amplitude " << amplitude << ", drag " << drag;
         EXPECT_EQ(cast.hits, cached.hits);
-        EXPECT_GT(cast.hits, 3000u * 100);  // collision-heavy: most drops rest or slide
-        EXPECT_LT(cached.casts, cast.casts / 5) << "amplitude " << amplitude;
-        EXPECT_GT(cached.cached, cast.hits / 2);
+        EXPECT_EQ(cast.supported, cached.supported);
+        // Collision-heavy: most drops rest or slide, caught every step with
+        // drag; without it, most keep their face (kept contact) and the
+        // rest are caught.
+        EXPECT_GT(cast.hits + cast.supported, 3000u * 100);
+        if (drag) {
+            EXPECT_LT(cached.casts, cast.casts / 5) << "amplitude " << amplitude;
+            EXPECT_GT(cached.cached, cast.hits / 2);
+        } else {
+            EXPECT_LT(cached.casts, cast.casts / 2) << "amplitude " << amplitude;
+            EXPECT_GT(cached.cached, cast.hits / 4) << "amplitude " << amplitude;
+        }
     }
 }
 
@@ -232,7 +242,8 @@ TEST(ContactCache, SlidesOffACachedTriangleOntoItsNeighboursAndOverAFold) {
         EXPECT_GT(slid, 1.4) << "bend " << bend;     // over ~10 triangles of the flat face
         if (bend < 0) EXPECT_TRUE(crossed) << "bend " << bend;  // and up the bent one
         EXPECT_GT(cached.cached, cached.hits / 2) << "bend " << bend;
-        EXPECT_LT(cached.casts, cast.casts / 3) << "bend " << bend;
+        EXPECT_LT(cached.casts, cast.casts / 2) << "bend " << bend;
+        EXPECT_GT(cached.supported, 50u) << "bend " << bend;  // slides on its face, kept
     }
 }
 

@@ -40,13 +40,16 @@ TEST(SprayModule, Descriptor) {
     EXPECT_STREQ(d.type, "spray");
     EXPECT_EQ(d.kind, uint32_t(FTN_MODULE_PARTICLES));
     EXPECT_EQ(d.flags, uint32_t(FTN_MODULE_WRITES_PREV));
-    ASSERT_EQ(d.channel_count, 5u);  // the nozzles' drops: docs/nozzles.md
+    ASSERT_EQ(d.channel_count, 6u);  // the nozzles' drops (docs/nozzles.md), and the spray's contact
     const char* names[] = {"age", "diameter", "drag_scale", "breakup_age", "white_water"};
     for (uint32_t j = 0; j < 5; ++j) {
         EXPECT_STREQ(d.channels[j].name, names[j]);
         EXPECT_EQ(d.channels[j].scalar, uint32_t(FTN_F64));
     }
     EXPECT_EQ(d.channels[2].default_value, 1.0);
+    EXPECT_STREQ(d.channels[5].name, "contact");
+    EXPECT_EQ(d.channels[5].scalar, uint32_t(FTN_U32));
+    EXPECT_EQ(uint32_t(d.channels[5].default_value), kNoContact);
     EXPECT_EQ(d.port_count, 0u);
     EXPECT_TRUE(has_param(d, "colliders", FTN_TYPE_LIST));
     EXPECT_TRUE(has_param(d, "colliders[]", FTN_TYPE_STRING | FTN_TYPE_MAP));

@@ -83,6 +83,11 @@ ColliderSet::ColliderSet(const std::vector<ColliderSpec>& specs) {
         hi_ = hi_.cwiseMax(e->grid.hi());
         entries_.push_back(std::move(e));
     }
+    size_t triangles = 0;
+    for (const auto& e : entries_) triangles += e->mesh.triangle_count;
+    if (triangles > kContactTriangle)  // contact words hold a triangle in 30 bits
+        throw sdk::Error("spray: the colliders have " + std::to_string(triangles) + " triangles, more than " +
+                         std::to_string(kContactTriangle));
     std::vector<ContactRegions::Source> sources;
     for (const auto& e : entries_) sources.push_back({&e->mesh, e->shape.get(), 16.0 * e->grid.cell() * e->grid.cell()});
     regions_ = std::make_unique<ContactRegions>(sources, entries_.empty() ? 0.0 : (hi_ - lo_).maxCoeff());

@@ -56,6 +56,9 @@ enum class ContactQuery { Unknown, Miss, Hit };
 
 // A drop's last contact triangle (ContactRegions numbering), or none.
 constexpr uint32_t kNoContact = FTN_NONE;
+// The most triangles all colliders may have: a contact word holds one in
+// 29 bits (spray_step.hpp).
+constexpr uint32_t kContactTriangle = (1u << 29) - 1;
 
 class ColliderSet {
 public:

@@ -54,6 +54,25 @@ public:
         const Region& r = region_[t];
         return r.h_inner >= 0.0 && contains(r, r.e_inner, r.h_inner, a) && contains(r, r.e_inner, r.h_inner, b);
     }
+    // Triangle t's plane: unit normal, n.p on it, and the margin beyond
+    // which Bullet's plane test certainly sees a point on one side.
+    Eigen::Vector3d normal(uint32_t t) const { return {plane_[t].n[0], plane_[t].n[1], plane_[t].n[2]}; }
+    double offset(uint32_t t) const { return plane_[t].d; }
+    double plane_margin(uint32_t t) const { return plane_[t].margin; }
+    // Whether p lies over triangle t as Bullet's test sees it (inside the
+    // edges of the enlarged triangle).
+    bool over(uint32_t t, const Eigen::Vector3d& p) const {
+        const Region& r = region_[t];
+        return r.m[0].dot(p) <= r.edge[0] && r.m[1].dot(p) <= r.edge[1] && r.m[2].dot(p) <= r.edge[2];
+    }
+    // Whether p lies inside t's inner region at least `margin` from its
+    // sides (a path within `margin` of the chord through such points stays
+    // in the region, where only t can be hit).
+    bool deep_inside_inner(uint32_t t, const Eigen::Vector3d& p, double margin) const {
+        const Region& r = region_[t];
+        const double e[3] = {r.e_inner[0] - margin, r.e_inner[1] - margin, r.e_inner[2] - margin};
+        return r.h_inner >= 0.0 && contains(r, e, r.h_inner, p);
+    }
     // Segments at least this long (squared) take Bullet's ray walk in some
     // collider of t's list, whose hits the region cannot vouch for.
     double short2(uint32_t t) const { return region_[t].short2; }

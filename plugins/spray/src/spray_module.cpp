@@ -11,7 +11,7 @@ namespace fountain::spray {
 namespace {
 
 // In the order of info().channels.
-constexpr uint32_t kAgeChannel = 0, kDragScaleChannel = 2, kBreakupAgeChannel = 3;
+constexpr uint32_t kAgeChannel = 0, kDragScaleChannel = 2, kBreakupAgeChannel = 3, kContactChannel = 5;
 
 std::string vec_text(const double* p) {
     std::ostringstream s;
@@ -59,6 +59,9 @@ sdk::ModuleInfo SprayModule::info() {
         {"drag_scale", FTN_F64, 1, 1.0, "Times the module's drag for this particle (nozzles: finer drops drag more)."},
         {"breakup_age", FTN_F64, 1, 0.0, "No drag until the particle is this old: a jet's coherent column, s."},
         {"white_water", FTN_F64, 1, 0.0, "1 for aerated water (foam nozzles), else 0."},
+        {"contact", FTN_U32, 1, double(kNoContact),
+         "The collider triangle of the particle's last hit, and whether it rests on that face (the spray's own "
+         "state; 4294967295: none)."},
     };
     mi.capabilities = {FTN_CAP_DROPS};
     return mi;
@@ -147,9 +150,13 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     a.drag_scale = ps.channel<double>(kDragScaleChannel);
     a.breakup_age = ps.channel<double>(kBreakupAgeChannel);
     a.fate = ps.fate();
-    contacts_.resize(a.count);
-    a.id = ps.id();
-    a.contact = contacts_.data();
+    a.contact = ps.channel<uint32_t>(kContactChannel);
+    // Asleep drops are held at rest under the gravity they fell asleep in
+    // (the scene's, constant); any other wakes them.
+    if (gravity_ && *gravity_ != sp.gravity)
+        for (size_t i = 0; i < a.count; ++i)
+            if (a.contact[i] != kNoContact) a.contact[i] &= ~kAsleep;
+    gravity_ = sp.gravity;
     tally_ = stepper_->step(sp, a);
     ps.set_fate_count(tally_.fates());
     if (tally_.first_bad != StepTally::none) {
@@ -163,8 +170,14 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
 }
 
 void SprayModule::set_contact_cache(bool on) {
+    cache_ = on;
     stepper_ = std::make_unique<Stepper>(
-        *colliders_, CollisionParams{params_.drag, params_.max_bounces, params_.surface_offset, on});
+        *colliders_, CollisionParams{params_.drag, params_.max_bounces, params_.surface_offset, cache_, keep_contact_});
+}
+
+void SprayModule::set_keep_contact(bool on) {
+    keep_contact_ = on;
+    set_contact_cache(cache_);
 }
 
 void SprayModule::insert(const ftn_insert_info& info, sdk::Particles& ps, size_t first, size_t count) {

@@ -11,6 +11,7 @@
 #include <fountain/module.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace fountain::spray {
@@ -36,6 +37,9 @@ public:
     // Off: every segment near a collider is cast (the same results; for
     // tests and benchmarks that compare the two).
     void set_contact_cache(bool on);
+    // Off: a resting drop falls off its face and is caught again every
+    // step (the model before kept contacts; for tests and benchmarks).
+    void set_keep_contact(bool on);
 
 private:
     std::string error_prefix() const { return "spray '" + name_ + "': "; }
@@ -45,7 +49,8 @@ private:
     std::unique_ptr<ColliderSet> colliders_;
     std::unique_ptr<Stepper> stepper_;
     StepTally tally_;
-    std::vector<Contact> contacts_;  // per particle: its contact cache
+    bool cache_ = true, keep_contact_ = true;
+    std::optional<Vec3> gravity_;  // of the last step
     ftn_wind_field wind_{};
     bool windy_ = false;
 };

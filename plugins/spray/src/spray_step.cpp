@@ -4,6 +4,9 @@
 
 #include <fountain/plugin.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -62,12 +65,53 @@ double quadratic_guess(double s0, double ds0, double a, double T, double fallbac
 }
 
 // Coulomb friction of a supporting surface: lowers the speed along it by
-// up to `dv`.
-void slow_tangential(Vec3& v, const Vec3& n, double dv) {
-    if (dv <= 0.0) return;
+// up to `dv`; true if that stops it along the surface.
+bool slow_tangential(Vec3& v, const Vec3& n, double dv) {
+    if (dv <= 0.0) return false;
     const Vec3 vt = v - v.dot(n) * n;
     const double s = vt.norm();
     v -= (s > dv ? dv / s : 1.0) * vt;
+    return s <= dv;
+}
+
+// Whether the faces of the last m resting hits (triangle, normal facing the
+// drop, friction), going back and forth between two or three faces (a
+// concave corner: some face met twice), hold a drop at rest against
+// gravity g: each presses on it (normal force >= 0) and, along a crease,
+// their friction carries gravity's pull along it. slack: the deceleration
+// left over (a pit of three faces holds it with no friction: all of g).
+bool held_in_corner(const uint32_t* t, const Vec3* n, const double* mu, int m, const Vec3& g, double& slack) {
+    int f[3], faces = 0;  // the distinct faces, by their last hit
+    bool repeat = false;
+    for (int i = m - 1; i >= 0; --i) {
+        int j = 0;
+        while (j < faces && t[f[j]] != t[i]) ++j;
+        if (j < faces) repeat = true;
+        else if (faces < 3) f[faces++] = i;
+        else return false;
+    }
+    if (!repeat || faces < 2) return false;
+    slack = -1.0;
+    if (faces == 3) {
+        Eigen::Matrix3d N;
+        N << n[f[0]], n[f[1]], n[f[2]];
+        if (std::abs(N.determinant()) > 1e-6) {
+            const Vec3 lambda = N.inverse() * -g;
+            if ((lambda.array() >= 0.0).all()) slack = g.norm();
+        }
+    }
+    for (int a = 0; a < faces; ++a)
+        for (int b = a + 1; b < faces; ++b) {
+            const Vec3 &na = n[f[a]], &nb = n[f[b]];
+            const double c = na.dot(nb), det = 1.0 - c * c;
+            if (!(det > 1e-6)) continue;  // (nearly) one plane
+            const double ba = -g.dot(na), bb = -g.dot(nb);
+            const double la = (ba - c * bb) / det, lb = (bb - c * ba) / det;
+            if (la < 0.0 || lb < 0.0) continue;
+            const double along = std::abs(g.dot(na.cross(nb).normalized()));
+            slack = std::max(slack, mu[f[a]] * la + mu[f[b]] * lb - along);
+        }
+    return slack >= 0.0;
 }
 
 bool outside(const Vec3& x, const StepParams& sp) {
@@ -76,9 +120,117 @@ bool outside(const Vec3& x, const StepParams& sp) {
 
 }  // namespace
 
+bool Stepper::on_face(uint32_t c, const Vec3& x) const {
+    const ContactRegions& r = colliders_.regions();
+    const uint32_t t = c & kContactTriangle;
+    const double above = (c & kBackSide ? -1.0 : 1.0) * (r.normal(t).dot(x) - r.offset(t));
+    return above > r.plane_margin(t) && above <= 2.0 * p_.surface_offset && r.over(t, x);
+}
+
+bool Stepper::supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_t& c) const {
+    if (at_rest(c, x, v)) return true;
+    c &= ~kAsleep;
+    const ContactRegions& r = colliders_.regions();
+    const uint32_t t = c & kContactTriangle;
+    const Vec3 n = (c & kBackSide ? -1.0 : 1.0) * r.normal(t);
+    const double gn = g.dot(n);
+    if (!(gn < 0.0) || !on_face(c, x)) return false;
+    // Along the plane, up to rounding; a velocity into or off the face (a
+    // kick) is a collision or a flight: the full path.
+    const double vn = v.dot(n), speed = v.norm();
+    if (std::abs(vn) > 1e-12 * speed) return false;
+    const Vec3 vt = v - vn * n, gt = g - gn * n;
+    const double k = colliders_.material(r.collider_of(t)).friction * -gn;  // Coulomb deceleration, m/s^2
+    const double G = gt.norm();
+    // Kinetic friction opposes the velocity at the step's start (exact when
+    // gravity's pull along the face is parallel to it, as for a drop that
+    // slides straight down or starts from rest); the drop stops where that
+    // would reverse it and static friction holds it if it can (G <= k).
+    // `stop` is where it stops (x if it does not); `bend` bounds how far the
+    // curved path strays from its chords.
+    Vec3 x1, v1, stop = x;
+    double bend = 0.0;
+    const double s = vt.norm();
+    if (s == 0.0) {
+        if (G <= k) {  // at rest, and static friction holds it: nothing changes
+            v.setZero();
+            c |= kAsleep;
+            return true;
+        }
+        const Vec3 a = gt * (1.0 - k / G);  // from rest: straight down the face
+        x1 = x + a * (0.5 * dt * dt);
+        v1 = a * dt;
+    } else {
+        const Vec3 a = gt - (k / s) * vt;
+        const double au = a.dot(vt) / s;
+        if (au < 0.0 && s + au * dt <= 0.0) {
+            const double ts = -s / au;  // stops within the step
+            stop = x + vt * ts + a * (0.5 * ts * ts);
+            bend = a.norm() * ts * ts / 8.0;
+            const double rest = dt - ts;
+            if (G <= k) {
+                x1 = stop;
+                v1.setZero();
+            } else {
+                const Vec3 a2 = gt * (1.0 - k / G);
+                x1 = stop + a2 * (0.5 * rest * rest);
+                v1 = a2 * rest;
+            }
+        } else {
+            x1 = x + vt * dt + a * (0.5 * dt * dt);
+            v1 = vt + a * dt;
+            bend = a.norm() * dt * dt / 8.0;
+        }
+    }
+    // The path lies on the plane (offset above it, as at the start); if it
+    // stays inside t's inner region, where only t can be hit, and above its
+    // plane, nothing is hit: the cast would find nothing either.
+    if (!r.deep_inside_inner(t, x, bend) || !r.deep_inside_inner(t, stop, bend) ||
+        !r.deep_inside_inner(t, x1, 0.0) || !on_face(c, x1))
+        return false;
+    x = x1;
+    v = v1;
+    if (G <= k && v1 == Vec3::Zero()) c |= kAsleep;  // stopped, and held
+    return true;
+}
+
 uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
                           size_t& casts, size_t& hits, bool broad_phase_passed, uint32_t* contact,
-                          size_t* contact_queries) const {
+                          size_t* contact_queries, size_t* supported) const {
+    // A drop resting on a face (without drag) stays on it while the face
+    // can tell its step; else it loses the support and takes the full path.
+    const bool drag_free = drag.linear == 0.0 && drag.quadratic == 0.0;
+    if (contact && is_supported(*contact)) {
+        if (p_.keep_contact && drag_free && supported_step(x, v, dt, g, *contact)) {
+            if (supported) ++*supported;
+            return FTN_FATE_STAY;
+        }
+        *contact &= kContactTriangle;
+    }
+    // The run of resting hits in a row this step (the last kRun): a drop
+    // going back and forth between faces is in a concave corner.
+    constexpr int kRun = 4;
+    uint32_t run_t[kRun];
+    Vec3 run_n[kRun];
+    double run_mu[kRun];
+    int run = 0;
+    // At the step's end: a drop left resting on its last hit's face keeps
+    // it as support; one held there at rest (stopped, and that face's or
+    // the corner's friction holds it) sleeps.
+    auto settle = [&](bool stopped, const Vec3& support, double decel) {
+        if (!contact || !p_.keep_contact || !drag_free || support == Vec3::Zero() || *contact == kNoContact) return;
+        const uint32_t t = *contact;
+        uint32_t w = t | kSupported | (support.dot(colliders_.regions().normal(t)) < 0.0 ? kBackSide : 0u);
+        const double gn = g.dot(support);
+        double slack = 0.0;
+        if (stopped && gn < 0.0 && (g - gn * support).norm() <= decel) {
+            w |= kAsleep;
+        } else if (held_in_corner(run_t, run_n, run_mu, std::min(run, kRun), g, slack) && v.norm() <= slack * dt) {
+            w |= kAsleep;  // its speed is less than the corner's friction takes away in a step
+        }
+        if (w & kAsleep) v.setZero();
+        *contact = w;
+    };
     double T = dt;            // time left in this step
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
@@ -88,8 +240,9 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         const Vec3 x1 = flight.position(T);
         Hit hit;
         // The contact cache first: the cast's answer where it can tell.
-        const ContactQuery q =
-            contact && *contact != kNoContact ? colliders_.contact_hit(*contact, x, x1, hit) : ContactQuery::Unknown;
+        const ContactQuery q = p_.contact_cache && contact && *contact != kNoContact
+                                   ? colliders_.contact_hit(*contact, x, x1, hit)
+                                   : ContactQuery::Unknown;
         if (q != ContactQuery::Unknown && contact_queries) ++*contact_queries;
         const bool found = q == ContactQuery::Unknown
                                ? colliders_.near_bounds(x, x1) &&
@@ -103,7 +256,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
             if (contact && bounce == 0 && *contact != kNoContact) *contact = kNoContact;
             x = x1;
             v = flight.velocity(T);
-            slow_tangential(v, support_n, support_decel * T);
+            settle(slow_tangential(v, support_n, support_decel * T), support_n, support_decel);
             return FTN_FATE_STAY;
         }
         ++hits;
@@ -148,12 +301,19 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
             g_eff = g - gn * n;
             support_n = n;
             support_decel = mat.friction * -gn;
+            if (run == kRun) std::copy(run_t + 1, run_t + kRun, run_t), std::copy(run_n + 1, run_n + kRun, run_n),
+                             std::copy(run_mu + 1, run_mu + kRun, run_mu), --run;
+            run_t[run] = colliders_.contact_of(hit), run_n[run] = n, run_mu[run] = mat.friction, ++run;
         } else {
             g_eff = g;
             support_n.setZero();
             support_decel = 0.0;
+            run = 0;
         }
-        if (bounce + 1 >= p_.max_bounces || T <= 0.0) return FTN_FATE_STAY;  // waits here until next step
+        if (bounce + 1 >= p_.max_bounces || T <= 0.0) {  // waits here until next step
+            settle(false, support_n, support_decel);
+            return FTN_FATE_STAY;
+        }
     }
 }
 
@@ -180,7 +340,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         if (sp.wind && s != 0.0) ftn_wind_at(sp.wind, x.data(), sp.time, wind.data());
     }
     uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed,
-                            contact_slot(a, i), &c.contact_queries);
+                            contact_slot(a, i), &c.contact_queries, &c.supported);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;
@@ -220,15 +380,27 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
             if ((f & 0x11u) == 1u) {
                 const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
                 const Vec3 a0(x0[0], x0[1], x0[2]), a1(x1[0], x1[1], x1[2]);
-                // Inside its contact region: the full path asks the cache
-                // instead of the broad phase and Bullet.
-                // (Only a remembered contact reads the particle's id.)
-                uint32_t* contact = a.contact && a.contact[k].triangle != kNoContact ? contact_slot(a, k) : nullptr;
-                if (contact && *contact != kNoContact && colliders_.regions().inside(*contact, a0, a1)) {
+                const uint32_t contact = a.contact ? a.contact[k] : kNoContact;
+                if (is_supported(contact)) {
+                    // At rest on its face: nothing changes but its age.
+                    const double* v0 = v_old + 3 * p;
+                    if (p_.keep_contact && at_rest(contact, a0, Vec3(v0[0], v0[1], v0[2]))) {
+                        for (int d = 0; d < 3; ++d) {
+                            a.position[3 * k + d] = x0[d];
+                            a.velocity[3 * k + d] = 0.0;
+                        }
+                        ++c.supported;
+                    } else {
+                        full = true;  // sliding on it: the full path starts with its support
+                    }
+                } else if (contact != kNoContact && p_.contact_cache &&
+                           colliders_.regions().inside(contact, a0, a1)) {
+                    // Inside its contact region: the full path asks the cache
+                    // instead of the broad phase and Bullet.
                     full = true;
                 } else {
                     full = passed = colliders_.may_hit(a0, a1);
-                    if (!full && contact && *contact != kNoContact) *contact = kNoContact;  // no hit this step
+                    if (!full && contact != kNoContact) a.contact[k] = kNoContact;  // no hit this step
                 }
             }
             if (full) {
@@ -252,7 +424,7 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
 
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, contact_queries{0},
-        first_bad{StepTally::none};
+        supported{0}, first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
     const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
     // Blocks of equal size, two per thread (at least 1024 particles): a
@@ -271,6 +443,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
             casts += c.casts;
             hits += c.hits;
             contact_queries += c.contact_queries;
+            supported += c.supported;
             size_t cur = first_bad.load();
             while (c.bad < cur && !first_bad.compare_exchange_weak(cur, c.bad)) {
             }
@@ -283,6 +456,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     t.casts = casts;
     t.hits = hits;
     t.contact_queries = contact_queries;
+    t.supported = supported;
     t.first_bad = first_bad;
     return t;
 }

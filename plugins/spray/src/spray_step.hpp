@@ -31,15 +31,25 @@ struct CollisionParams {
     // Query a drop's last contact triangle's region before casting (the
     // same hits, fewer casts; off only to compare the two).
     bool contact_cache = true;
+    // A drop resting on a face keeps it as its support from step to step
+    // (slides on its plane, or stays at rest under static friction) instead
+    // of falling off it and being caught again every step. Off: the model
+    // before (for tests and benchmarks that compare the two).
+    bool keep_contact = true;
 };
 
-// A drop's contact cache: the triangle of its last hit, for the particle id
-// it was recorded for. Only a hint: any triangle's region gives the cast's
-// answer or none, so a stale or foreign entry changes no result.
-struct Contact {
-    uint64_t id = ~uint64_t(0);
-    uint32_t triangle = kNoContact;
-};
+// A drop's contact word (its "contact" channel): kNoContact, or the
+// triangle of its last hit (ContactRegions numbering, kContactTriangle's
+// bits), with kSupported while the drop rests on that triangle's face
+// (kBackSide: on the side the region's normal points away from) and
+// kAsleep while it is at rest there, held by that face's static friction
+// or by the faces of a concave corner, under the module's gravity. The
+// triangle alone is a hint for the contact cache (any triangle's region
+// gives the cast's answer or none); the flags are the drop's state.
+constexpr uint32_t kBackSide = 1u << 29, kAsleep = 1u << 30, kSupported = 1u << 31;
+constexpr uint32_t kContactFlags = kBackSide | kAsleep | kSupported;
+inline bool is_supported(uint32_t c) { return c != kNoContact && (c & kSupported) != 0; }
+inline uint32_t hint_of(uint32_t c) { return c == kNoContact ? kNoContact : c & kContactTriangle; }
 
 // Host-owned storage for one call (xyz interleaved, as in ftn_particles).
 struct ParticleArrays {
@@ -54,9 +64,8 @@ struct ParticleArrays {
     const double* drag_scale = nullptr;
     const double* breakup_age = nullptr;
     uint32_t* fate = nullptr;  // zeroed by the host; only non-zero fates are written
-    // Per particle, or null (no contact cache): its id, and its cache entry.
-    const uint64_t* id = nullptr;
-    Contact* contact = nullptr;
+    // Per particle, or null (no contacts kept): its contact word.
+    uint32_t* contact = nullptr;
 };
 
 struct StepTally {
@@ -67,6 +76,7 @@ struct StepTally {
     size_t casts = 0;         // Bullet queries: segments that passed a collider's broad phase
     size_t hits = 0;          // collisions resolved (bounces and drains)
     size_t contact_queries = 0;  // segments the contact cache answered (no cast)
+    size_t supported = 0;        // steps of drops on their support (no fall, no cast)
     size_t first_bad = none;  // lowest index with a non-finite state (left unchanged)
     size_t fates() const { return drained + culled_bounds + culled_age; }
 };
@@ -87,16 +97,41 @@ public:
         return advance(x, v, dt, g, p_.drag, Vec3::Zero(), casts, hits, broad_phase_passed);
     }
     // The same with this particle's drag and the wind at its start.
-    // contact: the particle's last contact triangle (kNoContact: none),
-    // tried before a cast and updated by every hit; null: no cache.
+    // contact: the particle's contact word (kNoContact: none): its support
+    // first, its triangle tried before a cast; updated by every hit; null:
+    // no contacts kept.
     uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind, size_t& casts,
                      size_t& hits, bool broad_phase_passed = false, uint32_t* contact = nullptr,
-                     size_t* contact_queries = nullptr) const;
+                     size_t* contact_queries = nullptr, size_t* supported = nullptr) const;
+
+    // Whether a drop at x with velocity v and contact word c stays at rest
+    // over the step: asleep, v zero (a kick wakes it), and still just above
+    // its face's plane (a check of the state's consistency that reads 40
+    // bytes of the face: the host moves no particle between steps).
+    bool at_rest(uint32_t c, const Vec3& x, const Vec3& v) const {
+        if (!is_supported(c) || !(c & kAsleep) || v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0) return false;
+        const ContactRegions& r = colliders_.regions();
+        const uint32_t t = c & kContactTriangle;
+        const double above = (c & kBackSide ? -1.0 : 1.0) * (r.normal(t).dot(x) - r.offset(t));
+        return above > r.plane_margin(t) && above <= 2.0 * p_.surface_offset;
+    }
 
 private:
     struct Counts {
-        size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, contact_queries = 0, bad = StepTally::none;
+        size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, contact_queries = 0, supported = 0,
+               bad = StepTally::none;
     };
+    // The step of a drop (without drag) resting on the face of its contact
+    // word c: on that plane, under gravity's part along it and Coulomb
+    // friction. False (x, v untouched) where the face cannot tell: it does
+    // not press against gravity, the drop is not on it or moves off its
+    // plane, or the path leaves the part of the face where nothing else
+    // can be hit; the full path takes those.
+    bool supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_t& c) const;
+    // Whether x lies on the face of contact word c: over its triangle,
+    // within twice the surface offset above its plane (and beyond the plane
+    // test's rounding).
+    bool on_face(uint32_t c, const Vec3& x) const;
     // Particles [begin, end): through `fly` (null with drag) where it can,
     // step_one() where not.
     void step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin, size_t end,
@@ -104,14 +139,8 @@ private:
     // The full path of particle i: finite check, advance(), fates.
     void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c,
                   bool broad_phase_passed = false) const;
-    // Particle i's contact triangle slot (reset if recorded for another
-    // particle), or null without a cache.
-    uint32_t* contact_slot(const ParticleArrays& a, size_t i) const {
-        if (!a.contact || !p_.contact_cache) return nullptr;
-        Contact& c = a.contact[i];
-        if (c.id != a.id[i]) c = {a.id[i], kNoContact};
-        return &c.triangle;
-    }
+    // Particle i's contact word, or null when none are kept.
+    static uint32_t* contact_slot(const ParticleArrays& a, size_t i) { return a.contact ? a.contact + i : nullptr; }
 
     const ColliderSet& colliders_;
     CollisionParams p_;
