@@ -8,6 +8,9 @@
 #include "test_meshes.hpp"
 
 #include <fountain/module.hpp>
+#include <fountain/random.h>
+
+#include <Eigen/Core>
 
 #include <memory>
 #include <string>
@@ -38,6 +41,33 @@ inline SprayModule& spray_of(ModuleHost& h) { return h.instance<SprayModule>(); 
 inline std::vector<double> positions(const ModuleHost& h) {
     const ParticleStore& s = *const_cast<ModuleHost&>(h).module().particles();
     return {s.position(), s.position() + 3 * s.size()};
+}
+
+// The mesh with this restitution, friction and sink flag.
+inline geometry::Mesh with_material(geometry::Mesh m, double e, double mu, bool sink = false) {
+    m.restitution = e;
+    m.friction = mu;
+    m.sink = sink;
+    return m;
+}
+
+// A scene of one bumpy ground ("ground") of restitution e and friction mu.
+inline SpraySetup ground_scene(const testing::BumpyGround& g, double e, double mu) {
+    SpraySetup s;
+    s.add_geometry(with_material(g.mesh("ground"), e, mu));
+    return s;
+}
+
+// Drops 0.05-1.05 m over a bumpy ground (0.2 m in from its edges), falling,
+// bouncing, resting and sliding into its pits; appended to x, v.
+inline void rain(const testing::BumpyGround& g, size_t n, uint64_t seed, std::vector<Eigen::Vector3d>& x,
+                 std::vector<Eigen::Vector3d>& v) {
+    for (size_t i = 0; i < n; ++i) {
+        auto u = [&](int k) { return ftn_random_uniform(seed, 0, i, 0, k); };
+        const double px = 0.2 + (g.size() - 0.4) * u(0), py = 0.2 + (g.size() - 0.4) * u(1);
+        x.emplace_back(px, py, g.height(px, py) + 0.05 + u(2));
+        v.emplace_back(u(3) - 0.5, u(4) - 0.5, -u(5));
+    }
 }
 
 }  // namespace fountain::spray

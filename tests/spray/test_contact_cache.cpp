@@ -96,12 +96,6 @@ TEST(ContactCache, RegionAnswersAreTheCastsOnAThinBoxOverAGround) {
 
 namespace {
 
-fountain::geometry::Mesh with_material(fountain::geometry::Mesh m, double e, double mu) {
-    m.restitution = e;
-    m.friction = mu;
-    return m;
-}
-
 struct Outcome {
     std::vector<double> state;  // positions, then velocities
     size_t casts = 0, cached = 0, hits = 0, supported = 0;
@@ -134,18 +128,6 @@ Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vect
 
 Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vector<Vector3d>& v, int steps, bool cache) {
     return run(s, x, v, steps, cache, [](ModuleHost&, int) {});
-}
-
-// Drops 0.05-1.05 m over a bumpy ground, falling, bouncing, resting and
-// sliding into its pits.
-void rain(const fountain::testing::BumpyGround& g, size_t n, uint64_t seed, std::vector<Vector3d>& x,
-          std::vector<Vector3d>& v) {
-    for (size_t i = 0; i < n; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(seed, 0, i, 0, k); };
-        const double px = 0.2 + (g.size() - 0.4) * u(0), py = 0.2 + (g.size() - 0.4) * u(1);
-        x.emplace_back(px, py, g.height(px, py) + 0.05 + u(2));
-        v.emplace_back(u(3) - 0.5, u(4) - 0.5, -u(5));
-    }
 }
 
 // Drops that went from above the ground to below it in the last step, over
@@ -252,8 +234,7 @@ TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
     // steps are kicked down and sideways into the bumps at up to 30 m/s:
     // segments inside and far outside their cached contact regions.
     const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.2, 31);
-    SpraySetup s;
-    s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
+    const SpraySetup s = ground_scene(g, 0.3, 0.3);
     std::vector<Vector3d> x, v;
     rain(g, 3000, 10, x, v);
     size_t worst = 0;

@@ -10,8 +10,6 @@
 
 #include "geometry/primitives.hpp"
 
-#include <fountain/random.h>
-
 #include <Eigen/Geometry>
 
 #include <gtest/gtest.h>
@@ -26,12 +24,6 @@ using Eigen::Vector3d;
 namespace {
 
 constexpr double kG = 9.81, kDt = 0.01;
-
-fountain::geometry::Mesh with_material(fountain::geometry::Mesh m, double e, double mu) {
-    m.restitution = e;
-    m.friction = mu;
-    return m;
-}
 
 // The mesh turned by R (vertices, normals, bounds).
 fountain::geometry::Mesh rotated(fountain::geometry::Mesh m, const Eigen::Matrix3d& R) {
@@ -257,19 +249,13 @@ TEST(KeptContact, RainComesToRestAsBeforeAndTheSameOnOneAndTwoThreads) {
     // of letting them creep on (so they stay higher, in no pit). One and two
     // threads give the same bits.
     const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.05, 19);
-    SpraySetup s;
-    s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
+    const SpraySetup s = ground_scene(g, 0.3, 0.3);
     std::vector<Vector3d> x, v;
-    for (size_t i = 0; i < 3000; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(8, 0, i, 0, k); };
-        const double px = 0.2 + 2.6 * u(0), py = 0.2 + 2.6 * u(1);
-        x.emplace_back(px, py, g.height(px, py) + 0.05 + u(2));
-        v.emplace_back(u(3) - 0.5, u(4) - 0.5, -u(5));
-    }
+    rain(g, 3000, 8, x, v);
     struct End {
         std::vector<double> state;
         size_t resting = 0, below = 0, hits = 0;
-        double height = 0;  // mean height above the ground's lowest node... over the ground
+        double height = 0;  // mean height of the drops
     };
     auto go = [&](bool keep, int threads) {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);

@@ -19,13 +19,6 @@ namespace {
 
 constexpr double g = 9.81;
 
-fountain::geometry::Mesh with_material(fountain::geometry::Mesh m, double e, double mu, bool sink = false) {
-    m.restitution = e;
-    m.friction = mu;
-    m.sink = sink;
-    return m;
-}
-
 }  // namespace
 
 TEST(SprayStep, BounceReachesRestitutionSquaredHeight) {
