@@ -47,9 +47,7 @@ struct CollisionParams {
 // triangle alone is a hint for the contact cache (any triangle's region
 // gives the cast's answer or none); the flags are the drop's state.
 constexpr uint32_t kBackSide = 1u << 29, kAsleep = 1u << 30, kSupported = 1u << 31;
-constexpr uint32_t kContactFlags = kBackSide | kAsleep | kSupported;
 inline bool is_supported(uint32_t c) { return c != kNoContact && (c & kSupported) != 0; }
-inline uint32_t hint_of(uint32_t c) { return c == kNoContact ? kNoContact : c & kContactTriangle; }
 
 // Host-owned storage for one call (xyz interleaved, as in ftn_particles).
 struct ParticleArrays {
