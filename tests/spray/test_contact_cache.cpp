@@ -96,15 +96,9 @@ TEST(ContactCache, RegionAnswersAreTheCastsOnAThinBoxOverAGround) {
 
 namespace {
 
-fountain::geometry::Mesh with_material(fountain::geometry::Mesh m, double e, double mu) {
-    m.restitution = e;
-    m.friction = mu;
-    return m;
-}
-
 struct Outcome {
     std::vector<double> state;  // positions, then velocities
-    size_t casts = 0, cached = 0, hits = 0;
+    size_t casts = 0, cached = 0, hits = 0, supported = 0;
 };
 
 // `steps` steps of the scene, with or without the contact cache; `between`
@@ -122,6 +116,7 @@ Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vect
         r.casts += t.casts;
         r.cached += t.contact_queries;
         r.hits += t.hits;
+        r.supported += t.supported;
         between(h, i);
     }
     for (size_t i = 0; i < h.count(); ++i)
@@ -133,18 +128,6 @@ Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vect
 
 Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vector<Vector3d>& v, int steps, bool cache) {
     return run(s, x, v, steps, cache, [](ModuleHost&, int) {});
-}
-
-// Drops 0.05-1.05 m over a bumpy ground, falling, bouncing, resting and
-// sliding into its pits.
-void rain(const fountain::testing::BumpyGround& g, size_t n, uint64_t seed, std::vector<Vector3d>& x,
-          std::vector<Vector3d>& v) {
-    for (size_t i = 0; i < n; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(seed, 0, i, 0, k); };
-        const double px = 0.2 + (g.size() - 0.4) * u(0), py = 0.2 + (g.size() - 0.4) * u(1);
-        x.emplace_back(px, py, g.height(px, py) + 0.05 + u(2));
-        v.emplace_back(u(3) - 0.5, u(4) - 0.5, -u(5));
-    }
 }
 
 // Drops that went from above the ground to below it in the last step, over
@@ -180,9 +163,18 @@ TEST(ContactCache, RainOnBumpyGroundsGivesTheSameBitsAsCasting) {
         ASSERT_EQ(cast.state.size(), cached.state.size());
         EXPECT_TRUE(cast.state == cached.state) << "amplitude " << amplitude << ", drag " << drag;
         EXPECT_EQ(cast.hits, cached.hits);
-        EXPECT_GT(cast.hits, 3000u * 100);  // collision-heavy: most drops rest or slide
-        EXPECT_LT(cached.casts, cast.casts / 5) << "amplitude " << amplitude;
-        EXPECT_GT(cached.cached, cast.hits / 2);
+        EXPECT_EQ(cast.supported, cached.supported);
+        // Collision-heavy: most drops rest or slide, caught every step with
+        // drag; without it, most keep their face (kept contact) and the
+        // rest are caught.
+        EXPECT_GT(cast.hits + cast.supported, 3000u * 100);
+        if (drag) {
+            EXPECT_LT(cached.casts, cast.casts / 5) << "amplitude " << amplitude;
+            EXPECT_GT(cached.cached, cast.hits / 2);
+        } else {
+            EXPECT_LT(cached.casts, cast.casts / 2) << "amplitude " << amplitude;
+            EXPECT_GT(cached.cached, cast.hits / 4) << "amplitude " << amplitude;
+        }
     }
 }
 
@@ -232,7 +224,8 @@ TEST(ContactCache, SlidesOffACachedTriangleOntoItsNeighboursAndOverAFold) {
         EXPECT_GT(slid, 1.4) << "bend " << bend;     // over ~10 triangles of the flat face
         if (bend < 0) EXPECT_TRUE(crossed) << "bend " << bend;  // and up the bent one
         EXPECT_GT(cached.cached, cached.hits / 2) << "bend " << bend;
-        EXPECT_LT(cached.casts, cast.casts / 3) << "bend " << bend;
+        EXPECT_LT(cached.casts, cast.casts / 2) << "bend " << bend;
+        EXPECT_GT(cached.supported, 50u) << "bend " << bend;  // slides on its face, kept
     }
 }
 
@@ -241,8 +234,7 @@ TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
     // steps are kicked down and sideways into the bumps at up to 30 m/s:
     // segments inside and far outside their cached contact regions.
     const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.2, 31);
-    SpraySetup s;
-    s.add_geometry(with_material(g.mesh("ground"), 0.3, 0.3));
+    const SpraySetup s = ground_scene(g, 0.3, 0.3);
     std::vector<Vector3d> x, v;
     rain(g, 3000, 10, x, v);
     size_t worst = 0;
