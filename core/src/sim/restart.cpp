@@ -154,7 +154,12 @@ void Simulation::load_state(const std::string& path) {
         p.size = mc.value<uint64_t>("the particle count");
         uint64_t nch = mc.value<uint64_t>("the channel count");
         const ParticleStore* st = m.store_.get();
-        if (nch != (st ? st->channel_count() : 0)) mc.fail(fmt::format("module '{}' has other channels", m.name_));
+        // A plugin that gained a channel (the spray's contact, say) changed
+        // its physics too: an older state cannot be resumed, only rerun.
+        if (nch != (st ? st->channel_count() : 0))
+            mc.fail(fmt::format("module '{}' has other channels ({} saved, {} now): the state was saved by another "
+                                "version of its plugin; run the scene again from the start",
+                                m.name_, nch, st ? st->channel_count() : 0));
         for (size_t k = 0; k < nch; ++k) {
             const ChannelBuffer& ch = st->channel(k);
             std::string name = mc.string("a channel");
