@@ -9,6 +9,7 @@ add_library(fountain_surface_impl STATIC
   src/edge_walk.cpp        # moving across triangles
   src/wet_map.cpp          # per-triangle wet/dry textures
   src/thickness_field.cpp  # the film's thickness on the texels
+  src/capillary.cpp        # the film's capillary pressure: grad lap h per texel
   src/film_step.cpp        # the particles' step (both models)
   src/film_module.cpp      # the module class behind the C ABI
 )

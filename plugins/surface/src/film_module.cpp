@@ -117,6 +117,8 @@ FilmModule::FilmModule(const sdk::Host& host, const ftn_create_info& info) : par
     // need one, and its stencils cost memory on fine meshes).
     if (!report)
         field_ = std::make_unique<ThicknessField>(*mesh_, params_.wet_resolution, params_.kernel_radius, params_.density);
+    if (!report && params_.surface_tension > 0)
+        capillary_ = std::make_unique<CapillaryPressure>(*mesh_, params_.wet_resolution, params_.kernel_radius);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
 }
 
@@ -131,6 +133,7 @@ StepConstants FilmModule::constants(const double gravity[3], double dt) const {
     c.film = params_.model == FilmModel::Film;
     c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
     if (field_) c.gn_gradient = mesh_->normal_gravity_gradients(c.gravity).data();
+    c.capillary = capillary_.get();
     c.dt = dt;
     c.sharp_cos = sharp_cos_;
     c.inv_roughness_scale = 1.0 / params_.roughness_scale;
@@ -147,6 +150,7 @@ void FilmModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     // this step and exported until the next.
     if (field_)
         field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(), ps.velocity(), n);
+    if (capillary_) capillary_->update(field_->thickness().data(), ps.channel<uint32_t>(kTriangleChannel), n);
     if (n == 0) {
         ps.set_fate_count(0);
         return;

@@ -30,8 +30,9 @@ std::vector<sdk::Param> schema() {
                       "centripetal needs.")
             .range(0, kInf),
         Param::number("surface_tension", "0", "N/m",
-                      "Surface tension sigma (model film; water 0.072): adds the capillary hold at convex edges, "
-                      "the film peeling off when (6/5 rho v^2 h - sigma)(1 - cos bend) > 2 sigma. 0: no capillary hold.")
+                      "Surface tension sigma (model film; water 0.072): the capillary pressure -sigma lap h on the film "
+                      "and the capillary hold at convex edges, the film peeling off when (6/5 rho v^2 h - sigma)"
+                      "(1 - cos bend) > 2 sigma. 0: neither.")
             .range(0, kInf),
         Param::number("density", "1000", "kg/m^3", "Water density, gives the particle radius r = cbrt(3m/(4 pi rho)).")
             .range(1e-6, kInf),

@@ -139,8 +139,9 @@ template <class V>
 // Model film (docs/physics.md): one particle's step in the film of
 // thickness h around it. Adhesion holds k_a / (rho h) against the pull off
 // the face; the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta)
-// h^2 / (3 nu)); the film pressure adds -grad(g_n h); roughness only turns
-// the downhill pull. Returns false if it leaves through the detach port.
+// h^2 / (3 nu)); the film pressure adds -grad(g_n h) and, with surface
+// tension, the capillary -grad(p) / rho, p = -sigma lap h; roughness only
+// turns the downhill pull. Returns false if it leaves through the detach port.
 template <class V>
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
                                                       uint32_t texel) {
@@ -176,6 +177,14 @@ template <class V>
     // under the film (zero on a plane, a level pool's rest on a bowl).
     if (gn < 0)
         acc += gn * c.field->gradient(f, texel) - c.field->at(texel) * c.gn_gradient[s.tri];
+    // Capillary pressure p = -sigma lap h on the film's free surface pushes
+    // it by -grad(p) / rho, the pressure averaged over the field's kernel
+    // (CapillaryPressure), sigma held to what the step can follow.
+    if (c.capillary) {
+        const double sigma =
+            std::min(prm.surface_tension, c.capillary->stable_tension(c.field->at(texel), prm.density, c.dt));
+        acc += (sigma / prm.density) * c.capillary->push(texel);
+    }
 
     double ratio;
     const double x = 3.0 * prm.viscosity * c.dt / (h * h);

@@ -5,6 +5,7 @@
 // docs/physics.md).
 #pragma once
 
+#include "capillary.hpp"
 #include "edge_walk.hpp"
 #include "film_params.hpp"
 #include "gradient_noise.hpp"
@@ -22,6 +23,7 @@ struct StepConstants {
     WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
     const ThicknessField* field = nullptr;  // model film: built before the pass, read-only in it
     const Vec3* gn_gradient = nullptr;      // model film: per triangle, grad g_n (FilmMesh::normal_gravity_gradients)
+    const CapillaryPressure* capillary = nullptr;  // model film with surface_tension > 0: updated before the pass
     bool film = false;                      // model film (else the report's laws)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
