@@ -53,9 +53,9 @@ modules:
     kernel_radius: 0.05             # m: some 40-100 particles of the film in the kernel
     adhesion: 4000                  # N/m^2
     # Set with the regimes in view, not from the stone (a pendant drop gives
-    # about 43 N/m^2).  The capillary hold (surface_tension, off here) with
-    # water's 0.072 N/m sends 93% of the low regime through spray
-    # (docs/wedge-fountain.md, "What physics gives for k_a").
+    # about 43 N/m^2).  With k_a 50 and water's surface_tension 0.072 N/m
+    # (off here: the capillary hold and pressure) 97% of the low regime goes
+    # through spray (docs/wedge-fountain.md, "The capillary pressure, tried").
     roughness:
       amplitude: 0.3
       scale: 0.05                   # m
