@@ -37,3 +37,22 @@ def test_film_model_warns_about_report_keys_at_their_lines(tmp_path):
 def test_report_model_uses_them_without_a_warning(tmp_path):
     err, _ = check(tmp_path, "report")
     assert "ignores it" not in err, err
+
+
+@pytest.mark.parametrize("extra,message", [
+    (["    capillary_pressure: true"], "capillary_pressure needs surface_tension > 0"),
+    (["    model: report", "    surface_tension: 0.072", "    capillary_pressure: true"],
+     "capillary_pressure is a law of model: film"),
+])
+def test_capillary_pressure_without_its_parts_is_an_error_at_its_line(tmp_path, extra, message):
+    exe = engine_binary()
+    if not exe:
+        pytest.skip("fountain-engine not found")
+    lines = (SCENES / "film.yaml").read_text().splitlines()
+    i = lines.index("    geometry: plate") + 1
+    lines[i:i] = extra
+    (tmp_path / "film.yaml").write_text("\n".join(lines) + "\n")
+    shutil.copy(SCENES / "plate.obj", tmp_path / "plate.obj")
+    r = subprocess.run([exe, "--check", str(tmp_path / "film.yaml")], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert f"film.yaml:{i + len(extra)}:" in r.stderr and message in r.stderr, r.stderr

@@ -146,6 +146,7 @@ TEST(FilmCapillary, RippleDecaysAtTheLinearTheorysRate) {
     host.set("model", "film");
     host.set("adhesion", 0.0);
     host.set("surface_tension", kSigma);
+    host.set("capillary_pressure", true);
     host.set("viscosity", kNu);
     host.set("kernel_radius", eps);
     host.add_geometry("strip", strip(lx, ly, 0.005));

@@ -117,7 +117,7 @@ FilmModule::FilmModule(const sdk::Host& host, const ftn_create_info& info) : par
     // need one, and its stencils cost memory on fine meshes).
     if (!report)
         field_ = std::make_unique<ThicknessField>(*mesh_, params_.wet_resolution, params_.kernel_radius, params_.density);
-    if (!report && params_.surface_tension > 0)
+    if (!report && params_.capillary_pressure)
         capillary_ = std::make_unique<CapillaryPressure>(*mesh_, params_.wet_resolution, params_.kernel_radius);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
 }

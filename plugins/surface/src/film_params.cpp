@@ -30,10 +30,14 @@ std::vector<sdk::Param> schema() {
                       "centripetal needs.")
             .range(0, kInf),
         Param::number("surface_tension", "0", "N/m",
-                      "Surface tension sigma (model film; water 0.072): the capillary pressure -sigma lap h on the film "
-                      "and the capillary hold at convex edges, the film peeling off when (6/5 rho v^2 h - sigma)"
-                      "(1 - cos bend) > 2 sigma. 0: neither.")
+                      "Surface tension sigma (model film; water 0.072): the capillary hold at convex edges, the film "
+                      "peeling off when (6/5 rho v^2 h - sigma)(1 - cos bend) > 2 sigma, and with capillary_pressure "
+                      "the pressure -sigma lap h on the film. 0: neither.")
             .range(0, kInf),
+        Param::boolean("capillary_pressure", "false",
+                       "Model film: the capillary pressure -sigma lap h (needs surface_tension > 0). Off by default: on "
+                       "the wedge fountain it made the run about ten times slower, and it is not stable on deep films "
+                       "with open rims (docs/physics.md)."),
         Param::number("density", "1000", "kg/m^3", "Water density, gives the particle radius r = cbrt(3m/(4 pi rho)).")
             .range(1e-6, kInf),
         Param::map("roughness", "Normal perturbation by 3D gradient noise (bump mapping of the flow)."),
@@ -103,6 +107,13 @@ FilmParams read(const sdk::Host& host) {
     p.friction = finite(host, "friction");
     p.adhesion = finite(host, "adhesion");
     p.surface_tension = finite(host, "surface_tension");
+    p.capillary_pressure = host.boolean("capillary_pressure");
+    if (p.capillary_pressure && !(p.surface_tension > 0))
+        throw sdk::Error(host.where("capillary_pressure") +
+                         ": surface: capillary_pressure needs surface_tension > 0 (water: 0.072 N/m)");
+    if (p.capillary_pressure && p.model == FilmModel::Report)
+        throw sdk::Error(host.where("capillary_pressure") +
+                         ": surface: capillary_pressure is a law of model: film (model: report has no thickness field)");
     p.density = finite(host, "density");
     p.roughness_amplitude = finite(host, "roughness.amplitude");
     p.roughness_scale = finite(host, "roughness.scale");

@@ -20,7 +20,8 @@ struct FilmParams {
     double kernel_radius = 0.05;   // m: the thickness field's spreading kernel
     double friction = 1e-4;        // k_r, kg/s
     double adhesion = 50.0;        // k_a, N/m^2
-    double surface_tension = 0.0;  // sigma, N/m (film model: capillary pressure and hold at convex edges; 0: none)
+    double surface_tension = 0.0;  // sigma, N/m (film model: the hold at convex edges; 0: none)
+    bool capillary_pressure = false;  // film model: also the pressure -sigma lap h (needs sigma > 0)
     double density = 1000.0;       // rho, kg/m^3
     double roughness_amplitude = 0.0;
     double roughness_scale = 0.05; // m
