@@ -8,6 +8,7 @@
 // step is its own, through its descriptor on the host's store
 // (ModuleHost::step_unchecked). Figures are CPU times of the main thread.
 //   build/bin/bench_surface
+#include "geometry/mesh.hpp"
 #include "geometry/primitives.hpp"
 #include "module_host.hpp"
 #include "film_module.hpp"
@@ -99,6 +100,93 @@ BENCHMARK(BM_SurfaceStep)
     ->Args({10000, 2, 0})
     ->Args({10000, 2, 1})
     ->Args({10000000, 2, 0})
+    ->Args({10000000, 2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+
+// The wedge fountain's column (scenes/meshes/column.obj: 3652 triangles,
+// 8 texels a side, 1 cm texels) with the scene's film settings: kernel
+// radius 5 cm, so a texel's row reaches 100-250 texels (the torus's 1 cm
+// kernel: a few), roughness on. Particles at random points of the surface
+// (by area), at rest, with a total mass that makes a film about 1 mm thick
+// at any count; adhesion high enough that all stay (the count is fixed).
+// The film slides down the sides, so most particles change texel every few
+// steps and the spread of the changed texels is the field's main cost.
+// Also the 10M film case of the column's peak memory (run it alone under
+// /usr/bin/time -v).
+void BM_SurfaceWedge(benchmark::State& state) {
+    const size_t count = size_t(state.range(0));
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
+    geometry::Mesh column =
+        geometry::load_mesh("column", FOUNTAIN_SOURCE_DIR "/scenes/meshes/column.obj", geometry::Transform{});
+    const uint32_t nt = column.triangle_count();
+    std::vector<double> cumulative(nt);
+    double total = 0;
+    auto corner = [&](uint32_t t, int c) { return Eigen::Vector3d(&column.vertices[3 * column.triangles[3 * t + c]]); };
+    for (uint32_t t = 0; t < nt; ++t)
+        cumulative[t] = total += 0.5 * (corner(t, 1) - corner(t, 0)).cross(corner(t, 2) - corner(t, 0)).norm();
+    ModuleConfig config;
+    config.set("model", state.range(2) ? "film" : "report");
+    config.set("kernel_radius", 0.05);  // the wedge scenes' kernel
+    config.set("geometry", "column");
+    config.set("viscosity", 1e-6);
+    config.set("adhesion", 1e5);  // nothing leaves: the count stays fixed
+    config.set("roughness.amplitude", 0.3);
+    config.set("roughness.scale", 0.05);
+    SceneSettings scene;
+    scene.name = "film";
+    scene.dt = 1.0 / 240;  // the wedge scenes' step
+    scene.seed = 1;
+    scene.with_bounds(1e3);
+    ModuleHost film(sdk::module_descriptor<surface::FilmModule>(), config, {std::move(column)}, scene);
+    const geometry::Mesh placed =
+        geometry::load_mesh("column", FOUNTAIN_SOURCE_DIR "/scenes/meshes/column.obj", geometry::Transform{});
+    const double mass = 1000.0 * 1e-3 * total / double(count);  // rho * 1 mm * area, shared out
+    // In batches: the emit arrays stay small beside the store (peak memory).
+    constexpr size_t kBatch = 1 << 20;
+    std::vector<double> x, v, m;
+    for (size_t first = 0; first < count; first += kBatch) {
+        const size_t n = std::min(kBatch, count - first);
+        x.assign(3 * n, 0.0), v.assign(3 * n, 0.0), m.assign(n, mass);
+        for (size_t j = 0; j < n; ++j) {
+            const size_t i = first + j;
+            const double pick = total * ftn_random_uniform(2, 0, i, 0, 0);
+            const uint32_t t = uint32_t(std::min<size_t>(
+                std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(), nt - 1));
+            double a = ftn_random_uniform(2, 0, i, 0, 1), b = ftn_random_uniform(2, 0, i, 0, 2);
+            if (a + b > 1) a = 1 - a, b = 1 - b;
+            const uint32_t* c = &placed.triangles[3 * t];
+            for (int k = 0; k < 3; ++k)
+                x[3 * j + k] = placed.vertices[3 * c[0] + k] + a * (placed.vertices[3 * c[1] + k] - placed.vertices[3 * c[0] + k]) +
+                               b * (placed.vertices[3 * c[2] + k] - placed.vertices[3 * c[0] + k]);
+        }
+        film.emit(n, x.data(), v.data(), m.data());
+    }
+    x = {}, v = {}, m = {};
+    std::string error;
+    auto step = [&] {
+        if (film.step_unchecked(&error) != FTN_OK) state.SkipWithError(error.c_str());
+    };
+    for (int n = 0; n < 20; ++n) step();  // settle into the flow
+    size_t steps = 0;
+    for (auto _ : state) {
+        step();
+        ++steps;
+    }
+    state.SetItemsProcessed(int64_t(steps * count));
+    const auto& field = film.instance<surface::FilmModule>();
+    if (state.range(2)) state.counters["stored_row_entries"] = double(field.field().stored_row_entries());
+}
+
+BENCHMARK(BM_SurfaceWedge)
+    ->ArgNames({"particles", "threads", "film"})
+    ->Args({10000, 1, 0})
+    ->Args({10000, 1, 1})
+    ->Args({100000, 1, 0})
+    ->Args({100000, 1, 1})
+    ->Args({100000, 2, 0})
+    ->Args({100000, 2, 1})
     ->Args({10000000, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
