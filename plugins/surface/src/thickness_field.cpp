@@ -13,6 +13,10 @@
 #if defined(__SSE2__) && defined(__x86_64__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_FIELD_AVX512 1
+#include <immintrin.h>
+#endif
 
 namespace fountain::surface {
 
@@ -32,6 +36,46 @@ inline int64_t to_quanta(double x) {
 #endif
 }
 
+// A stored row: runs of consecutive texels of one triangle, texels
+// [to, to + len), their weights one after another (0 in a run's gaps).
+struct Run {
+    uint32_t to, len;
+};
+
+// round(v w) - round(was w): the change of one spread term.
+inline int64_t change(double v, double was, float w) { return to_quanta(v * double(w)) - to_quanta(was * double(w)); }
+
+// A run's change added to its texels, each term rounded on its own (w = 0
+// adds 0).
+void spread_run_baseline(int64_t* to, const float* w, uint32_t len, double v, double was) {
+    for (uint32_t e = 0; e < len; ++e) to[e] += change(v, was, w[e]);
+}
+
+#if defined(FOUNTAIN_FIELD_AVX512)
+// The same, 8 terms a vector: the products are the same doubles and the
+// conversion rounds in the same mode (to nearest), so the bits are equal.
+__attribute__((target("avx512f,avx512dq"))) void spread_run_avx512(int64_t* to, const float* w, uint32_t len, double v,
+                                                                  double was) {
+    const __m512d now = _mm512_set1_pd(v), then = _mm512_set1_pd(was);
+    for (uint32_t e = 0; e < len; e += 8) {
+        const __mmask8 m = len - e >= 8 ? __mmask8(0xff) : __mmask8((1u << (len - e)) - 1);
+        const __m512d we = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_maskz_loadu_ps(__mmask16(m), w + e)));
+        const __m512i d = _mm512_sub_epi64(_mm512_cvtpd_epi64(_mm512_mul_pd(now, we)),
+                                           _mm512_cvtpd_epi64(_mm512_mul_pd(then, we)));
+        _mm512_mask_storeu_epi64(to + e, m, _mm512_add_epi64(_mm512_maskz_loadu_epi64(m, to + e), d));
+    }
+}
+#endif
+
+// The build for this CPU (AVX-512 where it has it), picked once.
+using SpreadRun = void (*)(int64_t*, const float*, uint32_t, double, double);
+SpreadRun spread_run_for_cpu() {
+#if defined(FOUNTAIN_FIELD_AVX512)
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) return &spread_run_avx512;
+#endif
+    return &spread_run_baseline;
+}
+
 }  // namespace
 
 struct ThicknessField::Texel {
@@ -41,17 +85,16 @@ struct ThicknessField::Texel {
 };
 
 // A triangle's stencil: the triangles its texels reach and, when short
-// enough to store, its texels' rows (texel k of texels_of: entries
-// [start[k], start[k + 1]) of row, h_to += w V; destination and weight side
-// by side, so a row is one or two cache lines).
+// enough to store, its texels' rows (texel k of texels_of: runs
+// [start[k], start[k + 1]) of run, their weights from weight[first[k]] on,
+// h_to += w V). A run is a stretch of consecutive texels of one
+// triangle, short gaps filled with weight 0, so a row is spread a vector
+// at a time with no destination per entry.
 struct ThicknessField::Stencil {
-    struct Entry {
-        uint32_t to;
-        float w;
-    };
     std::vector<uint32_t> reach;
-    std::vector<uint32_t> start;
-    std::vector<Entry> row;
+    std::vector<uint32_t> start, first;
+    std::vector<Run> run;
+    std::vector<float> weight;
     bool stored() const { return !start.empty(); }
 };
 
@@ -68,6 +111,7 @@ ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double
     for (uint32_t b = 0, k = 0; b < res_; ++b)
         for (uint32_t a = 0; a + b < res_; ++a) used_[b * res_ + a] = k++;
     count_.assign(tris_, 0);
+    dirty_.assign(tris_, 0);
     stencil_.resize(tris_);
     bound_.resize(tris_);
     for (uint32_t t = 0; t < tris_; ++t) {
@@ -150,14 +194,33 @@ void ThicknessField::build_stencil(uint32_t t) {
         self_[i.slot] = float(1.0 / z);
     }
     if (entries <= size_t(kCachedRowLength) * mine.size()) {
+        // A run goes on over a gap of up to kGap texels of its triangle
+        // (weights 0: two of them are the bytes of a new run).
+        constexpr uint32_t kGap = 2;
+        const uint32_t per = res_ * res_;
         st->start.reserve(mine.size() + 1);
-        st->row.reserve(entries);
+        st->first.reserve(mine.size() + 1);
         for (const Texel& i : mine) {
-            st->start.push_back(uint32_t(st->row.size()));
+            st->start.push_back(uint32_t(st->run.size()));
+            st->first.push_back(uint32_t(st->weight.size()));
             const double z = norm_[i.slot];
-            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) { st->row.push_back({j, float(w / z)}); });
+            const size_t row_begin = st->run.size();
+            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) {
+                Run* r = st->run.size() > row_begin ? &st->run.back() : nullptr;
+                const bool join = r && r->to / per == j / per && j >= r->to + r->len && j - (r->to + r->len) <= kGap;
+                if (join) {
+                    st->weight.insert(st->weight.end(), j - (r->to + r->len), 0.0f);
+                    r->len = j + 1 - r->to;
+                } else {
+                    st->run.push_back({j, 1});
+                }
+                st->weight.push_back(float(w / z));
+            });
         }
-        st->start.push_back(uint32_t(st->row.size()));
+        st->start.push_back(uint32_t(st->run.size()));
+        st->first.push_back(uint32_t(st->weight.size()));
+        st->run.shrink_to_fit();
+        st->weight.shrink_to_fit();
         stored_entries_.fetch_add(entries, std::memory_order_relaxed);
     }
     stencil_[t] = std::move(st);
@@ -192,11 +255,8 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
     const Stencil& st = *stencil_[t];
     const uint32_t per = res_ * res_, first_own = lo * per, own = (hi - lo) * per;
     const uint32_t first = t * per;
-    auto put = [&](uint32_t to, int64_t v, int64_t was, float w) {
-        const int64_t d = to_quanta(double(v) * double(w)) - to_quanta(double(was) * double(w));
-        if (to - first_own < own) add(to, d);
-        else other.emplace_back(to, d);
-    };
+    static const SpreadRun spread_run = spread_run_for_cpu();
+    bool changes = false;
     // The texels whose volume changed.
     uint32_t changed[64];
     int64_t volume[64];
@@ -209,27 +269,47 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
             const int64_t v = deposit_[i].volume;
             if (v != spread_volume_[i]) {
                 volume[count] = v, changed[count++] = l;
-                if (st.stored()) __builtin_prefetch(st.row.data() + st.start[used_[l]]);
+                if (st.stored()) __builtin_prefetch(st.weight.data() + st.first[used_[l]]);
             }
         }
         last = now;
         now = 0;
+        changes |= count > 0;
         for (uint32_t q = 0; q < count; ++q) {
             const uint32_t l = changed[q], i = first + l;
             const int64_t v = volume[q], was = spread_volume_[i];
             spread_volume_[i] = v;
             if (st.stored()) {
+                // Runs in this range are added a vector at a time, the
+                // others' nonzero changes listed.
                 const uint32_t k = used_[l];
-                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) put(st.row[s].to, v, was, st.row[s].w);
+                const float* w = st.weight.data() + st.first[k];
+                for (uint32_t s = st.start[k]; s < st.start[k + 1]; w += st.run[s++].len) {
+                    const Run r = st.run[s];
+                    if (r.to - first_own < own) {
+                        spread_run(spread_.data() + r.to, w, r.len, double(v), double(was));
+                        continue;
+                    }
+                    for (uint32_t e = 0; e < r.len; ++e)
+                        if (w[e] != 0.0f) other.emplace_back(r.to + e, change(double(v), double(was), w[e]));
+                }
                 continue;
             }
             // Long rows, summed on the fly with the same weights as stored ones.
             const uint32_t a = l % res_, b = l / res_;
             const double z = norm_[i];
-            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach,
-                    [&](uint32_t j, double w, double) { put(j, v, was, float(w / z)); });
+            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach, [&](uint32_t j, double w, double) {
+                const int64_t d = change(double(v), double(was), float(w / z));
+                if (j - first_own < own) add(j, d);
+                else other.emplace_back(j, d);
+            });
         }
     }
+    // The sums of the triangles t reaches may have changed: their h follows
+    // (those of other ranges are marked when their entries are added).
+    if (changes)
+        for (uint32_t g : st.reach)
+            if (g - lo < hi - lo) dirty_[g] = 1;
 }
 
 // One range of triangles per thread, about equal in last step's particles
@@ -319,6 +399,14 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
     });
     for (const auto& list : other)
         for (const auto& [to, d] : list) add(to, d);
+    // h from the sums, on the triangles whose sums changed.
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 512), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t g = r.begin(); g != r.end(); ++g) {
+            if (!dirty_[g]) continue;
+            dirty_[g] = 0;
+            for (size_t k = size_t(g) * per, end = k + per; k != end; ++k) h_[k] = double(spread_[k]) * kVolumeQuantum;
+        }
+    });
 }
 
 const ThicknessField::Table<float>& ThicknessField::velocity() const {

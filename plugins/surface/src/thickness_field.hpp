@@ -48,7 +48,7 @@ public:
     // 256 keeps a 3 cm kernel on 1-2 cm texels stored (the tiered
     // fountain's walls: 1.5x faster than at 64) and bounds a wet texel's
     // rows to a few KB on any mesh.
-    static constexpr uint32_t kCachedRowLength = 256;
+    static constexpr uint32_t kCachedRowLength = 1024;
 
     // Keeps a reference to mesh. Builds no stencil yet (see build).
     ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density);
@@ -120,6 +120,7 @@ private:
     mutable std::vector<uint64_t> moving_;  // per triangle, the same masks: where vel_ may be nonzero
     std::vector<uint32_t> used_;    // per slot of a triangle: its index among the used texels (rows' order)
     std::vector<uint32_t> count_;   // per triangle: particles on it last step (balances the ranges)
+    std::vector<uint8_t> dirty_;    // per triangle: spread_ changed this build (h_ to follow); written by its range's thread
     std::vector<uint32_t> cut_;     // range r of the threads' work: triangles [cut_[r], cut_[r + 1])
     std::vector<std::unique_ptr<Stencil>> stencil_;  // per triangle; built when water first comes
     std::vector<uint32_t> active_;  // this step: triangles occupied now or last step, ascending
@@ -136,9 +137,10 @@ private:
     // Adds t's spread changes (entries outside triangles [lo, hi) go to
     // `other`).
     void update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other);
+    // h_ follows spread_ at the end of build, on the triangles marked dirty.
     void add(uint32_t texel, int64_t d) {
         spread_[texel] += d;
-        h_[texel] = double(spread_[texel]) * kVolumeQuantum;
+        dirty_[texel / (res_ * res_)] = 1;
     }
     double self_weight_of(uint32_t texel) const;
 };
