@@ -214,7 +214,7 @@ template <class V>
             __builtin_prefetch(&wet.trail()[k]);
             __builtin_prefetch(&wet.texels()[k], 1);
             if (c.film) {
-                const double* h = c.field->h_at(k);
+                const int64_t* h = c.field->h_at(k);
                 __builtin_prefetch(h);
                 __builtin_prefetch(h - prm.wet_resolution);
                 __builtin_prefetch(h + prm.wet_resolution);

@@ -100,7 +100,7 @@ struct ThicknessField::Stencil {
 
 ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density)
     : mesh_(mesh), tris_(mesh.triangle_count()), res_(resolution), radius_(kernel_radius), rho_(density),
-      deposit_(slots()), spread_volume_(slots()), spread_(slots()), h_(slots()),
+      deposit_(slots()), spread_volume_(slots()), spread_(slots()), thickness_(slots()),
       vel_(3 * slots()), norm_(slots()), self_(slots()) {
     for (uint32_t k = 0; k < res_; ++k) centre_.push_back((k + 0.5) / res_);
     words_ = (res_ * res_ + 63) / 64;
@@ -241,6 +241,21 @@ double ThicknessField::self_weight_of(uint32_t texel) const {
     return 0.0;  // not a used texel
 }
 
+void ThicknessField::fetch_ahead(uint32_t t) const {
+    const uint32_t per = res_ * res_;
+    if (const Stencil* st = stencil_[t].get()) {
+        __builtin_prefetch(st->start.data());
+        __builtin_prefetch(st->first.data());
+    }
+    for (uint32_t word = 0; word < words_; ++word)
+        for (uint64_t bits = wet_now_[size_t(t) * words_ + word] | wet_last_[size_t(t) * words_ + word]; bits;
+             bits &= bits - 1) {
+            const size_t i = size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits));
+            __builtin_prefetch(&deposit_[i]);
+            __builtin_prefetch(&spread_volume_[i]);
+        }
+}
+
 bool ThicknessField::any(const std::vector<uint64_t>& mask, uint32_t t) const {
     for (uint32_t w = 0; w < words_; ++w)
         if (mask[size_t(t) * words_ + w]) return true;
@@ -269,7 +284,10 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
             const int64_t v = deposit_[i].volume;
             if (v != spread_volume_[i]) {
                 volume[count] = v, changed[count++] = l;
-                if (st.stored()) __builtin_prefetch(st.weight.data() + st.first[used_[l]]);
+                if (st.stored()) {
+                    __builtin_prefetch(st.run.data() + st.start[used_[l]]);
+                    __builtin_prefetch(st.weight.data() + st.first[used_[l]]);
+                }
             }
         }
         last = now;
@@ -287,7 +305,11 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
                 for (uint32_t s = st.start[k]; s < st.start[k + 1]; w += st.run[s++].len) {
                     const Run r = st.run[s];
                     if (r.to - first_own < own) {
-                        spread_run(spread_.data() + r.to, w, r.len, double(v), double(was));
+                        // Short runs (small kernels) here, long ones a vector at a time.
+                        if (r.len < 8)
+                            for (uint32_t e = 0; e < r.len; ++e) spread_[r.to + e] += change(double(v), double(was), w[e]);
+                        else
+                            spread_run(spread_.data() + r.to, w, r.len, double(v), double(was));
                         continue;
                     }
                     for (uint32_t e = 0; e < r.len; ++e)
@@ -395,18 +417,34 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
     tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
         const uint32_t lo = cut_[r], hi = cut_[r + 1];
         auto q = std::lower_bound(active_.begin(), active_.end(), lo);
-        for (; q != active_.end() && *q < hi; ++q) update(*q, lo, hi, other[r]);
+        for (; q != active_.end() && *q < hi; ++q) {
+            // What update reads, fetched a triangle or two ahead: the scan's
+            // lines are few and scattered, so the hardware does not.
+            if (active_.end() - q > 2)
+                if (const Stencil* st = stencil_[q[2]].get()) __builtin_prefetch(st);
+            if (active_.end() - q > 1) fetch_ahead(q[1]);
+            update(*q, lo, hi, other[r]);
+        }
     });
     for (const auto& list : other)
         for (const auto& [to, d] : list) add(to, d);
-    // h from the sums, on the triangles whose sums changed.
+    thickness_current_ = false;
+}
+
+const ThicknessField::Table<double>& ThicknessField::thickness() const {
+    if (thickness_current_) return thickness_;
+    // The same doubles at() gives, on the triangles whose sums changed.
+    const uint32_t per = res_ * res_;
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 512), [&](const tbb::blocked_range<uint32_t>& r) {
         for (uint32_t g = r.begin(); g != r.end(); ++g) {
             if (!dirty_[g]) continue;
             dirty_[g] = 0;
-            for (size_t k = size_t(g) * per, end = k + per; k != end; ++k) h_[k] = double(spread_[k]) * kVolumeQuantum;
+            for (size_t k = size_t(g) * per, end = k + per; k != end; ++k)
+                thickness_[k] = double(spread_[k]) * kVolumeQuantum;
         }
     });
+    thickness_current_ = true;
+    return thickness_;
 }
 
 const ThicknessField::Table<float>& ThicknessField::velocity() const {

@@ -45,9 +45,9 @@ public:
 
     // Rows (texels a texel spreads to) of at most this many entries are
     // stored; longer ones (kernels many texels wide) are summed on the fly.
-    // 256 keeps a 3 cm kernel on 1-2 cm texels stored (the tiered
-    // fountain's walls: 1.5x faster than at 64) and bounds a wet texel's
-    // rows to a few KB on any mesh.
+    // 1024 keeps the wedge's 5 cm kernel on 1 cm texels stored (rows of
+    // 100-400 entries; summed on the fly they cost 1.8x the step) and
+    // bounds a wet texel's rows to a few KB (4 B a weight) on any mesh.
     static constexpr uint32_t kCachedRowLength = 1024;
 
     // Keeps a reference to mesh. Builds no stencil yet (see build).
@@ -56,19 +56,21 @@ public:
 
     // Builds h from the particles (tri[i] >= triangle count: not on the
     // mesh yet, skipped) and keeps their deposit for velocity(). Parallel,
-    // deterministic; not safe while velocity() runs.
+    // deterministic; not safe while velocity() or thickness() runs.
     void build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n);
 
     uint32_t resolution() const { return res_; }
     uint32_t triangle_count() const { return tris_; }
     double kernel_radius() const { return radius_; }
     double density() const { return rho_; }
-    const Table<double>& thickness() const { return h_; }
+    // h on every texel, worked out from the sums when first asked after a
+    // build (outputs ask once a frame; the laws read at() and gradient()).
+    const Table<double>& thickness() const;
     // The texels' mean velocities, worked out from the deposit when first
     // asked after a build (outputs ask once a frame; the laws never do).
     const Table<float>& velocity() const;
 
-    double at(uint32_t texel) const { return h_[texel]; }
+    double at(uint32_t texel) const { return double(spread_[texel]) * kVolumeQuantum; }
     // h that a volume V alone in texel k makes there: V * self_weight(k)
     // (1/m^2). Known for the texels of triangles that held water; computed
     // (same value) for others. Read-only: safe during the step.
@@ -80,8 +82,9 @@ public:
     // neighbouring texels of the triangle (h itself is spread across edges).
     Vec3 gradient(const FilmTriangle& f, uint32_t k) const;
     // The lines at, self_weight and gradient read at texel k (the film
-    // laws' loads are random over the mesh), for the step to fetch early.
-    const double* h_at(uint32_t k) const { return h_.data() + k; }
+    // laws' loads are random over the mesh), for the step to fetch early:
+    // h is read from its fixed-point sum.
+    const int64_t* h_at(uint32_t k) const { return spread_.data() + k; }
     const float* self_at(uint32_t k) const { return self_.data() + k; }
 
     // What the stencils hold now: triangles with a stencil, and stored row
@@ -107,7 +110,8 @@ private:
     Table<Deposit> deposit_;
     Table<int64_t> spread_volume_;  // per texel: the volume its row holds spread now
     Table<int64_t> spread_;         // per texel: h (fixed point), kept from step to step
-    Table<double> h_;
+    mutable Table<double> thickness_;  // h (m) of spread_, on the triangles not dirty_
+    mutable bool thickness_current_ = true;
     mutable Table<float> vel_;
     mutable bool vel_current_ = true;  // vel_ is of the last build's deposit
     Table<double> norm_;            // per texel: Z = sum_i W A_i of its row (0: no stencil yet)
@@ -120,7 +124,9 @@ private:
     mutable std::vector<uint64_t> moving_;  // per triangle, the same masks: where vel_ may be nonzero
     std::vector<uint32_t> used_;    // per slot of a triangle: its index among the used texels (rows' order)
     std::vector<uint32_t> count_;   // per triangle: particles on it last step (balances the ranges)
-    std::vector<uint8_t> dirty_;    // per triangle: spread_ changed this build (h_ to follow); written by its range's thread
+    // Per triangle: spread_ changed since thickness_ was worked out; in a
+    // build written only by its range's thread.
+    mutable std::vector<uint8_t> dirty_;
     std::vector<uint32_t> cut_;     // range r of the threads' work: triangles [cut_[r], cut_[r + 1])
     std::vector<std::unique_ptr<Stencil>> stencil_;  // per triangle; built when water first comes
     std::vector<uint32_t> active_;  // this step: triangles occupied now or last step, ascending
@@ -134,10 +140,11 @@ private:
     void build_stencil(uint32_t t);
     void plan_ranges();
     bool any(const std::vector<uint64_t>& mask, uint32_t t) const;
+    // Prefetches the lines update(t) reads first.
+    void fetch_ahead(uint32_t t) const;
     // Adds t's spread changes (entries outside triangles [lo, hi) go to
     // `other`).
     void update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<std::pair<uint32_t, int64_t>>& other);
-    // h_ follows spread_ at the end of build, on the triangles marked dirty.
     void add(uint32_t texel, int64_t d) {
         spread_[texel] += d;
         dirty_[texel / (res_ * res_)] = 1;
@@ -148,11 +155,12 @@ private:
 // Inline: the film step calls it for every particle.
 inline Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k) const {
     const uint32_t per = res_ * res_, rem = k % per, b = rem / res_, a = rem % res_;
-    const double* h = &h_[k];
+    const int64_t* s = &spread_[k];
+    auto h = [s](ptrdiff_t at) { return double(s[at]) * kVolumeQuantum; };
     auto diff = [&](bool minus, bool plus, ptrdiff_t step) {
-        if (minus && plus) return 0.5 * res_ * (h[step] - h[-step]);
-        if (plus) return res_ * (h[step] - h[0]);
-        if (minus) return res_ * (h[0] - h[-step]);
+        if (minus && plus) return 0.5 * res_ * (h(step) - h(-step));
+        if (plus) return res_ * (h(step) - h(0));
+        if (minus) return res_ * (h(0) - h(-step));
         return 0.0;
     };
     const bool room = a + b + 1 < res_;  // (a + 1, b) and (a, b + 1) are used texels
