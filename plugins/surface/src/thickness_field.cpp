@@ -243,10 +243,11 @@ double ThicknessField::self_weight_of(uint32_t texel) const {
 
 void ThicknessField::fetch_ahead(uint32_t t) const {
     const uint32_t per = res_ * res_;
-    if (const Stencil* st = stencil_[t].get()) {
-        __builtin_prefetch(st->start.data());
-        __builtin_prefetch(st->first.data());
-    }
+    if (const Stencil* st = stencil_[t].get())
+        for (size_t b = 0; b < st->start.size() * sizeof(uint32_t); b += 64) {
+            __builtin_prefetch(reinterpret_cast<const char*>(st->start.data()) + b);
+            __builtin_prefetch(reinterpret_cast<const char*>(st->first.data()) + b);
+        }
     for (uint32_t word = 0; word < words_; ++word)
         for (uint64_t bits = wet_now_[size_t(t) * words_ + word] | wet_last_[size_t(t) * words_ + word]; bits;
              bits &= bits - 1) {
@@ -294,6 +295,14 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
         now = 0;
         changes |= count > 0;
         for (uint32_t q = 0; q < count; ++q) {
+            // The next changed texel's whole row (a wide kernel's is 10-20 lines).
+            if (q + 1 < count && st.stored()) {
+                const uint32_t k = used_[changed[q + 1]];
+                const char* runs = reinterpret_cast<const char*>(st.run.data() + st.start[k]);
+                const char* w = reinterpret_cast<const char*>(st.weight.data() + st.first[k]);
+                for (size_t b = 64; b < (st.start[k + 1] - st.start[k]) * sizeof(Run); b += 64) __builtin_prefetch(runs + b);
+                for (size_t b = 64; b < (st.first[k + 1] - st.first[k]) * sizeof(float); b += 64) __builtin_prefetch(w + b);
+            }
             const uint32_t l = changed[q], i = first + l;
             const int64_t v = volume[q], was = spread_volume_[i];
             spread_volume_[i] = v;
