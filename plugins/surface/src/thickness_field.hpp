@@ -46,8 +46,9 @@ public:
     // Rows (texels a texel spreads to) of at most this many entries are
     // stored; longer ones (kernels many texels wide) are summed on the fly.
     // 1024 keeps the wedge's 5 cm kernel on 1 cm texels stored (rows of
-    // 100-400 entries; summed on the fly they cost 1.3x the step) and
-    // bounds a wet texel's rows to a few KB (4 B a weight) on any mesh.
+    // 171 entries on average, some over 256: at 256, 17% of its entries
+    // were summed on the fly) and bounds a wet texel's rows to a few KB
+    // (4 B a weight) on any mesh.
     static constexpr uint32_t kCachedRowLength = 1024;
 
     // Keeps a reference to mesh. Builds no stencil yet (see build).
