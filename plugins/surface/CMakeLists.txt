@@ -9,6 +9,7 @@ add_library(fountain_surface_impl STATIC
   src/edge_walk.cpp        # moving across triangles
   src/wet_map.cpp          # per-triangle wet/dry textures
   src/thickness_field.cpp  # the film's thickness on the texels
+  src/field_spread.cpp     # the field's spread terms, a vector at a time
   src/film_step.cpp        # the particles' step (both models)
   src/film_module.cpp      # the module class behind the C ABI
 )

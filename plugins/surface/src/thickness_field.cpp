@@ -1,5 +1,7 @@
 #include "thickness_field.hpp"
 
+#include "field_spread.hpp"
+
 #include "wet_map.hpp"  // texel_index
 
 #include <tbb/blocked_range.h>
@@ -10,13 +12,6 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_set>
-#if defined(__SSE2__) && defined(__x86_64__)
-#include <emmintrin.h>
-#endif
-#if defined(__x86_64__) && !defined(FOUNTAIN_PORTABLE_KERNELS)
-#define FOUNTAIN_FIELD_AVX512 1
-#include <immintrin.h>
-#endif
 
 namespace fountain::surface {
 
@@ -26,55 +21,11 @@ namespace {
 // integer sums are exact in any order.
 constexpr double kMomentumQuantum = 1e-15;  // kg m/s
 
-// std::llrint (round to nearest in the current mode) without the library
-// call: the same instruction the C library uses on x86-64.
-inline int64_t to_quanta(double x) {
-#if defined(__SSE2__) && defined(__x86_64__)
-    return _mm_cvtsd_si64(_mm_set_sd(x));
-#else
-    return std::llrint(x);
-#endif
-}
-
 // A stored row: runs of consecutive texels of one triangle, texels
 // [to, to + len), their weights one after another (0 in a run's gaps).
 struct Run {
     uint32_t to, len;
 };
-
-// round(v w) - round(was w): the change of one spread term.
-inline int64_t change(double v, double was, float w) { return to_quanta(v * double(w)) - to_quanta(was * double(w)); }
-
-// A run's change added to its texels, each term rounded on its own (w = 0
-// adds 0).
-void spread_run_baseline(int64_t* to, const float* w, uint32_t len, double v, double was) {
-    for (uint32_t e = 0; e < len; ++e) to[e] += change(v, was, w[e]);
-}
-
-#if defined(FOUNTAIN_FIELD_AVX512)
-// The same, 8 terms a vector: the products are the same doubles and the
-// conversion rounds in the same mode (to nearest), so the bits are equal.
-__attribute__((target("avx512f,avx512dq"))) void spread_run_avx512(int64_t* to, const float* w, uint32_t len, double v,
-                                                                  double was) {
-    const __m512d now = _mm512_set1_pd(v), then = _mm512_set1_pd(was);
-    for (uint32_t e = 0; e < len; e += 8) {
-        const __mmask8 m = len - e >= 8 ? __mmask8(0xff) : __mmask8((1u << (len - e)) - 1);
-        const __m512d we = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_maskz_loadu_ps(__mmask16(m), w + e)));
-        const __m512i d = _mm512_sub_epi64(_mm512_cvtpd_epi64(_mm512_mul_pd(now, we)),
-                                           _mm512_cvtpd_epi64(_mm512_mul_pd(then, we)));
-        _mm512_mask_storeu_epi64(to + e, m, _mm512_add_epi64(_mm512_maskz_loadu_epi64(m, to + e), d));
-    }
-}
-#endif
-
-// The build for this CPU (AVX-512 where it has it), picked once.
-using SpreadRun = void (*)(int64_t*, const float*, uint32_t, double, double);
-SpreadRun spread_run_for_cpu() {
-#if defined(FOUNTAIN_FIELD_AVX512)
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) return &spread_run_avx512;
-#endif
-    return &spread_run_baseline;
-}
 
 }  // namespace
 
