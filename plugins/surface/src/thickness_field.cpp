@@ -1,5 +1,7 @@
 #include "thickness_field.hpp"
 
+#include "field_spread.hpp"
+
 #include "wet_map.hpp"  // texel_index
 
 #include <tbb/blocked_range.h>
@@ -10,9 +12,6 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_set>
-#if defined(__SSE2__) && defined(__x86_64__)
-#include <emmintrin.h>
-#endif
 
 namespace fountain::surface {
 
@@ -22,15 +21,11 @@ namespace {
 // integer sums are exact in any order.
 constexpr double kMomentumQuantum = 1e-15;  // kg m/s
 
-// std::llrint (round to nearest in the current mode) without the library
-// call: the same instruction the C library uses on x86-64.
-inline int64_t to_quanta(double x) {
-#if defined(__SSE2__) && defined(__x86_64__)
-    return _mm_cvtsd_si64(_mm_set_sd(x));
-#else
-    return std::llrint(x);
-#endif
-}
+// A stored row: runs of consecutive texels of one triangle, texels
+// [to, to + len), their weights one after another (0 in a run's gaps).
+struct Run {
+    uint32_t to, len;
+};
 
 }  // namespace
 
@@ -41,23 +36,22 @@ struct ThicknessField::Texel {
 };
 
 // A triangle's stencil: the triangles its texels reach and, when short
-// enough to store, its texels' rows (texel k of texels_of: entries
-// [start[k], start[k + 1]) of row, h_to += w V; destination and weight side
-// by side, so a row is one or two cache lines).
+// enough to store, its texels' rows (texel k of texels_of: runs
+// [start[k], start[k + 1]) of run, their weights from weight[first[k]] on,
+// h_to += w V). A run is a stretch of consecutive texels of one
+// triangle, short gaps filled with weight 0, so a row is spread a vector
+// at a time with no destination per entry.
 struct ThicknessField::Stencil {
-    struct Entry {
-        uint32_t to;
-        float w;
-    };
     std::vector<uint32_t> reach;
-    std::vector<uint32_t> start;
-    std::vector<Entry> row;
+    std::vector<uint32_t> start, first;
+    std::vector<Run> run;
+    std::vector<float> weight;
     bool stored() const { return !start.empty(); }
 };
 
 ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double kernel_radius, double density)
     : mesh_(mesh), tris_(mesh.triangle_count()), res_(resolution), radius_(kernel_radius), rho_(density),
-      deposit_(slots()), spread_volume_(slots()), spread_(slots()), h_(slots()),
+      deposit_(slots()), spread_volume_(slots()), spread_(slots()), thickness_(slots()),
       vel_(3 * slots()), norm_(slots()), self_(slots()) {
     for (uint32_t k = 0; k < res_; ++k) centre_.push_back((k + 0.5) / res_);
     words_ = (res_ * res_ + 63) / 64;
@@ -68,6 +62,7 @@ ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double
     for (uint32_t b = 0, k = 0; b < res_; ++b)
         for (uint32_t a = 0; a + b < res_; ++a) used_[b * res_ + a] = k++;
     count_.assign(tris_, 0);
+    dirty_.assign(tris_, 0);
     stencil_.resize(tris_);
     bound_.resize(tris_);
     for (uint32_t t = 0; t < tris_; ++t) {
@@ -150,14 +145,33 @@ void ThicknessField::build_stencil(uint32_t t) {
         self_[i.slot] = float(1.0 / z);
     }
     if (entries <= size_t(kCachedRowLength) * mine.size()) {
+        // A run goes on over a gap of up to kGap texels of its triangle
+        // (weights 0: two of them are the bytes of a new run).
+        constexpr uint32_t kGap = 2;
+        const uint32_t per = res_ * res_;
         st->start.reserve(mine.size() + 1);
-        st->row.reserve(entries);
+        st->first.reserve(mine.size() + 1);
         for (const Texel& i : mine) {
-            st->start.push_back(uint32_t(st->row.size()));
+            st->start.push_back(uint32_t(st->run.size()));
+            st->first.push_back(uint32_t(st->weight.size()));
             const double z = norm_[i.slot];
-            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) { st->row.push_back({j, float(w / z)}); });
+            const size_t row_begin = st->run.size();
+            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) {
+                Run* r = st->run.size() > row_begin ? &st->run.back() : nullptr;
+                const bool join = r && r->to / per == j / per && j >= r->to + r->len && j - (r->to + r->len) <= kGap;
+                if (join) {
+                    st->weight.insert(st->weight.end(), j - (r->to + r->len), 0.0f);
+                    r->len = j + 1 - r->to;
+                } else {
+                    st->run.push_back({j, 1});
+                }
+                st->weight.push_back(float(w / z));
+            });
         }
-        st->start.push_back(uint32_t(st->row.size()));
+        st->start.push_back(uint32_t(st->run.size()));
+        st->first.push_back(uint32_t(st->weight.size()));
+        st->run.shrink_to_fit();
+        st->weight.shrink_to_fit();
         stored_entries_.fetch_add(entries, std::memory_order_relaxed);
     }
     stencil_[t] = std::move(st);
@@ -178,6 +192,22 @@ double ThicknessField::self_weight_of(uint32_t texel) const {
     return 0.0;  // not a used texel
 }
 
+void ThicknessField::fetch_ahead(uint32_t t) const {
+    const uint32_t per = res_ * res_;
+    if (const Stencil* st = stencil_[t].get())
+        for (size_t b = 0; b < st->start.size() * sizeof(uint32_t); b += 64) {
+            __builtin_prefetch(reinterpret_cast<const char*>(st->start.data()) + b);
+            __builtin_prefetch(reinterpret_cast<const char*>(st->first.data()) + b);
+        }
+    for (uint32_t word = 0; word < words_; ++word)
+        for (uint64_t bits = wet_now_[size_t(t) * words_ + word] | wet_last_[size_t(t) * words_ + word]; bits;
+             bits &= bits - 1) {
+            const size_t i = size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits));
+            __builtin_prefetch(&deposit_[i]);
+            __builtin_prefetch(&spread_volume_[i]);
+        }
+}
+
 bool ThicknessField::any(const std::vector<uint64_t>& mask, uint32_t t) const {
     for (uint32_t w = 0; w < words_; ++w)
         if (mask[size_t(t) * words_ + w]) return true;
@@ -192,11 +222,8 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
     const Stencil& st = *stencil_[t];
     const uint32_t per = res_ * res_, first_own = lo * per, own = (hi - lo) * per;
     const uint32_t first = t * per;
-    auto put = [&](uint32_t to, int64_t v, int64_t was, float w) {
-        const int64_t d = to_quanta(double(v) * double(w)) - to_quanta(double(was) * double(w));
-        if (to - first_own < own) add(to, d);
-        else other.emplace_back(to, d);
-    };
+    static const SpreadRun spread_run = spread_run_for_cpu();
+    bool changes = false;
     // The texels whose volume changed.
     uint32_t changed[64];
     int64_t volume[64];
@@ -209,27 +236,62 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
             const int64_t v = deposit_[i].volume;
             if (v != spread_volume_[i]) {
                 volume[count] = v, changed[count++] = l;
-                if (st.stored()) __builtin_prefetch(st.row.data() + st.start[used_[l]]);
+                if (st.stored()) {
+                    __builtin_prefetch(st.run.data() + st.start[used_[l]]);
+                    __builtin_prefetch(st.weight.data() + st.first[used_[l]]);
+                }
             }
         }
         last = now;
         now = 0;
+        changes |= count > 0;
         for (uint32_t q = 0; q < count; ++q) {
+            // The next changed texel's whole row (a wide kernel's is 10-20 lines).
+            if (q + 1 < count && st.stored()) {
+                const uint32_t k = used_[changed[q + 1]];
+                const char* runs = reinterpret_cast<const char*>(st.run.data() + st.start[k]);
+                const char* w = reinterpret_cast<const char*>(st.weight.data() + st.first[k]);
+                for (size_t b = 64; b < (st.start[k + 1] - st.start[k]) * sizeof(Run); b += 64) __builtin_prefetch(runs + b);
+                for (size_t b = 64; b < (st.first[k + 1] - st.first[k]) * sizeof(float); b += 64) __builtin_prefetch(w + b);
+            }
             const uint32_t l = changed[q], i = first + l;
             const int64_t v = volume[q], was = spread_volume_[i];
             spread_volume_[i] = v;
             if (st.stored()) {
+                // Runs in this range are added a vector at a time, the
+                // others' nonzero changes listed.
                 const uint32_t k = used_[l];
-                for (uint32_t s = st.start[k]; s < st.start[k + 1]; ++s) put(st.row[s].to, v, was, st.row[s].w);
+                const float* w = st.weight.data() + st.first[k];
+                for (uint32_t s = st.start[k]; s < st.start[k + 1]; w += st.run[s++].len) {
+                    const Run r = st.run[s];
+                    if (r.to - first_own < own) {
+                        // Short runs (small kernels) here, long ones a vector at a time.
+                        if (r.len < 8)
+                            for (uint32_t e = 0; e < r.len; ++e) spread_[r.to + e] += change(double(v), double(was), w[e]);
+                        else
+                            spread_run(spread_.data() + r.to, w, r.len, double(v), double(was));
+                        continue;
+                    }
+                    for (uint32_t e = 0; e < r.len; ++e)
+                        if (w[e] != 0.0f) other.emplace_back(r.to + e, change(double(v), double(was), w[e]));
+                }
                 continue;
             }
             // Long rows, summed on the fly with the same weights as stored ones.
             const uint32_t a = l % res_, b = l / res_;
             const double z = norm_[i];
-            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach,
-                    [&](uint32_t j, double w, double) { put(j, v, was, float(w / z)); });
+            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach, [&](uint32_t j, double w, double) {
+                const int64_t d = change(double(v), double(was), float(w / z));
+                if (j - first_own < own) add(j, d);
+                else other.emplace_back(j, d);
+            });
         }
     }
+    // The sums of the triangles t reaches may have changed: their h follows
+    // (those of other ranges are marked when their entries are added).
+    if (changes)
+        for (uint32_t g : st.reach)
+            if (g - lo < hi - lo) dirty_[g] = 1;
 }
 
 // One range of triangles per thread, about equal in last step's particles
@@ -315,10 +377,34 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
     tbb::parallel_for(size_t(0), ranges, [&](size_t r) {
         const uint32_t lo = cut_[r], hi = cut_[r + 1];
         auto q = std::lower_bound(active_.begin(), active_.end(), lo);
-        for (; q != active_.end() && *q < hi; ++q) update(*q, lo, hi, other[r]);
+        for (; q != active_.end() && *q < hi; ++q) {
+            // What update reads, fetched a triangle or two ahead: the scan's
+            // lines are few and scattered, so the hardware does not.
+            if (active_.end() - q > 2)
+                if (const Stencil* st = stencil_[q[2]].get()) __builtin_prefetch(st);
+            if (active_.end() - q > 1) fetch_ahead(q[1]);
+            update(*q, lo, hi, other[r]);
+        }
     });
     for (const auto& list : other)
         for (const auto& [to, d] : list) add(to, d);
+    thickness_current_ = false;
+}
+
+const ThicknessField::Table<double>& ThicknessField::thickness() const {
+    if (thickness_current_) return thickness_;
+    // The same doubles at() gives, on the triangles whose sums changed.
+    const uint32_t per = res_ * res_;
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, tris_, 512), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t g = r.begin(); g != r.end(); ++g) {
+            if (!dirty_[g]) continue;
+            dirty_[g] = 0;
+            for (size_t k = size_t(g) * per, end = k + per; k != end; ++k)
+                thickness_[k] = double(spread_[k]) * kVolumeQuantum;
+        }
+    });
+    thickness_current_ = true;
+    return thickness_;
 }
 
 const ThicknessField::Table<float>& ThicknessField::velocity() const {
