@@ -80,10 +80,13 @@ Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
         }
         parts[c] = part;
     });
-    Splat all{openvdb::FloatGrid::create(0.f), openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f))};
-    for (Splat& p : parts) {
-        openvdb::tools::compSum(*all.negative_sum, *p.negative_sum);
-        openvdb::tools::compSum(*all.weighted_velocity, *p.weighted_velocity);
+    // The first chunk is the start (summing it into empty grids would copy it
+    // for the same values: no voxel holds -0).
+    Splat all = chunks > 0 ? parts[0]
+                           : Splat{openvdb::FloatGrid::create(0.f), openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f))};
+    for (size_t c = 1; c < chunks; ++c) {
+        openvdb::tools::compSum(*all.negative_sum, *parts[c].negative_sum);
+        openvdb::tools::compSum(*all.weighted_velocity, *parts[c].weighted_velocity);
     }
     const auto xform = openvdb::math::Transform::createLinearTransform(voxel);
     all.negative_sum->setTransform(xform);
@@ -97,26 +100,64 @@ Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
 // in the zero background: 2 when the surface lies inside the kernels'
 // reach, 3 when it lies on its edge (within sqrt(3) voxels of a corner).
 openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s, int passes) {
+    using VelocityTree = openvdb::Vec3STree;
     openvdb::Vec3SGrid::Ptr v = s.weighted_velocity;
-    auto sum = s.negative_sum->getConstAccessor();
-    for (auto it = v->beginValueOn(); it; ++it) {
-        const float w = -sum.getValue(it.getCoord());
-        it.setValue(w > 0 ? it.getValue() / w : openvdb::Vec3s(0.f));
-    }
-    for (int pass = 0; pass < passes; ++pass) {
-        const openvdb::Vec3SGrid::Ptr before = v->deepCopy();
-        openvdb::tools::dilateActiveValues(v->tree(), 1, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
-        auto old = before->getConstAccessor();
-        for (auto it = v->beginValueOn(); it; ++it) {
-            const openvdb::Coord c = it.getCoord();
-            if (old.isValueOn(c)) continue;
-            openvdb::Vec3s mean(0.f);
-            int n = 0;
-            for (const openvdb::Coord& d : {openvdb::Coord(1, 0, 0), openvdb::Coord(-1, 0, 0), openvdb::Coord(0, 1, 0),
-                                            openvdb::Coord(0, -1, 0), openvdb::Coord(0, 0, 1), openvdb::Coord(0, 0, -1)})
-                if (old.isValueOn(c + d)) mean += old.getValue(c + d), ++n;
-            it.setValue(n > 0 ? mean / float(n) : openvdb::Vec3s(0.f));
+    // Leaf by leaf (the sum has the same leaves: both are written at the
+    // same voxels); each voxel on its own, so any thread count gives the
+    // same bits.
+    const openvdb::FloatTree& sum = s.negative_sum->tree();
+    openvdb::tree::LeafManager<VelocityTree>(v->tree()).foreach([&](VelocityTree::LeafNodeType& leaf, size_t) {
+        const openvdb::FloatTree::LeafNodeType* w_leaf = sum.probeConstLeaf(leaf.origin());
+        for (auto it = leaf.beginValueOn(); it; ++it) {
+            const float w = w_leaf ? -w_leaf->getValue(it.pos()) : -sum.background();
+            it.setValue(w > 0 ? *it / w : openvdb::Vec3s(0.f));
         }
+    });
+    // The voxels each pass adds: the active mask dilated by one face
+    // neighbour per pass (masks only; the grid takes the last one's
+    // topology at once). Pass k reads only voxels of mask k-1, whose values
+    // are final, and writes only those of mask k that are not in it.
+    using MaskLeaf = openvdb::MaskTree::LeafNodeType;
+    std::vector<std::unique_ptr<openvdb::MaskTree>> reach;
+    reach.push_back(std::make_unique<openvdb::MaskTree>(v->tree(), false, openvdb::TopologyCopy()));
+    for (int pass = 0; pass < passes; ++pass) {
+        reach.push_back(std::make_unique<openvdb::MaskTree>(*reach.back()));
+        openvdb::tools::dilateActiveValues(*reach.back(), 1, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
+    }
+    v->tree().topologyUnion(*reach.back());
+    for (int pass = 1; pass <= passes; ++pass) {
+        const openvdb::MaskTree& before = *reach[pass - 1];
+        openvdb::tree::LeafManager<const openvdb::MaskTree>(*reach[pass]).foreach([&](const MaskLeaf& leaf, size_t) {
+            VelocityTree::LeafNodeType* out = v->tree().probeLeaf(leaf.origin());
+            const MaskLeaf* old_leaf = before.probeConstLeaf(leaf.origin());
+            const openvdb::util::NodeMask<3> none, &was = old_leaf ? old_leaf->getValueMask() : none;
+            openvdb::util::NodeMask<3> ring = leaf.getValueMask();
+            ring -= was;
+            openvdb::tree::ValueAccessor<const openvdb::MaskTree, false> old(before);  // unregistered: one per leaf
+            openvdb::tree::ValueAccessor<const VelocityTree, false> value(v->tree());
+            constexpr int kDim = int(MaskLeaf::DIM);
+            for (auto n = ring.beginOn(); n; ++n) {
+                const openvdb::Index i = n.pos();
+                const openvdb::Coord local = MaskLeaf::offsetToLocalCoord(i), c = leaf.origin() + local;
+                openvdb::Vec3s mean(0.f);
+                int count = 0;
+                // The six face neighbours in a fixed order (the sum's rounding):
+                // inside the leaf by offset, outside through the accessors.
+                for (int axis = 0; axis < 3; ++axis)
+                    for (int sign : {1, -1}) {
+                        const int to = local[axis] + sign;
+                        if (to >= 0 && to < kDim) {
+                            const openvdb::Index j = openvdb::Index(int(i) + sign * (1 << (3 * (2 - axis))));
+                            if (was.isOn(j)) mean += out->getValue(j), ++count;
+                        } else {
+                            openvdb::Coord d(0, 0, 0);
+                            d[axis] = sign;
+                            if (old.isValueOn(c + d)) mean += value.getValue(c + d), ++count;
+                        }
+                    }
+                out->setValueOnly(i, count > 0 ? mean / float(count) : openvdb::Vec3s(0.f));
+            }
+        });
     }
     v->setName("v");
     v->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
