@@ -310,6 +310,11 @@ double SpraySurface::volume_factor() const { return impl_->volume_factor; }
 
 void SpraySurface::write(const std::filesystem::path& path) const {
     openvdb::io::File file(path.string());
+    // Active values only, without Blosc (OpenVDB's default adds it): the
+    // inactive values of both grids are their backgrounds, so this keeps
+    // what a reader needs; Blosc took a third of the write for files 30%
+    // smaller (the high wedge shot: 22 -> 14 ms a frame, 1.3 -> 1.8 MB).
+    file.setCompression(openvdb::io::COMPRESS_ACTIVE_MASK);
     openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
     file.write(grids);
     file.close();
