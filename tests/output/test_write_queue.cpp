@@ -82,3 +82,38 @@ TEST(WriteQueue, CapacityZeroRunsEachJobAtOnce) {
     EXPECT_EQ(ran_on, std::this_thread::get_id());
     EXPECT_THROW(q.push([] { throw std::runtime_error("x"); }), std::runtime_error);
 }
+
+TEST(WriteQueue, TheThreadEndsWithItsOwnLastActAfterEveryJobAndAfterAFailure) {
+    // What the writer thread makes for itself (the preview's GL context) is
+    // released on that thread, after the last job, however the queue ends.
+    for (bool fail : {false, true}) {
+        std::thread::id job_thread, end_thread;
+        int jobs_before_end = -1, jobs = 0;
+        {
+            WriteQueue q(2, [&] {
+                end_thread = std::this_thread::get_id();
+                jobs_before_end = jobs;
+            });
+            q.push([&] {
+                job_thread = std::this_thread::get_id();
+                ++jobs;
+                if (fail) throw std::runtime_error("disk full");
+            });
+            if (!fail) q.push([&] { ++jobs; });
+            EXPECT_EQ(q.close() != nullptr, fail);
+        }
+        EXPECT_EQ(end_thread, job_thread);
+        EXPECT_NE(end_thread, std::this_thread::get_id());
+        EXPECT_EQ(jobs_before_end, fail ? 1 : 2);
+    }
+    // Without a thread it runs in close(), on the caller's.
+    std::thread::id end_thread;
+    int ends = 0;
+    {
+        WriteQueue q(0, [&] { end_thread = std::this_thread::get_id(), ++ends; });
+        q.push([] {});
+        q.close();
+    }
+    EXPECT_EQ(end_thread, std::this_thread::get_id());
+    EXPECT_EQ(ends, 1);
+}

@@ -22,7 +22,10 @@ OffscreenContext::OffscreenContext(int width, int height)
 }
 
 OffscreenContext::~OffscreenContext() {
-    if (context_) OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
+    if (!context_) return;
+    // Released from this thread (the one that used it) before it goes.
+    if (OSMesaGetCurrentContext() == static_cast<OSMesaContext>(context_)) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
 }
 
 void OffscreenContext::make_current() {

@@ -1,6 +1,8 @@
 // An OSMesa OpenGL core-profile context rendering into memory we own.
 // Kept apart from the drawing code so that GL/osmesa.h (which pulls in the
 // legacy GL/gl.h) never meets GL/glcorearb.h in one translation unit.
+// A context is current on one thread at a time: make, use and destroy it on
+// the same thread (the destructor releases it from the calling thread).
 #pragma once
 
 #include <cstdint>

@@ -143,10 +143,6 @@ FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir, const
     preview_camera_.fov = cam.fov_deg;
 
     ensure_directory(out_);
-#if FOUNTAIN_OUTPUT_HAS_PREVIEW
-    if (settings_.preview.enabled)
-        preview_ = std::make_unique<Preview>(settings_.preview.width, settings_.preview.height);
-#endif
     manifest_.run = run;
     manifest_.every = settings_.every;
     CameraInfo& c = manifest_.camera;
@@ -172,7 +168,16 @@ FrameWriter::FrameWriter(const OutputSettings& settings, fs::path out_dir, const
     manifest_.write(out_);
 }
 
-FrameWriter::~FrameWriter() = default;
+FrameWriter::~FrameWriter() { close_renderer(); }
+
+void FrameWriter::open_renderer() {
+#if FOUNTAIN_OUTPUT_HAS_PREVIEW
+    if (settings_.preview.enabled && !preview_)
+        preview_ = std::make_unique<Preview>(settings_.preview.width, settings_.preview.height);
+#endif
+}
+
+void FrameWriter::close_renderer() noexcept { preview_.reset(); }
 
 struct FrameWriter::Water {
     std::vector<std::pair<std::string, FilmLayer>> films;  // module, layer
@@ -212,6 +217,7 @@ void FrameWriter::write_preview(const Snapshot& s, const Water& water) {
     Image image;
     {
         ScopedSeconds t(timings_.preview);
+        open_renderer();
         image = preview_->renderer.render(s, preview_camera_, surfaces);
     }
     {

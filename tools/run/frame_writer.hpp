@@ -60,6 +60,12 @@ public:
     }
     // Writes this frame's outputs if frame % every == 0.
     void write(const Snapshot& snapshot);
+    // The preview's renderer (an OSMesa context) belongs to the thread that
+    // renders: open_renderer() makes it there (OutputError if it cannot),
+    // close_renderer() ends it there. write() opens it on first use; the
+    // destructor closes one left open.
+    void open_renderer();
+    void close_renderer() noexcept;
     // Rewrites OUT/fountain.json with the frames written; encodes
     // OUT/preview.mp4 when preview.video is set and ffmpeg is on PATH
     // (without ffmpeg a warning, never an error).

@@ -47,6 +47,12 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
         throw output::OutputError("cannot create the output folder " + settings_.out.string() + ": " + ec.message());
     writer_ = std::make_unique<output::FrameWriter>(effective_output(sim_), settings_.out,
                                                     run_info_of(sim_, settings_.last_frame), snapshot_of(sim_));
+    // The renderer is made on the thread that renders and ends there (the
+    // queue's last act); made now, so a renderer that cannot be made is
+    // an error before any file of the run's frames.
+    queue_ = std::make_unique<WriteQueue>(settings_.write_queue, [w = writer_.get()] { w->close_renderer(); });
+    queue_->push([w = writer_.get()] { w->open_renderer(); });
+    queue_->drain();
     remove_pending_checkpoints(settings_.out);
     // A run from frame 0 keeps no earlier records, so a checkpoint an older
     // run left in the folder no longer matches stats.jsonl.part: removed
@@ -62,7 +68,6 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
     // A run that starts past frame 0 (resumed from a state, or continuing)
     // keeps the folder's records of the frames before it.
     stats_ = std::make_unique<StatsFile>(settings_.out, stats_before(settings_.out, sim_.frame()));
-    queue_ = std::make_unique<WriteQueue>(settings_.write_queue);
     timings_.write_queue = queue_->capacity();
 }
 

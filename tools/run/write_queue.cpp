@@ -4,11 +4,21 @@
 
 namespace fountain {
 
-WriteQueue::WriteQueue(int capacity) : capacity_(capacity > 0 ? capacity : 0) {
+WriteQueue::WriteQueue(int capacity, std::function<void()> at_end)
+    : capacity_(capacity > 0 ? capacity : 0), at_end_(std::move(at_end)) {
     if (capacity_ > 0) thread_ = std::thread([this] { work(); });
 }
 
 WriteQueue::~WriteQueue() { close(); }
+
+void WriteQueue::end() noexcept {
+    if (!at_end_) return;
+    try {
+        at_end_();
+    } catch (...) {
+    }
+    at_end_ = nullptr;
+}
 
 void WriteQueue::rethrow_failure() {
     if (!failure_) return;
@@ -54,6 +64,8 @@ std::exception_ptr WriteQueue::close() noexcept {
         }
         changed_.notify_all();
         thread_.join();
+    } else {
+        end();  // no thread: on the caller's
     }
     std::lock_guard lock(mutex_);
     if (reported_ || !failure_) return nullptr;
@@ -62,6 +74,10 @@ std::exception_ptr WriteQueue::close() noexcept {
 }
 
 void WriteQueue::work() {
+    struct End {  // however the loop ends
+        WriteQueue& q;
+        ~End() { q.end(); }
+    } at_end{*this};
     std::unique_lock lock(mutex_);
     for (;;) {
         changed_.wait(lock, [&] { return closing_ || !jobs_.empty(); });

@@ -2,7 +2,9 @@
 // an OutputRun. The queue is bounded, so a caller that runs ahead waits
 // (memory stays bounded by `capacity` jobs plus the one running). A job
 // that throws ends the queue: the jobs after it are dropped, and the
-// exception comes out of the caller's next push() or drain().
+// exception comes out of the caller's next push() or drain(). The thread's
+// last act, however it ends, is `at_end` (what it set up for itself, such
+// as a GL context, is released on the thread that made it).
 #pragma once
 
 #include <condition_variable>
@@ -16,8 +18,9 @@ namespace fountain {
 
 class WriteQueue {
 public:
-    // capacity 0: no thread, push() runs each job at once.
-    explicit WriteQueue(int capacity);
+    // capacity 0: no thread, push() runs each job at once and close() runs
+    // at_end. at_end must not throw (an exception from it is dropped).
+    explicit WriteQueue(int capacity, std::function<void()> at_end = {});
     ~WriteQueue();  // close()
     WriteQueue(const WriteQueue&) = delete;
     WriteQueue& operator=(const WriteQueue&) = delete;
@@ -39,6 +42,7 @@ public:
 private:
     void work();
     void rethrow_failure();  // with the lock held
+    void end() noexcept;      // runs at_end_ once
 
     const int capacity_;
     std::mutex mutex_;
@@ -46,6 +50,7 @@ private:
     std::deque<std::function<void()>> jobs_;
     bool running_ = false, closing_ = false, reported_ = false;
     std::exception_ptr failure_;
+    std::function<void()> at_end_;
     double waited_ = 0, cpu_ = 0;
     std::thread thread_;
 };
