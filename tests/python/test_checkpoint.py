@@ -107,3 +107,29 @@ def test_a_fresh_run_supersedes_an_older_checkpoint(tmp_path):
     assert proc.wait() == -signal.SIGKILL, "the fresh run finished before it was killed"
     subprocess.run(engine(out, *resume_args(out)), check=True)
     assert (out / "stats.jsonl").read_bytes() == (ref / "stats.jsonl").read_bytes()
+
+
+@pytest.mark.skipif(engine_binary() is None, reason="fountain-engine not built")
+def test_a_resumed_run_supersedes_a_newer_checkpoint(tmp_path):
+    """A run resumed from a state at frame 14 in a folder whose checkpoint.state
+    is at frame 28 keeps only the records up to 14; killed before its own
+    first checkpoint (frame 21), it must not leave the frame-28 checkpoint
+    to be resumed from with the records 15-28 missing."""
+    ref = tmp_path / "ref"
+    subprocess.run(engine(ref), check=True)
+    s14 = tmp_path / "s14.state"
+    subprocess.run(engine(tmp_path / "early", "--frames", "14", "--save-state", str(s14)), check=True)
+    out = tmp_path / "out"
+    kill_at_frame(out, 30)
+    assert (out / "checkpoint.state").exists()
+    frame = out / "preview" / "frame_0016.png"
+    frame.unlink()  # written again by the resumed run: the moment to kill it
+    proc = subprocess.Popen(engine(out, "--resume", str(s14)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not frame.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    assert proc.wait() == -signal.SIGKILL, "the resumed run finished before it was killed"
+    subprocess.run(engine(out, *resume_args(out)), check=True)
+    assert (out / "stats.jsonl").read_bytes() == (ref / "stats.jsonl").read_bytes()
+    assert files(out) == files(ref)

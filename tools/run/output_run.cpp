@@ -6,6 +6,7 @@
 #include "run/snapshot_of.hpp"
 #include "run/step_clock.hpp"
 #include "run/write_queue.hpp"
+#include "sim/state_file.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -37,6 +38,19 @@ void remove_pending_checkpoints(const fs::path& out) {
     for (const fs::path& p : stale) fs::remove(p, ec);
 }
 
+// The frame a saved state is at, or -1 if the file cannot be read as one
+// (a damaged checkpoint is refused with its own error when resumed from).
+int64_t state_frame(const fs::path& path) {
+    try {
+        StateReader r(path.string());
+        StateCursor clock = r.section("clock");
+        clock.value<uint64_t>("the step");
+        return clock.value<int64_t>("the frame");
+    } catch (const std::exception&) {
+        return -1;
+    }
+}
+
 }  // namespace
 
 OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(std::move(settings)) {
@@ -54,16 +68,18 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
     queue_->push([w = writer_.get()] { w->open_renderer(); });
     queue_->drain();
     remove_pending_checkpoints(settings_.out);
-    // A run from frame 0 keeps no earlier records, so a checkpoint an older
-    // run left in the folder no longer matches stats.jsonl.part: removed
+    // A run keeps the records of the frames before its first one only, so
+    // a checkpoint an older run left in the folder at a later frame (or any,
+    // for a run from frame 0) no longer matches stats.jsonl.part: removed
     // before that file is started again, so a kill before this run's first
-    // checkpoint cannot leave it to be resumed from.
+    // checkpoint cannot leave it to be resumed from. One at or before the
+    // first frame (the state this run resumes from, say) stays.
     const fs::path old_checkpoint = settings_.out / "checkpoint.state";
-    if (sim_.frame() == 0 && fs::exists(old_checkpoint, ec)) {
+    if (fs::exists(old_checkpoint, ec) && (sim_.frame() == 0 || state_frame(old_checkpoint) > sim_.frame())) {
         if (!fs::remove(old_checkpoint, ec) || ec)
-            throw output::OutputError("cannot remove the older " + old_checkpoint.string() +
-                                      " (this run starts at frame 0): " + ec.message());
-        spdlog::info("removed the older {}: this run starts at frame 0", old_checkpoint.string());
+            throw output::OutputError("cannot remove the older " + old_checkpoint.string() + " (this run starts at frame " +
+                                      std::to_string(sim_.frame()) + "): " + ec.message());
+        spdlog::info("removed the older {}: this run starts at frame {}", old_checkpoint.string(), sim_.frame());
     }
     // A run that starts past frame 0 (resumed from a state, or continuing)
     // keeps the folder's records of the frames before it.

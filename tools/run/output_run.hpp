@@ -6,8 +6,9 @@
 //   3. the folder's stats.jsonl records of the frames up to the run's first
 //      frame are kept (a resumed or continued run), then stats.jsonl.part
 //      is opened (after the writer: a refused setting leaves no file); a
-//      run from frame 0 first removes an older OUT/checkpoint.state, whose
-//      records it does not keep;
+//      run first removes an older OUT/checkpoint.state whose records it
+//      does not keep (any, from frame 0; one at a later frame than its
+//      first, when resumed or continued);
 //   4. every frame: step, its stats record, its files, a checkpoint when due;
 //   5. finish(): the manifest with its frames, the video, stats.jsonl.
 // The files of step 4 are written beside the simulation: each frame's
