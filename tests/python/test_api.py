@@ -98,6 +98,26 @@ def test_run_out_writes_what_the_cli_writes(jet_path, tmp_path):
         assert (tmp_path / "cli" / f).read_bytes() == (tmp_path / "py" / f).read_bytes(), f
 
 
+def test_run_timings_say_where_the_run_went(jet_path, tmp_path):
+    """sim.run_timings: the CLI's timing summary for the last run(out=...),
+    as numbers that add up (None before one and after a run without out)."""
+    sim = fountain.Simulation(jet_path, overrides={"output.particles": True})
+    assert sim.run_timings is None
+    sim.run(frames=3, out=tmp_path / "py")
+    t = sim.run_timings
+    assert t["frames"] == 3 and t["write_queue"] == 2
+    assert set(t["modules"]) == set(sim.modules)
+    assert t["simulation"] == pytest.approx(t["host"] + sum(t["modules"].values()))
+    assert 0 < t["simulation"] <= t["wall"]
+    w = t["writer"]
+    assert w["other_files"] > 0  # the particle files
+    assert w["total"] == pytest.approx(sum(v for k, v in w.items() if k != "total"))
+    assert t["cpu"]["process"] >= t["cpu"]["simulation_thread"] > 0 and t["cpu"]["writer_thread"] > 0
+    assert t["summary"].count("time: ") == 3 and "3 frames" in t["summary"]
+    sim.run(frames=1)
+    assert sim.run_timings is None
+
+
 def test_run_out_true_uses_the_scene_output_dir(jet_dict, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     jet_dict["output"]["dir"] = "scene_out"

@@ -18,11 +18,34 @@
 
 namespace fountain::python {
 
+namespace {
+
+// RunTimings as a dict: seconds (wall, except the "cpu" entries) and the
+// CLI's three `time:` lines as "summary".
+py::dict timings_dict(const RunTimings& t) {
+    py::dict modules, writer, cpu, d;
+    for (const auto& [name, seconds] : t.modules) modules[py::str(name)] = seconds;
+    const WriterTimings& w = t.writer;
+    writer["surfacing"] = w.surfacing, writer["spray_files"] = w.spray_files, writer["film"] = w.film;
+    writer["preview"] = w.preview, writer["encoding"] = w.encoding, writer["other_files"] = w.other_files;
+    writer["stats"] = w.stats, writer["checkpoints"] = w.checkpoints, writer["total"] = w.total();
+    cpu["process"] = t.cpu_process, cpu["simulation_thread"] = t.cpu_simulation_thread;
+    cpu["writer_thread"] = t.cpu_writer_thread;
+    d["wall"] = t.wall, d["frames"] = t.frames, d["write_queue"] = t.write_queue;
+    d["simulation"] = t.simulation(), d["modules"] = modules, d["host"] = t.host, d["stats"] = t.stats;
+    d["snapshots"] = t.snapshot, d["checkpoints"] = t.checkpoints, d["waiting"] = t.waiting, d["finish"] = t.finish;
+    d["writer"] = writer, d["cpu"] = cpu, d["summary"] = t.summary();
+    return d;
+}
+
+}  // namespace
+
 PySimulation::PySimulation(std::unique_ptr<Simulation> sim) : sim_(std::move(sim)) {}
 PySimulation::~PySimulation() = default;
 
 void PySimulation::run(std::optional<int> frames, py::object out) {
     Busy busy(*this, "run");
+    run_timings_ = py::none();
     int total = frames ? *frames : std::max(0, sim_->frame_count() - sim_->frame());
     if (total < 0) throw py::value_error("frames must be >= 0");
     if (py::isinstance<py::bool_>(out)) out = out.cast<bool>() ? py::object(py::str(sim_->output().dir)) : py::none();
@@ -67,6 +90,7 @@ void PySimulation::run(std::optional<int> frames, py::object out) {
         run.run(hooks);
         run.finish();
     });
+    run_timings_ = timings_dict(run.timings());
 }
 
 py::object PySimulation::render_preview(py::object path, std::optional<int> width, std::optional<int> height) {

@@ -209,6 +209,10 @@ the same bits as never stopping; run() then runs the remaining frames.)doc")
              "Call fn(sim, frame) after each frame of run() (after the frame's files are written). Returns fn.")
         .def("remove_hook", &PySimulation::remove_hook, py::arg("fn"), "Remove a hook; True if it was installed.")
         .def_property_readonly("hooks", &PySimulation::hooks)
+        .def_property_readonly("run_timings", &PySimulation::run_timings,
+                               "Where the last run(out=...) spent its time (dict; None before one): wall seconds per "
+                               "module and writer stage, CPU seconds per thread, and the CLI's `time:` lines as "
+                               "'summary'.")
         .def_property_readonly("time", [](PySimulation& s) { return s.sim().time(); }, "Simulated time, s.")
         .def_property_readonly("frame", [](PySimulation& s) { return s.sim().frame(); }, "Frames completed.")
         .def_property_readonly("dt", [](PySimulation& s) { return s.sim().dt(); })

@@ -106,6 +106,9 @@ public:
     void step(int n);
     void step_frame();
     void run(std::optional<int> frames, py::object out);
+    // Where the last run(out=...) spent its time, as a dict (None before
+    // one, and after a run without `out` or one that failed).
+    py::object run_timings() const { return run_timings_; }
     py::object render_preview(py::object path, std::optional<int> width, std::optional<int> height);
 
     py::object pending_;
@@ -117,6 +120,7 @@ private:
     std::thread::id owner_;
 #if defined(FOUNTAIN_PY_HAS_PREVIEW)
     std::unique_ptr<preview::Renderer> renderer_;
+    py::object run_timings_ = py::none();
 #endif
 };
 
