@@ -48,6 +48,19 @@ def kill_at_frame(out, frame):
     proc.wait()
 
 
+def kill_when_rewritten(out, frame, *extra):
+    """Removes preview frame `frame`, starts a run (engine args `extra`) and
+    SIGKILLs it once it has written that frame again."""
+    target = pathlib.Path(out) / "preview" / f"frame_{frame:04d}.png"
+    target.unlink()
+    proc = subprocess.Popen(engine(out, *extra), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not target.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    assert proc.wait() == -signal.SIGKILL, "the run finished before it was killed"
+
+
 @pytest.mark.skipif(engine_binary() is None, reason="fountain-engine not built")
 def test_sigkill_at_a_random_frame_then_resume_is_byte_identical(tmp_path):
     ref = tmp_path / "ref"
@@ -97,14 +110,7 @@ def test_a_fresh_run_supersedes_an_older_checkpoint(tmp_path):
     out = tmp_path / "out"
     kill_at_frame(out, 30)
     assert (out / "checkpoint.state").exists()
-    third = out / "preview" / "frame_0003.png"
-    third.unlink()  # written again by the fresh run: the moment to kill it
-    proc = subprocess.Popen(engine(out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # afresh
-    deadline = time.monotonic() + 60
-    while not third.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.002)
-    proc.send_signal(signal.SIGKILL)
-    assert proc.wait() == -signal.SIGKILL, "the fresh run finished before it was killed"
+    kill_when_rewritten(out, 3)  # afresh
     subprocess.run(engine(out, *resume_args(out)), check=True)
     assert (out / "stats.jsonl").read_bytes() == (ref / "stats.jsonl").read_bytes()
 
@@ -122,14 +128,7 @@ def test_a_resumed_run_supersedes_a_newer_checkpoint(tmp_path):
     out = tmp_path / "out"
     kill_at_frame(out, 30)
     assert (out / "checkpoint.state").exists()
-    frame = out / "preview" / "frame_0016.png"
-    frame.unlink()  # written again by the resumed run: the moment to kill it
-    proc = subprocess.Popen(engine(out, "--resume", str(s14)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
-    while not frame.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.002)
-    proc.send_signal(signal.SIGKILL)
-    assert proc.wait() == -signal.SIGKILL, "the resumed run finished before it was killed"
+    kill_when_rewritten(out, 16, "--resume", str(s14))
     subprocess.run(engine(out, *resume_args(out)), check=True)
     assert (out / "stats.jsonl").read_bytes() == (ref / "stats.jsonl").read_bytes()
     assert files(out) == files(ref)
