@@ -58,6 +58,8 @@ public:
         return settings_.preview.enabled || settings_.spray_vdb.enabled || settings_.particles ||
                settings_.pool_mesh || settings_.wetmap || settings_.film_mesh.enabled;
     }
+    // Whether write() reads a snapshot's film fields (output.film_mesh).
+    bool reads_films() const { return settings_.film_mesh.enabled; }
     // Writes this frame's outputs if frame % every == 0.
     void write(const Snapshot& snapshot);
     // The preview's renderer (an OSMesa context) belongs to the thread that

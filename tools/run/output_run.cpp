@@ -136,13 +136,13 @@ void OutputRun::run(const Hooks& hooks) {
                 ScopedSeconds t(queued_.stats);
                 stats_->write(record);
             }
-            writer_->write(snapshot_of(sim_));
+            writer_->write(snapshot_of(sim_, writer_->reads_films()));
         } else {
             std::shared_ptr<const SnapshotCopy> copy;
             if (writer_->writes(sim_.frame())) {
                 ScopedSeconds t(timings_.snapshot);
                 output::Snapshot frame_only{sim_.frame(), sim_.time(), {}, {}, {}, {}, {}};  // enough for the manifest
-                copy = std::make_shared<const SnapshotCopy>(writer_->reads_state() ? snapshot_of(sim_) : frame_only);
+                copy = std::make_shared<const SnapshotCopy>(writer_->reads_state() ? snapshot_of(sim_, writer_->reads_films()) : frame_only);
             }
             queue_->push([this, record = std::move(record), copy] {
                 {

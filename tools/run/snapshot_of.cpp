@@ -29,7 +29,7 @@ const geometry::Mesh* mesh_named(const Simulation& sim, const char* name) {
 
 }  // namespace
 
-output::Snapshot snapshot_of(const Simulation& sim) {
+output::Snapshot snapshot_of(const Simulation& sim, bool films) {
     output::Snapshot snap;
     snap.frame = sim.frame();
     snap.time = sim.time();
@@ -64,7 +64,7 @@ output::Snapshot snapshot_of(const Simulation& sim) {
             if (wm->get && wm->get(m->instance(), &w.map) == FTN_OK && (w.mesh = mesh_named(sim, w.map.geometry)))
                 snap.wetmaps.push_back(w);
         }
-        if (auto* fm = static_cast<const ftn_film_api*>(m->capability(FTN_CAP_FILM))) {
+        if (auto* fm = static_cast<const ftn_film_api*>(m->capability(FTN_CAP_FILM)); fm && films) {
             output::FilmView v;
             v.module = m->name();
             v.field.struct_size = sizeof v.field;

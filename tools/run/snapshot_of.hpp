@@ -7,7 +7,10 @@
 
 namespace fountain {
 
-output::Snapshot snapshot_of(const Simulation& sim);
+// films = false leaves out the film fields (asking for one makes the film
+// module work out its texel velocities, and a copy of it is the largest
+// part of a frame's copy): for writers that do not read them.
+output::Snapshot snapshot_of(const Simulation& sim, bool films = true);
 
 // The run's clock and modules (with the capabilities each answers) for
 // OUT/fountain.json; the run goes from the current frame to last_frame.
