@@ -150,6 +150,7 @@ TEST(HostileValues, NonFiniteAndOverflowingValuesAreRefusedAtTheKey) {
         {"simulation.seed=18446744073709551617", "out of range"},
         {"simulation.seed=-1", "out of range"},
         {"output.spray_vdb={voxel: 1.2e-5}", "out of range [2e-05, 10]"},
+        {"output.spray_vdb={compression: lz4}", "spray_vdb.compression must be 'mask', 'blosc' or 'zip' (got 'lz4')"},
         {"simulation.bounds={min: [-1e8, -1, -1], max: [1, 1, 1]}", ""},  // fine without spray_vdb
     };
     for (const auto& [set, what] : cases) {

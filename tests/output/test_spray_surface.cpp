@@ -60,6 +60,26 @@ TEST(SpraySurface, WrittenFileReadsBackWithTheSameVoxelsAndNegativeCentres) {
     EXPECT_EQ(negative, 2000u);
 }
 
+TEST(SpraySurface, EveryCompressionReadsBackTheSameValues) {
+    test::TempDir dir;
+    const Spray spray = random_spray(2000, 0.004);
+    const auto set = spray.set();
+    const auto surface = vdb::SpraySurface::build({&set}, settings(0.002), 1, 0.0);
+    std::vector<float> values;
+    std::vector<uintmax_t> sizes;
+    for (VdbCompression c : {VdbCompression::ActiveMask, VdbCompression::Blosc, VdbCompression::Zip}) {
+        const auto path = dir.path() / ("c" + std::to_string(int(c)) + ".vdb");
+        surface.write(path, c);
+        const auto file = vdb::read_level_set(path, spray.pos);
+        EXPECT_EQ(file.active_voxels, surface.active_voxel_count());
+        if (values.empty()) values = file.values;
+        EXPECT_EQ(file.values, values);  // lossless: the same floats
+        sizes.push_back(std::filesystem::file_size(path));
+    }
+    EXPECT_LT(sizes[1], sizes[0]);  // Blosc and zlib make the file smaller
+    EXPECT_LT(sizes[2], sizes[0]);
+}
+
 TEST(SpraySurface, ParticlesSmallerThanAVoxelStillShow) {
     test::TempDir dir;
     // 0.1 voxel radius: ParticlesToLevelSet alone would skip every one.

@@ -247,7 +247,7 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
     const vdb::SpraySurface surface = vdb::SpraySurface::build(sets, settings_.spray_vdb, s.frame, s.time);
     t.emplace(timings_.spray_files);
     const std::string base = frame_name("spray_", s.frame);
-    write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp); });
+    write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp, settings_.spray_vdb.compression); });
     const bool preview = settings_.preview.enabled && !settings_.preview.water_points;
     if (settings_.spray_vdb.mesh || preview) {
         t.emplace(timings_.surfacing);

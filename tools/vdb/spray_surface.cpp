@@ -308,13 +308,20 @@ size_t SpraySurface::active_voxel_count() const { return size_t(impl_->grid->act
 size_t SpraySurface::particle_count() const { return impl_->particles; }
 double SpraySurface::volume_factor() const { return impl_->volume_factor; }
 
-void SpraySurface::write(const std::filesystem::path& path) const {
+void SpraySurface::write(const std::filesystem::path& path, VdbCompression compression) const {
     openvdb::io::File file(path.string());
-    // Active values only, without Blosc (OpenVDB's default adds it): the
-    // inactive values of both grids are their backgrounds, so this keeps
-    // what a reader needs; Blosc took a third of the write for files 30%
-    // smaller (the high wedge shot: 22 -> 14 ms a frame, 1.3 -> 1.8 MB).
-    file.setCompression(openvdb::io::COMPRESS_ACTIVE_MASK);
+    // Active values only by default, without Blosc (OpenVDB's default adds
+    // it): the inactive values of both grids are their backgrounds, so this
+    // keeps what a reader needs; Blosc took a third of the write for files
+    // 30% smaller (the high wedge shot: 22 -> 14 ms a frame, 1.3 -> 1.8 MB).
+    uint32_t flags = openvdb::io::COMPRESS_ACTIVE_MASK;
+    if (compression == VdbCompression::Blosc) {
+        if (!openvdb::io::Archive::hasBloscCompression())
+            throw OutputError(path.string() + ": this OpenVDB was built without Blosc (spray_vdb.compression: blosc)");
+        flags |= openvdb::io::COMPRESS_BLOSC;
+    }
+    if (compression == VdbCompression::Zip) flags |= openvdb::io::COMPRESS_ZIP;
+    file.setCompression(flags);
     openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
     file.write(grids);
     file.close();

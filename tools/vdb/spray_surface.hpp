@@ -56,7 +56,8 @@ public:
     double volume_factor() const;
     // Writes the grid to exactly `path` (callers wanting a safe write go
     // through output::write_via_temp_path). Throws on I/O failure.
-    void write(const std::filesystem::path& path) const;
+    void write(const std::filesystem::path& path,
+               VdbCompression compression = VdbCompression::ActiveMask) const;
     // The zero isosurface (quads split into triangles).
     TriangleMesh mesh() const;
 

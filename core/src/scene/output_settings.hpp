@@ -25,12 +25,17 @@ struct PreviewSettings {
     SceneLocation where;      // of the `preview` key
 };
 
+// How a .vdb file is compressed: active values only (the fastest to
+// write), and optionally Blosc or zlib over them (smaller, slower).
+enum class VdbCompression { ActiveMask, Blosc, Zip };
+
 struct SprayVdbSettings {
     bool enabled = false;
     double voxel = 0.005;       // m
     double radius_scale = 1.0;  // times the radius of a water sphere of the particle's mass
     bool mesh = false;          // also OUT/spray/spray_NNNN.ply
     bool anisotropic = false;   // kernels stretched along each drop's neighbours (sheets, not beads)
+    VdbCompression compression = VdbCompression::ActiveMask;
     SceneLocation where;        // of the `spray_vdb` key
 };
 

@@ -110,6 +110,8 @@ const Schema& output_schema() {
         Param::number("spray_vdb.radius_scale", "1.0", "", "times the water-sphere radius").range(1e-3, 1e3),
         Param::boolean("spray_vdb.mesh", "false", "also a PLY mesh of the level set"),
         Param::boolean("spray_vdb.anisotropic", "false", "kernels stretched along each drop's neighbours"),
+        Param::string("spray_vdb.compression", "mask | blosc | zip: active values only, or Blosc or zlib over them")
+            .defaults("mask"),
         Param::boolean("particles", "false", "binary PLY per particle module and frame"),
         Param::boolean("pool_mesh", "false", "heightfield surface mesh per frame"),
         Param::boolean("wetmap", "false", "wet/dry atlases per surface module and frame"),
@@ -352,6 +354,13 @@ void parse_output(SceneDesc& s, YAML::Node root) {
         out.spray_vdb.radius_scale = as_number(f, v["radius_scale"], "radius_scale");
         out.spray_vdb.mesh = v["mesh"].as<bool>();
         out.spray_vdb.anisotropic = v["anisotropic"].as<bool>();
+        const std::string codec = v["compression"].Scalar();
+        if (codec == "mask") out.spray_vdb.compression = VdbCompression::ActiveMask;
+        else if (codec == "blosc") out.spray_vdb.compression = VdbCompression::Blosc;
+        else if (codec == "zip") out.spray_vdb.compression = VdbCompression::Zip;
+        else
+            fail_at(f, v["compression"],
+                    "output.spray_vdb.compression must be 'mask', 'blosc' or 'zip' (got '" + codec + "')");
     } else {
         out.spray_vdb.enabled = v.as<bool>();
     }
