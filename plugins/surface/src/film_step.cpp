@@ -72,19 +72,18 @@ inline double decay_factors(double x, double& ratio) {
 inline Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 inline void store(double* a, size_t i, const Vec3& v) { a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z(); }
 
-// Streaming (non-temporal) store: position_prev is not read in the step, so
-// its lines are written without being fetched first (a third less memory
-// traffic for it when the arrays do not fit the cache).
-inline void stream(double* a, size_t i, const Vec3& v) {
+// position_prev is not read in the step: it is written with streaming
+// (non-temporal) stores, so its lines are not fetched first (a third less
+// memory traffic for it when the arrays do not fit the cache). Whole lines
+// at once: 8 particles' positions are 3 lines, copied before the step
+// moves them; single 8-byte streaming stores would leave the write-combining
+// buffers part-filled for hundreds of cycles and cost more than they save.
+constexpr size_t kStreamGroup = 8;
+inline void stream_group(const double* from, double* to, size_t i) {
 #if defined(FOUNTAIN_SURFACE_X86)
-    long long* q = reinterpret_cast<long long*>(a + 3 * i);
-    for (int k = 0; k < 3; ++k) {
-        long long bits;
-        std::memcpy(&bits, &v[k], sizeof bits);
-        _mm_stream_si64(q + k, bits);
-    }
+    for (size_t k = 3 * i; k != 3 * (i + kStreamGroup); k += 2) _mm_stream_pd(to + k, _mm_loadu_pd(from + k));
 #else
-    store(a, i, v);
+    std::memcpy(to + 3 * i, from + 3 * i, 3 * kStreamGroup * sizeof(double));
 #endif
 }
 
@@ -210,6 +209,12 @@ template <class V>
     double adh_mass = -1;  // masses repeat: reuse the cube root
     FrictionCache friction;
     size_t left = 0;
+    // [lo, hi): the particles whose previous positions are streamed a group
+    // at a time (whole groups; the streaming stores need 16-byte alignment,
+    // which the host's arrays have, else all are plain stores).
+    const bool aligned = reinterpret_cast<uintptr_t>(a.position_prev) % 16 == 0;
+    const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
+    const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
     for (size_t i = begin; i != end; ++i) {
         // Particles sit on random triangles: fetch a later one's triangle
         // and trail texel early, so the loop is not bound by memory latency.
@@ -231,7 +236,8 @@ template <class V>
             }
         }
         Vec3 p0 = load(a.position, i);
-        stream(a.position_prev, i, p0);
+        if (i < lo || i >= hi) store(a.position_prev, i, p0);
+        else if ((i - lo) % kStreamGroup == 0) stream_group(a.position, a.position_prev, i);
         double m = a.mass[i];
         if (!(m > 0) || !std::isfinite(m))
             throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
@@ -242,7 +248,7 @@ template <class V>
         // s can stay in registers; a reference would send it through memory).
         if (s.tri >= ntri) s = snap(*c.search, mesh, p0, s.vel);
         else clamp_uv(s.u, s.v);
-        const uint32_t texel0 = wet.texel(s.tri, s.u, s.v);
+        const uint32_t tri0 = s.tri, texel0 = wet.texel(s.tri, s.u, s.v);
         const bool stays = c.film ? step_particle_film<V>(c, adh, s, texel0) : step_particle<V>(c, adh, s, friction, texel0);
         Vec3 p = mesh.point(s.tri, s.u, s.v);
         store(a.position, i, p);
@@ -257,12 +263,12 @@ template <class V>
         else here = wet.texel(s.tri, s.u, s.v);
         // The visible map is not read during the step and every write
         // stores 1, so it is set here, in any order.
-        if (here != FTN_NONE) wet.set_visible(here);
+        if (here != FTN_NONE) wet.set_visible(here, s.tri);
         if (a.thickness) a.thickness[i] = here != FTN_NONE && c.film ? c.field->at(here) : 0.0;
         // Moved on: leaves a trail (binary: marked now; flow: summed after
         // the pass). The film model has no trail: its drag is the field's.
         if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
-        else if (here != texel0 && !c.film) wet.mark_trail(texel0);
+        else if (here != texel0 && !c.film) wet.mark_trail(texel0, tri0);
     }
 #if defined(FOUNTAIN_SURFACE_X86)
     _mm_sfence();  // the streaming stores are visible before the block counts as done

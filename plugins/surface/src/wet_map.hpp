@@ -71,19 +71,20 @@ public:
     // threads; the next dry() turns marks into 1 (as wet() would have). All
     // markers of a texel store the same bits.
     bool binary_trail() const { return trail_gain_.empty(); }
-    void mark_trail(uint32_t texel) {
+    // `tri`: the triangle holding the texel (saves a division per call).
+    void mark_trail(uint32_t texel, uint32_t tri) {
         std::atomic_ref<float> t(trail_[texel]);
         t.store(-std::fabs(t.load(std::memory_order_relaxed)), std::memory_order_relaxed);
-        touch(texel);
+        touch_triangle(tri);
     }
     const Layer& trail() const { return trail_; }
     Layer& trail() { return trail_; }
 
-    // Sets one texel of the visible map wet (safe from several threads: all
-    // writers store 1).
-    void set_visible(uint32_t texel) {
+    // Sets one texel (of triangle `tri`) of the visible map wet (safe from
+    // several threads: all writers store 1).
+    void set_visible(uint32_t texel, uint32_t tri) {
         std::atomic_ref<float>(texels_[texel]).store(1.0f, std::memory_order_relaxed);
-        touch(texel);
+        touch_triangle(tri);
     }
     // One step of drying over all texels (parallel, independent texels);
     // resolves the trail marks of the last step first.
@@ -107,9 +108,7 @@ private:
     // a step costs what the water touched, not the whole mesh.
     std::vector<uint8_t> live_;
 
-    void touch(uint32_t texel) {
-        std::atomic_ref<uint8_t>(live_[texel / (res_ * res_)]).store(1, std::memory_order_relaxed);
-    }
+    void touch_triangle(uint32_t tri) { std::atomic_ref<uint8_t>(live_[tri]).store(1, std::memory_order_relaxed); }
 };
 
 }  // namespace fountain::surface
