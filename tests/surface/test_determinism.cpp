@@ -49,4 +49,38 @@ TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
     }
 }
 
+// The step streams the previous positions in whole groups of particles
+// (plain stores at a range's ends): every particle's previous position is
+// its position before the step, for a count and ranges that are no
+// multiple of the group, on 2 threads.
+TEST(Determinism, PreviousPositionIsThePositionBeforeTheStep) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    for (const char* model : {"report", "film"}) {
+        FilmSetup host;
+        host.set("model", model);
+        host.add_geometry("sphere", geometry::make_icosphere(1.0, 3));
+        host.set("roughness.amplitude", 0.5);
+        host.set("adhesion", 1e5);  // all stay: the indices do not move
+        Film film(host, 1e-3, Eigen::Vector3d(0, 0, -9.81), 11);
+        const size_t count = 10003;
+        for (size_t i = 0; i < count; ++i)
+            film.emit(Eigen::Vector3d(ftn_random_normal(3, 0, i, 0, 0), ftn_random_normal(3, 0, i, 0, 2),
+                                      ftn_random_normal(3, 0, i, 0, 4)),
+                      Eigen::Vector3d(ftn_random_normal(3, 1, i, 0, 0), ftn_random_normal(3, 1, i, 0, 2), 0), 1e-5);
+        for (int n = 0; n < 3; ++n) {
+            std::vector<Eigen::Vector3d> before(count);
+            for (size_t i = 0; i < count; ++i) before[i] = film.position(i);
+            film.step();
+            ASSERT_EQ(film.count(), count) << model;
+            size_t moved = 0, wrong = 0;
+            for (size_t i = 0; i < count; ++i) {
+                wrong += film.position_prev(i) != before[i];
+                moved += film.position(i) != before[i];
+            }
+            EXPECT_EQ(wrong, 0u) << model << ", step " << n;
+            EXPECT_GT(moved, count / 2) << model << ", step " << n;
+        }
+    }
+}
+
 }  // namespace
