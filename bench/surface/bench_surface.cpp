@@ -139,9 +139,8 @@ void BM_SurfaceWedge(benchmark::State& state) {
     scene.dt = 1.0 / 240;  // the wedge scenes' step
     scene.seed = 1;
     scene.with_bounds(1e3);
-    ModuleHost film(sdk::module_descriptor<surface::FilmModule>(), config, {std::move(column)}, scene);
-    const geometry::Mesh placed =
-        geometry::load_mesh("column", FOUNTAIN_SOURCE_DIR "/scenes/meshes/column.obj", geometry::Transform{});
+    ModuleHost film(sdk::module_descriptor<surface::FilmModule>(), config, {column}, scene);
+    const geometry::Mesh& placed = column;
     const double mass = 1000.0 * 1e-3 * total / double(count);  // rho * 1 mm * area, shared out
     // In batches: the emit arrays stay small beside the store (peak memory).
     constexpr size_t kBatch = 1 << 20;
