@@ -48,11 +48,37 @@ def test_capillary_pressure_without_its_parts_is_an_error_at_its_line(tmp_path, 
     exe = engine_binary()
     if not exe:
         pytest.skip("fountain-engine not found")
+    line = with_lines(tmp_path, extra)
+    r = subprocess.run([exe, "--check", str(tmp_path / "film.yaml")], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert f"film.yaml:{line}:" in r.stderr and message in r.stderr, r.stderr
+
+
+def with_lines(tmp_path, extra):
     lines = (SCENES / "film.yaml").read_text().splitlines()
     i = lines.index("    geometry: plate") + 1
     lines[i:i] = extra
     (tmp_path / "film.yaml").write_text("\n".join(lines) + "\n")
     shutil.copy(SCENES / "plate.obj", tmp_path / "plate.obj")
+    return i + len(extra)  # 1-based line of the last extra line
+
+
+def test_edge_radius_below_zero_is_an_error_at_its_line(tmp_path):
+    exe = engine_binary()
+    if not exe:
+        pytest.skip("fountain-engine not found")
+    line = with_lines(tmp_path, ["    edge_radius: -0.001"])
     r = subprocess.run([exe, "--check", str(tmp_path / "film.yaml")], capture_output=True, text=True)
     assert r.returncode == 2, r.stderr
-    assert f"film.yaml:{i + len(extra)}:" in r.stderr and message in r.stderr, r.stderr
+    assert f"film.yaml:{line}:" in r.stderr and "edge_radius" in r.stderr and "out of range" in r.stderr, r.stderr
+
+
+def test_edge_radius_under_the_report_model_is_named_in_a_warning(tmp_path):
+    exe = engine_binary()
+    if not exe:
+        pytest.skip("fountain-engine not found")
+    line = with_lines(tmp_path, ["    model: report", "    edge_radius: 0.002"])
+    r = subprocess.run([exe, "--check", str(tmp_path / "film.yaml")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    warned = [l for l in r.stderr.splitlines() if "'edge_radius' is a parameter of model: film" in l]
+    assert len(warned) == 1 and f"film.yaml:{line}:" in warned[0], r.stderr

@@ -3,6 +3,7 @@
 // v^2 <= c (1 + 2 / (1 - cos theta)), c = sigma / (6/5 rho h), with no
 // adhesion or gravity to help; it adds to the adhesion's hold R k_a / (rho h).
 #include "edge_walk.hpp"
+#include "fold_walk.hpp"
 #include "geometry/primitives.hpp"
 
 #include <gtest/gtest.h>
@@ -12,32 +13,17 @@
 
 using namespace fountain;
 using surface::EdgeHold;
-using surface::FilmState;
 using surface::Vec3;
-using surface::WalkEnd;
 
 namespace {
 
 constexpr double kSigma = 0.072, kRho = 1000, kH = 5e-4;  // water, a 0.5 mm film
 
-// Walks a particle at speed v straight across the fold (at y = 0) from
-// 1 mm before it; true if it flies off there.
+// True if a particle at speed v flies off the fold (fold_walk.hpp).
 bool flies(const surface::FilmMesh& mesh, double v, double adhesion_accel) {
-    uint32_t tri = 0;
-    const Vec3 p(0.013, -0.001, 0);  // on the horizontal face, near the fold
-    double u = 0, w = 0;
-    for (uint32_t t = 0; t < mesh.triangle_count(); ++t) {
-        mesh.uv_of(t, p, u, w);
-        if (mesh.tri(t).n.z() > 0.99 && u >= 0 && w >= 0 && u + w <= 1) {
-            tri = t;
-            break;
-        }
-    }
-    mesh.uv_of(tri, p, u, w);
-    FilmState s{tri, u, w, Vec3(0, v, 0)};
     EdgeHold hold{adhesion_accel, kH, Vec3::Zero(), std::cos(30 * std::numbers::pi / 180), true,
                   30 * std::numbers::pi / 180, kSigma / (1.2 * kRho * kH)};
-    return surface::walk_across(mesh, hold, 64, 0.002 / v, s) == WalkEnd::FlyOff;
+    return surface::testing::flies_across_fold(mesh, v, hold);
 }
 
 }  // namespace

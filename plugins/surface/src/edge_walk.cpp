@@ -103,7 +103,8 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
             double R = hold.radius;
             if (hold.blend) {
                 double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
-                R = edge_radius(bend, (mesh.centroid(s.tri) - mesh.centroid(nb)).norm(), hold.radius, hold.sharp_angle);
+                R = edge_radius(bend, (mesh.centroid(s.tri) - mesh.centroid(nb)).norm(),
+                                hold.stone_radius + hold.radius, hold.sharp_angle);
             } else if (cos_bend > hold.sharp_cos) {  // tessellated curvature, not a sharp edge
                 double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
                 double ell = (mesh.centroid(s.tri) - mesh.centroid(nb)).norm();

@@ -13,8 +13,9 @@ struct EdgeHold {
     Vec3 gravity = Vec3::Zero();
     double sharp_cos = 0;       // cos(sharp_edge_angle): bends with cos(bend) <= this are sharp
     // Film model: the edge radius goes over continuously from the
-    // tessellation's l / theta to `radius` (the film's thickness) around
-    // sharp_angle (rad) instead of switching there (edge_radius()).
+    // tessellation's l / theta to a sharp edge's stone_radius + radius (the
+    // stone's rounding plus the film's thickness) around sharp_angle (rad)
+    // instead of switching there (edge_radius()).
     bool blend = false;
     double sharp_angle = 0;
     // Film model: sigma / (beta rho h) (m^2/s^2), the squared speed at which
@@ -22,6 +23,9 @@ struct EdgeHold {
     // (docs/physics.md, "Convex edges"); 0 (the report model, or
     // surface_tension 0): no capillary hold.
     double capillary = 0;
+    // Film model: the radius (m) to which the stone's convex edges are
+    // rounded (`edge_radius`); 0: sharp, the film's own thickness.
+    double stone_radius = 0;
 };
 
 // The capillary hold at a convex edge of bend theta (cos_bend = cos theta):
@@ -33,7 +37,8 @@ double peel_limit(double capillary, double cos_bend);
 
 // The film model's edge radius for a bend `bend` (rad) between triangles
 // whose centroids are `ell` apart: the tessellated curvature ell / bend for
-// small bends, the film's own radius `sharp` for sharp ones, and between
+// small bends, `sharp` (the stone's rounding plus the film's thickness) for
+// sharp ones, and between
 // bend = sharp_angle / 2 and 3 sharp_angle / 2 a smoothstep in log R, so R
 // is continuous in the bend (docs/physics.md).
 double edge_radius(double bend, double ell, double sharp, double sharp_angle);

@@ -68,6 +68,11 @@ std::vector<sdk::Param> schema() {
                       "Bends at or above this are sharp edges (rounded with the particle radius for the fly-off "
                       "test); smaller bends are tessellated curvature.")
             .range(0, 180),
+        Param::number("edge_radius", "0", "m",
+                      "Model film: radius to which the stone's convex edges are rounded (its arrises). A film crossing "
+                      "a sharp edge follows edge_radius plus its own thickness and stays while v^2 <= R (k_a / (rho h) "
+                      "- g.n). 0: sharp, the film's own thickness.")
+            .range(0, kInf),
     };
 }
 
@@ -134,6 +139,11 @@ FilmParams read(const sdk::Host& host) {
     p.impact_normal_loss = finite(host, "impact.normal_loss");
     p.max_crossings = whole(host, "max_crossings", 1, 100000);
     p.sharp_edge_angle_deg = finite(host, "sharp_edge_angle");
+    p.edge_radius = finite(host, "edge_radius");
+    if (p.model == FilmModel::Report)
+        if (std::string loc = host.where("edge_radius"); !loc.empty() && loc != host.where(""))
+            host.warn(loc + ": surface: 'edge_radius' is a parameter of model: film; model: report ignores it " +
+                      "(its sharp edges are rounded with the particle radius)");
     if (p.density <= 0 || p.roughness_scale <= 0)
         throw sdk::Error(host.where(p.density <= 0 ? "density" : "roughness.scale") +
                          ": surface: density and roughness.scale must be positive");

@@ -32,6 +32,7 @@ struct FilmParams {
     double impact_normal_loss = 1.0;
     uint32_t max_crossings = 64;
     double sharp_edge_angle_deg = 30.0;
+    double edge_radius = 0.0;      // m: the stone's rounding of its convex edges (film model)
 };
 
 // The schema the module declares (ModuleInfo::params).
