@@ -56,6 +56,10 @@ modules:
     # about 43 N/m^2).  With k_a 50 and water's surface_tension 0.072 N/m
     # (off here: the capillary hold and pressure) 97% of the low regime goes
     # through spray (docs/wedge-fountain.md, "The capillary pressure, tried").
+    # edge_radius (the stone's rounding of its edges, m) stays at 0: with
+    # k_a 50, water's sigma and a 1-10 mm rounding 77-94% of the low regime
+    # goes through spray, and on top of 4000 a 1 mm rounding holds the high
+    # film too (docs/wedge-fountain.md, "The stone's edge radius").
     roughness:
       amplitude: 0.3
       scale: 0.05                   # m
