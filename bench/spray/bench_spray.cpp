@@ -347,6 +347,32 @@ void count_rain(benchmark::State& state, ModuleHost& h) {
     state.counters["off_ground"] = double(off) / double(h.count());
 }
 
+// A fingerprint of the store's channels after a run (FNV-1a over their
+// bytes, its low 52 bits so that a counter holds it exactly): two builds or
+// thread counts give the same value only for the same bits. hint false
+// takes of the contact channel only the drops' flags (supported, asleep,
+// back side), not the triangle of a drop without them, which is only a hint
+// for the contact cache (the motion does not depend on it).
+double state_hash(ModuleHost& h, bool hint) {
+    const fountain::ParticleStore& p = h.particles();
+    uint64_t x = 1469598103934665603ull;
+    auto mix = [&x](const void* data, size_t n) {
+        for (size_t k = 0; k < n; ++k) x = (x ^ static_cast<const unsigned char*>(data)[k]) * 1099511628211ull;
+    };
+    for (size_t c = 0; c < p.channel_count(); ++c) {
+        if (!hint && p.channel(c).name == "contact") {
+            const auto* w = static_cast<const uint32_t*>(p.data(c));
+            for (size_t i = 0; i < p.size(); ++i) {
+                const uint32_t state = is_supported(w[i]) ? w[i] : 0u;
+                mix(&state, sizeof state);
+            }
+        } else {
+            mix(p.data(c), p.size() * p.channel(c).stride());
+        }
+    }
+    return double(x & ((uint64_t(1) << 52) - 1));
+}
+
 void BM_SprayRain(benchmark::State& state) {
     const size_t n = size_t(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
@@ -373,6 +399,8 @@ void BM_SprayRain(benchmark::State& state) {
     const ContactRegions& r = h->instance<SprayModule>().colliders().regions();
     state.counters["region_bytes_per_triangle"] = double(r.bytes()) / double(r.size());
     count_rain(state, *h);
+    state.counters["state_hash"] = state_hash(*h, true);
+    state.counters["motion_hash"] = state_hash(*h, false);
 }
 // contact 0: every segment near the ground is cast, and a resting drop
 // falls and is caught again every step (the code before the contact cache);
