@@ -254,24 +254,36 @@ TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
     EXPECT_GT(cached.cached, cached.hits / 2);
 }
 
-TEST(ContactCache, BouncingDropsAreLeftToTheBroadPhase) {
-    // Restitution 0.9: every landing sends the drop off far faster than
-    // gravity's speed over a step, so it forgets the contact and flies (and
-    // lands again) through the broad phase and the cast, exactly as without
-    // the cache: the same casts, no cached queries.
-    const fountain::testing::BumpyGround g(30, 3.0, 0.0, 0.05, 21);
-    SpraySetup s;
-    s.add_geometry(with_material(g.mesh("ground"), 0.9, 0.0));
-    std::vector<Vector3d> x, v;
-    for (size_t i = 0; i < 2000; ++i) {
-        auto u = [&](int k) { return ftn_random_uniform(13, 0, i, 0, k); };
-        const double px = 0.5 + 2.0 * u(0), py = 0.5 + 2.0 * u(1);
-        x.emplace_back(px, py, g.height(px, py) + 0.2 + u(2));
-        v.emplace_back(0.2 * (u(3) - 0.5), 0.2 * (u(4) - 0.5), 0.0);
+TEST(ContactCache, HighBouncesAreLeftToTheBroadPhaseLowHopsToTheRegion) {
+    // Restitution 0.9: every landing sends the drop off higher than its
+    // face's region reaches, so it forgets the contact and flies (and lands
+    // again) through the broad phase and the cast, as without the cache.
+    // Restitution 0.8 from 1 cm over a flat ground: hops of a few mm, each
+    // within the band of the face's region, whose flight and landing the
+    // region answers: only the first landing of a drop is cast. Both give
+    // the same bits as casting every segment.
+    for (const bool low : {false, true}) {
+        const fountain::testing::BumpyGround g(30, 3.0, 0.0, low ? 0.0 : 0.05, 21);
+        SpraySetup s;
+        s.add_geometry(with_material(g.mesh("ground"), low ? 0.8 : 0.9, 0.0));
+        std::vector<Vector3d> x, v;
+        const size_t n = 2000;
+        for (size_t i = 0; i < n; ++i) {
+            auto u = [&](int k) { return ftn_random_uniform(13, 0, i, 0, k); };
+            const double px = 0.5 + 2.0 * u(0), py = 0.5 + 2.0 * u(1);
+            x.emplace_back(px, py, g.height(px, py) + (low ? 0.01 : 0.2 + u(2)));
+            v.emplace_back(0.2 * (u(3) - 0.5), 0.2 * (u(4) - 0.5), 0.0);
+        }
+        const Outcome cached = run(s, x, v, 90, true), cast = run(s, x, v, 90, false);
+        EXPECT_TRUE(cast.state == cached.state) << "low " << low;
+        EXPECT_EQ(cast.hits, cached.hits) << "low " << low;
+        EXPECT_GT(cached.hits, (low ? 5 : 1) * n) << "low " << low;  // every drop has landed (and hopped)
+        EXPECT_LE(cached.casts, cast.casts) << "low " << low;
+        if (low) {
+            EXPECT_LT(cached.casts, n + n / 10);  // about one a drop
+            EXPECT_GT(cached.cached, cached.hits);  // the hops' steps and landings
+        } else {
+            EXPECT_GT(cached.casts, cast.casts - cast.casts / 50);  // nearly every landing
+        }
     }
-    const Outcome cached = run(s, x, v, 90, true), cast = run(s, x, v, 90, false);
-    EXPECT_TRUE(cast.state == cached.state);
-    EXPECT_GT(cached.hits, 2000u);  // every drop has landed at least once
-    EXPECT_EQ(cached.cached, 0u);
-    EXPECT_EQ(cached.casts, cast.casts);
 }

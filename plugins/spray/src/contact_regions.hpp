@@ -54,6 +54,16 @@ public:
         const Region& r = region_[t];
         return r.h_inner >= 0.0 && contains(r, r.e_inner, r.h_inner, a) && contains(r, r.e_inner, r.h_inner, b);
     }
+    // Whether a flight from p (on or next to t's plane) that rises at most
+    // `height` off the plane and moves at most `travel` along it stays
+    // inside t's region (false if t has none).
+    bool holds(uint32_t t, const Eigen::Vector3d& p, double height, double travel) const {
+        const Region& r = region_[t];
+        if (r.count == 0 || !(std::abs(r.n.dot(p) - r.d) + height <= r.h)) return false;
+        for (int k = 0; k < 3; ++k)
+            if (!(r.m[k].dot(p) + travel <= r.e[k])) return false;
+        return true;
+    }
     // Triangle t's plane: unit normal, n.p on it, and the margin beyond
     // which Bullet's plane test certainly sees a point on one side.
     Eigen::Vector3d normal(uint32_t t) const { return {plane_[t].n[0], plane_[t].n[1], plane_[t].n[2]}; }

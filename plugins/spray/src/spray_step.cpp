@@ -196,7 +196,7 @@ bool Stepper::supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_
 
 uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
                           size_t& casts, size_t& hits, bool broad_phase_passed, uint32_t* contact,
-                          size_t* contact_queries, size_t* supported) const {
+                          size_t* contact_queries, size_t* supported, const Hit* first) const {
     // A drop resting on a face (without drag) stays on it while the face
     // can tell its step; else it loses the support and takes the full path.
     const bool drag_free = drag.linear == 0.0 && drag.quadratic == 0.0;
@@ -239,21 +239,26 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         const Flight flight(x, v, g_eff, drag, wind);
         const Vec3 x1 = flight.position(T);
         Hit hit;
-        // The contact cache first: the cast's answer where it can tell.
-        const ContactQuery q = p_.contact_cache && contact && *contact != kNoContact
-                                   ? colliders_.contact_hit(*contact, x, x1, hit)
-                                   : ContactQuery::Unknown;
-        if (q != ContactQuery::Unknown && contact_queries) ++*contact_queries;
+        // The contact cache first: the cast's answer where it can tell (for
+        // the first span the caller may have asked it already).
+        ContactQuery q = ContactQuery::Unknown;
+        if (bounce == 0 && first) {
+            hit = *first;
+            q = ContactQuery::Hit;
+        } else if (p_.contact_cache && contact && *contact != kNoContact) {
+            q = colliders_.contact_hit(*contact, x, x1, hit);
+            if (q != ContactQuery::Unknown && contact_queries) ++*contact_queries;
+        }
         const bool found = q == ContactQuery::Unknown
                                ? colliders_.near_bounds(x, x1) &&
                                      colliders_.first_hit(x, x1, hit, &casts, broad_phase_passed && bounce == 0)
                                : q == ContactQuery::Hit;
         if (!found) {
-            // A step without a hit forgets the contact: the region serves
-            // drops in touch (resting, sliding, caught again within a
-            // step); a drop flying off after a bounce is left to the broad
-            // phase, which rejects it more cheaply than the region's tests.
-            if (contact && bounce == 0 && *contact != kNoContact) *contact = kNoContact;
+            // A step without a hit keeps the contact while the region
+            // answered it (a hop over the face); one the region could not
+            // tell (the drop left it) forgets it: the broad phase rejects
+            // flights away from the face more cheaply.
+            if (contact && bounce == 0 && q == ContactQuery::Unknown) *contact = kNoContact;
             x = x1;
             v = flight.velocity(T);
             settle(slow_tangential(v, support_n, support_decel * T), support_n, support_decel);
@@ -289,14 +294,27 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         double vn_out = -mat.restitution * vn;
         const bool resting = gn < 0.0 && vn_out < -gn * T;
         if (resting) vn_out = 0.0;
-        // Remembered only if the drop stays in touch (leaves no faster than
-        // gravity's speed over a step): one bouncing off flies past the
-        // broad phase more cheaply than through the region's tests.
-        if (contact) *contact = vn_out <= g.norm() * dt ? colliders_.contact_of(hit) : kNoContact;
         const double impulse = vn_out - vn;
         const double st = vt.norm();
         if (st > 0.0) vt *= std::max(st - mat.friction * impulse, 0.0) / st;
         v = vn_out * n + vt;
+        // Remembered if the drop stays in touch (leaves no faster than
+        // gravity's speed over a step), or hops off the face and back within
+        // its region (its flight and landing are answered there without a
+        // cast); one bouncing farther flies past the broad phase more
+        // cheaply than through the region's tests.
+        if (contact) {
+            const uint32_t t = colliders_.contact_of(hit);
+            bool near = vn_out <= g.norm() * dt;
+            if (!near && gn < 0.0) {
+                // The hop's time back to the plane, its height, its reach
+                // along the plane (gravity's pull along it included).
+                const double hop = 2.0 * vn_out / -gn;
+                near = colliders_.regions().holds(t, x, 0.25 * vn_out * hop,
+                                                  vt.norm() * hop + 0.5 * (g - gn * n).norm() * hop * hop);
+            }
+            *contact = near ? t : kNoContact;
+        }
         if (resting) {
             g_eff = g - gn * n;
             support_n = n;
@@ -317,8 +335,8 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
     }
 }
 
-void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c,
-                       bool broad_phase_passed) const {
+void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool broad_phase_passed,
+                       const Hit* first) const {
     double* xp = a.position + 3 * i;
     double* vp = a.velocity + 3 * i;
     Vec3 x(xp[0], xp[1], xp[2]), v(vp[0], vp[1], vp[2]);
@@ -340,7 +358,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
         if (sp.wind && s != 0.0) ftn_wind_at(sp.wind, x.data(), sp.time, wind.data());
     }
     uint32_t fate = advance(x, v, sp.dt, sp.gravity, drag, wind, c.casts, c.hits, broad_phase_passed,
-                            contact_slot(a, i), &c.contact_queries, &c.supported);
+                            contact_slot(a, i), &c.contact_queries, &c.supported, first);
     a.age[i] += sp.dt;
     if (fate == FTN_FATE_DRAINED) {
         ++c.drained;
@@ -377,6 +395,8 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
             const unsigned f = flag[p / 4] >> (p % 4);  // bit 0: near; bit 4: outside or not finite
             bool passed = false;                         // through the broad phase
             bool full = (f & 0x10u) != 0;
+            Hit hit;  // the first hit, when the contact cache has found it
+            bool known = false;
             if ((f & 0x11u) == 1u) {
                 const double *x0 = a.position_prev + 3 * k, *x1 = a.position + 3 * k;
                 const Vec3 a0(x0[0], x0[1], x0[2]), a1(x1[0], x1[1], x1[2]);
@@ -393,14 +413,21 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
                     } else {
                         full = true;  // sliding on it: the full path starts with its support
                     }
-                } else if (contact != kNoContact && p_.contact_cache &&
-                           colliders_.regions().inside(contact, a0, a1)) {
-                    // Inside its contact region: the full path asks the cache
-                    // instead of the broad phase and Bullet.
-                    full = true;
                 } else {
-                    full = passed = colliders_.may_hit(a0, a1);
-                    if (!full && contact != kNoContact) a.contact[k] = kNoContact;  // no hit this step
+                    // Its contact region first: a miss lets the flight stand
+                    // (a hop over the face), a hit goes on to the full path.
+                    const ContactQuery q = contact != kNoContact && p_.contact_cache
+                                               ? colliders_.contact_hit(contact, a0, a1, hit)
+                                               : ContactQuery::Unknown;
+                    if (q != ContactQuery::Unknown) {
+                        ++c.contact_queries;
+                        full = known = q == ContactQuery::Hit;
+                    } else {
+                        // The region cannot tell (or there is none): the
+                        // drop left it and forgets it, the broad phase asks.
+                        if (contact != kNoContact) a.contact[k] = kNoContact;
+                        full = passed = colliders_.may_hit(a0, a1);
+                    }
                 }
             }
             if (full) {
@@ -408,7 +435,7 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
                     a.position[3 * k + d] = a.position_prev[3 * k + d];
                     a.velocity[3 * k + d] = v_old[3 * p + d];
                 }
-                step_one(sp, a, k, c, passed);
+                step_one(sp, a, k, c, passed, known ? &hit : nullptr);
                 continue;
             }
             a.age[k] += sp.dt;

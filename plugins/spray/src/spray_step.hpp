@@ -97,10 +97,12 @@ public:
     // The same with this particle's drag and the wind at its start.
     // contact: the particle's contact word (kNoContact: none): its support
     // first, its triangle tried before a cast; updated by every hit; null:
-    // no contacts kept.
+    // no contacts kept. first: the first span's first hit, if the contact
+    // cache has already found it (the drop is not supported).
     uint32_t advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind, size_t& casts,
                      size_t& hits, bool broad_phase_passed = false, uint32_t* contact = nullptr,
-                     size_t* contact_queries = nullptr, size_t* supported = nullptr) const;
+                     size_t* contact_queries = nullptr, size_t* supported = nullptr,
+                     const Hit* first = nullptr) const;
 
     // Whether a drop at x with velocity v and contact word c stays at rest
     // over the step: asleep, v zero (a kick wakes it), and still just above
@@ -134,9 +136,10 @@ private:
     // step_one() where not.
     void step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin, size_t end,
                     Counts& c) const;
-    // The full path of particle i: finite check, advance(), fates.
+    // The full path of particle i: finite check, advance(), fates (first:
+    // as for advance()).
     void step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c,
-                  bool broad_phase_passed = false) const;
+                  bool broad_phase_passed = false, const Hit* first = nullptr) const;
     // Particle i's contact word, or null when none are kept.
     static uint32_t* contact_slot(const ParticleArrays& a, size_t i) { return a.contact ? a.contact + i : nullptr; }
 
