@@ -19,4 +19,10 @@ if(TARGET fountain_core AND TARGET fountain_wave AND TARGET fountain_surface)
   add_dependencies(test_spray_nozzle_flight fountain_spray fountain_wave fountain_surface)
   target_compile_definitions(test_spray_nozzle_flight PRIVATE FOUNTAIN_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
   gtest_discover_tests(test_spray_nozzle_flight DISCOVERY_TIMEOUT 30)
+
+  # Restarting from a spray state of another plugin version.
+  add_executable(test_spray_restart test_spray_restart.cpp)
+  target_link_libraries(test_spray_restart PRIVATE fountain_core GTest::gtest_main)
+  add_dependencies(test_spray_restart fountain_spray)
+  gtest_discover_tests(test_spray_restart DISCOVERY_TIMEOUT 30)
 endif()
