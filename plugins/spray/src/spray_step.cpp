@@ -379,7 +379,8 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
     size_t i = begin;
     // Chunks through the vectorised flight (without drag); the particles it
     // flags take the full path, except those only near the colliders'
-    // bounds that the broad phase clears: their flight stands.
+    // bounds that their contact region or the broad phase clears: their
+    // flight stands.
     while (fly && i + 4 <= end) {
         const size_t n = std::min(FreeFlight::kChunk, (end - i) / 4 * 4);
         double v_old[3 * FreeFlight::kChunk];
