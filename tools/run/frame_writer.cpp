@@ -192,11 +192,11 @@ void FrameWriter::write(const Snapshot& s) {
     Water water;
     if (settings_.spray_vdb.enabled) write_spray(s, water);
     if (settings_.film_mesh.enabled) {
-        ScopedSeconds t(timings_.film);
+        ScopedSeconds t(timings_.film, &cpu_timings_.film);
         write_films(s, water);
     }
     if (settings_.preview.enabled) write_preview(s, water);
-    ScopedSeconds t(timings_.other_files);
+    ScopedSeconds t(timings_.other_files, &cpu_timings_.other_files);
     if (settings_.particles) write_particles(s);
     if (settings_.pool_mesh) write_pool(s);
     if (settings_.wetmap) write_wetmaps(s);
@@ -216,12 +216,12 @@ void FrameWriter::write_preview(const Snapshot& s, const Water& water) {
     }
     Image image;
     {
-        ScopedSeconds t(timings_.preview);
+        ScopedSeconds t(timings_.preview, &cpu_timings_.preview);
         open_renderer();
         image = preview_->renderer.render(s, preview_camera_, surfaces);
     }
     {
-        ScopedSeconds t(timings_.encoding);
+        ScopedSeconds t(timings_.encoding, &cpu_timings_.encoding);
         write_png(dir / (frame_name("frame_", s.frame) + ".png"), image);
     }
     if (preview_frames_++ == 0) first_frame_ = s.frame, first_time_ = s.time;
@@ -243,16 +243,16 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
     std::vector<std::string> modules;
     for (const auto& p : s.particles)
         if (p.has(FTN_CAP_DROPS)) sets.push_back(&p), modules.push_back(p.module);
-    std::optional<ScopedSeconds> t(std::in_place, timings_.surfacing);
+    std::optional<ScopedSeconds> t(std::in_place, timings_.surfacing, &cpu_timings_.surfacing);
     const vdb::SpraySurface surface = vdb::SpraySurface::build(sets, settings_.spray_vdb, s.frame, s.time);
-    t.emplace(timings_.spray_files);
+    t.emplace(timings_.spray_files, &cpu_timings_.spray_files);
     const std::string base = frame_name("spray_", s.frame);
     write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp, settings_.spray_vdb.compression); });
     const bool preview = settings_.preview.enabled && !settings_.preview.water_points;
     if (settings_.spray_vdb.mesh || preview) {
-        t.emplace(timings_.surfacing);
+        t.emplace(timings_.surfacing, &cpu_timings_.surfacing);
         vdb::TriangleMesh mesh = surface.mesh();
-        t.emplace(timings_.spray_files);
+        t.emplace(timings_.spray_files, &cpu_timings_.spray_files);
         if (settings_.spray_vdb.mesh)
             write_mesh_ply(dir / (base + ".ply"), mesh.points, mesh.triangles, {},
                            {{{"vx", "vy", "vz"}, &mesh.velocity}});

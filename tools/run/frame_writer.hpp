@@ -73,8 +73,10 @@ public:
     // (without ffmpeg a warning, never an error).
     void finish();
     const Manifest& manifest() const { return manifest_; }
-    // Seconds in each stage so far (read when no write is in progress).
+    // Seconds in each stage so far (read when no write is in progress):
+    // wall, and the writing thread's CPU.
     const WriterTimings& timings() const { return timings_; }
+    const WriterTimings& cpu_timings() const { return cpu_timings_; }
 
     const std::filesystem::path& out_dir() const { return out_; }
 
@@ -97,7 +99,7 @@ private:
     PreviewSettings preview_camera_;  // settings.preview with the resolved camera
     FilmSurfacer film_surfacer_;
     std::set<std::string> obj_written_;  // wet-map modules whose MODULE_uv.obj exists
-    WriterTimings timings_;
+    WriterTimings timings_, cpu_timings_;
     int preview_frames_ = 0;
     int first_frame_ = -1, last_frame_ = -1;
     double first_time_ = 0.0, last_time_ = 0.0;

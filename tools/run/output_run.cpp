@@ -133,7 +133,7 @@ void OutputRun::run(const Hooks& hooks) {
         }
         if (in_line) {
             {
-                ScopedSeconds t(queued_.stats);
+                ScopedSeconds t(queued_.stats, &queued_cpu_.stats);
                 stats_->write(record);
             }
             writer_->write(snapshot_of(sim_, writer_->reads_films()));
@@ -146,7 +146,7 @@ void OutputRun::run(const Hooks& hooks) {
             }
             queue_->push([this, record = std::move(record), copy] {
                 {
-                    ScopedSeconds t(queued_.stats);
+                    ScopedSeconds t(queued_.stats, &queued_cpu_.stats);
                     stats_->write(record);
                 }
                 if (copy) writer_->write(copy->view());
@@ -179,7 +179,7 @@ void OutputRun::checkpoint(int frame) {
     const fs::path pending = pending_checkpoint(settings_.out, frame);
     sim_.save_state(pending.string());
     queue_->push([this, pending, final_path] {
-        ScopedSeconds t(queued_.checkpoints);
+        ScopedSeconds t(queued_.checkpoints, &queued_cpu_.checkpoints);
         stats_->flush();
         std::error_code ec;
         fs::rename(pending, final_path, ec);
@@ -198,6 +198,10 @@ void OutputRun::finish() {
     w = writer_->timings();
     w.stats = queued_.stats;
     w.checkpoints = queued_.checkpoints;
+    WriterTimings& c = timings_.writer_cpu;
+    c = writer_->cpu_timings();
+    c.stats = queued_cpu_.stats;
+    c.checkpoints = queued_cpu_.checkpoints;
     ScopedSeconds t(timings_.finish);
     writer_->finish();
     stats_->commit();

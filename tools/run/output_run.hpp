@@ -87,7 +87,7 @@ private:
     std::unique_ptr<output::FrameWriter> writer_;
     std::unique_ptr<StatsFile> stats_;
     std::unique_ptr<WriteQueue> queue_;  // after writer_ and stats_: its jobs use them
-    WriterTimings queued_;               // the stats and checkpoint jobs' seconds (writer thread)
+    WriterTimings queued_, queued_cpu_;  // the stats and checkpoint jobs' seconds (writer thread): wall, CPU
     RunTimings timings_;
     bool finished_ = false;
 };

@@ -31,13 +31,16 @@ std::string RunTimings::summary() const {
         "checkpoints {:.2f}, {} {:.2f}, finish {:.2f}\n",
         wall, frames, simulation(), per_module, host, stats, snapshot, checkpoints,
         write_queue > 0 ? "waiting for the writer" : "writing", write_queue > 0 ? waiting : writer.total(), finish);
-    const WriterTimings& w = writer;
-    s += fmt::format("time: {} {:.2f} s: spray surfacing {:.2f}, spray files {:.2f}, film layers {:.2f}, "
-                     "preview {:.2f}, PNG encoding {:.2f}, other files {:.2f}, stats {:.2f}, checkpoints {:.2f}",
+    // Each writer stage as wall / CPU seconds of the thread that wrote.
+    const WriterTimings &w = writer, &c = writer_cpu;
+    s += fmt::format("time: {} {:.2f} s (CPU {:.2f} s): spray surfacing {:.2f}/{:.2f}, spray files {:.2f}/{:.2f}, "
+                     "film layers {:.2f}/{:.2f}, preview {:.2f}/{:.2f}, PNG encoding {:.2f}/{:.2f}, other files "
+                     "{:.2f}/{:.2f}, stats {:.2f}/{:.2f}, checkpoints {:.2f}/{:.2f} (wall/CPU)",
                      write_queue > 0 ? fmt::format("writer beside the simulation (up to {} frames queued)", write_queue)
                                      : std::string("writing in line (part of the simulation thread's wall)"),
-                     w.total(), w.surfacing, w.spray_files, w.film, w.preview, w.encoding, w.other_files, w.stats,
-                     w.checkpoints);
+                     w.total(), c.total(), w.surfacing, c.surfacing, w.spray_files, c.spray_files, w.film, c.film,
+                     w.preview, c.preview, w.encoding, c.encoding, w.other_files, c.other_files, w.stats, c.stats,
+                     w.checkpoints, c.checkpoints);
     s += fmt::format("\ntime: CPU {:.2f} s: simulation thread {:.2f}, writer thread {:.2f}, other threads (TBB's "
                      "workers, the renderer's) {:.2f}",
                      cpu_process, cpu_simulation_thread, cpu_writer_thread,

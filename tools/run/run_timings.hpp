@@ -14,7 +14,7 @@ namespace fountain {
 
 // Seconds in the frame writer's stages, on whichever thread writes.
 struct WriterTimings {
-    double surfacing = 0;    // the spray level set and its mesh (OpenVDB)
+    double surfacing = 0;    // the spray level set (and its mesh, for spray_vdb.mesh) (OpenVDB)
     double spray_files = 0;  // writing spray_NNNN.vdb (and .ply)
     double film = 0;         // film layers: surfacing and their .ply
     double preview = 0;      // rendering the preview (OSMesa)
@@ -43,6 +43,10 @@ struct RunTimings {
     int frames = 0;          // frames stepped
     int write_queue = 0;     // frames that may wait for the writer (0: written in line)
     WriterTimings writer;
+    // The writer thread's CPU seconds in the same stages (its wall seconds
+    // above also count the time it waited for a core or for the renderer's
+    // threads).
+    WriterTimings writer_cpu;
 
     double simulation() const;
     // Three lines: the simulation thread's wall time, the writer's stages,
@@ -54,17 +58,25 @@ struct RunTimings {
 double thread_cpu_seconds();
 double process_cpu_seconds();
 
-// Adds the seconds of its own lifetime to a counter.
+// Adds the seconds of its own lifetime to a counter, and the calling
+// thread's CPU seconds in it to a second one when given.
 class ScopedSeconds {
 public:
-    explicit ScopedSeconds(double& into) : into_(into), start_(std::chrono::steady_clock::now()) {}
-    ~ScopedSeconds() { into_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+    explicit ScopedSeconds(double& into, double* cpu_into = nullptr)
+        : into_(into), cpu_into_(cpu_into), start_(std::chrono::steady_clock::now()),
+          cpu_start_(cpu_into ? thread_cpu_seconds() : 0.0) {}
+    ~ScopedSeconds() {
+        into_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        if (cpu_into_) *cpu_into_ += thread_cpu_seconds() - cpu_start_;
+    }
     ScopedSeconds(const ScopedSeconds&) = delete;
     ScopedSeconds& operator=(const ScopedSeconds&) = delete;
 
 private:
     double& into_;
+    double* cpu_into_;
     std::chrono::steady_clock::time_point start_;
+    double cpu_start_;
 };
 
 }  // namespace fountain
