@@ -225,3 +225,51 @@ TEST(Renderer, PointsAreColouredByCapability) {
     EXPECT_NE(film, plain);
     EXPECT_EQ(render("sheet", "other", {FTN_CAP_FILM}), film);
 }
+
+// A water sphere covers exactly its projection (the pixels whose rays meet
+// it), shaded as water, whatever its size in pixels.
+TEST(Renderer, WaterSpheresCoverTheirProjection) {
+    preview::Renderer r(W, H);
+    output::Snapshot s;
+    for (const double radius : {0.5, 0.02}) {
+        const std::vector<float> spheres = {0, 0, 0, float(radius)};
+        const Image img = r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &spheres}});
+        // The outline seen from 5 m: sin(angle) = radius / 5, in pixels through the focal length.
+        const double focal = 0.5 * H / std::tan(20.0 * M_PI / 180.0);
+        const double half = focal * std::tan(std::asin(radius / 5));
+        int inside = 0, wrong = 0;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                const double d = std::hypot(x + 0.5 - W / 2.0, y + 0.5 - H / 2.0);
+                if (d < half - 0.5) ++inside, wrong += is_background(img, x, y);
+                if (d > half + 0.5) wrong += !is_background(img, x, y);
+            }
+        EXPECT_GE(inside, radius > 0.1 ? 1000 : 4) << radius;
+        EXPECT_EQ(wrong, 0) << radius;
+        const uint8_t* water = img.at(W / 2, H / 2);
+        EXPECT_GT(water[2], water[0]) << radius;
+    }
+}
+
+// The spheres are drawn at the depth of their surface, pixel by pixel: a
+// sphere half inside a box shows only its half in front of the box's face,
+// and a sphere inside another, listed before or after it, changes nothing
+// (the union's front surface is blended once).
+TEST(Renderer, WaterSpheresCutTheSceneAtTheirSurface) {
+    preview::Renderer r(W, H);
+    const auto box = test::box_mesh({-1, -0.5, -1}, {1, 0.5, 1});  // front face y = -0.5
+    output::Snapshot s;
+    s.meshes.push_back(&box);
+    const Image stone = r.render(s, front_camera());
+    // Centred on the face: the sphere pokes out 0.2 m in front of it.
+    const std::vector<float> spheres = {0, -0.5f, 0, 0.2f, 0, -0.5f, 0, 0.1f};
+    const Image img = r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &spheres}});
+    const Eigen::Vector2d centre = pixel_of(0, -0.5, 0), off = pixel_of(0.5, -0.5, 0);
+    const uint8_t* water = img.at(int(centre.x()), int(centre.y()));
+    EXPECT_GT(water[2], water[0]);
+    EXPECT_EQ(std::vector<uint8_t>(img.at(int(off.x()), int(off.y())), img.at(int(off.x()), int(off.y())) + 3),
+              std::vector<uint8_t>(stone.at(int(off.x()), int(off.y())), stone.at(int(off.x()), int(off.y())) + 3));
+    const std::vector<float> outer = {0, -0.5f, 0, 0.2f}, inner_first = {0, -0.5f, 0, 0.1f, 0, -0.5f, 0, 0.2f};
+    EXPECT_EQ(r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &outer}}).pixels, img.pixels);
+    EXPECT_EQ(r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &inner_first}}).pixels, img.pixels);
+}

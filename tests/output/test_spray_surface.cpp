@@ -146,3 +146,43 @@ TEST(SpraySurface, BadInputIsAnError) {
     EXPECT_THROW(vdb::SpraySurface::build({&set}, settings(0.002), 0, 0), OutputError);
     EXPECT_THROW(vdb::read_level_set("/nonexistent/x.vdb"), OutputError);
 }
+
+// The spheres handed to the preview are those rasterised: the level set is
+// their union, so it is zero on the union's outer surface (to within a
+// quarter of a voxel: trilinear sampling of a curved distance, the worst on
+// the 1.5-voxel spheres), and the
+// radii are the drops' own, scaled, at least 1.5 voxels.
+TEST(SpraySurface, LevelSetIsTheUnionOfItsSpheres) {
+    test::TempDir dir;
+    const double voxel = 0.002;
+    Spray spray = random_spray(40, 0.004);
+    for (int i = 0; i < 10; ++i) spray.mass[size_t(i)] = drop_mass(0.0005);  // enlarged to 1.5 voxels
+    const auto set = spray.set();
+    SprayVdbSettings s = settings(voxel);
+    s.radius_scale = 1.25;
+    const auto surface = vdb::SpraySurface::build({&set}, s, 0, 0.0);
+    const std::vector<float>& spheres = surface.spheres();
+    ASSERT_EQ(spheres.size(), 4 * spray.mass.size());
+    for (size_t i = 0; i < spray.mass.size(); ++i) {
+        for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(spheres[4 * i + k], float(spray.pos[3 * i + k]));
+        EXPECT_NEAR(spheres[4 * i + 3], i < 10 ? 1.5 * voxel : 1.25 * 0.004, 1e-6) << i;
+    }
+    // Points on each sphere (six directions) farther than 2 voxels from any other.
+    auto centre = [&](size_t i) { return Eigen::Vector3d(spheres[4 * i], spheres[4 * i + 1], spheres[4 * i + 2]); };
+    std::vector<double> query;
+    for (size_t i = 0; i < spray.mass.size(); ++i)
+        for (int axis = 0; axis < 3; ++axis)
+            for (double sign : {-1.0, 1.0}) {
+                Eigen::Vector3d p = centre(i);
+                p[axis] += sign * spheres[4 * i + 3];
+                bool alone = true;
+                for (size_t j = 0; j < spray.mass.size(); ++j)
+                    alone &= j == i || (p - centre(j)).norm() > spheres[4 * j + 3] + 2 * voxel;
+                if (alone) query.insert(query.end(), {p.x(), p.y(), p.z()});
+            }
+    ASSERT_GT(query.size(), 3 * 100u);
+    surface.write(dir.path() / "u.vdb");
+    for (float v : vdb::read_level_set(dir.path() / "u.vdb", query).values) EXPECT_NEAR(v, 0.0, 0.25 * voxel);
+    s.anisotropic = true;
+    EXPECT_TRUE(vdb::SpraySurface::build({&set}, s, 0, 0.0).spheres().empty());
+}

@@ -18,6 +18,8 @@ namespace fountain::preview {
     X(PFNGLDISABLEPROC, Disable)                                                                                 \
     X(PFNGLBLENDFUNCPROC, BlendFunc)                                                                             \
     X(PFNGLDEPTHMASKPROC, DepthMask)                                                                             \
+    X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                                             \
+    X(PFNGLCOLORMASKPROC, ColorMask)                                                                             \
     X(PFNGLFINISHPROC, Finish)                                                                                   \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                                         \
     X(PFNGLCREATESHADERPROC, CreateShader)                                                                       \
@@ -38,6 +40,7 @@ namespace fountain::preview {
     X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)                                                               \
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                                                             \
     X(PFNGLUNIFORM1IPROC, Uniform1i)                                                                             \
+    X(PFNGLUNIFORM2FPROC, Uniform2f)                                                                             \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                                                             \
     X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                                                 \
     X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                                                 \

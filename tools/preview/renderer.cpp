@@ -87,22 +87,65 @@ void main() {
     gl_Position = u_mvp * vec4(a_pos, 1.0);
 })";
 
-const char* kWaterFS = R"(#version 330 core
-in vec3 v_normal;
-in vec3 v_pos;
-uniform vec3 u_light;
+// The water's shading at a point of its surface (unit normal n), seen from
+// u_eye: the start of both water fragment shaders (after kVersion).
+const char* kVersion = "#version 330 core\n";
+const char* kWaterShade = R"(uniform vec3 u_light;
 uniform vec3 u_eye;
-out vec4 o_color;
-void main() {
-    vec3 n = normalize(v_normal);
-    vec3 v = normalize(u_eye - v_pos);
+vec4 water(vec3 n, vec3 pos) {
+    vec3 v = normalize(u_eye - pos);
     if (dot(n, v) < 0.0) n = -n;
     float diffuse = max(dot(n, u_light), 0.0);
     float spec = pow(max(dot(n, normalize(u_light + v)), 0.0), 60.0);
     float fresnel = 0.1 + 0.9 * pow(1.0 - max(dot(n, v), 0.0), 5.0);
     vec3 deep = vec3(0.08, 0.25, 0.42), sky = vec3(0.65, 0.78, 0.9);
     vec3 c = mix(deep * (0.5 + 0.5 * diffuse), sky, fresnel) + vec3(spec);
-    o_color = vec4(c, 0.8);
+    return vec4(c, 0.8);
+}
+)";
+
+const char* kWaterFS = R"(
+in vec3 v_normal;
+in vec3 v_pos;
+out vec4 o_color;
+void main() {
+    o_color = water(normalize(v_normal), v_pos);
+})";
+
+// A sphere of water as a point sprite large enough to hold its outline
+// (perspective widens it off the axis: 1.5 times the radius at the centre's
+// depth, and a pixel each side).
+const char* kSphereVS = R"(#version 330 core
+layout(location = 0) in vec4 a_sphere;  // centre, radius
+uniform mat4 u_mvp;
+uniform float u_focal;  // pixels per metre at unit depth
+flat out vec4 v_sphere;
+void main() {
+    v_sphere = a_sphere;
+    gl_Position = u_mvp * vec4(a_sphere.xyz, 1.0);
+    gl_PointSize = 3.0 * a_sphere.w * u_focal / max(gl_Position.w, 1e-6) + 2.0;
+})";
+
+// Each pixel's ray meets the sphere (or misses it: discarded); the depth is
+// that of the hit, so spheres cut each other and the scene exactly.
+const char* kSphereFS = R"(
+flat in vec4 v_sphere;
+uniform mat4 u_mvp;
+uniform vec3 u_forward, u_right, u_up;  // right and up scaled by the half field of view's tangent
+uniform vec2 u_viewport;
+out vec4 o_color;
+void main() {
+    vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
+    vec3 dir = normalize(u_forward + ndc.x * u_right + ndc.y * u_up);
+    vec3 to_centre = v_sphere.xyz - u_eye;
+    float along = dot(to_centre, dir);
+    vec3 across = to_centre - along * dir;  // small: no cancellation in the discriminant
+    float d2 = v_sphere.w * v_sphere.w - dot(across, across);
+    if (d2 < 0.0 || along <= 0.0) discard;
+    vec3 p = u_eye + (along - sqrt(d2)) * dir;
+    vec4 clip = u_mvp * vec4(p, 1.0);
+    gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+    o_color = water((p - v_sphere.xyz) / v_sphere.w, p);
 })";
 
 // The radius of a water sphere of the set's mean mass (points are drawn that size).
@@ -118,10 +161,10 @@ double particle_radius(const output::ParticleSet& s) {
 struct Renderer::Impl {
     OffscreenContext context;
     GlApi gl;
-    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0;
+    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0;
     // One vertex array per kind of draw, so attribute state never leaks between them.
-    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0;
-    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, wet_tex = 0;
+    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0;
+    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, wet_tex = 0;
     GLint max_texture = 0;
 
     struct CachedMesh {
@@ -134,15 +177,18 @@ struct Renderer::Impl {
 
     Impl(int w, int h) : context(w, h) {
         gl.load();
-        mesh_prog = program(kMeshVS, kMeshFS, "mesh");
-        point_prog = program(kPointVS, kPointFS, "points");
-        water_prog = program(kWaterVS, kWaterFS, "water");
+        mesh_prog = program(kMeshVS, {kMeshFS}, "mesh");
+        point_prog = program(kPointVS, {kPointFS}, "points");
+        water_prog = program(kWaterVS, {kVersion, kWaterShade, kWaterFS}, "water");
+        sphere_prog = program(kSphereVS, {kVersion, kWaterShade, kSphereFS}, "water spheres");
         gl.GenVertexArrays(1, &mesh_vao);
         gl.GenVertexArrays(1, &point_vao);
         gl.GenVertexArrays(1, &water_vao);
+        gl.GenVertexArrays(1, &sphere_vao);
         gl.GenBuffers(1, &point_vbo);
         gl.GenBuffers(1, &water_vbo);
         gl.GenBuffers(1, &water_ibo);
+        gl.GenBuffers(1, &sphere_vbo);
         gl.GenTextures(1, &wet_tex);
         gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
         check("initialisation");
@@ -157,13 +203,16 @@ struct Renderer::Impl {
         gl.DeleteBuffers(1, &point_vbo);
         gl.DeleteBuffers(1, &water_vbo);
         gl.DeleteBuffers(1, &water_ibo);
+        gl.DeleteBuffers(1, &sphere_vbo);
         gl.DeleteTextures(1, &wet_tex);
         gl.DeleteVertexArrays(1, &mesh_vao);
         gl.DeleteVertexArrays(1, &point_vao);
         gl.DeleteVertexArrays(1, &water_vao);
+        gl.DeleteVertexArrays(1, &sphere_vao);
         gl.DeleteProgram(mesh_prog);
         gl.DeleteProgram(point_prog);
         gl.DeleteProgram(water_prog);
+        gl.DeleteProgram(sphere_prog);
     }
 
     void check(const char* what) {
@@ -175,9 +224,10 @@ struct Renderer::Impl {
         }
     }
 
-    GLuint shader(GLenum type, const char* src, const char* name) {
+    // The shader of the sources in order (one string, as GL joins them).
+    GLuint shader(GLenum type, const std::vector<const char*>& sources, const char* name) {
         GLuint s = gl.CreateShader(type);
-        gl.ShaderSource(s, 1, &src, nullptr);
+        gl.ShaderSource(s, GLsizei(sources.size()), sources.data(), nullptr);
         gl.CompileShader(s);
         GLint ok = 0;
         gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -189,8 +239,8 @@ struct Renderer::Impl {
         }
         return s;
     }
-    GLuint program(const char* vs, const char* fs, const char* name) {
-        GLuint v = shader(GL_VERTEX_SHADER, vs, name), f = shader(GL_FRAGMENT_SHADER, fs, name);
+    GLuint program(const char* vs, const std::vector<const char*>& fs, const char* name) {
+        GLuint v = shader(GL_VERTEX_SHADER, {vs}, name), f = shader(GL_FRAGMENT_SHADER, fs, name);
         GLuint p = gl.CreateProgram();
         gl.AttachShader(p, v);
         gl.AttachShader(p, f);
@@ -311,6 +361,45 @@ struct Renderer::Impl {
         draw_water(pool.points, pool.normals, pool.triangles, mvp, light, eye);
     }
 
+    void draw_spheres(const std::vector<float>& spheres, const float* mvp, const Eigen::Vector3f& light,
+                      const Camera& cam) {
+        if (spheres.size() < 4) return;
+        const Eigen::Vector3d fwd = (cam.target - cam.eye).normalized(), right = fwd.cross(cam.up).normalized();
+        const double tan_half = std::tan(cam.fov_deg * std::numbers::pi / 360.0);
+        const Eigen::Vector3f f = fwd.cast<float>(),
+                              r = (right * tan_half * double(cam.width) / double(cam.height)).cast<float>(),
+                              u = (right.cross(fwd) * tan_half).cast<float>();
+        gl.UseProgram(sphere_prog);
+        auto at = [&](const char* name) { return gl.GetUniformLocation(sphere_prog, name); };
+        gl.UniformMatrix4fv(at("u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform1f(at("u_focal"), float(cam.focal_pixels()));
+        gl.Uniform3f(at("u_light"), light.x(), light.y(), light.z());
+        gl.Uniform3f(at("u_eye"), float(cam.eye.x()), float(cam.eye.y()), float(cam.eye.z()));
+        gl.Uniform3f(at("u_forward"), f.x(), f.y(), f.z());
+        gl.Uniform3f(at("u_right"), r.x(), r.y(), r.z());
+        gl.Uniform3f(at("u_up"), u.x(), u.y(), u.z());
+        gl.Uniform2f(at("u_viewport"), float(cam.width), float(cam.height));
+        gl.BindVertexArray(sphere_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, sphere_vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(spheres.size() * sizeof(float)), spheres.data(), GL_STREAM_DRAW);
+        attrib(0, 4, 4, 0);
+        // Depth first, then colour where a sphere is the nearest: each pixel
+        // blends the union's front surface once, whatever the spheres' order
+        // (as the union's mesh has no surfaces inside it).
+        const GLsizei n = GLsizei(spheres.size() / 4);
+        gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        gl.DrawArrays(GL_POINTS, 0, n);
+        gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        gl.DepthMask(GL_FALSE);
+        gl.DepthFunc(GL_EQUAL);
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        gl.DrawArrays(GL_POINTS, 0, n);
+        gl.Disable(GL_BLEND);
+        gl.DepthFunc(GL_LESS);
+        gl.DepthMask(GL_TRUE);
+    }
+
     // A closed water mesh without normals: area-weighted vertex normals.
     void draw_water(const WaterSurface& w, const float* mvp, const Eigen::Vector3f& light, const Eigen::Vector3d& eye) {
         if (!w.points || !w.triangles) return;
@@ -375,15 +464,20 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     Camera cam = make_camera(sized, s);
     // The depth range also holds the water surfaces (not in the snapshot's bounds).
     const Eigen::Vector3d view_dir = (cam.target - cam.eye).normalized();
-    for (const WaterSurface& w : water)
+    auto hold = [&](const Eigen::Vector3d& p, double radius) {
+        const double depth = (p - cam.eye).dot(view_dir);
+        if (!std::isfinite(depth) || depth <= 0) return;
+        cam.far = std::max(cam.far, 1.01 * (depth + radius) + 1e-3);
+        cam.near = std::max(std::min(cam.near, 0.99 * (depth - radius)), cam.far * 1e-4);
+    };
+    for (const WaterSurface& w : water) {
         if (w.points)
-            for (size_t i = 0; i + 2 < w.points->size(); i += 3) {
-                const Eigen::Vector3d p((*w.points)[i], (*w.points)[i + 1], (*w.points)[i + 2]);
-                const double depth = (p - cam.eye).dot(view_dir);
-                if (!std::isfinite(depth) || depth <= 0) continue;
-                cam.far = std::max(cam.far, 1.01 * depth + 1e-3);
-                cam.near = std::max(std::min(cam.near, 0.99 * depth), cam.far * 1e-4);
-            }
+            for (size_t i = 0; i + 2 < w.points->size(); i += 3)
+                hold(Eigen::Vector3d((*w.points)[i], (*w.points)[i + 1], (*w.points)[i + 2]), 0.0);
+        if (w.spheres)
+            for (size_t i = 0; i + 3 < w.spheres->size(); i += 4)
+                hold(Eigen::Vector3d((*w.spheres)[i], (*w.spheres)[i + 1], (*w.spheres)[i + 2]), (*w.spheres)[i + 3]);
+    }
     Impl& r = *impl_;
     r.context.make_current();
     GlApi& gl = r.gl;
@@ -429,7 +523,10 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     r.check("drawing particles");
     for (const auto& f : s.fields) r.draw_water(f, mvp.data(), light, cam.eye);
     r.check("drawing pools");
-    for (const WaterSurface& w : water) r.draw_water(w, mvp.data(), light, cam.eye);
+    for (const WaterSurface& w : water) {
+        r.draw_water(w, mvp.data(), light, cam.eye);
+        if (w.spheres) r.draw_spheres(*w.spheres, mvp.data(), light, cam);
+    }
     r.check("drawing water surfaces");
     gl.Finish();
 

@@ -1,8 +1,8 @@
 // Offscreen preview of one frame: scene meshes shaded (wet texels darker,
 // from the wet maps), film particles and spray as round points, pools as a
 // shaded translucent water surface from their heightfields. Water surfaces
-// the writers built (film layers, the spray level set's mesh) are drawn as
-// water too, in place of the points of the modules they stand for.
+// the writers built (film layers, the spray level set) are drawn as water
+// too, in place of the points of the modules they stand for.
 #pragma once
 
 #include "output/image.hpp"
@@ -22,11 +22,15 @@ inline constexpr uint8_t kBackground[3] = {46, 51, 61};
 // A fully wet texel multiplies the stone colour by (1 - kWetDarkening).
 inline constexpr float kWetDarkening = 0.55f;
 
-// A triangle mesh of water and the particle modules it shows.
+// A surface of water and the particle modules it shows: a triangle mesh,
+// or a union of spheres (the isotropic spray's level set), which is drawn
+// exactly, per pixel (each sphere a point sprite that intersects its
+// pixels' rays with the sphere), at a tiny part of its mesh's cost.
 struct WaterSurface {
     std::vector<std::string> modules;  // their points are not drawn
     const std::vector<float>* points = nullptr;      // 3 per vertex
     const std::vector<uint32_t>* triangles = nullptr;
+    const std::vector<float>* spheres = nullptr;     // x y z radius, 4 per sphere (no mesh)
 };
 
 class Renderer {

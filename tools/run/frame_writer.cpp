@@ -184,6 +184,7 @@ struct FrameWriter::Water {
     std::vector<std::string> spray_modules;
     std::vector<float> spray_points;
     std::vector<uint32_t> spray_triangles;
+    std::vector<float> spray_spheres;  // in place of the mesh: the isotropic level set's spheres
 };
 
 void FrameWriter::write(const Snapshot& s) {
@@ -211,8 +212,14 @@ void FrameWriter::write_preview(const Snapshot& s, const Water& water) {
     std::vector<preview::WaterSurface> surfaces;
     if (!settings_.preview.water_points) {
         for (const auto& [module, layer] : water.films) surfaces.push_back({{module}, &layer.points, &layer.triangles});
-        if (!water.spray_modules.empty())
-            surfaces.push_back({water.spray_modules, &water.spray_points, &water.spray_triangles});
+        if (!water.spray_modules.empty()) {
+            preview::WaterSurface spray{water.spray_modules};
+            if (water.spray_spheres.empty() && !water.spray_triangles.empty())
+                spray.points = &water.spray_points, spray.triangles = &water.spray_triangles;
+            else
+                spray.spheres = &water.spray_spheres;
+            surfaces.push_back(std::move(spray));
+        }
     }
     Image image;
     {
@@ -248,16 +255,22 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
     t.emplace(timings_.spray_files, &cpu_timings_.spray_files);
     const std::string base = frame_name("spray_", s.frame);
     write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp, settings_.spray_vdb.compression); });
+    // The preview draws an isotropic level set as its spheres (the same
+    // surface, per pixel); only anisotropic kernels need the mesh for it.
     const bool preview = settings_.preview.enabled && !settings_.preview.water_points;
-    if (settings_.spray_vdb.mesh || preview) {
+    const bool preview_mesh = preview && surface.spheres().empty() && surface.particle_count() > 0;
+    if (preview) {
+        water.spray_modules = std::move(modules);
+        water.spray_spheres = surface.spheres();
+    }
+    if (settings_.spray_vdb.mesh || preview_mesh) {
         t.emplace(timings_.surfacing, &cpu_timings_.surfacing);
         vdb::TriangleMesh mesh = surface.mesh();
         t.emplace(timings_.spray_files, &cpu_timings_.spray_files);
         if (settings_.spray_vdb.mesh)
             write_mesh_ply(dir / (base + ".ply"), mesh.points, mesh.triangles, {},
                            {{{"vx", "vy", "vz"}, &mesh.velocity}});
-        if (preview) {
-            water.spray_modules = std::move(modules);
+        if (preview_mesh) {
             water.spray_points = std::move(mesh.points);
             water.spray_triangles = std::move(mesh.triangles);
         }

@@ -216,6 +216,7 @@ double enclosed_volume(const openvdb::FloatGrid& grid, double voxel) {
 struct SpraySurface::Impl {
     openvdb::FloatGrid::Ptr grid;
     openvdb::Vec3SGrid::Ptr velocity;
+    std::vector<float> spheres;  // isotropic only: x y z r
     size_t particles = 0;
     double volume_factor = 0;
 };
@@ -259,6 +260,10 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
 
     auto impl = std::make_unique<Impl>();
     impl->particles = list.size();
+    impl->spheres.reserve(4 * list.size());
+    for (size_t n = 0; n < list.size(); ++n)
+        impl->spheres.insert(impl->spheres.end(),
+                             {float(list.pos[n].x()), float(list.pos[n].y()), float(list.pos[n].z()), float(list.rad[n])});
     impl->grid = openvdb::createLevelSet<openvdb::FloatGrid>(voxel, kHalfWidthVoxels);
     if (list.size() > 0) {
         openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid> raster(*impl->grid);
@@ -307,6 +312,7 @@ SpraySurface SpraySurface::build_anisotropic(const std::vector<const output::Par
 size_t SpraySurface::active_voxel_count() const { return size_t(impl_->grid->activeVoxelCount()); }
 size_t SpraySurface::particle_count() const { return impl_->particles; }
 double SpraySurface::volume_factor() const { return impl_->volume_factor; }
+const std::vector<float>& SpraySurface::spheres() const { return impl_->spheres; }
 
 void SpraySurface::write(const std::filesystem::path& path, VdbCompression compression) const {
     openvdb::io::File file(path.string());

@@ -60,6 +60,11 @@ public:
                VdbCompression compression = VdbCompression::ActiveMask) const;
     // The zero isosurface (quads split into triangles).
     TriangleMesh mesh() const;
+    // The spheres whose union the level set is (x y z radius, 4 per drop,
+    // the radii as rasterised: at least kMinRadiusVoxels voxels), so a
+    // renderer can draw that surface without meshing it. Empty for
+    // anisotropic kernels (their surface is no union of spheres).
+    const std::vector<float>& spheres() const;
 
 private:
     struct Impl;
