@@ -273,3 +273,57 @@ TEST(Renderer, WaterSpheresCutTheSceneAtTheirSurface) {
     EXPECT_EQ(r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &outer}}).pixels, img.pixels);
     EXPECT_EQ(r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &inner_first}}).pixels, img.pixels);
 }
+
+// The pool is drawn per pixel on its mesh's cells: seen from straight
+// above, a dry square of the mask is a hole with its edges on the cell
+// lines, and a tilted surface shades as its normals say (brighter where it
+// faces the light).
+TEST(Renderer, PoolCoversItsMeshCellsExactly) {
+    preview::Renderer r(W, H);
+    const uint32_t n = 41;  // 40 x 40 cells of 5 cm over [-1, 1]^2
+    std::vector<double> h(n * n, 0.0), g(n * n, -1.0);
+    std::vector<uint8_t> mask(n * n, 1);
+    for (uint32_t j = 10; j <= 20; ++j)  // nodes 10-20 dry: cells 9-20 leave the mesh, x and y in [-0.55, 0.05]
+        for (uint32_t i = 10; i <= 20; ++i) mask[j * n + i] = 0;
+    output::FieldView pool;
+    pool.module = "pool";
+    pool.grid.struct_size = sizeof pool.grid;
+    pool.grid.nx = pool.grid.ny = n;
+    pool.grid.origin[0] = pool.grid.origin[1] = -1;
+    pool.grid.dx = pool.grid.dy = 0.05;
+    pool.grid.height = h.data();
+    pool.grid.ground = g.data();
+    pool.grid.mask = mask.data();
+    output::Snapshot s;
+    s.fields.push_back(pool);
+    PreviewSettings top = front_camera();
+    top.eye[1] = 0, top.eye[2] = 5, top.up[2] = 0, top.up[1] = 1;
+    const Image img = r.render(s, top);
+    // Pixel of (x, y) on z = 0 seen from (0, 0, 5) looking down, y up in the image.
+    auto px = [](double x, double y) {
+        const double t = std::tan(20.0 * M_PI / 180.0);
+        return Eigen::Vector2d((x / 5 / (t * double(W) / H) + 1) / 2 * W, (1 - y / 5 / t) / 2 * H);
+    };
+    int hole = 0, water = 0, wrong = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const Eigen::Vector2d lo = px(-0.55, 0.05), hi = px(0.05, -0.55);  // the hole's corners in pixels
+            const Eigen::Vector2d wlo = px(-1, 1), whi = px(1, -1);
+            const double cx = x + 0.5, cy = y + 0.5;
+            const bool in_hole = cx > lo.x() + 0.5 && cx < hi.x() - 0.5 && cy > lo.y() + 0.5 && cy < hi.y() - 0.5;
+            const bool near_hole = cx > lo.x() - 0.5 && cx < hi.x() + 0.5 && cy > lo.y() - 0.5 && cy < hi.y() + 0.5;
+            const bool in_pool = cx > wlo.x() + 0.5 && cx < whi.x() - 0.5 && cy > wlo.y() + 0.5 && cy < whi.y() - 0.5;
+            if (in_hole) ++hole, wrong += !is_background(img, x, y);
+            else if (in_pool && !near_hole) ++water, wrong += is_background(img, x, y);
+        }
+    EXPECT_GT(hole, 1000);
+    EXPECT_GT(water, 10000);
+    EXPECT_EQ(wrong, 0);
+    // Tilted towards the light (from behind the viewer, to the right, +x here) it shades brighter.
+    const Image flat = r.render(s, top);
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) h[j * n + i] = -0.1 * (double(i) * 0.05 - 1);  // rises towards -x
+    const Image tilted = r.render(s, top);
+    const Eigen::Vector2d at = px(0.5, 0.5);
+    EXPECT_GT(luminance(tilted, at), luminance(flat, at) + 1);
+}

@@ -23,4 +23,14 @@ struct PoolSurface {
 // with a non-finite height inside the mask.
 PoolSurface build_pool_surface(const ftn_heightfield& grid, const std::string& module);
 
+// The same surface on the grid itself, for drawing it per pixel: every
+// node's unit normal (3 floats per node, row by row; the mesh's vertex
+// normals, (0, 0, 1) outside the mask) and every cell's 1 when it is one of
+// the mesh's (its four corners inside the mask), else 0. The same errors.
+struct PoolGrid {
+    std::vector<float> normals;  // nx * ny * 3
+    std::vector<uint8_t> cells;  // (nx - 1) * (ny - 1)
+};
+PoolGrid build_pool_grid(const ftn_heightfield& grid, const std::string& module);
+
 }  // namespace fountain::output

@@ -41,6 +41,7 @@ namespace fountain::preview {
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                                                             \
     X(PFNGLUNIFORM1IPROC, Uniform1i)                                                                             \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                                                             \
+    X(PFNGLUNIFORM2IPROC, Uniform2i)                                                                             \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                                                             \
     X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                                                 \
     X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                                                 \

@@ -112,6 +112,36 @@ void main() {
     o_color = water(normalize(v_normal), v_pos);
 })";
 
+// A pool drawn per pixel: coarse quads carry the depth; each pixel takes
+// the normal of the heightfield's mesh there (its nodes' normals,
+// interpolated) and is dropped outside the mesh's cells, so the cost no
+// longer grows with the number of cells (two triangles each, a few pixels
+// wide, were most of the preview's rasterising).
+const char* kPoolVS = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_mvp;
+out vec3 v_pos;
+void main() {
+    v_pos = a_pos;
+    gl_Position = u_mvp * vec4(a_pos, 1.0);
+})";
+
+const char* kPoolFS = R"(
+in vec3 v_pos;
+uniform vec2 u_origin, u_spacing;
+uniform ivec2 u_nodes;
+uniform sampler2D u_normals;  // per node, linear
+uniform sampler2D u_cells;    // per cell: 1 in the mesh
+out vec4 o_color;
+void main() {
+    vec2 c = (v_pos.xy - u_origin) / u_spacing;
+    ivec2 cell = ivec2(floor(c));
+    if (any(lessThan(cell, ivec2(0))) || any(greaterThanEqual(cell, u_nodes - 1)) ||
+        texelFetch(u_cells, cell, 0).r < 0.5)
+        discard;
+    o_color = water(normalize(texture(u_normals, (c + 0.5) / vec2(u_nodes)).xyz), v_pos);
+})";
+
 // A sphere of water as a point sprite large enough to hold its outline
 // (perspective widens it off the axis: 1.5 times the radius at the centre's
 // depth, and a pixel each side).
@@ -161,10 +191,11 @@ double particle_radius(const output::ParticleSet& s) {
 struct Renderer::Impl {
     OffscreenContext context;
     GlApi gl;
-    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0;
+    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0, pool_prog = 0;
     // One vertex array per kind of draw, so attribute state never leaks between them.
-    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0;
-    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, wet_tex = 0;
+    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0, pool_vao = 0;
+    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, pool_vbo = 0, pool_ibo = 0, wet_tex = 0;
+    GLuint pool_normal_tex = 0, pool_cell_tex = 0;
     GLint max_texture = 0;
 
     struct CachedMesh {
@@ -181,14 +212,20 @@ struct Renderer::Impl {
         point_prog = program(kPointVS, {kPointFS}, "points");
         water_prog = program(kWaterVS, {kVersion, kWaterShade, kWaterFS}, "water");
         sphere_prog = program(kSphereVS, {kVersion, kWaterShade, kSphereFS}, "water spheres");
+        pool_prog = program(kPoolVS, {kVersion, kWaterShade, kPoolFS}, "pool");
         gl.GenVertexArrays(1, &mesh_vao);
         gl.GenVertexArrays(1, &point_vao);
         gl.GenVertexArrays(1, &water_vao);
         gl.GenVertexArrays(1, &sphere_vao);
+        gl.GenVertexArrays(1, &pool_vao);
         gl.GenBuffers(1, &point_vbo);
         gl.GenBuffers(1, &water_vbo);
         gl.GenBuffers(1, &water_ibo);
         gl.GenBuffers(1, &sphere_vbo);
+        gl.GenBuffers(1, &pool_vbo);
+        gl.GenBuffers(1, &pool_ibo);
+        gl.GenTextures(1, &pool_normal_tex);
+        gl.GenTextures(1, &pool_cell_tex);
         gl.GenTextures(1, &wet_tex);
         gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
         check("initialisation");
@@ -204,15 +241,21 @@ struct Renderer::Impl {
         gl.DeleteBuffers(1, &water_vbo);
         gl.DeleteBuffers(1, &water_ibo);
         gl.DeleteBuffers(1, &sphere_vbo);
+        gl.DeleteBuffers(1, &pool_vbo);
+        gl.DeleteBuffers(1, &pool_ibo);
+        gl.DeleteTextures(1, &pool_normal_tex);
+        gl.DeleteTextures(1, &pool_cell_tex);
         gl.DeleteTextures(1, &wet_tex);
         gl.DeleteVertexArrays(1, &mesh_vao);
         gl.DeleteVertexArrays(1, &point_vao);
         gl.DeleteVertexArrays(1, &water_vao);
         gl.DeleteVertexArrays(1, &sphere_vao);
+        gl.DeleteVertexArrays(1, &pool_vao);
         gl.DeleteProgram(mesh_prog);
         gl.DeleteProgram(point_prog);
         gl.DeleteProgram(water_prog);
         gl.DeleteProgram(sphere_prog);
+        gl.DeleteProgram(pool_prog);
     }
 
     void check(const char* what) {
@@ -355,10 +398,91 @@ struct Renderer::Impl {
         gl.DrawArrays(GL_POINTS, 0, GLsizei(s.count));
     }
 
+    void texture(GLuint unit, GLuint tex, GLint format, int w, int h, GLenum channels, GLenum type, const void* data,
+                 GLint filter) {
+        gl.ActiveTexture(GL_TEXTURE0 + unit);
+        gl.BindTexture(GL_TEXTURE_2D, tex);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, format, w, h, 0, channels, type, data);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+
     void draw_water(const output::FieldView& f, const float* mvp, const Eigen::Vector3f& light,
                     const Eigen::Vector3d& eye) {
-        const output::PoolSurface pool = output::build_pool_surface(f.grid, f.module);
-        draw_water(pool.points, pool.normals, pool.triangles, mvp, light, eye);
+        const ftn_heightfield& g = f.grid;
+        if (g.nx < 2 || g.ny < 2 || g.nx > uint32_t(max_texture) || g.ny > uint32_t(max_texture)) {
+            const output::PoolSurface pool = output::build_pool_surface(g, f.module);
+            draw_water(pool.points, pool.normals, pool.triangles, mvp, light, eye);
+            return;
+        }
+        const output::PoolGrid grid = output::build_pool_grid(g, f.module);
+        // Quads of kBlock x kBlock cells, drawn where any of their cells is
+        // the mesh's; a corner's height is the mean of the water's nodes in
+        // the blocks around it (the surface within a pixel or so: the
+        // heights vary by millimetres across a block).
+        constexpr uint32_t kBlock = 8;
+        const uint32_t nx = g.nx, ny = g.ny, bx = (nx - 2) / kBlock + 1, by = (ny - 2) / kBlock + 1;
+        std::vector<double> sum(size_t(bx) * by, 0.0);
+        std::vector<uint32_t> count(sum.size(), 0);
+        std::vector<uint8_t> drawn(sum.size(), 0);
+        for (uint32_t j = 0; j < ny; ++j)
+            for (uint32_t i = 0; i < nx; ++i) {
+                if (g.mask && !g.mask[size_t(j) * nx + i]) continue;
+                const uint32_t b = std::min(j / kBlock, by - 1) * bx + std::min(i / kBlock, bx - 1);
+                sum[b] += g.height[size_t(j) * nx + i];
+                ++count[b];
+            }
+        for (uint32_t j = 0; j + 1 < ny; ++j)
+            for (uint32_t i = 0; i + 1 < nx; ++i)
+                if (grid.cells[size_t(j) * (nx - 1) + i]) drawn[size_t(j / kBlock) * bx + i / kBlock] = 1;
+        std::vector<float> corners;
+        for (uint32_t cj = 0; cj <= by; ++cj)
+            for (uint32_t ci = 0; ci <= bx; ++ci) {
+                double h = 0;
+                uint32_t n = 0;
+                for (uint32_t b_j = cj > 0 ? cj - 1 : 0; b_j <= std::min(cj, by - 1); ++b_j)
+                    for (uint32_t b_i = ci > 0 ? ci - 1 : 0; b_i <= std::min(ci, bx - 1); ++b_i)
+                        h += sum[b_j * bx + b_i], n += count[b_j * bx + b_i];
+                const uint32_t i = std::min(ci * kBlock, nx - 1), j = std::min(cj * kBlock, ny - 1);
+                corners.insert(corners.end(), {float(g.origin[0] + i * g.dx), float(g.origin[1] + j * g.dy),
+                                               float(n > 0 ? h / n : g.level)});
+            }
+        std::vector<uint32_t> quads;
+        for (uint32_t b_j = 0; b_j < by; ++b_j)
+            for (uint32_t b_i = 0; b_i < bx; ++b_i)
+                if (drawn[b_j * bx + b_i]) {
+                    const uint32_t a = b_j * (bx + 1) + b_i, b = a + 1, c = a + bx + 2, d = a + bx + 1;
+                    quads.insert(quads.end(), {a, b, c, a, c, d});
+                }
+        if (quads.empty()) return;
+        std::vector<uint8_t> cells(grid.cells.size());
+        for (size_t k = 0; k < cells.size(); ++k) cells[k] = grid.cells[k] ? 255 : 0;
+        texture(1, pool_normal_tex, GL_RGB32F, int(nx), int(ny), GL_RGB, GL_FLOAT, grid.normals.data(), GL_LINEAR);
+        texture(2, pool_cell_tex, GL_R8, int(nx - 1), int(ny - 1), GL_RED, GL_UNSIGNED_BYTE, cells.data(), GL_NEAREST);
+        gl.ActiveTexture(GL_TEXTURE0);
+        gl.UseProgram(pool_prog);
+        auto at = [&](const char* name) { return gl.GetUniformLocation(pool_prog, name); };
+        gl.UniformMatrix4fv(at("u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform3f(at("u_light"), light.x(), light.y(), light.z());
+        gl.Uniform3f(at("u_eye"), float(eye.x()), float(eye.y()), float(eye.z()));
+        gl.Uniform2f(at("u_origin"), float(g.origin[0]), float(g.origin[1]));
+        gl.Uniform2f(at("u_spacing"), float(g.dx), float(g.dy));
+        gl.Uniform2i(at("u_nodes"), GLint(nx), GLint(ny));
+        gl.Uniform1i(at("u_normals"), 1);
+        gl.Uniform1i(at("u_cells"), 2);
+        gl.BindVertexArray(pool_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, pool_vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(corners.size() * sizeof(float)), corners.data(), GL_STREAM_DRAW);
+        attrib(0, 3, 3, 0);
+        gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, pool_ibo);
+        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(quads.size() * sizeof(uint32_t)), quads.data(), GL_STREAM_DRAW);
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        gl.DrawElements(GL_TRIANGLES, GLsizei(quads.size()), GL_UNSIGNED_INT, nullptr);
+        gl.Disable(GL_BLEND);
     }
 
     void draw_spheres(const std::vector<float>& spheres, const float* mvp, const Eigen::Vector3f& light,
