@@ -7,7 +7,14 @@
 #   outputs beside it (--write-queue 2: the writer thread)
 # and prints each run's load average, the engine's three `time:` lines and
 # /usr/bin/time's wall and CPU seconds. Rounds alternate the modes, so a
-# change of the machine's load falls on all of them alike.
+# change of the machine's load falls on all of them alike. At the end, a
+# summary per mode and thread count: the minimum wall over the rounds, the
+# CPU seconds of that run (process = simulation thread + writer thread +
+# the rest: TBB's workers, the renderer's threads) and its wall over the
+# simulation alone's; with --threads 1, also the ratio an idle 2-core
+# machine gives at least, from the CPU seconds: max(simulation thread,
+# writer thread + the rest, process / 2) over the simulation alone's CPU
+# (the renderer's threads work while the writer waits for them).
 #
 #   bench/output/shot_outputs.sh [--engine BIN] [--scene FILE] [--rounds N] [--threads "2 1"] [--frames N]
 set -euo pipefail
@@ -34,19 +41,43 @@ done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-one() {  # label threads args...
-    local label=$1 t=$2
+summary="$work/summary"  # mode threads wall process simulation writer
+one() {  # mode threads args...
+    local mode=$1 t=$2
     shift 2
-    echo "== $label, --threads $t, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+    echo "== round $round: $mode, --threads $t, load average $(cut -d' ' -f1-3 /proc/loadavg)"
     /usr/bin/time -f "   wall %e s, user %U s, sys %S s, max RSS %M kB" "$engine" --threads "$t" "${frames[@]}" --out "$work/out" "$@" \
-        "$scene" 2>&1 | grep -E "time:|wall .* user|error" || true
+        "$scene" >"$work/log" 2>&1 || true
+    grep -E "time:|wall .* user|error" "$work/log" || true
+    # The CPU line: "time: CPU P s: simulation thread S, writer thread W, ..."
+    sed -nE 's/.*time: CPU ([0-9.]+) s: simulation thread ([0-9.]+), writer thread ([0-9.]+),.*/\1 \2 \3/p' "$work/log" |
+        while read -r p sim w; do
+            echo "${mode// /_} $t $(sed -nE 's/^ +wall ([0-9.]+) s.*/\1/p' "$work/log") $p $sim $w" >>"$summary"
+        done
     rm -rf "$work/out"
 }
 
 for round in $(seq "$rounds"); do
     for t in $threads; do
-        one "round $round: simulation only" "$t" --set output.preview=false --set output.spray_vdb=false
-        one "round $round: outputs in line" "$t" --write-queue 0
-        one "round $round: outputs beside the simulation" "$t" --write-queue 2
+        one "simulation only" "$t" --set output.preview=false --set output.spray_vdb=false
+        one "outputs in line" "$t" --write-queue 0
+        one "outputs beside" "$t" --write-queue 2
     done
+done
+
+echo "== summary: the fastest run of each (wall s; CPU s: process = simulation thread + writer thread + rest)"
+for t in $threads; do
+    for mode in simulation_only outputs_in_line outputs_beside; do
+        grep "^$mode $t " "$summary" | sort -t' ' -k3,3g | head -1
+    done | awk '{
+        mode = $1; gsub("_", " ", mode); t = $2; wall = $3; p = $4; sim = $5; w = $6; rest = p - sim - w
+        if (NR == 1) { base = wall; base_cpu = p }
+        printf "--threads %s, %-16s wall %6.2f  CPU %6.2f = %5.2f + %5.2f + %5.2f  wall / simulation only %.2f", \
+            t, mode ":", wall, p, sim, w, rest, wall / base
+        if (t == 1 && $1 == "outputs_beside") {
+            idle = sim; if (w + rest > idle) idle = w + rest; if (p / 2 > idle) idle = p / 2
+            printf ", idle 2-core bound %.2f", idle / base_cpu
+        }
+        printf "\n"
+    }'
 done
