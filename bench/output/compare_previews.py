@@ -5,7 +5,8 @@
 
 Prints, per compared frame and in total, the share of pixels that differ,
 the mean absolute difference over all pixels and over the differing ones
-(0-255 per channel) and the largest; numpy only (the PNGs are decoded here).
+(0-255 per channel) and the largest; numpy only (the PNGs are decoded here,
+as the engine writes them: 8-bit, row filters none, SUB or UP).
 """
 import argparse
 import pathlib
@@ -43,19 +44,8 @@ def read_png(path):
             cur = np.cumsum(line.reshape(width, channels), axis=0).reshape(-1) & 255
         elif f == 2:
             cur = (line + prev) & 255
-        else:  # AVERAGE, PAETH need the left neighbour: byte by byte
-            cur = np.zeros_like(line)
-            for x in range(line.size):
-                a = cur[x - channels] if x >= channels else 0
-                b, c = prev[x], prev[x - channels] if x >= channels else 0
-                if f == 1:
-                    p = a
-                elif f == 3:
-                    p = (a + b) // 2
-                else:
-                    pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
-                    p = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                cur[x] = (line[x] + p) & 255
+        else:  # the engine's PNGs use SUB (tools/output/png_io.cpp)
+            raise ValueError(f"{path}: row filter {f} (only the engine's none, SUB and UP are read)")
         out[y], prev = cur, cur
     return out.reshape(height, width, channels)
 

@@ -43,6 +43,20 @@ double luminance(const Image& img, const Eigen::Vector2d& at) {
         }
     return sum / 25;
 }
+// A pool of n x n nodes from `origin` (both axes) at `spacing`.
+output::FieldView pool_view(uint32_t n, double origin, double spacing, const std::vector<double>& h,
+                            const std::vector<double>& ground, const std::vector<uint8_t>& mask) {
+    output::FieldView pool;
+    pool.module = "pool";
+    pool.grid.struct_size = sizeof pool.grid;
+    pool.grid.nx = pool.grid.ny = n;
+    pool.grid.origin[0] = pool.grid.origin[1] = origin;
+    pool.grid.dx = pool.grid.dy = spacing;
+    pool.grid.height = h.data();
+    pool.grid.ground = ground.data();
+    pool.grid.mask = mask.data();
+    return pool;
+}
 }  // namespace
 
 TEST(Renderer, BoxCoversItsProjectionAndNothingElse) {
@@ -141,17 +155,8 @@ TEST(Renderer, ParticlesAndPoolAreDrawn) {
     // A pool below the view axis, seen from above at an angle.
     std::vector<double> h(21 * 21, -0.5), g(21 * 21, -1.0);
     std::vector<uint8_t> mask(21 * 21, 1);
-    output::FieldView pool;
-    pool.module = "pool";
-    pool.grid.struct_size = sizeof pool.grid;
-    pool.grid.nx = pool.grid.ny = 21;
-    pool.grid.origin[0] = pool.grid.origin[1] = -1;
-    pool.grid.dx = pool.grid.dy = 0.1;
-    pool.grid.height = h.data();
-    pool.grid.ground = g.data();
-    pool.grid.mask = mask.data();
     output::Snapshot ps;
-    ps.fields.push_back(pool);
+    ps.fields.push_back(pool_view(21, -1, 0.1, h, g, mask));
     PreviewSettings above = front_camera();
     above.eye[2] = 3;
     img = r.render(ps, above);
@@ -285,17 +290,8 @@ TEST(Renderer, PoolCoversItsMeshCellsExactly) {
     std::vector<uint8_t> mask(n * n, 1);
     for (uint32_t j = 10; j <= 20; ++j)  // nodes 10-20 dry: cells 9-20 leave the mesh, x and y in [-0.55, 0.05]
         for (uint32_t i = 10; i <= 20; ++i) mask[j * n + i] = 0;
-    output::FieldView pool;
-    pool.module = "pool";
-    pool.grid.struct_size = sizeof pool.grid;
-    pool.grid.nx = pool.grid.ny = n;
-    pool.grid.origin[0] = pool.grid.origin[1] = -1;
-    pool.grid.dx = pool.grid.dy = 0.05;
-    pool.grid.height = h.data();
-    pool.grid.ground = g.data();
-    pool.grid.mask = mask.data();
     output::Snapshot s;
-    s.fields.push_back(pool);
+    s.fields.push_back(pool_view(n, -1, 0.05, h, g, mask));
     PreviewSettings top = front_camera();
     top.eye[1] = 0, top.eye[2] = 5, top.up[2] = 0, top.up[1] = 1;
     const Image img = r.render(s, top);
