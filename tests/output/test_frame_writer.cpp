@@ -1,5 +1,6 @@
 #include "run/frame_writer.hpp"
 
+#include "output/png_io.hpp"
 #include "output/safe_file.hpp"
 #include "output_test_util.hpp"
 
@@ -171,6 +172,45 @@ TEST(FrameWriter, PreviewAndSprayWhenTheBuildHasThem) {
     w.write(scene.snapshot(3));
     EXPECT_EQ(list_files(dir.path()),
               (std::vector<std::string>{"fountain.json", "preview/frame_0003.png", "spray/spray_0003.ply", "spray/spray_0003.vdb"}));
+}
+
+// The preview shows the spray's level set as water: its spheres when the
+// drops are spheres, its mesh for anisotropic kernels (no spray .ply
+// asked for either way), and the same place either way.
+TEST(FrameWriter, PreviewDrawsTheSpraySurfaceWithOrWithoutItsMesh) {
+    if (!build_has_preview() || !build_has_openvdb()) GTEST_SKIP() << "no preview or OpenVDB in this build";
+    Scene scene;
+    scene.mass = {1e-2, 1e-2};  // 13 mm drops, 0.1 m apart: about 9 pixels across from 0.5 m
+    auto preview = [&](bool anisotropic, bool points) {
+        TempDir dir;
+        OutputSettings o = nothing();
+        o.preview.enabled = true;
+        o.preview.width = 160;
+        o.preview.height = 120;
+        o.preview.has_camera = true;
+        o.preview.eye[0] = 0.05, o.preview.eye[1] = -0.5, o.preview.eye[2] = 0.65;
+        o.preview.target[0] = 0.05, o.preview.target[2] = 0.65;
+        o.preview.water_points = points;
+        o.spray_vdb.enabled = true;
+        o.spray_vdb.voxel = 0.002;
+        o.spray_vdb.anisotropic = anisotropic;
+        FrameWriter w(o, dir.path(), run_info(), start());
+        w.write(scene.snapshot(1));
+        EXPECT_FALSE(std::filesystem::exists(dir.path() / "spray" / "spray_0001.ply"));
+        return read_png(dir.path() / "preview" / "frame_0001.png");
+    };
+    const Image spheres = preview(false, false), mesh = preview(true, false), points = preview(false, true);
+    auto water_pixels = [](const Image& img) {
+        int n = 0;
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x) n += img.at(x, y)[2] > img.at(x, y)[0] + 40;
+        return n;
+    };
+    EXPECT_NE(spheres.pixels, points.pixels);
+    EXPECT_NE(mesh.pixels, points.pixels);
+    // Two drops of 13 mm radius: about 2 x 80 pixels of water each way.
+    EXPECT_GT(water_pixels(spheres), 100);
+    EXPECT_NEAR(double(water_pixels(mesh)), double(water_pixels(spheres)), 0.25 * water_pixels(spheres));
 }
 
 TEST(FrameWriter, UnwritableFolderIsAnError) {
