@@ -337,21 +337,26 @@ struct Renderer::Impl {
         return vbo;
     }
 
+    // Uploads a 2D texture to the unit, clamped at its edges.
+    void texture(GLuint unit, GLuint tex, GLint format, int w, int h, GLenum channels, GLenum type, const void* data,
+                 GLint filter) {
+        gl.ActiveTexture(GL_TEXTURE0 + unit);
+        gl.BindTexture(GL_TEXTURE_2D, tex);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, format, w, h, 0, channels, type, data);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+
     void upload_wetmap(const output::WetmapView& w) {
         const output::Image atlas = output::wetmap_atlas(w);
         if (atlas.width > max_texture || atlas.height > max_texture)
             throw OutputError("preview: wet map atlas of module '" + w.module + "' (" + std::to_string(atlas.width) +
                               " x " + std::to_string(atlas.height) + ") exceeds the OpenGL texture limit " +
                               std::to_string(max_texture));
-        gl.ActiveTexture(GL_TEXTURE0);
-        gl.BindTexture(GL_TEXTURE_2D, wet_tex);
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas.width, atlas.height, 0, GL_RED, GL_UNSIGNED_BYTE,
-                      atlas.pixels.data());
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        texture(0, wet_tex, GL_R8, atlas.width, atlas.height, GL_RED, GL_UNSIGNED_BYTE, atlas.pixels.data(), GL_NEAREST);
     }
 
     void attrib(GLuint index, int size, int stride_floats, int offset_floats) {
@@ -396,18 +401,6 @@ struct Renderer::Impl {
         gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(pos.size() * sizeof(float)), pos.data(), GL_STREAM_DRAW);
         attrib(0, 3, 3, 0);
         gl.DrawArrays(GL_POINTS, 0, GLsizei(s.count));
-    }
-
-    void texture(GLuint unit, GLuint tex, GLint format, int w, int h, GLenum channels, GLenum type, const void* data,
-                 GLint filter) {
-        gl.ActiveTexture(GL_TEXTURE0 + unit);
-        gl.BindTexture(GL_TEXTURE_2D, tex);
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        gl.TexImage2D(GL_TEXTURE_2D, 0, format, w, h, 0, channels, type, data);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     }
 
     void draw_water(const output::FieldView& f, const float* mvp, const Eigen::Vector3f& light,
