@@ -43,6 +43,20 @@ double luminance(const Image& img, const Eigen::Vector2d& at) {
         }
     return sum / 25;
 }
+// A pool of n x n nodes from `origin` (both axes) at `spacing`.
+output::FieldView pool_view(uint32_t n, double origin, double spacing, const std::vector<double>& h,
+                            const std::vector<double>& ground, const std::vector<uint8_t>& mask) {
+    output::FieldView pool;
+    pool.module = "pool";
+    pool.grid.struct_size = sizeof pool.grid;
+    pool.grid.nx = pool.grid.ny = n;
+    pool.grid.origin[0] = pool.grid.origin[1] = origin;
+    pool.grid.dx = pool.grid.dy = spacing;
+    pool.grid.height = h.data();
+    pool.grid.ground = ground.data();
+    pool.grid.mask = mask.data();
+    return pool;
+}
 }  // namespace
 
 TEST(Renderer, BoxCoversItsProjectionAndNothingElse) {
@@ -141,17 +155,8 @@ TEST(Renderer, ParticlesAndPoolAreDrawn) {
     // A pool below the view axis, seen from above at an angle.
     std::vector<double> h(21 * 21, -0.5), g(21 * 21, -1.0);
     std::vector<uint8_t> mask(21 * 21, 1);
-    output::FieldView pool;
-    pool.module = "pool";
-    pool.grid.struct_size = sizeof pool.grid;
-    pool.grid.nx = pool.grid.ny = 21;
-    pool.grid.origin[0] = pool.grid.origin[1] = -1;
-    pool.grid.dx = pool.grid.dy = 0.1;
-    pool.grid.height = h.data();
-    pool.grid.ground = g.data();
-    pool.grid.mask = mask.data();
     output::Snapshot ps;
-    ps.fields.push_back(pool);
+    ps.fields.push_back(pool_view(21, -1, 0.1, h, g, mask));
     PreviewSettings above = front_camera();
     above.eye[2] = 3;
     img = r.render(ps, above);
@@ -224,4 +229,97 @@ TEST(Renderer, PointsAreColouredByCapability) {
     EXPECT_NE(film, spray);
     EXPECT_NE(film, plain);
     EXPECT_EQ(render("sheet", "other", {FTN_CAP_FILM}), film);
+}
+
+// A water sphere covers exactly its projection (the pixels whose rays meet
+// it), shaded as water, whatever its size in pixels.
+TEST(Renderer, WaterSpheresCoverTheirProjection) {
+    preview::Renderer r(W, H);
+    output::Snapshot s;
+    for (const double radius : {0.5, 0.02}) {
+        const std::vector<float> spheres = {0, 0, 0, float(radius)};
+        const Image img = r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &spheres}});
+        // The outline seen from 5 m: sin(angle) = radius / 5, in pixels through the focal length.
+        const double focal = 0.5 * H / std::tan(20.0 * M_PI / 180.0);
+        const double half = focal * std::tan(std::asin(radius / 5));
+        int inside = 0, wrong = 0;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                const double d = std::hypot(x + 0.5 - W / 2.0, y + 0.5 - H / 2.0);
+                if (d < half - 0.5) ++inside, wrong += is_background(img, x, y);
+                if (d > half + 0.5) wrong += !is_background(img, x, y);
+            }
+        EXPECT_GE(inside, radius > 0.1 ? 1000 : 4) << radius;
+        EXPECT_EQ(wrong, 0) << radius;
+        const uint8_t* water = img.at(W / 2, H / 2);
+        EXPECT_GT(water[2], water[0]) << radius;
+    }
+}
+
+// The spheres are drawn at the depth of their surface, pixel by pixel: a
+// sphere half inside a box shows only its half in front of the box's face,
+// and a sphere inside another, listed before or after it, changes nothing
+// (the union's front surface is blended once).
+TEST(Renderer, WaterSpheresCutTheSceneAtTheirSurface) {
+    preview::Renderer r(W, H);
+    const auto box = test::box_mesh({-1, -0.5, -1}, {1, 0.5, 1});  // front face y = -0.5
+    output::Snapshot s;
+    s.meshes.push_back(&box);
+    const Image stone = r.render(s, front_camera());
+    // Centred on the face: the sphere pokes out 0.2 m in front of it.
+    const std::vector<float> spheres = {0, -0.5f, 0, 0.2f, 0, -0.5f, 0, 0.1f};
+    const Image img = r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &spheres}});
+    const Eigen::Vector2d centre = pixel_of(0, -0.5, 0), off = pixel_of(0.5, -0.5, 0);
+    const uint8_t* water = img.at(int(centre.x()), int(centre.y()));
+    EXPECT_GT(water[2], water[0]);
+    EXPECT_EQ(std::vector<uint8_t>(img.at(int(off.x()), int(off.y())), img.at(int(off.x()), int(off.y())) + 3),
+              std::vector<uint8_t>(stone.at(int(off.x()), int(off.y())), stone.at(int(off.x()), int(off.y())) + 3));
+    const std::vector<float> outer = {0, -0.5f, 0, 0.2f}, inner_first = {0, -0.5f, 0, 0.1f, 0, -0.5f, 0, 0.2f};
+    EXPECT_EQ(r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &outer}}).pixels, img.pixels);
+    EXPECT_EQ(r.render(s, front_camera(), {{{"spray"}, nullptr, nullptr, &inner_first}}).pixels, img.pixels);
+}
+
+// The pool is drawn per pixel on its mesh's cells: seen from straight
+// above, a dry square of the mask is a hole with its edges on the cell
+// lines, and a tilted surface shades as its normals say (brighter where it
+// faces the light).
+TEST(Renderer, PoolCoversItsMeshCellsExactly) {
+    preview::Renderer r(W, H);
+    const uint32_t n = 41;  // 40 x 40 cells of 5 cm over [-1, 1]^2
+    std::vector<double> h(n * n, 0.0), g(n * n, -1.0);
+    std::vector<uint8_t> mask(n * n, 1);
+    for (uint32_t j = 10; j <= 20; ++j)  // nodes 10-20 dry: cells 9-20 leave the mesh, x and y in [-0.55, 0.05]
+        for (uint32_t i = 10; i <= 20; ++i) mask[j * n + i] = 0;
+    output::Snapshot s;
+    s.fields.push_back(pool_view(n, -1, 0.05, h, g, mask));
+    PreviewSettings top = front_camera();
+    top.eye[1] = 0, top.eye[2] = 5, top.up[2] = 0, top.up[1] = 1;
+    const Image img = r.render(s, top);
+    // Pixel of (x, y) on z = 0 seen from (0, 0, 5) looking down, y up in the image.
+    auto px = [](double x, double y) {
+        const double t = std::tan(20.0 * M_PI / 180.0);
+        return Eigen::Vector2d((x / 5 / (t * double(W) / H) + 1) / 2 * W, (1 - y / 5 / t) / 2 * H);
+    };
+    int hole = 0, water = 0, wrong = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const Eigen::Vector2d lo = px(-0.55, 0.05), hi = px(0.05, -0.55);  // the hole's corners in pixels
+            const Eigen::Vector2d wlo = px(-1, 1), whi = px(1, -1);
+            const double cx = x + 0.5, cy = y + 0.5;
+            const bool in_hole = cx > lo.x() + 0.5 && cx < hi.x() - 0.5 && cy > lo.y() + 0.5 && cy < hi.y() - 0.5;
+            const bool near_hole = cx > lo.x() - 0.5 && cx < hi.x() + 0.5 && cy > lo.y() - 0.5 && cy < hi.y() + 0.5;
+            const bool in_pool = cx > wlo.x() + 0.5 && cx < whi.x() - 0.5 && cy > wlo.y() + 0.5 && cy < whi.y() - 0.5;
+            if (in_hole) ++hole, wrong += !is_background(img, x, y);
+            else if (in_pool && !near_hole) ++water, wrong += is_background(img, x, y);
+        }
+    EXPECT_GT(hole, 1000);
+    EXPECT_GT(water, 10000);
+    EXPECT_EQ(wrong, 0);
+    // Tilted towards the light (from behind the viewer, to the right, +x here) it shades brighter.
+    const Image flat = r.render(s, top);
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) h[j * n + i] = -0.1 * (double(i) * 0.05 - 1);  // rises towards -x
+    const Image tilted = r.render(s, top);
+    const Eigen::Vector2d at = px(0.5, 0.5);
+    EXPECT_GT(luminance(tilted, at), luminance(flat, at) + 1);
 }

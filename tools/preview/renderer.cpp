@@ -87,22 +87,95 @@ void main() {
     gl_Position = u_mvp * vec4(a_pos, 1.0);
 })";
 
-const char* kWaterFS = R"(#version 330 core
-in vec3 v_normal;
-in vec3 v_pos;
-uniform vec3 u_light;
+// The water's shading at a point of its surface (unit normal n), seen from
+// u_eye: the start of both water fragment shaders (after kVersion).
+const char* kVersion = "#version 330 core\n";
+const char* kWaterShade = R"(uniform vec3 u_light;
 uniform vec3 u_eye;
-out vec4 o_color;
-void main() {
-    vec3 n = normalize(v_normal);
-    vec3 v = normalize(u_eye - v_pos);
+vec4 water(vec3 n, vec3 pos) {
+    vec3 v = normalize(u_eye - pos);
     if (dot(n, v) < 0.0) n = -n;
     float diffuse = max(dot(n, u_light), 0.0);
     float spec = pow(max(dot(n, normalize(u_light + v)), 0.0), 60.0);
     float fresnel = 0.1 + 0.9 * pow(1.0 - max(dot(n, v), 0.0), 5.0);
     vec3 deep = vec3(0.08, 0.25, 0.42), sky = vec3(0.65, 0.78, 0.9);
     vec3 c = mix(deep * (0.5 + 0.5 * diffuse), sky, fresnel) + vec3(spec);
-    o_color = vec4(c, 0.8);
+    return vec4(c, 0.8);
+}
+)";
+
+const char* kWaterFS = R"(
+in vec3 v_normal;
+in vec3 v_pos;
+out vec4 o_color;
+void main() {
+    o_color = water(normalize(v_normal), v_pos);
+})";
+
+// A pool drawn per pixel: coarse quads carry the depth; each pixel takes
+// the normal of the heightfield's mesh there (its nodes' normals,
+// interpolated) and is dropped outside the mesh's cells, so the cost no
+// longer grows with the number of cells (two triangles each, a few pixels
+// wide, were most of the preview's rasterising).
+const char* kPoolVS = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_mvp;
+out vec3 v_pos;
+void main() {
+    v_pos = a_pos;
+    gl_Position = u_mvp * vec4(a_pos, 1.0);
+})";
+
+const char* kPoolFS = R"(
+in vec3 v_pos;
+uniform vec2 u_origin, u_spacing;
+uniform ivec2 u_nodes;
+uniform sampler2D u_normals;  // per node, linear
+uniform sampler2D u_cells;    // per cell: 1 in the mesh
+out vec4 o_color;
+void main() {
+    vec2 c = (v_pos.xy - u_origin) / u_spacing;
+    ivec2 cell = ivec2(floor(c));
+    if (any(lessThan(cell, ivec2(0))) || any(greaterThanEqual(cell, u_nodes - 1)) ||
+        texelFetch(u_cells, cell, 0).r < 0.5)
+        discard;
+    o_color = water(normalize(texture(u_normals, (c + 0.5) / vec2(u_nodes)).xyz), v_pos);
+})";
+
+// A sphere of water as a point sprite large enough to hold its outline
+// (perspective widens it off the axis: 1.5 times the radius at the centre's
+// depth, and a pixel each side).
+const char* kSphereVS = R"(#version 330 core
+layout(location = 0) in vec4 a_sphere;  // centre, radius
+uniform mat4 u_mvp;
+uniform float u_focal;  // pixels per metre at unit depth
+flat out vec4 v_sphere;
+void main() {
+    v_sphere = a_sphere;
+    gl_Position = u_mvp * vec4(a_sphere.xyz, 1.0);
+    gl_PointSize = 3.0 * a_sphere.w * u_focal / max(gl_Position.w, 1e-6) + 2.0;
+})";
+
+// Each pixel's ray meets the sphere (or misses it: discarded); the depth is
+// that of the hit, so spheres cut each other and the scene exactly.
+const char* kSphereFS = R"(
+flat in vec4 v_sphere;
+uniform mat4 u_mvp;
+uniform vec3 u_forward, u_right, u_up;  // right and up scaled by the half field of view's tangent
+uniform vec2 u_viewport;
+out vec4 o_color;
+void main() {
+    vec2 ndc = gl_FragCoord.xy / u_viewport * 2.0 - 1.0;
+    vec3 dir = normalize(u_forward + ndc.x * u_right + ndc.y * u_up);
+    vec3 to_centre = v_sphere.xyz - u_eye;
+    float along = dot(to_centre, dir);
+    vec3 across = to_centre - along * dir;  // small: no cancellation in the discriminant
+    float d2 = v_sphere.w * v_sphere.w - dot(across, across);
+    if (d2 < 0.0 || along <= 0.0) discard;
+    vec3 p = u_eye + (along - sqrt(d2)) * dir;
+    vec4 clip = u_mvp * vec4(p, 1.0);
+    gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+    o_color = water((p - v_sphere.xyz) / v_sphere.w, p);
 })";
 
 // The radius of a water sphere of the set's mean mass (points are drawn that size).
@@ -118,10 +191,11 @@ double particle_radius(const output::ParticleSet& s) {
 struct Renderer::Impl {
     OffscreenContext context;
     GlApi gl;
-    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0;
+    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0, pool_prog = 0;
     // One vertex array per kind of draw, so attribute state never leaks between them.
-    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0;
-    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, wet_tex = 0;
+    GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0, pool_vao = 0;
+    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, pool_vbo = 0, pool_ibo = 0, wet_tex = 0;
+    GLuint pool_normal_tex = 0, pool_cell_tex = 0;
     GLint max_texture = 0;
 
     struct CachedMesh {
@@ -134,15 +208,24 @@ struct Renderer::Impl {
 
     Impl(int w, int h) : context(w, h) {
         gl.load();
-        mesh_prog = program(kMeshVS, kMeshFS, "mesh");
-        point_prog = program(kPointVS, kPointFS, "points");
-        water_prog = program(kWaterVS, kWaterFS, "water");
+        mesh_prog = program(kMeshVS, {kMeshFS}, "mesh");
+        point_prog = program(kPointVS, {kPointFS}, "points");
+        water_prog = program(kWaterVS, {kVersion, kWaterShade, kWaterFS}, "water");
+        sphere_prog = program(kSphereVS, {kVersion, kWaterShade, kSphereFS}, "water spheres");
+        pool_prog = program(kPoolVS, {kVersion, kWaterShade, kPoolFS}, "pool");
         gl.GenVertexArrays(1, &mesh_vao);
         gl.GenVertexArrays(1, &point_vao);
         gl.GenVertexArrays(1, &water_vao);
+        gl.GenVertexArrays(1, &sphere_vao);
+        gl.GenVertexArrays(1, &pool_vao);
         gl.GenBuffers(1, &point_vbo);
         gl.GenBuffers(1, &water_vbo);
         gl.GenBuffers(1, &water_ibo);
+        gl.GenBuffers(1, &sphere_vbo);
+        gl.GenBuffers(1, &pool_vbo);
+        gl.GenBuffers(1, &pool_ibo);
+        gl.GenTextures(1, &pool_normal_tex);
+        gl.GenTextures(1, &pool_cell_tex);
         gl.GenTextures(1, &wet_tex);
         gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
         check("initialisation");
@@ -157,13 +240,22 @@ struct Renderer::Impl {
         gl.DeleteBuffers(1, &point_vbo);
         gl.DeleteBuffers(1, &water_vbo);
         gl.DeleteBuffers(1, &water_ibo);
+        gl.DeleteBuffers(1, &sphere_vbo);
+        gl.DeleteBuffers(1, &pool_vbo);
+        gl.DeleteBuffers(1, &pool_ibo);
+        gl.DeleteTextures(1, &pool_normal_tex);
+        gl.DeleteTextures(1, &pool_cell_tex);
         gl.DeleteTextures(1, &wet_tex);
         gl.DeleteVertexArrays(1, &mesh_vao);
         gl.DeleteVertexArrays(1, &point_vao);
         gl.DeleteVertexArrays(1, &water_vao);
+        gl.DeleteVertexArrays(1, &sphere_vao);
+        gl.DeleteVertexArrays(1, &pool_vao);
         gl.DeleteProgram(mesh_prog);
         gl.DeleteProgram(point_prog);
         gl.DeleteProgram(water_prog);
+        gl.DeleteProgram(sphere_prog);
+        gl.DeleteProgram(pool_prog);
     }
 
     void check(const char* what) {
@@ -175,9 +267,10 @@ struct Renderer::Impl {
         }
     }
 
-    GLuint shader(GLenum type, const char* src, const char* name) {
+    // The shader of the sources in order (one string, as GL joins them).
+    GLuint shader(GLenum type, const std::vector<const char*>& sources, const char* name) {
         GLuint s = gl.CreateShader(type);
-        gl.ShaderSource(s, 1, &src, nullptr);
+        gl.ShaderSource(s, GLsizei(sources.size()), sources.data(), nullptr);
         gl.CompileShader(s);
         GLint ok = 0;
         gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -189,8 +282,8 @@ struct Renderer::Impl {
         }
         return s;
     }
-    GLuint program(const char* vs, const char* fs, const char* name) {
-        GLuint v = shader(GL_VERTEX_SHADER, vs, name), f = shader(GL_FRAGMENT_SHADER, fs, name);
+    GLuint program(const char* vs, const std::vector<const char*>& fs, const char* name) {
+        GLuint v = shader(GL_VERTEX_SHADER, {vs}, name), f = shader(GL_FRAGMENT_SHADER, fs, name);
         GLuint p = gl.CreateProgram();
         gl.AttachShader(p, v);
         gl.AttachShader(p, f);
@@ -244,21 +337,26 @@ struct Renderer::Impl {
         return vbo;
     }
 
+    // Uploads a 2D texture to the unit, clamped at its edges.
+    void texture(GLuint unit, GLuint tex, GLint format, int w, int h, GLenum channels, GLenum type, const void* data,
+                 GLint filter) {
+        gl.ActiveTexture(GL_TEXTURE0 + unit);
+        gl.BindTexture(GL_TEXTURE_2D, tex);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, format, w, h, 0, channels, type, data);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+
     void upload_wetmap(const output::WetmapView& w) {
         const output::Image atlas = output::wetmap_atlas(w);
         if (atlas.width > max_texture || atlas.height > max_texture)
             throw OutputError("preview: wet map atlas of module '" + w.module + "' (" + std::to_string(atlas.width) +
                               " x " + std::to_string(atlas.height) + ") exceeds the OpenGL texture limit " +
                               std::to_string(max_texture));
-        gl.ActiveTexture(GL_TEXTURE0);
-        gl.BindTexture(GL_TEXTURE_2D, wet_tex);
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas.width, atlas.height, 0, GL_RED, GL_UNSIGNED_BYTE,
-                      atlas.pixels.data());
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        texture(0, wet_tex, GL_R8, atlas.width, atlas.height, GL_RED, GL_UNSIGNED_BYTE, atlas.pixels.data(), GL_NEAREST);
     }
 
     void attrib(GLuint index, int size, int stride_floats, int offset_floats) {
@@ -307,8 +405,116 @@ struct Renderer::Impl {
 
     void draw_water(const output::FieldView& f, const float* mvp, const Eigen::Vector3f& light,
                     const Eigen::Vector3d& eye) {
-        const output::PoolSurface pool = output::build_pool_surface(f.grid, f.module);
-        draw_water(pool.points, pool.normals, pool.triangles, mvp, light, eye);
+        const ftn_heightfield& g = f.grid;
+        if (g.nx < 2 || g.ny < 2 || g.nx > uint32_t(max_texture) || g.ny > uint32_t(max_texture)) {
+            const output::PoolSurface pool = output::build_pool_surface(g, f.module);
+            draw_water(pool.points, pool.normals, pool.triangles, mvp, light, eye);
+            return;
+        }
+        const output::PoolGrid grid = output::build_pool_grid(g, f.module);
+        // Quads of kBlock x kBlock cells, drawn where any of their cells is
+        // the mesh's; a corner's height is the mean of the water's nodes in
+        // the blocks around it (the surface within a pixel or so: the
+        // heights vary by millimetres across a block).
+        constexpr uint32_t kBlock = 8;
+        const uint32_t nx = g.nx, ny = g.ny, bx = (nx - 2) / kBlock + 1, by = (ny - 2) / kBlock + 1;
+        std::vector<double> sum(size_t(bx) * by, 0.0);
+        std::vector<uint32_t> count(sum.size(), 0);
+        std::vector<uint8_t> drawn(sum.size(), 0);
+        for (uint32_t j = 0; j < ny; ++j)
+            for (uint32_t i = 0; i < nx; ++i) {
+                if (g.mask && !g.mask[size_t(j) * nx + i]) continue;
+                const uint32_t b = std::min(j / kBlock, by - 1) * bx + std::min(i / kBlock, bx - 1);
+                sum[b] += g.height[size_t(j) * nx + i];
+                ++count[b];
+            }
+        for (uint32_t j = 0; j + 1 < ny; ++j)
+            for (uint32_t i = 0; i + 1 < nx; ++i)
+                if (grid.cells[size_t(j) * (nx - 1) + i]) drawn[size_t(j / kBlock) * bx + i / kBlock] = 1;
+        std::vector<float> corners;
+        for (uint32_t cj = 0; cj <= by; ++cj)
+            for (uint32_t ci = 0; ci <= bx; ++ci) {
+                double h = 0;
+                uint32_t n = 0;
+                for (uint32_t b_j = cj > 0 ? cj - 1 : 0; b_j <= std::min(cj, by - 1); ++b_j)
+                    for (uint32_t b_i = ci > 0 ? ci - 1 : 0; b_i <= std::min(ci, bx - 1); ++b_i)
+                        h += sum[b_j * bx + b_i], n += count[b_j * bx + b_i];
+                const uint32_t i = std::min(ci * kBlock, nx - 1), j = std::min(cj * kBlock, ny - 1);
+                corners.insert(corners.end(), {float(g.origin[0] + i * g.dx), float(g.origin[1] + j * g.dy),
+                                               float(n > 0 ? h / n : g.level)});
+            }
+        std::vector<uint32_t> quads;
+        for (uint32_t b_j = 0; b_j < by; ++b_j)
+            for (uint32_t b_i = 0; b_i < bx; ++b_i)
+                if (drawn[b_j * bx + b_i]) {
+                    const uint32_t a = b_j * (bx + 1) + b_i, b = a + 1, c = a + bx + 2, d = a + bx + 1;
+                    quads.insert(quads.end(), {a, b, c, a, c, d});
+                }
+        if (quads.empty()) return;
+        std::vector<uint8_t> cells(grid.cells.size());
+        for (size_t k = 0; k < cells.size(); ++k) cells[k] = grid.cells[k] ? 255 : 0;
+        texture(1, pool_normal_tex, GL_RGB32F, int(nx), int(ny), GL_RGB, GL_FLOAT, grid.normals.data(), GL_LINEAR);
+        texture(2, pool_cell_tex, GL_R8, int(nx - 1), int(ny - 1), GL_RED, GL_UNSIGNED_BYTE, cells.data(), GL_NEAREST);
+        gl.ActiveTexture(GL_TEXTURE0);
+        gl.UseProgram(pool_prog);
+        auto at = [&](const char* name) { return gl.GetUniformLocation(pool_prog, name); };
+        gl.UniformMatrix4fv(at("u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform3f(at("u_light"), light.x(), light.y(), light.z());
+        gl.Uniform3f(at("u_eye"), float(eye.x()), float(eye.y()), float(eye.z()));
+        gl.Uniform2f(at("u_origin"), float(g.origin[0]), float(g.origin[1]));
+        gl.Uniform2f(at("u_spacing"), float(g.dx), float(g.dy));
+        gl.Uniform2i(at("u_nodes"), GLint(nx), GLint(ny));
+        gl.Uniform1i(at("u_normals"), 1);
+        gl.Uniform1i(at("u_cells"), 2);
+        gl.BindVertexArray(pool_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, pool_vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(corners.size() * sizeof(float)), corners.data(), GL_STREAM_DRAW);
+        attrib(0, 3, 3, 0);
+        gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, pool_ibo);
+        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(quads.size() * sizeof(uint32_t)), quads.data(), GL_STREAM_DRAW);
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        gl.DrawElements(GL_TRIANGLES, GLsizei(quads.size()), GL_UNSIGNED_INT, nullptr);
+        gl.Disable(GL_BLEND);
+    }
+
+    void draw_spheres(const std::vector<float>& spheres, const float* mvp, const Eigen::Vector3f& light,
+                      const Camera& cam) {
+        if (spheres.size() < 4) return;
+        const Eigen::Vector3d fwd = (cam.target - cam.eye).normalized(), right = fwd.cross(cam.up).normalized();
+        const double tan_half = std::tan(cam.fov_deg * std::numbers::pi / 360.0);
+        const Eigen::Vector3f f = fwd.cast<float>(),
+                              r = (right * tan_half * double(cam.width) / double(cam.height)).cast<float>(),
+                              u = (right.cross(fwd) * tan_half).cast<float>();
+        gl.UseProgram(sphere_prog);
+        auto at = [&](const char* name) { return gl.GetUniformLocation(sphere_prog, name); };
+        gl.UniformMatrix4fv(at("u_mvp"), 1, GL_FALSE, mvp);
+        gl.Uniform1f(at("u_focal"), float(cam.focal_pixels()));
+        gl.Uniform3f(at("u_light"), light.x(), light.y(), light.z());
+        gl.Uniform3f(at("u_eye"), float(cam.eye.x()), float(cam.eye.y()), float(cam.eye.z()));
+        gl.Uniform3f(at("u_forward"), f.x(), f.y(), f.z());
+        gl.Uniform3f(at("u_right"), r.x(), r.y(), r.z());
+        gl.Uniform3f(at("u_up"), u.x(), u.y(), u.z());
+        gl.Uniform2f(at("u_viewport"), float(cam.width), float(cam.height));
+        gl.BindVertexArray(sphere_vao);
+        gl.BindBuffer(GL_ARRAY_BUFFER, sphere_vbo);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(spheres.size() * sizeof(float)), spheres.data(), GL_STREAM_DRAW);
+        attrib(0, 4, 4, 0);
+        // Depth first, then colour where a sphere is the nearest: each pixel
+        // blends the union's front surface once, whatever the spheres' order
+        // (as the union's mesh has no surfaces inside it).
+        const GLsizei n = GLsizei(spheres.size() / 4);
+        gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        gl.DrawArrays(GL_POINTS, 0, n);
+        gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        gl.DepthMask(GL_FALSE);
+        gl.DepthFunc(GL_EQUAL);
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        gl.DrawArrays(GL_POINTS, 0, n);
+        gl.Disable(GL_BLEND);
+        gl.DepthFunc(GL_LESS);
+        gl.DepthMask(GL_TRUE);
     }
 
     // A closed water mesh without normals: area-weighted vertex normals.
@@ -375,15 +581,20 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     Camera cam = make_camera(sized, s);
     // The depth range also holds the water surfaces (not in the snapshot's bounds).
     const Eigen::Vector3d view_dir = (cam.target - cam.eye).normalized();
-    for (const WaterSurface& w : water)
+    auto hold = [&](const Eigen::Vector3d& p, double radius) {
+        const double depth = (p - cam.eye).dot(view_dir);
+        if (!std::isfinite(depth) || depth <= 0) return;
+        cam.far = std::max(cam.far, 1.01 * (depth + radius) + 1e-3);
+        cam.near = std::max(std::min(cam.near, 0.99 * (depth - radius)), cam.far * 1e-4);
+    };
+    for (const WaterSurface& w : water) {
         if (w.points)
-            for (size_t i = 0; i + 2 < w.points->size(); i += 3) {
-                const Eigen::Vector3d p((*w.points)[i], (*w.points)[i + 1], (*w.points)[i + 2]);
-                const double depth = (p - cam.eye).dot(view_dir);
-                if (!std::isfinite(depth) || depth <= 0) continue;
-                cam.far = std::max(cam.far, 1.01 * depth + 1e-3);
-                cam.near = std::max(std::min(cam.near, 0.99 * depth), cam.far * 1e-4);
-            }
+            for (size_t i = 0; i + 2 < w.points->size(); i += 3)
+                hold(Eigen::Vector3d((*w.points)[i], (*w.points)[i + 1], (*w.points)[i + 2]), 0.0);
+        if (w.spheres)
+            for (size_t i = 0; i + 3 < w.spheres->size(); i += 4)
+                hold(Eigen::Vector3d((*w.spheres)[i], (*w.spheres)[i + 1], (*w.spheres)[i + 2]), (*w.spheres)[i + 3]);
+    }
     Impl& r = *impl_;
     r.context.make_current();
     GlApi& gl = r.gl;
@@ -429,7 +640,10 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     r.check("drawing particles");
     for (const auto& f : s.fields) r.draw_water(f, mvp.data(), light, cam.eye);
     r.check("drawing pools");
-    for (const WaterSurface& w : water) r.draw_water(w, mvp.data(), light, cam.eye);
+    for (const WaterSurface& w : water) {
+        r.draw_water(w, mvp.data(), light, cam.eye);
+        if (w.spheres) r.draw_spheres(*w.spheres, mvp.data(), light, cam);
+    }
     r.check("drawing water surfaces");
     gl.Finish();
 
