@@ -93,33 +93,32 @@ inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
     return true;
 }
 
-// One particle's step (mass 1 / adh.inv_mass, start texel `texel`): adhesion,
-// velocity, walk. Returns false if it leaves through the detach port; the
-// state then holds where and with which velocity. V: the noise's lane type.
+// The report's downhill pull at a particle's start state s: gravity turned
+// by the (rough) normal, then onto the true plane. It depends on the start
+// state alone, so the loop works it out a batch of particles ahead.
 template <class V>
-[[gnu::always_inline]] inline bool step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                 FrictionCache& fc, uint32_t texel) {
+[[gnu::always_inline]] inline Vec3 rough_pull(const StepConstants& c, const FilmState& s) {
     const FilmMesh& mesh = *c.mesh;
     const Vec3& n = mesh.tri(s.tri).n;
-
-    // Gravity pulling away from the outer side beyond what adhesion holds.
-    s.vel -= s.vel.dot(n) * n;  // keep the velocity tangential against rounding
-    if (c.gravity.dot(n) > adh.accel) return false;
-
-    // Tangential gravity for the (rough) normal, then onto the true plane.
     const double amplitude = c.params->roughness_amplitude;
     Vec3 np = n;
     if (amplitude > 0) np += amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
     Vec3 acc = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
     acc -= acc.dot(n) * n;
+    return acc;
+}
 
-    // Friction -k_r v, lowered on wet texels, integrated exactly for a
-    // constant acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m.
+// The friction step's factors for a particle of mass 1 / inv_mass on
+// texel `texel` (fc: the last ones worked out, updated here). Friction
+// -k_r v, lowered on wet texels, is integrated exactly for a constant
+// acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m. The
+// start state alone decides them: the loop works them out a batch ahead.
+inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texel, double inv_mass) {
     const double factor = c.wet->friction_factor(texel);
-    if (factor != fc.factor || adh.inv_mass != fc.mass) {
+    if (factor != fc.factor || inv_mass != fc.mass) {
         double k = c.params->friction * factor;
-        double x = k * c.dt * adh.inv_mass;
-        fc.factor = factor, fc.mass = adh.inv_mass;
+        double x = k * c.dt * inv_mass;
+        fc.factor = factor, fc.mass = inv_mass;
         if (x > 1e-12) {
             fc.decay = decay_factors(x, fc.gain);
             fc.gain *= c.dt;
@@ -128,6 +127,21 @@ template <class V>
             fc.frictionless = true;  // v' = v + a dt
         }
     }
+}
+
+// One particle's step (mass 1 / adh.inv_mass, the pull rough_pull and the
+// friction factors friction_of gave for its start state): adhesion,
+// velocity, walk. Returns false if it leaves through the detach port; the
+// state then holds where and with which velocity.
+[[gnu::always_inline]] inline bool step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s,
+                                                 const FrictionCache& fc, const Vec3& acc) {
+    const FilmMesh& mesh = *c.mesh;
+    const Vec3& n = mesh.tri(s.tri).n;
+
+    // Gravity pulling away from the outer side beyond what adhesion holds.
+    s.vel -= s.vel.dot(n) * n;  // keep the velocity tangential against rounding
+    if (c.gravity.dot(n) > adh.accel) return false;
+
     if (!fc.frictionless) s.vel = s.vel * fc.decay + acc * fc.gain;
     else s.vel += acc * c.dt;
 
@@ -140,10 +154,11 @@ template <class V>
 // the face; the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta)
 // h^2 / (3 nu)); the film pressure adds -grad(g_n h) and, with surface
 // tension, the capillary -grad(p) / rho, p = -sigma lap h; roughness only
-// turns the downhill pull. Returns false if it leaves through the detach port.
+// turns the downhill pull (`noise`: the roughness noise at its start point,
+// worked out by the loop). Returns false if it leaves through the detach port.
 template <class V>
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                      uint32_t texel) {
+                                                      uint32_t texel, const Vec3& noise) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
@@ -165,7 +180,7 @@ template <class V>
 
     Vec3 acc = c.gravity - gn * n;
     if (prm.roughness_amplitude > 0) {
-        Vec3 np = n + prm.roughness_amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
+        Vec3 np = n + prm.roughness_amplitude * noise;
         Vec3 rough = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
         rough -= rough.dot(n) * n;
         const double len = rough.norm();
@@ -198,13 +213,30 @@ template <class V>
     return walk(mesh, eh, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
 }
 
-// The loop over [begin, end), one pass per particle.
+// A particle's start of step, worked out a batch ahead (see step_block).
+struct Start {
+    FilmState s;
+    uint32_t texel = 0;
+    bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
+    Vec3 pull;            // report: rough_pull; film: the roughness noise (unused without roughness)
+    FrictionCache friction;  // report: friction_of
+};
+
+// The loop over [begin, end), in batches of kBatch particles: first every
+// particle's start state, texel and roughness (the noise and, for the
+// report, the division after it: chains of dependent loads and long
+// latencies that depend on the particle's start alone, so the batch's
+// chains overlap instead of stalling the step one particle at a time),
+// then the steps in order. The same operations on the same values: same
+// bits.
+constexpr size_t kBatch = 8;
 template <class V>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
     WetMap& wet = *c.wet;
     const uint32_t ntri = mesh.triangle_count();
     const FilmParams& prm = *c.params;
+    const bool rough = prm.roughness_amplitude > 0;
     Adhesion adh;
     double adh_mass = -1;  // masses repeat: reuse the cube root
     FrictionCache friction;
@@ -215,60 +247,80 @@ template <class V>
     const bool aligned = reinterpret_cast<uintptr_t>(a.position_prev) % 16 == 0;
     const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
     const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
-    for (size_t i = begin; i != end; ++i) {
-        // Particles sit on random triangles: fetch a later one's triangle
-        // and trail texel early, so the loop is not bound by memory latency.
-        if (size_t j = i + kPrefetch; j < end && a.triangle[j] < ntri) {
-            const char* t = reinterpret_cast<const char*>(&mesh.tri(a.triangle[j]));
-            static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
-            __builtin_prefetch(t);
-            __builtin_prefetch(t + 64);
-            __builtin_prefetch(t + 128);
-            const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
-            __builtin_prefetch(&wet.trail()[k]);
-            __builtin_prefetch(&wet.texels()[k], 1);
-            if (c.film) {
-                const int64_t* h = c.field->h_at(k);
-                __builtin_prefetch(h);
-                __builtin_prefetch(h - prm.wet_resolution);
-                __builtin_prefetch(h + prm.wet_resolution);
-                __builtin_prefetch(c.field->self_at(k));
+    Start start[kBatch];
+    for (size_t first = begin; first < end; first += kBatch) {
+        const size_t last = std::min(end, first + kBatch);
+        for (size_t i = first; i != last; ++i) {
+            // Particles sit on random triangles: fetch a later one's triangle
+            // and trail texel early, so the loop is not bound by memory latency.
+            if (size_t j = i + kPrefetch; j < end && a.triangle[j] < ntri) {
+                const char* t = reinterpret_cast<const char*>(&mesh.tri(a.triangle[j]));
+                static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
+                __builtin_prefetch(t);
+                __builtin_prefetch(t + 64);
+                __builtin_prefetch(t + 128);
+                const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
+                __builtin_prefetch(&wet.trail()[k]);
+                __builtin_prefetch(&wet.texels()[k], 1);
+                if (c.film) {
+                    const int64_t* h = c.field->h_at(k);
+                    __builtin_prefetch(h);
+                    __builtin_prefetch(h - prm.wet_resolution);
+                    __builtin_prefetch(h + prm.wet_resolution);
+                    __builtin_prefetch(c.field->self_at(k));
+                }
             }
+            Start& b = start[i - first];
+            b.s = FilmState{a.triangle[i], a.uv[2 * i], a.uv[2 * i + 1], load(a.velocity, i)};
+            // Not placed by insert(): put it on the surface (returned by value, so
+            // s can stay in registers; a reference would send it through memory).
+            // A bad mass throws in the step below, before anything is placed.
+            const double m = a.mass[i];
+            b.placed = m > 0 && std::isfinite(m);
+            if (!b.placed) continue;
+            if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
+            else clamp_uv(b.s.u, b.s.v);
+            b.texel = wet.texel(b.s.tri, b.s.u, b.s.v);
+            if (!c.film) {
+                b.pull = rough_pull<V>(c, b.s);
+                friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
+                b.friction = friction;
+            } else if (rough) b.pull = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale);
         }
-        Vec3 p0 = load(a.position, i);
-        if (i < lo || i >= hi) store(a.position_prev, i, p0);
-        else if ((i - lo) % kStreamGroup == 0) stream_group(a.position, a.position_prev, i);
-        double m = a.mass[i];
-        if (!(m > 0) || !std::isfinite(m))
-            throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
-                             std::to_string(m) + " (must be positive)");
-        if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
-        FilmState s{a.triangle[i], a.uv[2 * i], a.uv[2 * i + 1], load(a.velocity, i)};
-        // Not placed by insert(): put it on the surface (returned by value, so
-        // s can stay in registers; a reference would send it through memory).
-        if (s.tri >= ntri) s = snap(*c.search, mesh, p0, s.vel);
-        else clamp_uv(s.u, s.v);
-        const uint32_t tri0 = s.tri, texel0 = wet.texel(s.tri, s.u, s.v);
-        const bool stays = c.film ? step_particle_film<V>(c, adh, s, texel0) : step_particle<V>(c, adh, s, friction, texel0);
-        Vec3 p = mesh.point(s.tri, s.u, s.v);
-        store(a.position, i, p);
-        store(a.velocity, i, s.vel);
-        a.triangle[i] = s.tri;
-        a.uv[2 * i] = s.u;
-        a.uv[2 * i + 1] = s.v;
-        uint32_t here = FTN_NONE;
-        // The host zeroed the fates; only those set here are counted.
-        if (!stays) a.fate[i] = FTN_FATE_PORT(c.port), ++left;
-        else if (!inside(p, c.bounds_min, c.bounds_max)) a.fate[i] = FTN_FATE_CULLED, ++left;
-        else here = wet.texel(s.tri, s.u, s.v);
-        // The visible map is not read during the step and every write
-        // stores 1, so it is set here, in any order.
-        if (here != FTN_NONE) wet.set_visible(here, s.tri);
-        if (a.thickness) a.thickness[i] = here != FTN_NONE && c.film ? c.field->at(here) : 0.0;
-        // Moved on: leaves a trail (binary: marked now; flow: summed after
-        // the pass). The film model has no trail: its drag is the field's.
-        if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
-        else if (here != texel0 && !c.film) wet.mark_trail(texel0, tri0);
+        for (size_t i = first; i != last; ++i) {
+            Start& b = start[i - first];
+            Vec3 p0 = load(a.position, i);
+            if (i < lo || i >= hi) store(a.position_prev, i, p0);
+            else if ((i - lo) % kStreamGroup == 0) stream_group(a.position, a.position_prev, i);
+            double m = a.mass[i];
+            if (!b.placed)
+                throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
+                                 std::to_string(m) + " (must be positive)");
+            if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
+            FilmState s = b.s;
+            const uint32_t tri0 = s.tri, texel0 = b.texel;
+            const bool stays = c.film ? step_particle_film<V>(c, adh, s, texel0, b.pull)
+                                      : step_particle(c, adh, s, b.friction, b.pull);
+            Vec3 p = mesh.point(s.tri, s.u, s.v);
+            store(a.position, i, p);
+            store(a.velocity, i, s.vel);
+            a.triangle[i] = s.tri;
+            a.uv[2 * i] = s.u;
+            a.uv[2 * i + 1] = s.v;
+            uint32_t here = FTN_NONE;
+            // The host zeroed the fates; only those set here are counted.
+            if (!stays) a.fate[i] = FTN_FATE_PORT(c.port), ++left;
+            else if (!inside(p, c.bounds_min, c.bounds_max)) a.fate[i] = FTN_FATE_CULLED, ++left;
+            else here = wet.texel(s.tri, s.u, s.v);
+            // The visible map is not read during the step and every write
+            // stores 1, so it is set here, in any order.
+            if (here != FTN_NONE) wet.set_visible(here, s.tri);
+            if (a.thickness) a.thickness[i] = here != FTN_NONE && c.film ? c.field->at(here) : 0.0;
+            // Moved on: leaves a trail (binary: marked now; flow: summed after
+            // the pass). The film model has no trail: its drag is the field's.
+            if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
+            else if (here != texel0 && !c.film) wet.mark_trail(texel0, tri0);
+        }
     }
 #if defined(FOUNTAIN_SURFACE_X86)
     _mm_sfence();  // the streaming stores are visible before the block counts as done
