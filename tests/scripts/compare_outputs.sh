@@ -36,8 +36,12 @@ done
 # The reference scenes, each for as many frames as bring water into most of
 # its modules in seconds (the jets reach the pool; the film covers the
 # wedge's top).
-scenes=(jet_show wedge_fountain wedge_fountain_low)
-declare -A scene_frames=([jet_show]=24 [wedge_fountain]=30 [wedge_fountain_low]=8)
+# wedge_report is the low wedge with the surface module on the report's
+# laws (the scenes above run the film model).
+scenes=(jet_show wedge_fountain wedge_fountain_low wedge_report)
+declare -A scene_frames=([jet_show]=24 [wedge_fountain]=30 [wedge_fountain_low]=8 [wedge_report]=16)
+declare -A scene_file=([wedge_report]=wedge_fountain_low)
+declare -A scene_sets=([wedge_report]="--set modules.film.model=report")
 # OpenVDB writes a random UUID into every file's header (bytes 22-57, after
 # the magic, the versions and the offsets flag): hash the rest.
 file_hash() {
@@ -53,7 +57,8 @@ trap 'rm -rf "$work"' EXIT
 for scene in "${scenes[@]}"; do
     for threads in 1 2; do
         out="$work/$scene/t$threads"
-        "$engine" "$root/scenes/$scene.yaml" --quiet --frames "${frames:-${scene_frames[$scene]}}" --threads "$threads" --out "$out" \
+        # shellcheck disable=SC2086  # scene_sets holds whole arguments
+        "$engine" "$root/scenes/${scene_file[$scene]:-$scene}.yaml" ${scene_sets[$scene]:-} --quiet --frames "${frames:-${scene_frames[$scene]}}" --threads "$threads" --out "$out" \
             --set output.preview=false --set output.particles=true --set output.pool_mesh=true \
             --set output.wetmap=true --set output.film_mesh=true --set output.spray_vdb=true
         (cd "$out" && find . -type f | LC_ALL=C sort | while read -r f; do
