@@ -233,6 +233,8 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
         uint32_t count = 0;
         for (uint64_t bits = now | last; bits; bits &= bits - 1) {
             const uint32_t l = word * 64 + uint32_t(__builtin_ctzll(bits)), i = first + l;
+            // Dry now (no particle overwrote last step's deposit): zero.
+            if (!(now >> (l - word * 64) & 1)) deposit_[i] = Deposit{};
             const int64_t v = deposit_[i].volume;
             if (v != spread_volume_[i]) {
                 volume[count] = v, changed[count++] = l;
@@ -314,14 +316,9 @@ void ThicknessField::plan_ranges() {
 
 void ThicknessField::build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n) {
     const uint32_t per = res_ * res_;
-    // Last build's deposit (kept for velocity()) is cleared: the triangles
-    // of last step's list hold all of it.
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, active_.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t q = r.begin(); q != r.end(); ++q)
-            for (uint32_t word = 0, t = active_[q]; word < words_; ++word)
-                for (uint64_t bits = wet_last_[size_t(t) * words_ + word]; bits; bits &= bits - 1)
-                    deposit_[size_t(t) * per + word * 64 + uint32_t(__builtin_ctzll(bits))] = Deposit{};
-    });
+    // Last build's deposit (kept for velocity()) is not cleared first: a
+    // texel's first particle this step overwrites it, and update() zeroes
+    // the texels that had water last step and have none now.
     vel_current_ = false;
     plan_ranges();
     const size_t ranges = cut_.size() - 1;
@@ -350,12 +347,14 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
                 const size_t i = begin + mine[q];
                 const double m = mass[i];
                 if (m != last_mass) volume = to_quanta(m / rho_ / kVolumeQuantum), last_mass = m;
+                const uint32_t t = tri[i], l = texel[q] - t * per;
+                uint64_t& now = wet_now_[size_t(t) * words_ + l / 64];
+                const uint64_t bit = uint64_t(1) << (l % 64);
                 Deposit& d = deposit_[texel[q]];
+                if (!(now & bit)) d = Deposit{}, now |= bit;  // the texel's first this step: last step's sums go
                 d.volume += volume;
                 for (int c = 0; c < 3; ++c) d.momentum[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
-                const uint32_t t = tri[i], l = texel[q] - t * per;
                 ++count_[t];
-                wet_now_[size_t(t) * words_ + l / 64] |= uint64_t(1) << (l % 64);
             }
         }
     });
