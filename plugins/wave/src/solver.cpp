@@ -19,6 +19,7 @@ namespace {
 constexpr size_t kRows = 16;  // most rows in a group
 constexpr size_t kCols = 512;  // widest column block
 constexpr size_t kAhead = 2;   // rows a column block fetches ahead
+constexpr size_t kPiece = 64;  // columns of a row fetched ahead at once
 // Row scratch stride: one cache line more than the padded row, so that the
 // sixteen rows of E and R that the forward pass reads together fall in
 // different L1 sets (at a multiple of 4 KiB they share one and thrash it).
@@ -326,33 +327,38 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
-        if (j >= kAhead) {
-            // The rows kAhead down, fetched ahead: each row of the block is
-            // a short run at a new page, where the hardware's prefetch has
-            // not yet seen a stream (grids beyond the cache).
-            const size_t f = o - kAhead * nx;
-            for (size_t c = 0; c < w; c += 8) {
-                __builtin_prefetch(H + f + c), __builtin_prefetch(CQ + f + c);
-                __builtin_prefetch(P + f + c, 1);
+        // The rows kAhead down are fetched ahead: each row of the block is a
+        // short run at a new page, where the hardware's prefetch has not yet
+        // seen a stream (grids beyond the cache). A piece of kPiece columns
+        // at a time, between the pieces' arithmetic: a whole row's lines at
+        // once would fill the core's miss buffers and stall it.
+        const size_t f = o - kAhead * nx;
+        for (size_t s = 0; s < w; s += kPiece) {
+            const size_t e1 = std::min(w, s + kPiece);
+            if (j >= kAhead) {
+                for (size_t c = s; c < e1; c += 8) {
+                    __builtin_prefetch(H + f + c), __builtin_prefetch(CQ + f + c);
+                    __builtin_prefetch(P + f + c, 1);
+                }
+                for (size_t c = s; c < e1; c += 16) {
+                    __builtin_prefetch(B + f + c), __builtin_prefetch(QY + f + c, 1);
+                    __builtin_prefetch(QX + f + nx + c);
+                }
             }
-            for (size_t c = 0; c < w; c += 16) {
-                __builtin_prefetch(B + f + c), __builtin_prefetch(QY + f + c, 1);
-                __builtin_prefetch(QX + f + nx + c);
+            for (size_t c = s; c < e1; ++c) {
+                const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
+                const double e = face(ky, h0, d0, hu[c], du[c]);
+                const double above = x[c];
+                x[c] = P[o + c] + qj[c] * x[c];
+                const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
+                // Row j + 1 is complete: both its y faces are known.
+                const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
+                P[ou + c] = hn;
+                const double d = lift(hn, B[ou + c]);  // below bf: perhaps below b (NaN outside: no)
+                lowest[c] = d < lowest[c] ? d : lowest[c];
+                QY[o + c] = qn;
+                hu[c] = h0, du[c] = d0;
             }
-        }
-        for (size_t c = 0; c < w; ++c) {
-            const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
-            const double e = face(ky, h0, d0, hu[c], du[c]);
-            const double above = x[c];
-            x[c] = P[o + c] + qj[c] * x[c];
-            const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
-            // Row j + 1 is complete: both its y faces are known.
-            const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
-            P[ou + c] = hn;
-            const double d = lift(hn, B[ou + c]);  // below bf: perhaps below b (NaN outside: no)
-            lowest[c] = d < lowest[c] ? d : lowest[c];
-            QY[o + c] = qn;
-            hu[c] = h0, du[c] = d0;
         }
     }
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
