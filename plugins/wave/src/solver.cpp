@@ -4,6 +4,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -256,6 +260,24 @@ FOUNTAIN_WAVE_CLONES void row_group(
     }
 }
 
+// q of a row to cq_, which the back pass reads only after the whole grid's
+// forward pass: stored around the caches (x86 non-temporal stores), so
+// that the lines are not first read from memory (write-allocate) and do
+// not push out the rows still to be used. stream_fence() orders them
+// before the stores that follow (the pass's end).
+inline void stream_copy(const double* from, const double* to, double* out) {
+#if defined(__SSE2__)
+    if (reinterpret_cast<uintptr_t>(out) % 16 != 0 && from < to) *out++ = *from++;
+    for (; from + 2 <= to; from += 2, out += 2) _mm_stream_pd(out, _mm_loadu_pd(from));
+#endif
+    std::copy(from, to, out);
+}
+inline void stream_fence() {
+#if defined(__SSE2__)
+    _mm_sfence();
+#endif
+}
+
 // The columns' forward recurrence over rows j0..j1-1 of columns c0..c1-1,
 // right after the row sweep of those rows (their h* still in the cache):
 // row j's face to row j + 1 (none past the last row), q into CQ and d'
@@ -279,12 +301,13 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                 const double m = 1 / (1 + elc + er - elc * QP[c]);
                 QP[c] = er * m;
                 DP[c] = (P[o0 + c] + elc * DP[c]) * m;
-                CQ[o0 + c] = QP[c];
                 P[o0 + c] = DP[c];
                 EL[c] = er, DN[c] = d1;
             }
+            stream_copy(QP + a, QP + b, CQ + o0 + a);
         }
     }
+    stream_fence();
 }
 
 // The back substitution of one block of up to column_width(nx) adjacent
