@@ -120,7 +120,6 @@ namespace {
 // of SSE2 operations in the default build. Element-wise IEEE operations, so
 // every clone gives the same bits.
 typedef double v4d __attribute__((vector_size(32)));
-typedef float v4f __attribute__((vector_size(16)));
 inline v4d load4(const double* p) {
     v4d v;
     std::memcpy(&v, p, sizeof v);
@@ -205,58 +204,38 @@ FOUNTAIN_WAVE_CLONES void row_group(
         }
     }
     // 3. Back substitution across the rows at once, the solution over d'
-    // (from the padding: x = 0 past the last node, as in a plain solve),
-    // four nodes at a time, each four rows transposed back to contiguous
-    // stores into P while in registers, and then the x flows of those nodes
-    // from P (the node to the right was stored one chunk before):
-    //   Q' = k Q + e dx/dt (h*_i - h*_{i+1}), the last face of a row stays 0.
-    // One pass over the scratch instead of three: the same operations on
-    // the same values.
-    v4d x[kV] = {}, right[kV][4] = {};  // right: the rows at the four nodes stored last
-    const v4d kv = {keep, keep, keep, keep}, iv = {ix, ix, ix, ix};
-    for (size_t i = nxp; i > 0;) {
-        i -= 4;
+    // (from the padding: x = 0 past the last node, as in a plain solve).
+    v4d x[kV] = {};
+    for (size_t i = nxp; i-- > 0;)
         for (size_t v = 0; v < kV; ++v) {
-            const size_t r0 = 4 * v;
-            if (r0 >= rows) break;
-            v4d xs[4];
-            for (size_t k = 4; k-- > 0;) {
-                x[v] = load4(D + (i + k) * kRows + r0) + load4(Q + (i + k) * kRows + r0) * x[v];
-                xs[k] = x[v];
-            }
+            x[v] = load4(D + i * kRows + 4 * v) + load4(Q + i * kRows + 4 * v) * x[v];
+            store4(D + i * kRows + 4 * v, x[v]);
+        }
+    // 4. Out to the rows, four at a time (four write streams, not sixteen
+    // lines of one cache set), transposed back to contiguous stores.
+    for (size_t v = 0; v < kV; ++v) {
+        const size_t r0 = 4 * v;
+        if (r0 >= rows) break;
+        for (size_t i = 0; i < nxp; i += 4) {
+            v4d xs[4] = {load4(D + i * kRows + r0), load4(D + (i + 1) * kRows + r0), load4(D + (i + 2) * kRows + r0),
+                         load4(D + (i + 3) * kRows + r0)};
             transpose4(xs[0], xs[1], xs[2], xs[3]);  // xs[t] = row r0 + t at nodes i..i+3
-            if (r0 + 4 <= rows && i + 5 <= nx) {
-                for (size_t t = 0; t < 4; ++t) {
-                    double* __restrict p = P + (j0 + r0 + t) * nx + i;
-                    float* __restrict qx = QX + (j0 + r0 + t) * nx + i;
-                    store4(p, xs[t]);
-                    // Nodes i+1..i+4 from registers (a load of them would
-                    // straddle two stores and miss the store buffer).
-                    const v4d pn = __builtin_shufflevector(xs[t], right[v][t], 1, 2, 3, 4);
-                    right[v][t] = xs[t];
-                    const v4d er = load4(E + (r0 + t) * ls + i);
-                    v4f q;
-                    std::memcpy(&q, qx, sizeof q);
-                    const v4d qn = kv * __builtin_convertvector(q, v4d) + er * iv * (xs[t] - pn);
-                    q = __builtin_convertvector(qn, v4f);
-                    std::memcpy(qx, &q, sizeof q);
-                }
+            if (r0 + 4 <= rows && i + 4 <= nx) {
+                for (size_t t = 0; t < 4; ++t) store4(P + (j0 + r0 + t) * nx + i, xs[t]);
                 continue;
             }
-            for (size_t t = 0; t < 4; ++t) {
-                right[v][t] = xs[t];
-                if (r0 + t >= rows) continue;
-                double* __restrict p = P + (j0 + r0 + t) * nx;
-                float* __restrict qx = QX + (j0 + r0 + t) * nx;
-                const double* __restrict er = E + (r0 + t) * ls;
-                for (size_t k = 4; k-- > 0;) {
-                    if (i + k >= nx) continue;
-                    p[i + k] = xs[t][k];
-                    if (i + k + 1 < nx)
-                        qx[i + k] = static_cast<float>(keep * qx[i + k] + er[i + k] * ix * (p[i + k] - p[i + k + 1]));
-                }
-            }
+            for (size_t t = 0; t < 4; ++t)
+                for (size_t k = 0; k < 4; ++k)
+                    if (r0 + t < rows && i + k < nx) P[(j0 + r0 + t) * nx + i + k] = xs[t][k];
         }
+    }
+    // 5. The x flows from the solution: Q' = k Q + e dx/dt (h*_i - h*_{i+1})
+    // (the last face of a row stays 0).
+    for (size_t r = 0; r < rows; ++r) {
+        const double* __restrict er = E + r * ls;
+        const double* __restrict p = P + (j0 + r) * nx;
+        float* __restrict qx = QX + (j0 + r) * nx;
+        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = static_cast<float>(keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]));
     }
 }
 
