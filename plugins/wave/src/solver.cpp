@@ -22,6 +22,9 @@ namespace {
 // each step of the recurrence reads contiguous memory (and vectorises).
 constexpr size_t kRows = 16;  // most rows in a group
 constexpr size_t kCols = 512;  // widest column block
+// Grids whose state passes this (the largest caches of users' machines,
+// 64 MiB) store the columns' q around the caches, see stream_copy().
+constexpr size_t kStreamBytes = size_t(64) << 20;
 constexpr size_t kAhead = 2;   // rows a column block fetches ahead
 constexpr size_t kPiece = 64;  // columns of a row fetched ahead at once
 // Row scratch stride: one cache line more than the padded row, so that the
@@ -240,9 +243,9 @@ FOUNTAIN_WAVE_CLONES void row_group(
 }
 
 // q of a row to cq_, which the back pass reads only after the whole grid's
-// forward pass: stored around the caches (x86 non-temporal stores), so
-// that the lines are not first read from memory (write-allocate) and do
-// not push out the rows still to be used. stream_fence() orders them
+// forward pass: on grids beyond the caches stored around them (x86
+// non-temporal stores), so that the lines are not first read from memory
+// (write-allocate) and do not push out the rows still to be used. stream_fence() orders them
 // before the stores that follow (the pass's end).
 inline void stream_copy(const double* from, const double* to, double* out) {
 #if defined(__SSE2__)
@@ -267,7 +270,7 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                                          const float* __restrict B,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
-                                         size_t j0, size_t j1, size_t c0, size_t c1) {
+                                         size_t j0, size_t j1, size_t c0, size_t c1, bool stream) {
     for (size_t a = c0; a < c1; a += kCols) {
         const size_t b = std::min(c1, a + kCols);
         for (size_t j = j0; j < j1; ++j) {
@@ -283,7 +286,10 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                 P[o0 + c] = DP[c];
                 EL[c] = er, DN[c] = d1;
             }
-            stream_copy(QP + a, QP + b, CQ + o0 + a);
+            if (stream)
+                stream_copy(QP + a, QP + b, CQ + o0 + a);
+            else
+                std::copy(QP + a, QP + b, CQ + o0 + a);
         }
     }
     stream_fence();
@@ -396,9 +402,12 @@ void Solver::sweep_rows(double dt, double keep) {
     for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[c]);
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
+    // q by non-temporal stores only where the grid is beyond the caches
+    // (kStreamBytes): in the cache the back pass would find it there.
+    const bool stream = grid_.cells() * kBytesPerCell > kStreamBytes;
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
-        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1);
+        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
     };
     tbb::parallel_pipeline(
         8,
