@@ -336,8 +336,9 @@ void set_basin_bump(Solver& s) {
 }
 
 TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
-    // 2100 wide: rows in groups of 8 (group_rows), the rest in groups of 16.
-    for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}, {2100, 21}}) {
+    // 2100 wide: rows in groups of 8 (group_rows), the rest in groups of 16;
+    // 2100 x 712: state past 64 MiB, the columns' q by streaming stores.
+    for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}, {2100, 21}, {2100, 712}}) {
         auto [g, b, m] = basin(nx, ny);
         Solver s(g, b, m, kG, 0.3);
         set_basin_bump(s);
