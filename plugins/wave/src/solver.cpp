@@ -245,8 +245,8 @@ FOUNTAIN_WAVE_CLONES void row_group(
 // q of a row to cq_, which the back pass reads only after the whole grid's
 // forward pass: on grids beyond the caches stored around them (x86
 // non-temporal stores), so that the lines are not first read from memory
-// (write-allocate) and do not push out the rows still to be used. stream_fence() orders them
-// before the stores that follow (the pass's end).
+// (write-allocate) and do not push out the rows still to be used.
+// stream_fence() orders them before the stores that follow (the pass's end).
 inline void stream_copy(const double* from, const double* to, double* out) {
 #if defined(__SSE2__)
     if (reinterpret_cast<uintptr_t>(out) % 16 != 0 && from < to) *out++ = *from++;
