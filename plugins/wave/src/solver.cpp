@@ -4,6 +4,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -18,7 +22,11 @@ namespace {
 // each step of the recurrence reads contiguous memory (and vectorises).
 constexpr size_t kRows = 16;  // most rows in a group
 constexpr size_t kCols = 512;  // widest column block
+// Grids whose state passes this (the largest caches of users' machines,
+// 64 MiB) store the columns' q around the caches, see stream_copy().
+constexpr size_t kStreamBytes = size_t(64) << 20;
 constexpr size_t kAhead = 2;   // rows a column block fetches ahead
+constexpr size_t kPiece = 64;  // columns of a row fetched ahead at once
 // Row scratch stride: one cache line more than the padded row, so that the
 // sixteen rows of E and R that the forward pass reads together fall in
 // different L1 sets (at a multiple of 4 KiB they share one and thrash it).
@@ -234,6 +242,24 @@ FOUNTAIN_WAVE_CLONES void row_group(
     }
 }
 
+// q of a row to cq_, which the back pass reads only after the whole grid's
+// forward pass: on grids beyond the caches stored around them (x86
+// non-temporal stores), so that the lines are not first read from memory
+// (write-allocate) and do not push out the rows still to be used.
+// stream_fence() orders them before the stores that follow (the pass's end).
+inline void stream_copy(const double* from, const double* to, double* out) {
+#if defined(__SSE2__)
+    if (reinterpret_cast<uintptr_t>(out) % 16 != 0 && from < to) *out++ = *from++;
+    for (; from + 2 <= to; from += 2, out += 2) _mm_stream_pd(out, _mm_loadu_pd(from));
+#endif
+    std::copy(from, to, out);
+}
+inline void stream_fence() {
+#if defined(__SSE2__)
+    _mm_sfence();
+#endif
+}
+
 // The columns' forward recurrence over rows j0..j1-1 of columns c0..c1-1,
 // right after the row sweep of those rows (their h* still in the cache):
 // row j's face to row j + 1 (none past the last row), q into CQ and d'
@@ -244,7 +270,7 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                                          const float* __restrict B,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
-                                         size_t j0, size_t j1, size_t c0, size_t c1) {
+                                         size_t j0, size_t j1, size_t c0, size_t c1, bool stream) {
     for (size_t a = c0; a < c1; a += kCols) {
         const size_t b = std::min(c1, a + kCols);
         for (size_t j = j0; j < j1; ++j) {
@@ -257,12 +283,16 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                 const double m = 1 / (1 + elc + er - elc * QP[c]);
                 QP[c] = er * m;
                 DP[c] = (P[o0 + c] + elc * DP[c]) * m;
-                CQ[o0 + c] = QP[c];
                 P[o0 + c] = DP[c];
                 EL[c] = er, DN[c] = d1;
             }
+            if (stream)
+                stream_copy(QP + a, QP + b, CQ + o0 + a);
+            else
+                std::copy(QP + a, QP + b, CQ + o0 + a);
         }
     }
+    stream_fence();
 }
 
 // The back substitution of one block of up to column_width(nx) adjacent
@@ -305,33 +335,38 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
-        if (j >= kAhead) {
-            // The rows kAhead down, fetched ahead: each row of the block is
-            // a short run at a new page, where the hardware's prefetch has
-            // not yet seen a stream (grids beyond the cache).
-            const size_t f = o - kAhead * nx;
-            for (size_t c = 0; c < w; c += 8) {
-                __builtin_prefetch(H + f + c), __builtin_prefetch(CQ + f + c);
-                __builtin_prefetch(P + f + c, 1);
+        // The rows kAhead down are fetched ahead: each row of the block is a
+        // short run at a new page, where the hardware's prefetch has not yet
+        // seen a stream (grids beyond the cache). A piece of kPiece columns
+        // at a time, between the pieces' arithmetic: a whole row's lines at
+        // once would fill the core's miss buffers and stall it.
+        const size_t f = o - kAhead * nx;
+        for (size_t s = 0; s < w; s += kPiece) {
+            const size_t e1 = std::min(w, s + kPiece);
+            if (j >= kAhead) {
+                for (size_t c = s; c < e1; c += 8) {
+                    __builtin_prefetch(H + f + c), __builtin_prefetch(CQ + f + c);
+                    __builtin_prefetch(P + f + c, 1);
+                }
+                for (size_t c = s; c < e1; c += 16) {
+                    __builtin_prefetch(B + f + c), __builtin_prefetch(QY + f + c, 1);
+                    __builtin_prefetch(QX + f + nx + c);
+                }
             }
-            for (size_t c = 0; c < w; c += 16) {
-                __builtin_prefetch(B + f + c), __builtin_prefetch(QY + f + c, 1);
-                __builtin_prefetch(QX + f + nx + c);
+            for (size_t c = s; c < e1; ++c) {
+                const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
+                const double e = face(ky, h0, d0, hu[c], du[c]);
+                const double above = x[c];
+                x[c] = P[o + c] + qj[c] * x[c];
+                const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
+                // Row j + 1 is complete: both its y faces are known.
+                const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
+                P[ou + c] = hn;
+                const double d = lift(hn, B[ou + c]);  // below bf: perhaps below b (NaN outside: no)
+                lowest[c] = d < lowest[c] ? d : lowest[c];
+                QY[o + c] = qn;
+                hu[c] = h0, du[c] = d0;
             }
-        }
-        for (size_t c = 0; c < w; ++c) {
-            const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
-            const double e = face(ky, h0, d0, hu[c], du[c]);
-            const double above = x[c];
-            x[c] = P[o + c] + qj[c] * x[c];
-            const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
-            // Row j + 1 is complete: both its y faces are known.
-            const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
-            P[ou + c] = hn;
-            const double d = lift(hn, B[ou + c]);  // below bf: perhaps below b (NaN outside: no)
-            lowest[c] = d < lowest[c] ? d : lowest[c];
-            QY[o + c] = qn;
-            hu[c] = h0, du[c] = d0;
         }
     }
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
@@ -367,9 +402,12 @@ void Solver::sweep_rows(double dt, double keep) {
     for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[c]);
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
+    // q by non-temporal stores only where the grid is beyond the caches
+    // (kStreamBytes): in the cache the back pass would find it there.
+    const bool stream = grid_.cells() * kBytesPerCell > kStreamBytes;
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
-        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1);
+        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
     };
     tbb::parallel_pipeline(
         8,
