@@ -1,5 +1,7 @@
 #include "film_step.hpp"
 
+#include "velocity_sharing.hpp"
+
 // x86: streaming stores and an AVX2 build of the step loop picked at run
 // time; elsewhere (or with FOUNTAIN_PORTABLE_KERNELS) plain stores and one
 // portable build. Same bits either way.
@@ -162,6 +164,14 @@ template <class V>
     const double hold = prm.adhesion / (prm.density * h_hold);
     const double gn = c.gravity.dot(n);
     if (gn > hold) return false;
+    // Particles at one place share the film's velocity there: relaxed
+    // towards the texel's mean (velocity_sharing.hpp).
+    {
+        Vec3 mean = c.field->mean_velocity(texel);
+        mean -= mean.dot(n) * n;
+        double ratio;
+        s.vel = share_velocity(s.vel, mean, decay_factors(sharing_rate(-gn, h, prm.kernel_radius) * c.dt, ratio));
+    }
 
     Vec3 acc = c.gravity - gn * n;
     if (prm.roughness_amplitude > 0) {
@@ -233,6 +243,7 @@ template <class V>
                 __builtin_prefetch(h - prm.wet_resolution);
                 __builtin_prefetch(h + prm.wet_resolution);
                 __builtin_prefetch(c.field->self_at(k));
+                __builtin_prefetch(c.field->deposit_at(k));  // velocity sharing's texel mean
             }
         }
         Vec3 p0 = load(a.position, i);

@@ -17,10 +17,6 @@ namespace fountain::surface {
 
 namespace {
 
-// Fixed-point quantum of the deposit's momenta (volumes: kVolumeQuantum):
-// integer sums are exact in any order.
-constexpr double kMomentumQuantum = 1e-15;  // kg m/s
-
 // A stored row: runs of consecutive texels of one triangle, texels
 // [to, to + len), their weights one after another (0 in a run's gaps).
 struct Run {

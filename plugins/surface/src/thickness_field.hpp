@@ -79,6 +79,15 @@ public:
         const float w = self_[texel];
         return w != 0.0f ? w : self_weight_of(texel);
     }
+    // The mean velocity (m/s) of the particles put into texel k at the last
+    // build, their momentum over their mass (zero where none): the film's
+    // one velocity there. Read-only: safe during the step.
+    Vec3 mean_velocity(uint32_t k) const {
+        const Deposit& d = deposit_[k];
+        if (d.volume <= 0) return Vec3::Zero();
+        const double s = kMomentumQuantum / (double(d.volume) * kVolumeQuantum * rho_);
+        return Vec3(double(d.momentum[0]) * s, double(d.momentum[1]) * s, double(d.momentum[2]) * s);
+    }
     // In-plane gradient of h at texel k of triangle f: differences with the
     // neighbouring texels of the triangle (h itself is spread across edges).
     Vec3 gradient(const FilmTriangle& f, uint32_t k) const;
@@ -87,6 +96,7 @@ public:
     // h is read from its fixed-point sum.
     const int64_t* h_at(uint32_t k) const { return spread_.data() + k; }
     const float* self_at(uint32_t k) const { return self_.data() + k; }
+    const void* deposit_at(uint32_t k) const { return deposit_.data() + k; }  // mean_velocity's record
 
     // What the stencils hold now: triangles with a stencil, and stored row
     // entries (for tests and benchmarks of memory).
@@ -97,6 +107,8 @@ private:
     struct Stencil;
     struct Texel;
     static constexpr double kVolumeQuantum = 1e-18;  // m^3: fixed-point quantum of volumes and h
+    // Fixed-point quantum of the deposit's momenta: integer sums are exact in any order.
+    static constexpr double kMomentumQuantum = 1e-15;  // kg m/s
 
     const FilmMesh& mesh_;
     uint32_t tris_, res_;
