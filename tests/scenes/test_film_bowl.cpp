@@ -1,9 +1,9 @@
 // The film model through the engine: a hemispherical bowl fed at its
 // centre fills, then overflows its rim on all sides (issue 13; film
-// pressure -grad(g_n h), docs/physics.md). After 7 s, over the last second,
-// the bowl holds a steady amount, the water leaving over the rim (film ->
-// spray: the rim is the mesh's open edge) equals the inflow within 5%, and
-// it leaves along at least 3/4 of the rim's length.
+// pressure -grad(g_n h) and velocity sharing, docs/physics.md). Over the
+// last 8 s of 40 the bowl holds a steady amount, the water leaving over the
+// rim (film -> spray: the rim is the mesh's open edge) equals the inflow
+// within 5%, and it leaves along at least 3/4 of the rim's length.
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>
@@ -52,9 +52,9 @@ TEST(FilmBowl, FedAtItsCentreFillsThenOverflowsItsRimOnAllSides) {
     const std::string dir = ::testing::TempDir() + "film_bowl_" + std::to_string(getpid());
     std::filesystem::create_directories(dir);
     write_bowl(dir + "/bowl.obj");
-    const double rate = 0.5, t_end = 8.0, window = 1.0;  // kg/s; s
+    const double rate = 0.5, t_end = 40.0, window = 8.0;  // kg/s; s
     const std::string text = R"(fountain: 1
-simulation: {dt: 0.004166666666666667, frame_rate: 24, duration: 8.0, seed: 1, bounds: {min: [-1, -1, -1], max: [1, 1, 1]}}
+simulation: {dt: 0.004166666666666667, frame_rate: 24, duration: 40.0, seed: 1, bounds: {min: [-1, -1, -1], max: [1, 1, 1]}}
 geometry: {bowl: {mesh: bowl.obj}}
 modules:
   film: {type: surface, geometry: bowl, model: film, kernel_radius: 0.015, wetmap: {resolution: 3}}
@@ -90,22 +90,35 @@ output: {preview: false}
     }
     const double inflow = sim->ledger().emitted - emitted0;
     const double held = sim->module("film")->mass(), out = out_mass() - out0;
+    // How stirred the water in the bowl is: its particles' rms speed.
+    const ParticleStore* film = sim->module("film")->particles();
+    double v2 = 0;
+    for (size_t i = 0; i < film->size(); ++i)
+        for (int k = 0; k < 3; ++k) v2 += film->velocity()[3 * i + k] * film->velocity()[3 * i + k];
+    const double rms = film->size() ? std::sqrt(v2 / double(film->size())) : 0.0;
     int wet_arcs = 0;
     double most = 0;
     for (double m : per_arc) most = std::max(most, m);
     for (double m : per_arc) wet_arcs += m > 0.1 * out / kSegments;
-    std::printf("bowl (R %.2f m, holds %.3f kg when full): holds %.3f kg (%.3f a second ago); last %.1f s in %.4f kg, "
-                "over the rim %.4f kg (%+.2f%%); %d of %d rim segments overflow (largest share %.3f)\n",
-                kRadius, 1000 * 2.0 / 3.0 * M_PI * std::pow(kRadius, 3), held, held0, window, inflow, out,
-                100 * (out / inflow - 1), wet_arcs, kSegments, most / out);
-    // Filled: it holds a steady amount, more than half a second of inflow.
-    // How full it is when it overflows is the model's known limit
-    // (docs/physics.md, "Film pressure": the water in the bowl is stirred,
-    // not at rest; measured 29% of brim-full): at least a quarter, so a law
-    // that lets the bowl run over sooner fails here.
-    const double brim_full = 1000 * 2.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+    // Brim-full: the water standing level with the rim, 2/3 pi R^3 rho; the
+    // model's h is volume per unit area of the stone, so it counts the bowl
+    // full at h = R everywhere, 2 pi R^3 rho (docs/physics.md, "Velocity
+    // sharing": the capacity limit).
+    const double brim_full = 1000 * 2.0 / 3.0 * M_PI * std::pow(kRadius, 3), model_full = 3 * brim_full;
+    std::printf("bowl (R %.2f m, brim-full %.3f kg, %.3f kg in the model's h): holds %.3f kg (%.3f %.0f s before), "
+                "%.0f%% of brim-full, %.0f%% of the model's; last %.0f s in %.4f kg, over the rim %.4f kg (%+.2f%%); "
+                "%d of %d rim segments overflow (largest share %.3f); rms speed %.3f m/s\n",
+                kRadius, brim_full, model_full, held, held0, window, 100 * held / brim_full, 100 * held / model_full,
+                window, inflow, out, 100 * (out / inflow - 1), wet_arcs, kSegments, most / out, rms);
+    // Filled: it holds a steady amount, more than half a second of inflow,
+    // and near what the model counts as full (measured 66%; 29% before the
+    // particles shared the film's velocity: the water was stirred at
+    // 0.75 m/s rms and ran over the rim early). Against the true brim-full
+    // volume that is over twice what the bowl holds: the model's capacity
+    // limit, not a fill.
     EXPECT_GT(held, 0.5 * rate);
-    EXPECT_GT(held / brim_full, 0.25) << "fill fraction when it overflows";
+    EXPECT_GT(held / model_full, 0.5) << "fill fraction (of the model's full) when it overflows";
+    EXPECT_LT(rms, 0.45) << "the water in the bowl is stirred";
     EXPECT_NEAR(held, held0, 0.05 * held) << "the bowl holds a steady amount";
     EXPECT_NEAR(out, inflow, 0.05 * inflow);
     EXPECT_GE(wet_arcs, 3 * kSegments / 4) << "overflow along at least 3/4 of the rim";
