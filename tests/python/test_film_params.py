@@ -43,8 +43,9 @@ def test_report_model_uses_them_without_a_warning(tmp_path):
     (["    capillary_pressure: true"], "capillary_pressure needs surface_tension > 0"),
     (["    model: report", "    surface_tension: 0.072", "    capillary_pressure: true"],
      "capillary_pressure is a law of model: film"),
+    (["    model: report", "    velocity_sharing: true"], "velocity_sharing is a law of model: film"),
 ])
-def test_capillary_pressure_without_its_parts_is_an_error_at_its_line(tmp_path, extra, message):
+def test_film_laws_without_their_parts_are_errors_at_their_line(tmp_path, extra, message):
     exe = engine_binary()
     if not exe:
         pytest.skip("fountain-engine not found")

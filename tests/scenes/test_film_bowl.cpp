@@ -57,7 +57,7 @@ TEST(FilmBowl, FedAtItsCentreFillsThenOverflowsItsRimOnAllSides) {
 simulation: {dt: 0.004166666666666667, frame_rate: 24, duration: 40.0, seed: 1, bounds: {min: [-1, -1, -1], max: [1, 1, 1]}}
 geometry: {bowl: {mesh: bowl.obj}}
 modules:
-  film: {type: surface, geometry: bowl, model: film, kernel_radius: 0.015, wetmap: {resolution: 3}}
+  film: {type: surface, geometry: bowl, model: film, kernel_radius: 0.015, velocity_sharing: true, wetmap: {resolution: 3}}
   spray: {type: spray}
 emitters:
   feed: {module: film, shape: point, position: [0, 0, 0.01], rate: 0.5, particle_mass: 0.0002, velocity: [0, 0, -0.1]}

@@ -84,6 +84,7 @@ TEST(VelocitySharing, ModuleStepShrinksTheDeviationAtTheDerivedRate) {
     const uint32_t res = 4;
     FilmSetup host;
     host.set("model", "film");
+    host.set("velocity_sharing", true);
     host.set("viscosity", 1e-12);
     host.set("kernel_radius", eps);
     host.set("wetmap.resolution", int(res));

@@ -38,6 +38,10 @@ std::vector<sdk::Param> schema() {
                        "Model film: the capillary pressure -sigma lap h (needs surface_tension > 0). Off by default: on "
                        "the wedge fountain it made the run about ten times slower, and it is not stable on deep films "
                        "with open rims (docs/physics.md)."),
+        Param::boolean("velocity_sharing", "false",
+                       "Model film: each particle's velocity relaxes towards its texel's mean at sqrt(g_n h)/"
+                       "kernel_radius. Needed for deep water (bowls, ponds); off by default: it moves the high wedge's "
+                       "film->pool convergence past its 10% bound (docs/physics.md)."),
         Param::number("density", "1000", "kg/m^3", "Water density, gives the particle radius r = cbrt(3m/(4 pi rho)).")
             .range(1e-6, kInf),
         Param::map("roughness", "Normal perturbation by 3D gradient noise (bump mapping of the flow)."),
@@ -119,6 +123,10 @@ FilmParams read(const sdk::Host& host) {
     if (p.capillary_pressure && p.model == FilmModel::Report)
         throw sdk::Error(host.where("capillary_pressure") +
                          ": surface: capillary_pressure is a law of model: film (model: report has no thickness field)");
+    p.velocity_sharing = host.boolean("velocity_sharing");
+    if (p.velocity_sharing && p.model == FilmModel::Report)
+        throw sdk::Error(host.where("velocity_sharing") +
+                         ": surface: velocity_sharing is a law of model: film (model: report has no thickness field)");
     p.density = finite(host, "density");
     p.roughness_amplitude = finite(host, "roughness.amplitude");
     p.roughness_scale = finite(host, "roughness.scale");

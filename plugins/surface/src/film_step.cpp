@@ -165,8 +165,8 @@ template <class V>
     const double gn = c.gravity.dot(n);
     if (gn > hold) return false;
     // Particles at one place share the film's velocity there: relaxed
-    // towards the texel's mean (velocity_sharing.hpp).
-    {
+    // towards the texel's mean (velocity_sharing.hpp; opt-in).
+    if (prm.velocity_sharing) {
         Vec3 mean = c.field->mean_velocity(texel);
         mean -= mean.dot(n) * n;
         double ratio;
