@@ -5,6 +5,7 @@ add_library(fountain_wave_impl STATIC
   src/footprint.cpp
   src/solver.cpp
   src/solver_measures.cpp
+  src/solver_wetdry.cpp
   src/pool_params.cpp
   src/pool_module.cpp
   src/spill.cpp)
@@ -23,6 +24,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off;-Wno-psabi")
   # The volume's compensated sum must not be contracted either.
   set_source_files_properties(src/solver_measures.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+  # The wet/dry limit's volume moves as it did inside solver.cpp.
+  set_source_files_properties(src/solver_wetdry.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
 
 fountain_add_plugin(fountain_wave SOURCES src/entry.cpp LINK fountain_wave_impl)

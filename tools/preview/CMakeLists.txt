@@ -12,6 +12,7 @@ add_library(fountain_preview STATIC
   offscreen_context.cpp
   gl_api.cpp
   renderer.cpp
+  shaders.cpp
 )
 target_link_libraries(fountain_preview PUBLIC fountain_camera PRIVATE PkgConfig::OSMESA)
 set_target_properties(fountain_preview PROPERTIES POSITION_INDEPENDENT_CODE ON)
