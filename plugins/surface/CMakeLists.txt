@@ -11,6 +11,7 @@ add_library(fountain_surface_impl STATIC
   src/thickness_field.cpp  # the film's thickness on the texels
   src/field_spread.cpp     # the field's spread terms, a vector at a time
   src/capillary.cpp        # the film's capillary pressure: grad lap h per texel
+  src/film_velocity.cpp        # the film's velocity at the kernel's scale (film-level separation)
   src/film_step.cpp        # the particles' step (both models)
   src/film_module.cpp      # the module class behind the C ABI
 )

@@ -44,6 +44,7 @@ def test_report_model_uses_them_without_a_warning(tmp_path):
     (["    model: report", "    surface_tension: 0.072", "    capillary_pressure: true"],
      "capillary_pressure is a law of model: film"),
     (["    model: report", "    velocity_sharing: true"], "velocity_sharing is a law of model: film"),
+    (["    model: report", "    film_separation: true"], "film_separation is a law of model: film"),
 ])
 def test_film_laws_without_their_parts_are_errors_at_their_line(tmp_path, extra, message):
     exe = engine_binary()

@@ -16,7 +16,9 @@ namespace {
 std::vector<double> run(int threads, const char* model) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     FilmSetup host;
-    host.set("model", model);
+    const bool separation = std::string(model) == "film_separation";  // the film model, edges on the film's velocity
+    host.set("model", separation ? "film" : model);
+    if (separation) host.set("film_separation", true);
     host.add_geometry("sphere", geometry::make_icosphere(1.0, 3));
     host.set("roughness.amplitude", 0.5);
     host.set("adhesion", 20.0);  // some detach, some fly off
@@ -34,7 +36,7 @@ std::vector<double> run(int threads, const char* model) {
     for (const Left& l : film.left()) out.insert(out.end(), {double(l.id), double(l.fate), l.position.x()});
     const auto& w = film.module().wet_map().texels();
     out.insert(out.end(), w.begin(), w.end());
-    if (std::string(model) == "film") {  // the film's thickness field
+    if (std::string(model) != "report") {  // the film's thickness field
         const auto& h = film.module().field().thickness();
         out.insert(out.end(), h.begin(), h.end());
     }
@@ -42,7 +44,7 @@ std::vector<double> run(int threads, const char* model) {
 }
 
 TEST(Determinism, OneAndTwoThreadsAgreeBitForBit) {
-    for (const char* model : {"report", "film"}) {
+    for (const char* model : {"report", "film", "film_separation"}) {
         std::vector<double> a = run(1, model), b = run(2, model);
         ASSERT_EQ(a.size(), b.size()) << model;
         EXPECT_TRUE(a == b) << model;

@@ -1,5 +1,7 @@
 #include "edge_walk.hpp"
 
+#include "film_velocity.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -111,6 +113,9 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
                 if (bend > 0) R = std::max(R, ell / bend);
             }
             double v_perp = speed * b;
+            // The film decides whether it turns: its own velocity across the edge.
+            if (Vec3 film; hold.film_velocity && hold.film_velocity->at(s.tri, film))
+                v_perp = std::max(0.0, film.dot(out));
             double supply = hold.adhesion_accel - hold.gravity.dot(n_next);
             double limit = R * supply;
             if (hold.capillary > 0) limit += peel_limit(hold.capillary, cos_bend);

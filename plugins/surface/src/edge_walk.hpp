@@ -6,6 +6,8 @@
 
 namespace fountain::surface {
 
+class FilmVelocity;
+
 // What the fly-off test needs about the particle and the world.
 struct EdgeHold {
     double adhesion_accel = 0;  // k_a pi r^2 / m, m/s^2
@@ -26,6 +28,10 @@ struct EdgeHold {
     // Film model: the radius (m) to which the stone's convex edges are
     // rounded (`edge_radius`); 0: sharp, the film's own thickness.
     double stone_radius = 0;
+    // Film model with film_separation: the speed across a convex edge is the
+    // film's (FilmVelocity::at on the triangle left), not the particle's;
+    // null: the particle's own.
+    const FilmVelocity* film_velocity = nullptr;
 };
 
 // The capillary hold at a convex edge of bend theta (cos_bend = cos theta):

@@ -119,6 +119,8 @@ FilmModule::FilmModule(const sdk::Host& host, const ftn_create_info& info) : par
         field_ = std::make_unique<ThicknessField>(*mesh_, params_.wet_resolution, params_.kernel_radius, params_.density);
     if (!report && params_.capillary_pressure)
         capillary_ = std::make_unique<CapillaryPressure>(*mesh_, params_.wet_resolution, params_.kernel_radius);
+    if (!report && params_.film_separation)
+        film_velocity_ = std::make_unique<FilmVelocity>(*mesh_, params_.kernel_radius);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
 }
 
@@ -134,6 +136,7 @@ StepConstants FilmModule::constants(const double gravity[3], double dt) const {
     c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
     if (field_) c.gn_gradient = mesh_->normal_gravity_gradients(c.gravity).data();
     c.capillary = capillary_.get();
+    c.film_velocity = film_velocity_.get();
     c.dt = dt;
     c.sharp_cos = sharp_cos_;
     c.inv_roughness_scale = 1.0 / params_.roughness_scale;
@@ -151,6 +154,8 @@ void FilmModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     if (field_)
         field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(), ps.velocity(), n);
     if (capillary_) capillary_->update(field_->thickness().data(), ps.channel<uint32_t>(kTriangleChannel), n);
+    if (film_velocity_)
+        film_velocity_->update(ps.channel<uint32_t>(kTriangleChannel), ps.mass(), ps.velocity(), n);
     if (n == 0) {
         ps.set_fate_count(0);
         return;

@@ -51,6 +51,7 @@ private:
     std::unique_ptr<WetMap> wet_;
     std::unique_ptr<ThicknessField> field_;  // model film only
     std::unique_ptr<CapillaryPressure> capillary_;  // model film with surface_tension > 0 only
+    std::unique_ptr<FilmVelocity> film_velocity_;  // model film with film_separation only
     std::vector<uint32_t> trail_texels_;  // per particle, scratch of step() (flow-based trail only)
     double sharp_cos_ = 0;
 };

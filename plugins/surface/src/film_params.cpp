@@ -42,6 +42,10 @@ std::vector<sdk::Param> schema() {
                        "Model film: each particle's velocity relaxes towards its texel's mean at sqrt(g_n h)/"
                        "kernel_radius. Needed for deep water (bowls, ponds); off by default: it moves the high wedge's "
                        "film->pool convergence past its 10% bound (docs/physics.md)."),
+        Param::boolean("film_separation", "false",
+                       "Model film: at a convex edge the fly-off test takes the film's velocity across the edge (the "
+                       "mass-weighted mean of the particles within kernel_radius) instead of the particle's own, so "
+                       "a particle leaves where the film there cannot turn (docs/physics.md, \"Film-level separation\")."),
         Param::number("density", "1000", "kg/m^3", "Water density, gives the particle radius r = cbrt(3m/(4 pi rho)).")
             .range(1e-6, kInf),
         Param::map("roughness", "Normal perturbation by 3D gradient noise (bump mapping of the flow)."),
@@ -123,6 +127,10 @@ FilmParams read(const sdk::Host& host) {
     if (p.capillary_pressure && p.model == FilmModel::Report)
         throw sdk::Error(host.where("capillary_pressure") +
                          ": surface: capillary_pressure is a law of model: film (model: report has no thickness field)");
+    p.film_separation = host.boolean("film_separation");
+    if (p.film_separation && p.model == FilmModel::Report)
+        throw sdk::Error(host.where("film_separation") +
+                         ": surface: film_separation is a law of model: film (model: report has per-particle laws)");
     p.velocity_sharing = host.boolean("velocity_sharing");
     if (p.velocity_sharing && p.model == FilmModel::Report)
         throw sdk::Error(host.where("velocity_sharing") +

@@ -23,6 +23,7 @@ struct FilmParams {
     double surface_tension = 0.0;  // sigma, N/m (film model: the hold at convex edges; 0: none)
     bool capillary_pressure = false;  // film model: also the pressure -sigma lap h (needs sigma > 0)
     bool velocity_sharing = false;    // film model: relax towards the texel's mean velocity (velocity_sharing.hpp)
+    bool film_separation = false;     // film model: the edge test on the film's velocity (film_velocity.hpp)
     double density = 1000.0;       // rho, kg/m^3
     double roughness_amplitude = 0.0;
     double roughness_scale = 0.05; // m

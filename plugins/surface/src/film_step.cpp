@@ -219,7 +219,7 @@ template <class V>
     // Nusselt's profile) against its surface tension (0 when surface_tension is).
     const double capillary = prm.surface_tension / (kNusseltMomentum * prm.density * h);
     EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
-                capillary, prm.edge_radius};
+                capillary, prm.edge_radius, c.film_velocity};
     return walk(mesh, eh, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
 }
 

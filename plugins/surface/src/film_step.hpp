@@ -6,6 +6,7 @@
 #pragma once
 
 #include "capillary.hpp"
+#include "film_velocity.hpp"
 #include "edge_walk.hpp"
 #include "film_params.hpp"
 #include "gradient_noise.hpp"
@@ -24,6 +25,7 @@ struct StepConstants {
     const ThicknessField* field = nullptr;  // model film: built before the pass, read-only in it
     const Vec3* gn_gradient = nullptr;      // model film: per triangle, grad g_n (FilmMesh::normal_gravity_gradients)
     const CapillaryPressure* capillary = nullptr;  // model film with surface_tension > 0: updated before the pass
+    const FilmVelocity* film_velocity = nullptr;   // model film with film_separation: updated before the pass
     bool film = false;                      // model film (else the report's laws)
     Vec3 gravity = Vec3::Zero();
     double dt = 0;
