@@ -40,26 +40,21 @@ modules:
     type: surface
     geometry: column
     model: film                     # a film's laws (docs/physics.md)
-    # Particles of 1e-4 kg: the film's drag, pressure and adhesion come from
-    # the thickness field, not from the particle size.  The flow sets the
-    # film's Nusselt speed u = g sin(theta) h^2 / (3 nu): about 0.4 m/s for
-    # the low regime's 0.17 kg/(m s), 1.3-1.6 m/s for the high regime's
-    # 1.3 kg/(m s).  At a sharp convex edge the film stays while
-    # v^2 <= adhesion / density: 2 m/s for 4000 N/m^2, so the thin film
-    # wraps round the notch lips into the overhanging flanks and the thick
-    # one, thickened further where it gathers at the lips, shoots off as a
-    # curtain (docs/wedge-fountain.md, "Why the two regimes differ").
+    # Physical constants throughout (docs/wedge-fountain.md, "Physical
+    # constants"): the flow sets the film's Nusselt speed u = g sin(theta)
+    # h^2 / (3 nu), about 0.4 m/s for the low regime's 0.17 kg/(m s), 1.3-1.6
+    # m/s for the high regime's 1.3 kg/(m s).  At a convex edge the film stays
+    # while its Weber number 6/5 rho v^2 h / sigma is at most 1 + 2/(1 - cos
+    # bend) (7.8 at the column's 45-degree edges; plus the adhesion's
+    # (edge_radius + h) k_a / (rho h)), and the film decides, not a particle
+    # (film_separation): the low film wraps round the lips into the
+    # overhanging flanks, the high one shoots off them as a curtain.
     viscosity: 1.0e-6               # m^2/s, water
-    kernel_radius: 0.05             # m: some 40-100 particles of the film in the kernel
-    adhesion: 4000                  # N/m^2
-    # Set with the regimes in view, not from the stone (a pendant drop gives
-    # about 43 N/m^2).  With k_a 50 and water's surface_tension 0.072 N/m
-    # (off here: the capillary hold and pressure) 97% of the low regime goes
-    # through spray (docs/wedge-fountain.md, "The capillary pressure, tried").
-    # edge_radius (the stone's rounding of its edges, m) stays at 0: with
-    # k_a 50, water's sigma and a 1-10 mm rounding 77-94% of the low regime
-    # goes through spray, and on top of 4000 a 1 mm rounding holds the high
-    # film too (docs/wedge-fountain.md, "The stone's edge radius").
+    kernel_radius: 0.05             # m: some 130 particles of the low film in the kernel
+    adhesion: 50                    # N/m^2: a pendant drop's hold on wet stone gives 43
+    surface_tension: 0.072          # N/m, water
+    edge_radius: 0.005              # m: a pencil-rounded stone arris (sawn: under 1 mm; eased: 1-3 mm)
+    film_separation: true           # the edge test on the film's velocity, not the particle's
     roughness:
       amplitude: 0.3
       scale: 0.05                   # m
@@ -104,7 +99,7 @@ emitters:
     a: [0.1, -0.15, 2.8]
     b: [0.1, 0.15, 2.8]
     rate: 0.4                     # kg/s
-    particle_mass: 0.0001           # kg (the same in both regimes)
+    particle_mass: 2.5e-5           # kg (the same in both regimes; 1e-4 is not converged)
     velocity: [0.707107, 0, -0.707107]   # direction: down the notch flank
     speed_spread: 0.2
     start: 0
@@ -119,7 +114,7 @@ emitters:
   #   a: [-0.1, -0.15, 2.7]
   #   b: [-0.1, 0.15, 2.7]
   #   rate: 0.4
-  #   particle_mass: 0.0001
+  #   particle_mass: 2.5e-5
   #   velocity: [-0.707107, 0, -0.707107]
   #   speed_spread: 0.2
   #   outlet_area: 0.002
