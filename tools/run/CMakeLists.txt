@@ -3,7 +3,7 @@
 # the simulation's snapshot, and OutputRun, shared by the CLI and Python.
 add_library(fountain_run STATIC frame_writer.cpp snapshot_of.cpp snapshot_copy.cpp write_queue.cpp output_run.cpp
                               run_timings.cpp step_clock.cpp)
-target_link_libraries(fountain_run PUBLIC fountain_core fountain_output_io fountain_camera PRIVATE spdlog::spdlog fmt::fmt)
+target_link_libraries(fountain_run PUBLIC fountain_core fountain_output_io fountain_camera PRIVATE spdlog::spdlog fmt::fmt TBB::tbb)
 set_target_properties(fountain_run PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(FOUNTAIN_WITH_PREVIEW)
   target_link_libraries(fountain_run PUBLIC fountain_preview)

@@ -2,6 +2,8 @@
 
 #include "run/run_timings.hpp"
 
+#include <tbb/task_arena.h>
+
 namespace fountain {
 
 WriteQueue::WriteQueue(int capacity, std::function<void()> at_end)
@@ -78,6 +80,10 @@ void WriteQueue::work() {
         WriteQueue& q;
         ~End() { q.end(); }
     } at_end{*this};
+    // The jobs' parallel loops (OpenVDB's) stay on this thread: an arena of
+    // one slot takes no TBB worker, so a worker of the simulation's never
+    // runs a writer's task while the simulation's loop waits for it.
+    tbb::task_arena alone(1);
     std::unique_lock lock(mutex_);
     for (;;) {
         changed_.wait(lock, [&] { return closing_ || !jobs_.empty(); });
@@ -90,7 +96,7 @@ void WriteQueue::work() {
         std::exception_ptr failed;
         const double cpu_before = thread_cpu_seconds();
         try {
-            job();
+            alone.execute([&] { job(); });
         } catch (...) {
             failed = std::current_exception();
         }
