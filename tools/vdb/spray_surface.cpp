@@ -11,6 +11,7 @@
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tree/LeafManager.h>
 #include <openvdb/tools/Morphology.h>
+#include <openvdb/tools/ParticlesToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include <tbb/parallel_for.h>
@@ -30,77 +31,18 @@ void init_openvdb() {
     std::call_once(once, [] { openvdb::initialize(); });
 }
 
-// Spheres (world positions and radii, metres).
+// The particle list interface ParticlesToLevelSet expects.
 struct SphereList {
+    using PosType = openvdb::Vec3R;
     std::vector<openvdb::Vec3R> pos;
     std::vector<openvdb::Real> rad;
     size_t size() const { return pos.size(); }
-};
-
-// The narrow-band level set of the spheres' union, written straight into
-// the grid's leaves: the same voxels and bits as OpenVDB's
-// ParticlesToLevelSet::rasterizeSpheres followed by finalize(prune), whose
-// per-sphere arithmetic this repeats (index-space centre, radius and band
-// in voxels, each voxel's distance dx (|c - P| - R) in double, rounded to
-// float), without its bucketing of the drops, its accessor per voxel of a
-// box and its tree per task. A voxel keeps the smallest distance any sphere
-// gives it (the union), so the order of the spheres does not matter; one
-// within the sphere by more than the band becomes an inactive "inside"
-// voxel, which later spheres leave. Spheres under 1.5 or over 100 voxels
-// in radius are skipped and counted, as ParticlesToLevelSet does (its
-// limits). Returns the count of skipped spheres.
-size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<openvdb::Vec3R>& centres,
-                         const std::vector<openvdb::Real>& radii) {
-    using openvdb::math::Pow2;
-    using Leaf = openvdb::FloatTree::LeafNodeType;
-    const openvdb::math::MapBase& map = *grid.transform().baseMap();
-    const double dx = grid.voxelSize()[0], inv_dx = 1 / dx;
-    const float background = grid.background(), inside = -background;
-    const double w = double(background) / dx;  // the band, in voxels
-    constexpr double kRmin = 1.5, kRmax = 100.0;  // ParticlesToLevelSet's defaults
-    auto acc = grid.getAccessor();
-    size_t skipped = 0;
-    for (size_t n = 0; n < centres.size(); ++n) {
-        const double R = inv_dx * radii[n];
-        if (R < kRmin || R > kRmax) {
-            ++skipped;
-            continue;
-        }
-        const openvdb::Vec3R P = map.applyInverseMap(centres[n]);
-        const double max = R + w, max2 = Pow2(max), min2 = Pow2(std::max(0.0, R - w));
-        const openvdb::Coord lo(openvdb::math::Floor(P[0] - max), openvdb::math::Floor(P[1] - max),
-                                openvdb::math::Floor(P[2] - max)),
-            hi(openvdb::math::Ceil(P[0] + max), openvdb::math::Ceil(P[1] + max), openvdb::math::Ceil(P[2] + max));
-        openvdb::Coord c;
-        for (c.x() = lo.x(); c.x() <= hi.x(); ++c.x()) {
-            const double x2 = Pow2(c.x() - P[0]);
-            for (c.y() = lo.y(); c.y() <= hi.y(); ++c.y()) {
-                const double x2y2 = x2 + Pow2(c.y() - P[1]);
-                if (x2y2 >= max2) continue;  // so is every voxel of the row
-                Leaf* leaf = nullptr;  // the leaf at leaf_origin; none yet: background, inactive
-                openvdb::Coord leaf_origin = openvdb::Coord::max();
-                for (c.z() = lo.z(); c.z() <= hi.z(); ++c.z()) {
-                    const double x2y2z2 = x2y2 + Pow2(c.z() - P[2]);
-                    if (x2y2z2 >= max2) continue;
-                    const openvdb::Coord origin = c & ~int(Leaf::DIM - 1);
-                    if (origin != leaf_origin) leaf = acc.probeLeaf(c), leaf_origin = origin;
-                    const openvdb::Index i = Leaf::coordToOffset(c);
-                    const bool on = leaf && leaf->isValueOn(i);
-                    const float v = leaf ? leaf->getValue(i) : background;
-                    if (!on && v < 0) continue;  // inside the union already
-                    const bool in = x2y2z2 <= min2;
-                    const float d = in ? inside : float(dx * (std::sqrt(x2y2z2) - R));
-                    if (!in && !(d < v)) continue;
-                    if (!leaf) leaf = acc.touchLeaf(c);
-                    leaf->setValueOnly(i, d);
-                    leaf->setActiveState(i, !in);
-                }
-            }
-        }
+    void getPos(size_t n, openvdb::Vec3R& p) const { p = pos[n]; }
+    void getPosRad(size_t n, openvdb::Vec3R& p, openvdb::Real& r) const {
+        p = pos[n];
+        r = rad[n];
     }
-    openvdb::tools::pruneLevelSet(grid.tree());
-    return skipped;
-}
+};
 
 // The kernels' sum, negated (so "inside" is below -kIsoLevel, as a level
 // set's inside is negative), and the kernel-weighted sum of velocities, on
@@ -323,10 +265,15 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
         impl->spheres.insert(impl->spheres.end(),
                              {float(list.pos[n].x()), float(list.pos[n].y()), float(list.pos[n].z()), float(list.rad[n])});
     impl->grid = openvdb::createLevelSet<openvdb::FloatGrid>(voxel, kHalfWidthVoxels);
-    if (list.size() > 0)
-        if (const size_t skipped = rasterise_spheres(*impl->grid, list.pos, list.rad))
-            throw OutputError("spray surfacing: " + std::to_string(skipped) +
-                              " particles were outside the radius range of 1.5 to 100 voxels");
+    if (list.size() > 0) {
+        openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid> raster(*impl->grid);
+        raster.setRmin(kMinRadiusVoxels);
+        raster.rasterizeSpheres(list);
+        raster.finalize(/*prune=*/true);
+        if (raster.getMinCount() > 0 || raster.getMaxCount() > 0)
+            throw OutputError("spray surfacing: " + std::to_string(raster.getMinCount() + raster.getMaxCount()) +
+                              " particles were outside the radius range ParticlesToLevelSet accepts");
+    }
     impl->grid->setName("surface");
     impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
     impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
