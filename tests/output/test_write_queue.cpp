@@ -3,6 +3,7 @@
 #include "run/write_queue.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <stdexcept>
@@ -116,4 +117,26 @@ TEST(WriteQueue, TheThreadEndsWithItsOwnLastActAfterEveryJobAndAfterAFailure) {
     }
     EXPECT_EQ(end_thread, std::this_thread::get_id());
     EXPECT_EQ(ends, 1);
+}
+
+TEST(WriteQueue, AJobsParallelLoopsStayOnTheWriterThread) {
+    // A job's parallel loops run on the writer thread only, never on one of
+    // TBB's workers (the simulation's, which its own loop would then wait
+    // for, holding up the simulation).
+    std::vector<std::thread::id> ids(20000);
+    std::thread::id writer;
+    {
+        WriteQueue q(1);
+        q.push([&] {
+            writer = std::this_thread::get_id();
+            tbb::parallel_for(0, int(ids.size()), [&](int i) {
+                ids[size_t(i)] = std::this_thread::get_id();
+                std::this_thread::yield();
+            });
+        });
+        q.drain();
+    }
+    size_t elsewhere = 0;
+    for (const std::thread::id& id : ids) elsewhere += id != writer;
+    EXPECT_EQ(elsewhere, 0u);
 }
