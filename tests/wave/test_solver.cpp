@@ -330,6 +330,21 @@ Basin basin(size_t nx, size_t ny) {
     }
     return p;
 }
+// The same with flat floors: the first third of the rows all at 0 and all
+// inside the mask, then terraces of six levels three rows each (more
+// levels than the solver shares rows for), the rest the round basin: the
+// sweeps read a flat row's ground from a shared row (solver.cpp), the
+// others from the grid.
+Basin terraced(size_t nx, size_t ny) {
+    Basin p = basin(nx, ny);
+    for (size_t j = 0; j < ny; ++j)
+        for (size_t i = 0; i < nx; ++i) {
+            const size_t c = j * nx + i;
+            if (j < ny / 3) p.b[c] = 0, p.m[c] = 1;
+            else if (j < ny / 3 + 18) p.b[c] = 0.01 * double((j - ny / 3) / 3), p.m[c] = 1;
+        }
+    return p;
+}
 void set_basin_bump(Solver& s) {
     const Grid& g = s.grid();
     set_bump(s, 0.3, [&](double x, double y) { return gaussian(x, y, g.x(g.nx / 3), g.y(g.ny / 2), 0.03, 0.1); });
@@ -338,8 +353,9 @@ void set_basin_bump(Solver& s) {
 TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
     // 2100 wide: rows in groups of 8 (group_rows), the rest in groups of 16;
     // 2100 x 712: state past 64 MiB, the columns' q by streaming stores.
-    for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}, {2100, 21}, {2100, 712}}) {
-        auto [g, b, m] = basin(nx, ny);
+    // 97 x 70 terraced: flat rows (above).
+    for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}, {2100, 21}, {2100, 712}, {97, 70}}) {
+        auto [g, b, m] = nx == 97 ? terraced(nx, ny) : basin(nx, ny);
         Solver s(g, b, m, kG, 0.3);
         set_basin_bump(s);
         Plain<float> p{std::vector<double>(s.height(), s.height() + g.cells()), std::vector<float>(g.cells(), 0.0f),

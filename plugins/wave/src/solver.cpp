@@ -16,6 +16,8 @@
 namespace fountain::wave {
 namespace {
 
+constexpr size_t kFlatValues = 4;  // flat floors read from a shared row, see the constructor
+
 // Lines solved together: the Thomas recurrence is a serial chain per line,
 // so several independent lines are interleaved to keep the FPU busy. Rows
 // go in groups of kRows; columns in blocks of kCols adjacent columns, so
@@ -76,6 +78,29 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
         float f = static_cast<float>(b_[c]);
         bf_[c] = static_cast<double>(f) < b_[c] ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
         if (!m_[c]) bf_[c] = std::numeric_limits<float>::quiet_NaN();  // walls, see lift()
+    }
+    // Rows whose sweeps' ground is one number, all inside the mask (a flat
+    // floor), read it from one short row shared by all of them, which stays
+    // in the cache, instead of from the grid: 4 bytes a node less from
+    // memory in each of the two passes. The same numbers, so the same bits.
+    // At most kFlatValues distinct floors; other rows read their own.
+    const size_t nx = grid_.nx;
+    row_ground_.resize(grid_.ny);
+    for (size_t j = 0; j < grid_.ny; ++j) {
+        const float* row = bf_.data() + j * nx;
+        row_ground_[j] = row;
+        const float v = row[0];
+        if (!(v == v) || !std::all_of(row, row + nx, [v](float b) { return b == v; })) continue;
+        size_t k = 0;
+        while (k < flat_.size() / nx && flat_[k * nx] != v) ++k;
+        if (k == kFlatValues) continue;
+        if (k == flat_.size() / nx) flat_.resize((k + 1) * nx, v);
+    }
+    for (size_t j = 0; j < grid_.ny; ++j) {  // flat_ no longer grows: point into it
+        const float v = row_ground_[j][0];
+        for (size_t k = 0; k < flat_.size() / nx; ++k)
+            if (flat_[k * nx] == v && std::all_of(row_ground_[j], row_ground_[j] + nx, [v](float b) { return b == v; }))
+                row_ground_[j] = flat_.data() + k * nx;
     }
     qx_.assign(grid_.cells() + grid_.nx, 0.0f);
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
@@ -148,7 +173,7 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 template <size_t kRows>
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
-    const float* __restrict B, const float* __restrict QY, float* __restrict QX,
+    const float* const* __restrict B, const float* __restrict QY, float* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
@@ -168,7 +193,7 @@ FOUNTAIN_WAVE_CLONES void row_group(
             continue;
         }
         const double* __restrict h = H + (j0 + r) * nx;
-        const float* __restrict b = B + (j0 + r) * nx;
+        const float* __restrict b = B[j0 + r];
         const float* __restrict qx = QX + (j0 + r) * nx;
         const float* __restrict qy = QY + (j0 + r) * nx;
         const float* __restrict qs = qy - nx;  // the faces below the row
@@ -267,7 +292,7 @@ inline void stream_fence() {
 // DN, the lift of the row to come) carries over from the rows before.
 // Chunks of kCols columns keep that state in L1 across the rows.
 FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
-                                         const float* __restrict B,
+                                         const float* const* __restrict B,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
                                          size_t j0, size_t j1, size_t c0, size_t c1, bool stream) {
@@ -276,9 +301,10 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
         for (size_t j = j0; j < j1; ++j) {
             const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
             const double open = j + 1 < ny ? 1.0 : 0.0;
+            const float* __restrict b1 = B[j + 1 < ny ? j + 1 : j];
             for (size_t c = a; c < b; ++c) {
                 const double elc = EL[c], h0 = H[o0 + c], d0 = DN[c];
-                const double h1 = H[o1 + c], d1 = lift(h1, B[o1 + c]);
+                const double h1 = H[o1 + c], d1 = lift(h1, b1[c]);
                 const double er = open * face(ky, h0, d0, h1, d1);
                 const double m = 1 / (1 + elc + er - elc * QP[c]);
                 QP[c] = er * m;
@@ -305,7 +331,7 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
 // and the outflow limit works on the same numbers. A row is done once the
 // face below it is known, one row after its own.
 FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double cx, double cy, double iy,
-                                      const double* __restrict H, const float* __restrict B,
+                                      const double* __restrict H, const float* const* __restrict B,
                                       const double* __restrict CQ,
                                       const float* __restrict QX, float* __restrict QY, double* __restrict P,
                                       size_t blk) {
@@ -327,7 +353,7 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
         const size_t o = (ny - 1) * nx + i0;
         for (size_t c = 0; c < w; ++c) {
             const double h0 = H[o + c];
-            hu[c] = h0, du[c] = lift(h0, B[o + c]);
+            hu[c] = h0, du[c] = lift(h0, B[ny - 1][i0 + c]);
             x[c] = P[o + c];
             QY[o + c] = static_cast<float>(keep * QY[o + c]);
         }
@@ -335,6 +361,8 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
+        const float* __restrict bj = B[j] + i0;
+        const float* __restrict bu = B[j + 1] + i0;
         // The rows kAhead down are fetched ahead: each row of the block is a
         // short run at a new page, where the hardware's prefetch has not yet
         // seen a stream (grids beyond the cache). A piece of kPiece columns
@@ -349,12 +377,12 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
                     __builtin_prefetch(P + f + c, 1);
                 }
                 for (size_t c = s; c < e1; c += 16) {
-                    __builtin_prefetch(B + f + c), __builtin_prefetch(QY + f + c, 1);
+                    __builtin_prefetch(B[j - kAhead] + i0 + c), __builtin_prefetch(QY + f + c, 1);
                     __builtin_prefetch(QX + f + nx + c);
                 }
             }
             for (size_t c = s; c < e1; ++c) {
-                const double h0 = H[o + c], d0 = lift(h0, B[o + c]);
+                const double h0 = H[o + c], d0 = lift(h0, bj[c]);
                 const double e = face(ky, h0, d0, hu[c], du[c]);
                 const double above = x[c];
                 x[c] = P[o + c] + qj[c] * x[c];
@@ -362,7 +390,7 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
                 // Row j + 1 is complete: both its y faces are known.
                 const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
                 P[ou + c] = hn;
-                const double d = lift(hn, B[ou + c]);  // below bf: perhaps below b (NaN outside: no)
+                const double d = lift(hn, bu[c]);  // below bf: perhaps below b (NaN outside: no)
                 lowest[c] = d < lowest[c] ? d : lowest[c];
                 QY[o + c] = qn;
                 hu[c] = h0, du[c] = d0;
@@ -372,7 +400,7 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
         const double hn = surface(hu[c], du[c], QX + i0 + c, QY[i0 + c], 0.0);
         P[i0 + c] = hn;
-        const double d = lift(hn, B[i0 + c]);
+        const double d = lift(hn, B[0][i0 + c]);
         lowest[c] = d < lowest[c] ? d : lowest[c];
     }
     return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
@@ -392,14 +420,14 @@ void Solver::sweep_rows(double dt, double keep) {
     const double kx = g_ * dt * dt / (2 * grid_.dx * grid_.dx), ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy),
                  cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
-    const float* B = bf_.data();
+    const float* const* B = row_ground_.data();
     const float* QY = qy_.data() + nx;
     float* QX = qx_.data() + nx;
     double* P = hp_.data();
     double* CQ = cq_.data();
     double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
     std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
-    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[c]);
+    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[0][c]);
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     // q by non-temporal stores only where the grid is beyond the caches
@@ -441,7 +469,7 @@ void Solver::sweep_columns(double dt, double keep) {
     const double ky = g_ * dt * dt / (2 * grid_.dy * grid_.dy), iy = grid_.dy / dt, cx = dt / grid_.dx,
                  cy = dt / grid_.dy;
     const double* H = h_.data();
-    const float* B = bf_.data();
+    const float* const* B = row_ground_.data();
     const double* CQ = cq_.data();
     const float* QX = qx_.data() + nx;
     float* QY = qy_.data() + nx;

@@ -68,6 +68,8 @@ public:
     // ground: nx * ny; mask: 1 where water may be. Nodes outside the mask
     // keep h = ground. The surface starts at rest at max(level, ground).
     Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t> mask, double gravity, double level);
+    Solver(const Solver&) = delete;  // row_ground_ points into the solver's own arrays
+    Solver& operator=(const Solver&) = delete;
 
     const Grid& grid() const { return grid_; }
     const double* height() const { return h_.data(); }
@@ -136,6 +138,11 @@ private:
     // h < bf catches every node below b (limit_outflow then checks b);
     // NaN outside the mask, so the sweeps need not read the mask.
     sdk::HugeVector<float> bf_;
+    // The row of bf_ the sweeps read for each row: its own, or for a row
+    // that is all one floor inside the mask a shared row of that value in
+    // flat_ (a few rows' worth, in the cache).
+    std::vector<float> flat_;
+    std::vector<const float*> row_ground_;
     // Flows, one row of zeros in front (face c at [nx + c]) so that the
     // faces before row 0 and before node 0 read as 0.
     sdk::HugeVector<float> qx_, qy_;
