@@ -9,6 +9,7 @@
 #endif
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -84,24 +85,22 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     // in the cache, instead of from the grid: 4 bytes a node less from
     // memory in each of the two passes. The same numbers, so the same bits.
     // At most kFlatValues distinct floors; other rows read their own.
+    // Compared as bits (-0 and 0 are not the same floor).
     const size_t nx = grid_.nx;
-    row_ground_.resize(grid_.ny);
+    auto bits = [](float f) { return std::bit_cast<uint32_t>(f); };
+    std::vector<size_t> shared(grid_.ny, kFlatValues);  // the flat row a row reads, if any
     for (size_t j = 0; j < grid_.ny; ++j) {
         const float* row = bf_.data() + j * nx;
-        row_ground_[j] = row;
-        const float v = row[0];
-        if (!(v == v) || !std::all_of(row, row + nx, [v](float b) { return b == v; })) continue;
+        const uint32_t v = bits(row[0]);
+        if (!(row[0] == row[0]) || !std::all_of(row, row + nx, [&](float b) { return bits(b) == v; })) continue;
         size_t k = 0;
-        while (k < flat_.size() / nx && flat_[k * nx] != v) ++k;
-        if (k == kFlatValues) continue;
-        if (k == flat_.size() / nx) flat_.resize((k + 1) * nx, v);
+        while (k < flat_.size() / nx && bits(flat_[k * nx]) != v) ++k;
+        if (k == flat_.size() / nx && k < kFlatValues) flat_.resize((k + 1) * nx, row[0]);
+        shared[j] = k;
     }
-    for (size_t j = 0; j < grid_.ny; ++j) {  // flat_ no longer grows: point into it
-        const float v = row_ground_[j][0];
-        for (size_t k = 0; k < flat_.size() / nx; ++k)
-            if (flat_[k * nx] == v && std::all_of(row_ground_[j], row_ground_[j] + nx, [v](float b) { return b == v; }))
-                row_ground_[j] = flat_.data() + k * nx;
-    }
+    row_ground_.resize(grid_.ny);
+    for (size_t j = 0; j < grid_.ny; ++j)
+        row_ground_[j] = shared[j] < kFlatValues ? flat_.data() + shared[j] * nx : bf_.data() + j * nx;
     qx_.assign(grid_.cells() + grid_.nx, 0.0f);
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
