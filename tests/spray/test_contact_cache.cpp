@@ -257,7 +257,9 @@ TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
 TEST(ContactCache, HighBouncesAreLeftToTheBroadPhaseLowHopsToTheRegion) {
     // Restitution 0.9: every landing sends the drop off higher than its
     // face's region reaches, so it forgets the contact and flies (and lands
-    // again) through the broad phase and the cast, as without the cache.
+    // again) through the broad phase and the cast, as without the cache
+    // (only the rest of the bounce's step, which starts on the face, is the
+    // region's).
     // Restitution 0.8 from 1 cm over a flat ground: hops of a few mm, each
     // within the band of the face's region, whose flight and landing the
     // region answers: only the first landing of a drop is cast. Both give
@@ -283,7 +285,7 @@ TEST(ContactCache, HighBouncesAreLeftToTheBroadPhaseLowHopsToTheRegion) {
             EXPECT_LT(cached.casts, n + n / 10);  // about one a drop
             EXPECT_GT(cached.cached, cached.hits);  // the hops' steps and landings
         } else {
-            EXPECT_GT(cached.casts, cast.casts - cast.casts / 50);  // nearly every landing
+            EXPECT_GT(cached.casts, cast.casts - cast.casts / 5);  // nearly every landing
         }
     }
 }

@@ -235,6 +235,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
     Vec3 g_eff = g;           // gravity less the part a supporting surface carries
     Vec3 support_n = Vec3::Zero();
     double support_decel = 0.0;  // friction deceleration of that support, m/s^2
+    uint32_t last = kNoContact;  // the triangle of this step's last hit
     for (int bounce = 0;; ++bounce) {
         const Flight flight(x, v, g_eff, drag, wind);
         const Vec3 x1 = flight.position(T);
@@ -245,8 +246,10 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         if (bounce == 0 && first) {
             hit = *first;
             q = ContactQuery::Hit;
-        } else if (p_.contact_cache && contact && *contact != kNoContact) {
-            q = colliders_.contact_hit(*contact, x, x1, hit);
+        } else if (p_.contact_cache && ((contact && *contact != kNoContact) || last != kNoContact)) {
+            // After a hit, the rest of the step starts on that face: its
+            // region answers (even for a bounce too high to remember it).
+            q = colliders_.contact_hit(contact && *contact != kNoContact ? *contact : last, x, x1, hit);
             if (q != ContactQuery::Unknown && contact_queries) ++*contact_queries;
         }
         const bool found = q == ContactQuery::Unknown
@@ -303,8 +306,9 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
         // its region (its flight and landing are answered there without a
         // cast); one bouncing farther flies past the broad phase more
         // cheaply than through the region's tests.
+        last = colliders_.contact_of(hit);
         if (contact) {
-            const uint32_t t = colliders_.contact_of(hit);
+            const uint32_t t = last;
             bool near = vn_out <= g.norm() * dt;
             if (!near && gn < 0.0) {
                 // The hop's time back to the plane, its height, its reach
