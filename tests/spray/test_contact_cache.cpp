@@ -12,6 +12,8 @@
 #include <fountain/random.h>
 
 #include <Eigen/Geometry>
+#include <btBulletCollisionCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btRaycastCallback.h>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +85,60 @@ TEST(ContactCache, RegionAnswersAreTheCastsOnABumpyGround) {
     EXPECT_GT(compare_segments({ground.mesh("ground")}, 2e-3, 5e-3, 3, n), n / 2);
     // Bouncing ones: a few cm.
     EXPECT_GT(compare_segments({ground.mesh("ground")}, 3e-2, 3e-2, 4, n), n / 10);
+}
+
+TEST(ContactCache, ListBoundsNeverDropATriangleBulletHits) {
+    // Segments through listed triangles of a steep ground, many of them at
+    // their edges and corners (where Bullet's tolerance reaches past the
+    // triangle), up to 5 cm long: every listed triangle that Bullet's
+    // ray-triangle test hits passes the bounds test, which rejects most of
+    // the others.
+    const fountain::testing::BumpyGround ground(40, 4.0, 0.0, 0.3, 11);
+    const fountain::geometry::Mesh m = ground.mesh("ground");
+    const ColliderSet set({spec(m)});
+    const ContactRegions& r = set.regions();
+    size_t tested = 0, hits = 0, rejected = 0;
+    for (uint64_t k = 0; k < 100000; ++k) {
+        auto u = [&](int j) { return ftn_random_uniform(9, 1, k, 0, j); };
+        const uint32_t t = uint32_t(u(0) * double(m.triangles.size() / 3));
+        if (r.list_size(t) == 0) continue;
+        const uint32_t on = r.list(t)[size_t(u(1) * r.list_size(t))].triangle;
+        // Barycentric coordinates within 2e-3 of an edge or a corner, or anywhere.
+        auto w = [&](int j) {
+            return u(j) < 0.3 ? 4e-3 * u(j + 1) - 2e-3 : u(j) < 0.6 ? 1 + 4e-3 * u(j + 1) - 2e-3 : u(j + 1);
+        };
+        const double w0 = w(2), w1 = u(4) < 0.5 ? w(5) : 1 - w0 + 4e-3 * u(7) - 2e-3;
+        const double spread = u(8) < 0.5 ? 1e-6 : u(8) < 0.75 ? 1e-3 : 0.05;
+        const Vector3d p0 = vertex(m, on, 0), p1 = vertex(m, on, 1), p2 = vertex(m, on, 2);
+        const Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
+        const Vector3d p = p0 + w0 * (p1 - p0) + w1 * (p2 - p0);
+        const Vector3d side = spread * Vector3d(u(9) - 0.5, u(10) - 0.5, u(11) - 0.5);
+        const Vector3d a = p + spread * n + side, b = p - spread * n - side;
+        const ContactRegions::Bounds box = r.bounds(t, a, b);
+        for (uint32_t e = 0; e < r.list_size(t); ++e) {
+            const ContactRegions::Listed& listed = r.list(t)[e];
+            btVector3 tri[3];
+            for (int j = 0; j < 3; ++j) {
+                const Vector3d q = vertex(m, listed.triangle, j);
+                tri[j].setValue(q.x(), q.y(), q.z());
+            }
+            struct Probe : btTriangleRaycastCallback {
+                using btTriangleRaycastCallback::btTriangleRaycastCallback;
+                bool hit = false;
+                btScalar reportHit(const btVector3&, btScalar f, int, int) override { return hit = true, f; }
+            } probe(btVector3(a.x(), a.y(), a.z()), btVector3(b.x(), b.y(), b.z()));
+            probe.processTriangle(tri, 0, int(listed.triangle));
+            ++tested;
+            const bool meets = ContactRegions::box_meets(listed, box);
+            rejected += !meets;
+            if (probe.hit) {
+                ++hits;
+                EXPECT_TRUE(meets) << "segment " << k << ", triangle " << listed.triangle << " of " << t << "'s list";
+            }
+        }
+    }
+    EXPECT_GT(hits, tested / 100);
+    EXPECT_GT(rejected, tested / 2);
 }
 
 TEST(ContactCache, RegionAnswersAreTheCastsOnAThinBoxOverAGround) {

@@ -134,12 +134,16 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
                                       Hit& hit) const {
     const ContactRegions& r = *regions_;
     if (!((b - a).squaredNorm() < r.short2(t))) return ContactQuery::Unknown;
-    const uint32_t* list = &t;
+    // Inside the inner region t alone is tested; else the region's list,
+    // the triangles whose bounds the segment's meet.
+    const ContactRegions::Listed* list = nullptr;
     uint32_t count = 1;
+    ContactRegions::Bounds bounds;
     if (!r.inside_inner(t, a, b)) {
         if (!r.inside(t, a, b)) return ContactQuery::Unknown;
         list = r.list(t);
         count = r.list_size(t);
+        bounds = r.bounds(t, a, b);
     }
     const btVector3 from(a.x(), a.y(), a.z()), to(b.x(), b.y(), b.z());
     double best = 1.0;
@@ -147,7 +151,8 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
     btVector3 normal(0, 0, 0);
     bool tie = false;
     for (uint32_t k = 0; k < count; ++k) {
-        const uint32_t u = list[k];
+        if (list && !ContactRegions::box_meets(list[k], bounds)) continue;
+        const uint32_t u = list ? list[k].triangle : t;
         if (!r.may_hit(u, a, b)) continue;
         const Entry& e = *entries_[r.collider_of(u)];
         const uint32_t local = r.local_of(u);

@@ -169,7 +169,29 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
         plane_[t] = {{rg.n.x(), rg.n.y(), rg.n.z()}, rg.d, rg.margin};
         rg.first = uint32_t(list_.size());
         rg.count = uint32_t(lists[t].size());
-        list_.insert(list_.end(), lists[t].begin(), lists[t].end());
+        // The listed triangles' bounds (enlarged, as for the grid, and
+        // widened by mu), and the frame over them: 2 * kHalfSteps steps
+        // across.
+        V3 lo = V3::Constant(INFINITY), hi = V3::Constant(-INFINITY);
+        for (uint32_t u : lists[t])
+            for (int k = 0; k < 3; ++k) {
+                lo = lo.cwiseMin((tri[3 * size_t(u) + k].array() - mu).matrix());
+                hi = hi.cwiseMax((tri[3 * size_t(u) + k].array() + mu).matrix());
+            }
+        if (!lists[t].empty()) {
+            for (int k = 0; k < 3; ++k) rg.frame[k] = lo[k];
+            rg.frame[3] = 2.0 * kHalfSteps / std::max((hi - lo).maxCoeff(), 1e-300);
+        }
+        for (uint32_t u : lists[t]) {
+            Listed e{};
+            e.triangle = u;
+            const V3 a = tri[3 * size_t(u)], b = tri[3 * size_t(u) + 1], c = tri[3 * size_t(u) + 2];
+            for (int k = 0; k < 3; ++k) {
+                e.lo[k] = step_below(rg.frame[k], rg.frame[3], std::min({a[k], b[k], c[k]}) - mu);
+                e.hi[k] = step_above(rg.frame[k], rg.frame[3], std::max({a[k], b[k], c[k]}) + mu);
+            }
+            list_.push_back(e);
+        }
         rg.short2 = INFINITY;
         for (uint32_t u : lists[t]) rg.short2 = std::min(rg.short2, sources[region_[u].collider].short2);
     }

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -86,9 +87,39 @@ public:
     // Segments at least this long (squared) take Bullet's ray walk in some
     // collider of t's list, whose hits the region cannot vouch for.
     double short2(uint32_t t) const { return region_[t].short2; }
+    // One triangle that can be hit inside a region, with its bounds (the
+    // enlarged triangle's, widened) in that region's frame: 16-bit steps
+    // over the bounds of the region's list, so that a query's test of the
+    // whole list reads a few adjacent cache lines, not each triangle's data.
+    struct Listed {
+        int16_t lo[3], hi[3];
+        uint32_t triangle;
+    };
+    // A segment's bounds in a region's frame (rounded outwards, clamped).
+    struct Bounds {
+        int16_t lo[3], hi[3];
+    };
     // The triangles that can be hit inside t's region.
-    const uint32_t* list(uint32_t t) const { return list_.data() + region_[t].first; }
+    const Listed* list(uint32_t t) const { return list_.data() + region_[t].first; }
     uint32_t list_size(uint32_t t) const { return region_[t].count; }
+    // The bounds of the segment a->b in t's frame.
+    Bounds bounds(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Region& r = region_[t];
+        Bounds s;
+        for (int k = 0; k < 3; ++k) {
+            s.lo[k] = step_below(r.frame[k], r.frame[3], std::min(a[k], b[k]));
+            s.hi[k] = step_above(r.frame[k], r.frame[3], std::max(a[k], b[k]));
+        }
+        return s;
+    }
+    // False only when Bullet's test of the listed triangle certainly fails
+    // on a segment with these bounds: their bounds do not meet (a hit lies
+    // on the segment and in the enlarged triangle). A cheap first test
+    // before may_hit.
+    static bool box_meets(const Listed& e, const Bounds& s) {
+        return !(s.hi[0] < e.lo[0] || s.lo[0] > e.hi[0] || s.hi[1] < e.lo[1] || s.lo[1] > e.hi[1] ||
+                 s.hi[2] < e.lo[2] || s.lo[2] > e.hi[2]);
+    }
     // False only when Bullet's test of triangle t certainly fails on the
     // segment a->b: it stays strictly on one side of t's plane, or beyond
     // one edge of the enlarged triangle (its crossing lies outside).
@@ -104,7 +135,7 @@ public:
     }
 
     size_t bytes() const {
-        return region_.size() * (sizeof(Region) + sizeof(Plane)) + list_.size() * sizeof(uint32_t);
+        return region_.size() * (sizeof(Region) + sizeof(Plane)) + list_.size() * sizeof(Listed);
     }
 
 private:
@@ -125,8 +156,19 @@ private:
         double h_inner = -1.0;                         // the inner region's band (< 0: none)
         double e_inner[3] = {0, 0, 0};                 // its (shrunk) edges
         double short2 = 0.0;
+        double frame[4] = {0, 0, 0, 1};                // the list's frame: origin, steps per metre
         uint32_t collider = 0, first = 0, count = 0;   // count 0: no region
     };
+    // Coordinate x in 16-bit steps of a frame (origin o, steps per metre
+    // s), at least one step below (above) it, clamped: rounding in the
+    // conversion costs less than a step, and the clamp keeps the order.
+    static int16_t step_below(double o, double s, double x) {
+        return int16_t(std::clamp((x - o) * s - kHalfSteps, -kClamp, kClamp)) - 2;
+    }
+    static int16_t step_above(double o, double s, double x) {
+        return int16_t(std::clamp((x - o) * s - kHalfSteps, -kClamp, kClamp)) + 2;
+    }
+    static constexpr double kHalfSteps = 30000.0, kClamp = 32000.0;
     static bool contains(const Region& r, const double* e, double h, const Eigen::Vector3d& p) {
         return std::abs(r.n.dot(p) - r.d) <= h && r.m[0].dot(p) <= e[0] && r.m[1].dot(p) <= e[1] &&
                r.m[2].dot(p) <= e[2];
@@ -135,7 +177,7 @@ private:
     std::vector<uint32_t> first_;
     std::vector<Region> region_;
     std::vector<Plane> plane_;
-    std::vector<uint32_t> list_;
+    std::vector<Listed> list_;
 };
 
 }  // namespace fountain::spray
