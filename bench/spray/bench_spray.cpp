@@ -377,7 +377,7 @@ void BM_SprayRain(benchmark::State& state) {
     const size_t n = size_t(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
     auto h = make_spray(make_rain(n), kDt, {}, rain_ground());
-    h->instance<SprayModule>().set_contact_cache(state.range(2) >= 1);
+    h->instance<SprayModule>().set_contact_cache(state.range(2) == 1 || state.range(2) == 2);
     h->instance<SprayModule>().set_keep_contact(state.range(2) >= 2);
     const int settle = state.range(3) ? kRainLate : kRainSettle;
     for (int i = 0; i < settle; ++i) step(state, *h);
@@ -405,12 +405,16 @@ void BM_SprayRain(benchmark::State& state) {
 // contact 0: every segment near the ground is cast, and a resting drop
 // falls and is caught again every step (the code before the contact cache);
 // 1: the contact cache (the same results as 0); 2: resting drops keep their
-// face as support (the model now; other results, see test_contact_cache).
+// face as support (the model now; other results, see test_contact_cache);
+// 3: the same without the contact cache (the same results as 2: the cases
+// with 3 are there to check the bits, with 1 thread too).
 BENCHMARK(BM_SprayRain)
     ->ArgNames({"particles", "threads", "contact", "late"})
     ->Args({10000, 1, 0, 0})->Args({10000, 1, 1, 0})->Args({10000, 1, 2, 0})->Args({10000, 2, 2, 0})
+    ->Args({10000, 1, 3, 0})->Args({10000, 2, 3, 0})
     ->Args({10000, 2, 1, 1})->Args({10000, 2, 2, 1})
-    ->Args({100000, 2, 1, 0})->Args({100000, 2, 2, 0})->Args({1000000, 2, 1, 0})->Args({1000000, 2, 2, 0})
+    ->Args({100000, 2, 1, 0})->Args({100000, 2, 2, 0})->Args({100000, 1, 2, 0})->Args({100000, 2, 3, 0})
+    ->Args({1000000, 2, 1, 0})->Args({1000000, 2, 2, 0})->Args({1000000, 1, 2, 0})->Args({1000000, 2, 3, 0})
     ->Args({10000000, 2, 2, 0})  // ~2.3 GB
     ->Iterations(kRainSteps)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
