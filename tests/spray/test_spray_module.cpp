@@ -206,6 +206,43 @@ TEST(SprayModule, NaNInTheStateIsReportedWithTheParticleId) {
     EXPECT_NE(error.find("particle id 7778"), std::string::npos) << error;  // the first one, ids from 1
     EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
     EXPECT_TRUE(std::isnan(h.particles().velocity()[3 * 7777 + 1]));  // left as it was
+    EXPECT_EQ(h.channel<double>("age")[7777], 0.0);                     // its age too
+    EXPECT_EQ(h.channel<double>("age")[9000], 0.0);
+    EXPECT_EQ(h.channel<double>("age")[0], s.scene.dt);                 // the others' advance
+}
+
+TEST(SprayModule, AgesAdvanceAlikeOnEveryPathAndCullAtOneStep) {
+    // Drops raining onto a bumpy ground (landing, bouncing, resting,
+    // sliding: the vectorised flight's pass and the full path) and drops in
+    // free flight above it, all emitted at once: every step gives them all
+    // the same age, and the age limit culls them all in the same step.
+    const fountain::testing::BumpyGround g(20, 2.0, 0.0, 0.1, 3);
+    SpraySetup s = ground_scene(g, 0.3, 0.3);
+    s.config.set("max_age", 0.5);
+    ModuleHost h(spray_type(), s.config, s.meshes, s.scene);
+    std::vector<Vector3d> x, v;
+    rain(g, 3000, 8, x, v);
+    for (size_t i = 0; i < 1000; ++i) {
+        x.emplace_back(0.1 * double(i % 20), 0.1 * double(i / 20), 50.0);
+        v.emplace_back(0, 0, 0);
+    }
+    ASSERT_NO_THROW(h.emit(x, v, std::vector<double>(x.size(), 1e-4)));
+    int culled_at = -1;
+    for (int k = 0; k < 60 && h.count() > 0; ++k) {
+        const std::vector<double> before(h.channel<double>("age"), h.channel<double>("age") + h.count());
+        for (double a : before) ASSERT_EQ(a, before[0]) << "step " << k;
+        ASSERT_NO_THROW(h.step());
+        const StepTally& t = spray_of(h).last_tally();
+        EXPECT_EQ(t.culled_bounds, 0u);
+        if (t.culled_age > 0) {
+            EXPECT_EQ(t.culled_age, x.size());
+            culled_at = k;
+        }
+    }
+    int expected = 0;  // the first step whose sum of dt exceeds 0.5 s
+    for (double age = s.scene.dt; !(age > 0.5); age += s.scene.dt) ++expected;
+    EXPECT_EQ(culled_at, expected);
+    EXPECT_EQ(h.count(), 0u);
 }
 
 TEST(SprayModule, BadGeometryMaterialIsAnError) {
