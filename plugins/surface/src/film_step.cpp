@@ -157,10 +157,14 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
 // h^2 / (3 nu)); the film pressure adds -grad(g_n h) and, with surface
 // tension, the capillary -grad(p) / rho, p = -sigma lap h; roughness only
 // turns the downhill pull (`noise`: the roughness noise at its start point,
-// worked out by the loop). Returns false if it leaves through the detach port.
+// worked out by the loop). The laws depend on the start state and the
+// field alone, so the loop works them out a batch ahead: this updates the
+// velocity and sets `eh`, what the walk then needs at convex edges (the
+// loop walks). Returns false if it leaves through the detach port (s.vel
+// then only made tangential).
 template <class V>
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                      uint32_t texel, const Vec3& noise) {
+                                                      uint32_t texel, const Vec3& noise, EdgeHold& eh) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
@@ -218,9 +222,9 @@ template <class V>
     // At a convex edge: the film's momentum flux beta rho v^2 h (beta = 6/5,
     // Nusselt's profile) against its surface tension (0 when surface_tension is).
     const double capillary = prm.surface_tension / (kNusseltMomentum * prm.density * h);
-    EdgeHold eh{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
-                capillary, prm.edge_radius};
-    return walk(mesh, eh, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
+    eh = EdgeHold{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
+                  capillary, prm.edge_radius};
+    return true;
 }
 
 // A particle's start of step, worked out a batch ahead (see step_block).
@@ -230,6 +234,8 @@ struct Start {
     bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
     Vec3 pull;            // report: rough_pull; film: the roughness noise (unused without roughness)
     FrictionCache friction;  // report: friction_of
+    bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
+    EdgeHold edge;           // film: the walk's hold at convex edges
 };
 
 // The loop over [begin, end), in batches of kBatch particles: first every
@@ -249,6 +255,8 @@ template <class V>
     const bool rough = prm.roughness_amplitude > 0;
     Adhesion adh;
     double adh_mass = -1;  // masses repeat: reuse the cube root
+    Adhesion film_adh;     // the same for the film's laws, a batch ahead
+    double film_mass = -1;
     FrictionCache friction;
     size_t left = 0;
     // [lo, hi): the particles whose previous positions are streamed a group
@@ -298,6 +306,16 @@ template <class V>
                 b.friction = friction;
             } else if (rough) b.pull = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale);
         }
+        // The film's laws up to the velocity update, after the batch's loads
+        // above were issued, so their chains of divisions overlap too.
+        if (c.film)
+            for (size_t i = first; i != last; ++i) {
+                Start& b = start[i - first];
+                if (!b.placed) continue;
+                const double m = a.mass[i];
+                if (m != film_mass) film_adh = Adhesion::of(m, prm.adhesion, prm.density), film_mass = m;
+                b.held = step_particle_film<V>(c, film_adh, b.s, b.texel, b.pull, b.edge);
+            }
         for (size_t i = first; i != last; ++i) {
             Start& b = start[i - first];
             Vec3 p0 = load(a.position, i);
@@ -307,11 +325,15 @@ template <class V>
             if (!b.placed)
                 throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
                                  std::to_string(m) + " (must be positive)");
-            if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
             FilmState s = b.s;
             const uint32_t tri0 = s.tri, texel0 = b.texel;
-            const bool stays = c.film ? step_particle_film<V>(c, adh, s, texel0, b.pull)
-                                      : step_particle(c, adh, s, b.friction, b.pull);
+            bool stays;
+            if (c.film) {
+                stays = b.held && walk(mesh, b.edge, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
+            } else {
+                if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
+                stays = step_particle(c, adh, s, b.friction, b.pull);
+            }
             Vec3 p = mesh.point(s.tri, s.u, s.v);
             store(a.position, i, p);
             store(a.velocity, i, s.vel);
