@@ -164,7 +164,8 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
 // then only made tangential).
 template <class V>
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                      uint32_t texel, const Vec3& noise, EdgeHold& eh) {
+                                                      uint32_t texel, uint32_t column, uint32_t row,
+                                                      const Vec3& noise, EdgeHold& eh) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
@@ -204,7 +205,7 @@ template <class V>
     // pressing into the face; the second term is the turn of the face
     // under the film (zero on a plane, a level pool's rest on a bowl).
     if (gn < 0)
-        acc += gn * c.field->gradient(f, texel) - c.field->at(texel) * c.gn_gradient[s.tri];
+        acc += gn * c.field->gradient(f, texel, column, row) - c.field->at(texel) * c.gn_gradient[s.tri];
     // Capillary pressure p = -sigma lap h on the film's free surface pushes
     // it by -grad(p) / rho, the pressure averaged over the field's kernel
     // (CapillaryPressure), sigma held to what the step can follow.
@@ -231,10 +232,12 @@ template <class V>
 struct Start {
     FilmState s;
     uint32_t texel = 0;
+    uint32_t column = 0, row = 0;  // the texel's place in its triangle
     bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
     Vec3 pull;            // report: rough_pull; film: the roughness noise (unused without roughness)
     FrictionCache friction;  // report: friction_of
     bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
+    double h = 0;            // film: the field's h at the start texel (read-only in the pass)
     EdgeHold edge;           // film: the walk's hold at convex edges
 };
 
@@ -286,6 +289,7 @@ template <class V>
                     __builtin_prefetch(h - prm.wet_resolution);
                     __builtin_prefetch(h + prm.wet_resolution);
                     __builtin_prefetch(c.field->self_at(k));
+                    __builtin_prefetch(&c.gn_gradient[a.triangle[j]]);  // 24 B: may straddle two lines
                     if (prm.velocity_sharing) __builtin_prefetch(c.field->deposit_at(k));  // its texel mean
                 }
             }
@@ -299,7 +303,7 @@ template <class V>
             if (!b.placed) continue;
             if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
             else clamp_uv(b.s.u, b.s.v);
-            b.texel = wet.texel(b.s.tri, b.s.u, b.s.v);
+            b.texel = wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row);
             if (!c.film) {
                 b.pull = rough_pull<V>(c, b.s);
                 friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
@@ -314,7 +318,8 @@ template <class V>
                 if (!b.placed) continue;
                 const double m = a.mass[i];
                 if (m != film_mass) film_adh = Adhesion::of(m, prm.adhesion, prm.density), film_mass = m;
-                b.held = step_particle_film<V>(c, film_adh, b.s, b.texel, b.pull, b.edge);
+                b.held = step_particle_film<V>(c, film_adh, b.s, b.texel, b.column, b.row, b.pull, b.edge);
+                b.h = c.field->at(b.texel);
             }
         for (size_t i = first; i != last; ++i) {
             Start& b = start[i - first];
@@ -348,7 +353,8 @@ template <class V>
             // The visible map is not read during the step and every write
             // stores 1, so it is set here, in any order.
             if (here != FTN_NONE) wet.set_visible(here, s.tri);
-            if (a.thickness) a.thickness[i] = here != FTN_NONE && c.film ? c.field->at(here) : 0.0;
+            if (a.thickness)
+                a.thickness[i] = here == FTN_NONE || !c.film ? 0.0 : here == texel0 ? b.h : c.field->at(here);
             // Moved on: leaves a trail (binary: marked now; flow: summed after
             // the pass). The film model has no trail: its drag is the field's.
             if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;

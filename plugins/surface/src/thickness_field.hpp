@@ -91,6 +91,8 @@ public:
     // In-plane gradient of h at texel k of triangle f: differences with the
     // neighbouring texels of the triangle (h itself is spread across edges).
     Vec3 gradient(const FilmTriangle& f, uint32_t k) const;
+    // The same for texel k at column a, row b of its triangle (texel_index's).
+    Vec3 gradient(const FilmTriangle& f, uint32_t k, uint32_t a, uint32_t b) const;
     // The lines at, self_weight and gradient read at texel k (the film
     // laws' loads are random over the mesh), for the step to fetch early:
     // h is read from its fixed-point sum.
@@ -167,7 +169,11 @@ private:
 
 // Inline: the film step calls it for every particle.
 inline Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k) const {
-    const uint32_t per = res_ * res_, rem = k % per, b = rem / res_, a = rem % res_;
+    const uint32_t per = res_ * res_, rem = k % per;
+    return gradient(f, k, rem % res_, rem / res_);
+}
+
+inline Vec3 ThicknessField::gradient(const FilmTriangle& f, uint32_t k, uint32_t a, uint32_t b) const {
     const int64_t* s = &spread_[k];
     auto h = [s](ptrdiff_t at) { return double(s[at]) * kVolumeQuantum; };
     auto diff = [&](bool minus, bool plus, ptrdiff_t step) {

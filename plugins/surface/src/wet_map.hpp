@@ -29,7 +29,9 @@ namespace fountain::surface {
 
 // Index of the texel of a res x res layout (FTN_CAP_WETMAP's) holding (u, v)
 // of triangle t; (u, v) in the closed triangle.
-inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
+// Its column a and row b in the triangle are set too (for the film laws'
+// gradient: no division to find them again).
+inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v, uint32_t& column, uint32_t& row) {
     int a = int(u * res), b = int(v * res);
     a = a < 0 ? 0 : (a >= int(res) ? int(res) - 1 : a);
     b = b < 0 ? 0 : (b >= int(res) ? int(res) - 1 : b);
@@ -37,7 +39,12 @@ inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
     const int over = a + b >= int(res), a_big = a > b;
     a -= over & a_big;
     b -= over & (a_big ^ 1);
+    column = uint32_t(a), row = uint32_t(b);
     return (t * res + uint32_t(b)) * res + uint32_t(a);
+}
+inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
+    uint32_t a, b;
+    return texel_index(res, t, u, v, a, b);
 }
 
 class WetMap {
@@ -56,6 +63,9 @@ public:
 
     // Index of the texel holding (u, v) of triangle t; (u, v) in the closed triangle.
     uint32_t texel(uint32_t t, double u, double v) const { return texel_index(res_, t, u, v); }
+    uint32_t texel(uint32_t t, double u, double v, uint32_t& column, uint32_t& row) const {
+        return texel_index(res_, t, u, v, column, row);
+    }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
     // The magnitude: a binary trail's mark (mark_trail) is its sign bit.
     double friction_factor(uint32_t texel) const {
