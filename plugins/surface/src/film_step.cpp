@@ -151,38 +151,100 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
     return walk(mesh, hold, c.params->max_crossings, c.dt, s) == WalkEnd::Stay;
 }
 
-// Model film (docs/physics.md): one particle's step in the film of
-// thickness h around it. Adhesion holds k_a / (rho h) against the pull off
-// the face; the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta)
-// h^2 / (3 nu)); the film pressure adds -grad(g_n h) and, with surface
-// tension, the capillary -grad(p) / rho, p = -sigma lap h; roughness only
-// turns the downhill pull (`noise`: the roughness noise at its start point,
-// worked out by the loop). The laws depend on the start state and the
-// field alone, so the loop works them out a batch ahead: this updates the
-// velocity and sets `eh`, what the walk then needs at convex edges (the
-// loop walks). Returns false if it leaves through the detach port (s.vel
-// then only made tangential).
-template <class V>
-[[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                      uint32_t texel, uint32_t column, uint32_t row,
-                                                      const Vec3& noise, EdgeHold& eh) {
+// The loop's batches (see step_block).
+constexpr size_t kBatch = 8;
+
+// Model film (docs/physics.md): the laws in the film of thickness h around
+// a particle. Adhesion holds k_a / (rho h) against the pull off the face;
+// the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta) h^2 /
+// (3 nu)); the film pressure adds -grad(g_n h) and, with surface tension,
+// the capillary -grad(p) / rho, p = -sigma lap h; roughness only turns the
+// downhill pull. They depend on the particle's start state and the field
+// alone, so the loop works them out a batch ahead, the divisions and
+// square roots for the whole batch at once (FilmLanes: loops over the
+// batch, whose chains overlap and which the compiler runs on vector
+// lanes; the same operations per particle, no FMA, nothing reassociated,
+// so the same bits as one particle at a time).
+struct FilmLanes {
+    // Per particle, set by the loop: the field's h at the start texel, the
+    // particle's own share of it, its drop height (Adhesion), g . n, the
+    // face's normal and the roughness noise at the start point.
+    double at[kBatch], own[kBatch], height[kBatch], gn[kBatch];
+    double n[3][kBatch], noise[3][kBatch];
+    // Worked out by film_lanes: the film around the particle h, the hold's
+    // thickness and acceleration, the drag's factors, the edge's capillary
+    // speed squared, and the pull along the face (gravity, turned by the
+    // roughness).
+    double h[kBatch], h_hold[kBatch], hold[kBatch], x[kBatch], decay[kBatch], ratio[kBatch];
+    double capillary[kBatch], acc[3][kBatch];
+};
+
+[[gnu::always_inline]] inline void film_lanes(const StepConstants& c, FilmLanes& L) {
+    const FilmParams& prm = *c.params;
+    const double g[3] = {c.gravity.x(), c.gravity.y(), c.gravity.z()};
+    for (size_t k = 0; k < kBatch; ++k) {
+        // The film around the particle: the field less the particle's own
+        // share (it sits on its own kernel's peak; counting it would bias h
+        // up by V w_self), and at least that share: a lone drop's floor.
+        const double own = L.own[k];
+        const double h_texel = std::max(L.at[k], own);
+        const double h = std::max(h_texel - own, own);
+        // Adhesion holds per unit area of the film around, and the
+        // particle's own share as a drop: a lone drop (h_texel = own) is held
+        // over its contact disc (height 4r/3), a particle deep in a film by
+        // the film's h.
+        const double h_hold = (h_texel - own) + L.height[k] * (own / h_texel);
+        L.h[k] = h, L.h_hold[k] = h_hold;
+        L.hold[k] = prm.adhesion / (prm.density * h_hold);
+        // The drag's factors e^{-x} and (1 - e^{-x}) / x (decay_factors; its
+        // series here, the rest below).
+        const double x = 3.0 * prm.viscosity * c.dt / (h * h);
+        const double ratio = 1 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120 - x * (1.0 / 720 - x * (1.0 / 5040 - x * (1.0 / 40320)))))));
+        L.x[k] = x, L.ratio[k] = ratio, L.decay[k] = 1 - x * ratio;
+        // At a convex edge: the film's momentum flux beta rho v^2 h (beta =
+        // 6/5, Nusselt's profile) against its surface tension (0 when
+        // surface_tension is).
+        L.capillary[k] = prm.surface_tension / (kNusseltMomentum * prm.density * h);
+        for (int j = 0; j < 3; ++j) L.acc[j][k] = g[j] - L.gn[k] * L.n[j][k];
+    }
+    for (size_t k = 0; k < kBatch; ++k)
+        if (!(L.x[k] < 1.0 / 32)) L.decay[k] = decay_factors(L.x[k], L.ratio[k]);
+    if (!(prm.roughness_amplitude > 0)) return;
+    // Roughness turns the pull: gravity less its part along the rough
+    // normal, onto the face, with the length of the smooth face's pull
+    // (turned, never lengthened: nothing on a level face).
+    double r[3][kBatch], len[kBatch], pull[kBatch];
+    for (size_t k = 0; k < kBatch; ++k) {
+        double np[3];
+        for (int j = 0; j < 3; ++j) np[j] = L.n[j][k] + prm.roughness_amplitude * L.noise[j][k];
+        const double q = (np[0] * g[0] + np[1] * g[1] + np[2] * g[2]) / (np[0] * np[0] + np[1] * np[1] + np[2] * np[2]);
+        for (int j = 0; j < 3; ++j) r[j][k] = g[j] - q * np[j];
+        const double rn = r[0][k] * L.n[0][k] + r[1][k] * L.n[1][k] + r[2][k] * L.n[2][k];
+        for (int j = 0; j < 3; ++j) r[j][k] = r[j][k] - rn * L.n[j][k];
+        len[k] = r[0][k] * r[0][k] + r[1][k] * r[1][k] + r[2][k] * r[2][k];
+        pull[k] = L.acc[0][k] * L.acc[0][k] + L.acc[1][k] * L.acc[1][k] + L.acc[2][k] * L.acc[2][k];
+    }
+    for (size_t k = 0; k < kBatch; ++k) len[k] = std::sqrt(len[k]), pull[k] = std::sqrt(pull[k]);
+    for (size_t k = 0; k < kBatch; ++k) {
+        const double t = pull[k] / len[k];
+        if (len[k] > 0)
+            for (int j = 0; j < 3; ++j) L.acc[j][k] = r[j][k] * t;
+    }
+}
+
+// One particle's film step after film_lanes (lane k): the hold against the
+// pull off the face, velocity sharing, the film pressure and the capillary
+// pressure, the velocity update; sets `eh`, what the walk needs at convex
+// edges (the loop walks). Returns false if it leaves through the detach
+// port (s.vel then only made tangential, by the loop).
+[[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const FilmLanes& L, size_t k,
+                                                      FilmState& s, uint32_t texel, uint32_t column, uint32_t row,
+                                                      EdgeHold& eh) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
     const FilmParams& prm = *c.params;
-    s.vel -= s.vel.dot(n) * n;
-    // The film around the particle: the field less the particle's own share
-    // (it sits on its own kernel's peak; counting it would bias h up by
-    // V w_self), and at least that share: a lone drop's floor.
-    const double own = adh.volume * c.field->self_weight(texel);
-    const double h_texel = std::max(c.field->at(texel), own);
-    const double h = std::max(h_texel - own, own);
-    // Adhesion holds per unit area of the film around, and the particle's
-    // own share as a drop: a lone drop (h_texel = own) is held over its
-    // contact disc (height 4r/3), a particle deep in a film by the film's h.
-    const double h_hold = (h_texel - own) + adh.height * (own / h_texel);
-    const double hold = prm.adhesion / (prm.density * h_hold);
-    const double gn = c.gravity.dot(n);
+    const double h = L.h[k], hold = L.hold[k], gn = L.gn[k];
     if (gn > hold) return false;
     // Particles at one place share the film's velocity there: relaxed
     // towards the texel's mean (velocity_sharing.hpp; opt-in).
@@ -193,14 +255,7 @@ template <class V>
         s.vel = share_velocity(s.vel, mean, decay_factors(sharing_rate(-gn, h, prm.kernel_radius) * c.dt, ratio));
     }
 
-    Vec3 acc = c.gravity - gn * n;
-    if (prm.roughness_amplitude > 0) {
-        Vec3 np = n + prm.roughness_amplitude * noise;
-        Vec3 rough = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
-        rough -= rough.dot(n) * n;
-        const double len = rough.norm();
-        if (len > 0) acc = rough * (acc.norm() / len);  // turned, never lengthened: nothing on a level face
-    }
+    Vec3 acc(L.acc[0][k], L.acc[1][k], L.acc[2][k]);
     // The head's gradient -grad(g_n h) = -g_n grad h - h grad g_n, g_n = -g.n
     // pressing into the face; the second term is the turn of the face
     // under the film (zero on a plane, a level pool's rest on a bowl).
@@ -215,16 +270,10 @@ template <class V>
         acc += (sigma / prm.density) * c.capillary->push(texel);
     }
 
-    double ratio;
-    const double x = 3.0 * prm.viscosity * c.dt / (h * h);
-    const double decay = decay_factors(x, ratio);
-    s.vel = s.vel * decay + acc * (c.dt * ratio);
+    s.vel = s.vel * L.decay[k] + acc * (c.dt * L.ratio[k]);
 
-    // At a convex edge: the film's momentum flux beta rho v^2 h (beta = 6/5,
-    // Nusselt's profile) against its surface tension (0 when surface_tension is).
-    const double capillary = prm.surface_tension / (kNusseltMomentum * prm.density * h);
-    eh = EdgeHold{hold, h_hold, c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
-                  capillary, prm.edge_radius};
+    eh = EdgeHold{hold, L.h_hold[k], c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
+                  L.capillary[k], prm.edge_radius};
     return true;
 }
 
@@ -248,7 +297,6 @@ struct Start {
 // chains overlap instead of stalling the step one particle at a time),
 // then the steps in order. The same operations on the same values: same
 // bits.
-constexpr size_t kBatch = 8;
 template <class V>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
@@ -269,6 +317,7 @@ template <class V>
     const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
     const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
     Start start[kBatch];
+    FilmLanes lanes;
     for (size_t first = begin; first < end; first += kBatch) {
         const size_t last = std::min(end, first + kBatch);
         for (size_t i = first; i != last; ++i) {
@@ -311,16 +360,33 @@ template <class V>
             } else if (rough) b.pull = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale);
         }
         // The film's laws up to the velocity update, after the batch's loads
-        // above were issued, so their chains of divisions overlap too.
-        if (c.film)
-            for (size_t i = first; i != last; ++i) {
-                Start& b = start[i - first];
-                if (!b.placed) continue;
+        // above were issued: the inputs, the batch's lanes, then each
+        // particle's rest.
+        if (c.film) {
+            for (size_t i = first; i != first + kBatch; ++i) {
+                const size_t k = i - first;
+                Start& b = start[k];
+                if (i >= last || !b.placed) {  // a lane of harmless values
+                    lanes.at[k] = 0, lanes.own[k] = lanes.height[k] = 1, lanes.gn[k] = 0;
+                    for (int j = 0; j < 3; ++j) lanes.n[j][k] = lanes.noise[j][k] = 0;
+                    continue;
+                }
                 const double m = a.mass[i];
                 if (m != film_mass) film_adh = Adhesion::of(m, prm.adhesion, prm.density), film_mass = m;
-                b.held = step_particle_film<V>(c, film_adh, b.s, b.texel, b.column, b.row, b.pull, b.edge);
-                b.h = c.field->at(b.texel);
+                const Vec3& n = mesh.tri(b.s.tri).n;
+                b.s.vel -= b.s.vel.dot(n) * n;
+                lanes.own[k] = film_adh.volume * c.field->self_weight(b.texel);
+                lanes.at[k] = b.h = c.field->at(b.texel);
+                lanes.height[k] = film_adh.height;
+                lanes.gn[k] = c.gravity.dot(n);
+                for (int j = 0; j < 3; ++j) lanes.n[j][k] = n[j], lanes.noise[j][k] = rough ? b.pull[j] : 0.0;
             }
+            film_lanes(c, lanes);
+            for (size_t i = first; i != last; ++i) {
+                Start& b = start[i - first];
+                if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row, b.edge);
+            }
+        }
         for (size_t i = first; i != last; ++i) {
             Start& b = start[i - first];
             Vec3 p0 = load(a.position, i);
