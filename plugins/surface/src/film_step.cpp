@@ -287,7 +287,6 @@ struct Start {
     FrictionCache friction;  // report: friction_of
     bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
     double h = 0;            // film: the field's h at the start texel (read-only in the pass)
-    EdgeHold edge;           // film: the walk's hold at convex edges
 };
 
 // The loop over [begin, end), in batches of kBatch particles: first every
@@ -317,7 +316,8 @@ template <class V>
     const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
     const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
     Start start[kBatch];
-    FilmLanes lanes;
+    FilmLanes lanes;        // film: the laws' lanes
+    EdgeHold edge[kBatch];  // film: each particle's hold at convex edges, for its walk
     for (size_t first = begin; first < end; first += kBatch) {
         const size_t last = std::min(end, first + kBatch);
         for (size_t i = first; i != last; ++i) {
@@ -352,7 +352,7 @@ template <class V>
             if (!b.placed) continue;
             if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
             else clamp_uv(b.s.u, b.s.v);
-            b.texel = wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row);
+            b.texel = c.film ? wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row) : wet.texel(b.s.tri, b.s.u, b.s.v);
             if (!c.film) {
                 b.pull = rough_pull<V>(c, b.s);
                 friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
@@ -384,7 +384,7 @@ template <class V>
             film_lanes(c, lanes);
             for (size_t i = first; i != last; ++i) {
                 Start& b = start[i - first];
-                if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row, b.edge);
+                if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row, edge[i - first]);
             }
         }
         for (size_t i = first; i != last; ++i) {
@@ -400,7 +400,7 @@ template <class V>
             const uint32_t tri0 = s.tri, texel0 = b.texel;
             bool stays;
             if (c.film) {
-                stays = b.held && walk(mesh, b.edge, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
+                stays = b.held && walk(mesh, edge[i - first], prm.max_crossings, c.dt, s) == WalkEnd::Stay;
             } else {
                 if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
                 stays = step_particle(c, adh, s, b.friction, b.pull);
