@@ -25,6 +25,11 @@ if(FOUNTAIN_WITH_OPENVDB)
   fountain_output_test(test_spray_surface fountain_vdb)
   fountain_output_test(test_spray_sheet fountain_vdb)
   target_link_libraries(test_spray_sheet PRIVATE TBB::tbb)
+  # Against OpenVDB's own ParticlesToLevelSet, which the rasteriser replaced.
+  list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+  find_package(OpenVDB REQUIRED)
+  fountain_output_test(test_sphere_raster fountain_vdb)
+  target_link_libraries(test_sphere_raster PRIVATE OpenVDB::openvdb TBB::tbb)
 endif()
 
 # The output run end to end: the CLI with a test plugin that answers

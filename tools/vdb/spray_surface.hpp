@@ -1,11 +1,13 @@
-// Spray particles -> narrow-band level set (OpenVDB ParticlesToLevelSet),
-// written as .vdb, optionally meshed with volumeToMesh.
+// Spray particles -> narrow-band level set (the union of the drops'
+// spheres, rasterised into an OpenVDB grid: the grid of OpenVDB's
+// ParticlesToLevelSet on one thread), written as .vdb, optionally meshed
+// with volumeToMesh.
 //
 // Each particle is a sphere of the radius of a water drop of its mass,
-// r = cbrt(3 m / (4 pi rho)) * radius_scale. ParticlesToLevelSet ignores
-// spheres under 1.5 voxels in radius (its Nyquist limit), which would drop
-// fine spray entirely; such particles are enlarged to kMinRadiusVoxels
-// voxels instead, so every particle shows (at least 3 voxels across).
+// r = cbrt(3 m / (4 pi rho)) * radius_scale. Spheres under 1.5 voxels in
+// radius (ParticlesToLevelSet's Nyquist limit, kept) would drop fine spray
+// entirely; such particles are enlarged to kMinRadiusVoxels voxels
+// instead, so every particle shows (at least 3 voxels across).
 //
 // With spray_vdb.anisotropic the drops are anisotropic kernels instead
 // (drop_kernels.hpp): their sum is rasterised and its iso-surface rebuilt
