@@ -97,6 +97,14 @@ void expect_same_tree(const openvdb::FloatTree& a, const openvdb::FloatTree& b) 
     EXPECT_EQ(differ, 0u) << "of " << values << " values";
 }
 
+SprayVdbSettings enabled_at(double voxel) {
+    openvdb::initialize();
+    SprayVdbSettings s;
+    s.enabled = true;
+    s.voxel = voxel;
+    return s;
+}
+
 }  // namespace
 
 TEST(SphereRaster, SameGridAsParticlesToLevelSet) {
@@ -126,11 +134,8 @@ TEST(SphereRaster, VoxelsDeeperThanTheBandAreInactiveInside) {
     // Two overlapping spheres twice the band in radius: the voxels deeper
     // inside than the band are inactive "inside" values, as
     // ParticlesToLevelSet leaves them.
-    openvdb::initialize();
     test::TempDir dir;
-    SprayVdbSettings s;
-    s.enabled = true;
-    s.voxel = 0.001;
+    const SprayVdbSettings s = enabled_at(0.001);
     test::ParticleArrays d;
     const double p[3] = {0.004, 0.0, -0.002}, q[3] = {0.0071, 0.0013, 0.0}, v[3] = {0, 0, 0};
     for (const double* c : {p, q}) d.add(c, v, 1000.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.006, 3));
@@ -148,11 +153,8 @@ TEST(SphereRaster, DropsOnLeafBordersAndNegativeCoordinates) {
     // widths in radius: each sphere's box spans several leaves, and the
     // leaves it only just misses or reaches must come out as
     // ParticlesToLevelSet leaves them.
-    openvdb::initialize();
     test::TempDir dir;
-    SprayVdbSettings s;
-    s.enabled = true;
-    s.voxel = 0.005;
+    SprayVdbSettings s = enabled_at(0.005);
     s.radius_scale = 1.0;
     std::mt19937 rng(17);
     std::uniform_int_distribution<int> leaf(-6, 5);
