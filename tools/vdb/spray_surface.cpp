@@ -16,6 +16,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -141,9 +144,19 @@ size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<openvdb::Ve
                         const int row = ((x - o.x()) << (2 * kLog2)) + ((y - o.y()) << kLog2);
                         float* v = value + row;
                         uint8_t* in = deep + row;
+                        // The square roots two at a time (SSE2's, correctly
+                        // rounded like std::sqrt's, which its errno check
+                        // keeps from vectorising).
+                        alignas(16) double root[kDim];
+#if defined(__SSE2__)
+                        for (int k = 0; k < kDim; k += 2)
+                            _mm_store_pd(root + k, _mm_sqrt_pd(_mm_add_pd(_mm_set1_pd(x2y2), _mm_loadu_pd(z2 + k))));
+#else
+                        for (int k = 0; k < kDim; ++k) root[k] = std::sqrt(x2y2 + z2[k]);
+#endif
                         for (int k = 0; k < kDim; ++k) {
                             const double x2y2z2 = x2y2 + z2[k];
-                            const float d = float(dx * (std::sqrt(x2y2z2) - s.R));
+                            const float d = float(dx * (root[k] - s.R));
                             const bool band = x2y2z2 < s.max2, core = x2y2z2 <= s.min2;
                             in[k] |= uint8_t(core);
                             v[k] = band && !core && d < v[k] ? d : v[k];
