@@ -1,4 +1,5 @@
-# Spray surfacing with OpenVDB. All OpenVDB code is in spray_surface.cpp
+# Spray surfacing with OpenVDB. All OpenVDB code is in spray_surface.cpp (and
+# sphere_raster.hpp, which only it includes)
 # (one heavy translation unit); the public header does not include OpenVDB.
 # drop_kernels.cpp (the drops' kernels, Eigen only) has none.
 if(NOT FOUNTAIN_WITH_OPENVDB)
