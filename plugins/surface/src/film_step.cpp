@@ -57,13 +57,18 @@ struct FrictionCache {
     bool frictionless = true;
 };
 
+// (1 - e^{-x}) / x = sum_n (-x)^n / (n + 1)!, n = 0..7: to rounding for
+// x < 1/32 (error below x^8 / 9! < 3e-18).
+inline double decay_series(double x) {
+    return 1 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120 - x * (1.0 / 720 - x * (1.0 / 5040 - x * (1.0 / 40320)))))));
+}
+
 // e^{-x} and (1 - e^{-x}) / x (returned in `ratio`) to rounding. The usual
-// per-step x = k dt / m is small: there a Taylor series of the ratio (error
-// below x^8 / 9! < 3e-18 for x < 1/32) replaces the libm call and the division.
+// per-step x = k dt / m is small: there the series replaces the libm call
+// and the division.
 inline double decay_factors(double x, double& ratio) {
     if (x < 1.0 / 32) {
-        // (1 - e^{-x}) / x = sum_n (-x)^n / (n + 1)!, n = 0..7
-        ratio = 1 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120 - x * (1.0 / 720 - x * (1.0 / 5040 - x * (1.0 / 40320)))))));
+        ratio = decay_series(x);
         return 1 - x * ratio;
     }
     double em1 = std::expm1(-x);  // e^{-x} = 1 + expm1(-x) is as exact as exp
@@ -199,7 +204,7 @@ struct FilmLanes {
         // The drag's factors e^{-x} and (1 - e^{-x}) / x (decay_factors; its
         // series here, the rest below).
         const double x = 3.0 * prm.viscosity * c.dt / (h * h);
-        const double ratio = 1 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120 - x * (1.0 / 720 - x * (1.0 / 5040 - x * (1.0 / 40320)))))));
+        const double ratio = decay_series(x);
         L.x[k] = x, L.ratio[k] = ratio, L.decay[k] = 1 - x * ratio;
         // At a convex edge: the film's momentum flux beta rho v^2 h (beta =
         // 6/5, Nusselt's profile) against its surface tension (0 when
@@ -260,13 +265,13 @@ struct FilmLanes {
     // pressing into the face; the second term is the turn of the face
     // under the film (zero on a plane, a level pool's rest on a bowl).
     if (gn < 0)
-        acc += gn * c.field->gradient(f, texel, column, row) - c.field->at(texel) * c.gn_gradient[s.tri];
+        acc += gn * c.field->gradient(f, texel, column, row) - L.at[k] * c.gn_gradient[s.tri];
     // Capillary pressure p = -sigma lap h on the film's free surface pushes
     // it by -grad(p) / rho, the pressure averaged over the field's kernel
     // (CapillaryPressure), sigma held to what the step can follow.
     if (c.capillary) {
         const double sigma =
-            std::min(prm.surface_tension, c.capillary->stable_tension(c.field->at(texel), prm.density, c.dt));
+            std::min(prm.surface_tension, c.capillary->stable_tension(L.at[k], prm.density, c.dt));
         acc += (sigma / prm.density) * c.capillary->push(texel);
     }
 

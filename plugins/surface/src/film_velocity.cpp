@@ -12,11 +12,10 @@ FilmVelocity::FilmVelocity(const FilmMesh& mesh, double kernel_radius) : mesh_(m
     velocity_.assign(tris, Vec3::Zero());
     stamp_.assign(tris, 0);
     patch_.resize(tris);
-    built_.assign(tris, false);
 }
 
 const std::vector<std::pair<uint32_t, double>>& FilmVelocity::patch(uint32_t t) {
-    if (built_[t]) return patch_[t];
+    if (!patch_[t].empty()) return patch_[t];  // built: it holds t itself
     const FilmTriangle& f = mesh_.tri(t);
     const Vec3 c = mesh_.centroid(t);
     double b = 0;
@@ -39,7 +38,6 @@ const std::vector<std::pair<uint32_t, double>>& FilmVelocity::patch(uint32_t t) 
     }
     std::sort(found.begin(), found.end());
     patch_[t] = std::move(found);
-    built_[t] = true;
     return patch_[t];
 }
 

@@ -52,8 +52,7 @@ private:
     std::vector<uint32_t> stamp_;  // velocity_[t] is of this epoch
     uint32_t epoch_ = 0;
     std::vector<uint32_t> wet_, needed_;
-    std::vector<std::vector<std::pair<uint32_t, double>>> patch_;
-    std::vector<bool> built_;
+    std::vector<std::vector<std::pair<uint32_t, double>>> patch_;  // empty until built
 };
 
 }  // namespace fountain::surface
