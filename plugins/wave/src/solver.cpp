@@ -21,10 +21,11 @@ constexpr size_t kFlatValues = 4;  // flat floors read from a shared row, see th
 
 // Lines solved together: the Thomas recurrence is a serial chain per line,
 // so several independent lines are interleaved to keep the FPU busy. Rows
-// go in groups of kRows; columns in blocks of kCols adjacent columns, so
-// each step of the recurrence reads contiguous memory (and vectorises).
+// go in groups of kRows; columns in blocks of adjacent columns, so each
+// step of the recurrence reads contiguous memory (and vectorises).
 constexpr size_t kRows = 16;  // most rows in a group
-constexpr size_t kCols = 512;  // widest column block
+constexpr size_t kCols = 512;  // columns whose forward recurrence state stays in L1 together
+constexpr size_t kBlock = 2048;  // widest column block of the back pass
 // Grids whose state passes this (the largest caches of users' machines,
 // 64 MiB) store the columns' q around the caches, see stream_copy().
 constexpr size_t kStreamBytes = size_t(64) << 20;
@@ -34,11 +35,18 @@ constexpr size_t kPiece = 64;  // columns of a row fetched ahead at once
 // sixteen rows of E and R that the forward pass reads together fall in
 // different L1 sets (at a multiple of 4 KiB they share one and thrash it).
 inline size_t row_stride(size_t nx) { return ((nx + 3) & ~size_t(3)) + 8; }
-// Column block width: wide blocks visit each row's memory in long runs (the
-// step is memory-bound there), but at least two blocks where the grid
-// allows, for two threads. Each column's arithmetic is the same for any
-// width, so results do not depend on it.
-inline size_t column_width(size_t nx) { return std::clamp<size_t>(((nx + 1) / 2 + 7) / 8 * 8, 256, kCols); }
+// Column block width of the back pass: wide blocks visit each row's memory
+// in long runs, which the hardware prefetches and memory serves at its
+// streaming rate (a 512-column block's row is a 4 KiB run at a new page:
+// 11% slower at 4096^2 on one thread than 2048 columns), but an even number
+// of blocks (at least two where the grid allows), for two threads, each at
+// least 256 columns. Each column's arithmetic is the same for any width,
+// so results do not depend on it.
+inline size_t column_width(size_t nx) {
+    size_t blocks = std::max<size_t>(2, (nx + kBlock - 1) / kBlock);
+    blocks += blocks % 2;
+    return std::clamp<size_t>(((nx + blocks - 1) / blocks + 7) & ~size_t(7), 256, kBlock);
+}
 // Rows in a group: 16 (four vectors of four rows in flight hide the
 // division's latency), or 8 on wide grids, where sixteen rows of scratch
 // (32 bytes a node) would not stay in a core's L2 (2 MiB and less). Each
@@ -338,8 +346,9 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     // The face to the row above is worked out again from h(n-1) (the same e
     // as the forward pass: the same operations on the same values), cheaper
     // than storing it. hu, du: h(n-1) and lift of the row above.
-    alignas(64) double x[kCols] = {}, lowest[kCols] = {};  // least lift per column (from 0; NaN outside the mask never counts)
-    alignas(64) double hu[kCols], du[kCols];
+    alignas(64) double x[kBlock], lowest[kBlock];  // least lift per column (from 0; NaN outside the mask never counts)
+    alignas(64) double hu[kBlock], du[kBlock];
+    std::fill_n(x, w, 0.0), std::fill_n(lowest, w, 0.0);
     // Surface at n of a node: h(n-1) less the net outflow of its four faces
     // (QX[-1] of a row's first node is the row before's last face, always
     // 0; outside the mask the ground stays, exactly).
