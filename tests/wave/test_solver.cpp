@@ -353,8 +353,10 @@ void set_basin_bump(Solver& s) {
 TEST(Solver, KernelsMatchAPlainThomasSolveBitForBit) {
     // 2100 wide: rows in groups of 8 (group_rows), the rest in groups of 16;
     // 2100 x 712: state past 64 MiB, the columns' q by streaming stores.
-    // 97 x 70 terraced: flat rows (above).
-    for (auto [nx, ny] : {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}, {2100, 21}, {2100, 712}, {97, 70}}) {
+    // 97 x 70 terraced: flat rows (above). 4200 x 9: four column blocks of
+    // the back pass (1056 wide, the last 1032).
+    for (auto [nx, ny] :
+         {std::pair<size_t, size_t>{37, 41}, {130, 19}, {515, 66}, {2100, 21}, {2100, 712}, {97, 70}, {4200, 9}}) {
         auto [g, b, m] = nx == 97 ? terraced(nx, ny) : basin(nx, ny);
         Solver s(g, b, m, kG, 0.3);
         set_basin_bump(s);
