@@ -218,8 +218,13 @@ FOUNTAIN_WAVE_CLONES void row_group(
     }
     // 2. Forward recurrence on four rows per vector: a 4x4 transpose of four
     // nodes of four rows gives the four rows at each of the four nodes.
+    // The lines of P that step 4 will write (h(n-2), never read) are fetched
+    // meanwhile, so that their write-allocate reads overlap this
+    // arithmetic instead of stalling the stores (grids beyond the cache).
     v4d qp[kV] = {}, dpp[kV] = {}, el[kV] = {};
     for (size_t i = 0; i < nxp; i += 4) {
+        if (i % 8 == 0 && i < nx)
+            for (size_t r = 0; r < rows; ++r) __builtin_prefetch(P + (j0 + r) * nx + i, 1);
         for (size_t v = 0; v < kV; ++v) {
             const size_t r0 = 4 * v;
             v4d e[4] = {load4(E + r0 * ls + i), load4(E + (r0 + 1) * ls + i), load4(E + (r0 + 2) * ls + i),
