@@ -18,6 +18,103 @@
 
 namespace fountain::vdb {
 
+// A leaf's origin and one item (a sphere, a kernel) that reaches it.
+struct LeafEntry {
+    openvdb::Coord origin;
+    uint32_t item;
+};
+
+// Orders the entries by leaf origin (x, then y, then z), keeping the order
+// they came in within each leaf (so items stay in the order they were
+// listed): a stable radix sort on the origins' leaf indices, 8 bits a pass
+// over the bits their range needs (std::stable_sort if it needs over 64).
+inline void group_by_leaf(std::vector<LeafEntry>& entries) {
+    if (entries.empty()) return;
+    constexpr int kLog2 = int(openvdb::FloatTree::LeafNodeType::LOG2DIM);
+    openvdb::Coord lo = entries[0].origin >> kLog2, hi = lo;
+    for (const LeafEntry& e : entries) {
+        const openvdb::Coord c = e.origin >> kLog2;
+        lo.minComponent(c), hi.maxComponent(c);
+    }
+    int bits[3];
+    for (int axis = 0; axis < 3; ++axis) {
+        const uint64_t span = uint64_t(int64_t(hi[axis]) - int64_t(lo[axis]));
+        bits[axis] = span == 0 ? 0 : 64 - __builtin_clzll(span);
+    }
+    const int total = bits[0] + bits[1] + bits[2];
+    if (total > 64) {
+        std::stable_sort(entries.begin(), entries.end(), [](const LeafEntry& a, const LeafEntry& b) {
+            return std::tuple(a.origin.x(), a.origin.y(), a.origin.z()) < std::tuple(b.origin.x(), b.origin.y(), b.origin.z());
+        });
+        return;
+    }
+    const auto key = [&](const LeafEntry& e) {
+        const openvdb::Coord c = (e.origin >> kLog2) - lo;
+        return (((uint64_t(uint32_t(c.x())) << bits[1]) | uint64_t(uint32_t(c.y()))) << bits[2]) | uint64_t(uint32_t(c.z()));
+    };
+    std::vector<uint64_t> keys(entries.size()), keys_out(entries.size());
+    for (size_t e = 0; e < entries.size(); ++e) keys[e] = key(entries[e]);
+    std::vector<LeafEntry> out(entries.size());
+    for (int shift = 0; shift < total; shift += 8) {
+        size_t count[257] = {};
+        for (const uint64_t k : keys) ++count[((k >> shift) & 0xff) + 1];
+        for (int d = 0; d < 256; ++d) count[d + 1] += count[d];
+        for (size_t e = 0; e < entries.size(); ++e) {
+            const size_t to = count[(keys[e] >> shift) & 0xff]++;
+            out[to] = entries[e], keys_out[to] = keys[e];
+        }
+        entries.swap(out), keys.swap(keys_out);
+    }
+}
+
+// One row of 8 voxels along z of a leaf against one sphere (index space):
+// each voxel's squared distance x2y2 + z2[k] to the centre, in the band
+// (< max2) and not deeper (> min2), takes dx (sqrt - R) rounded to float if
+// that is below its value; a voxel deeper (<= min2) sets its bit of `deep`.
+// The square roots only for pairs that hold a band voxel (SSE2's, rounded
+// as std::sqrt's, which its errno check keeps from vectorising).
+inline void band_row(float* v, uint8_t& deep, const double* z2, double x2y2, double max2, double min2, double R,
+                     double dx) {
+#if defined(__SSE2__)
+    __m128d q[4];
+    int band = 0, core = 0;
+    for (int h = 0; h < 4; ++h) {
+        q[h] = _mm_add_pd(_mm_set1_pd(x2y2), _mm_load_pd(z2 + 2 * h));
+        band |= _mm_movemask_pd(_mm_cmplt_pd(q[h], _mm_set1_pd(max2))) << (2 * h);
+        core |= _mm_movemask_pd(_mm_cmple_pd(q[h], _mm_set1_pd(min2))) << (2 * h);
+    }
+    deep |= uint8_t(core);
+    band &= ~core;
+    for (int half = 0; half < 2; ++half) {
+        if (((band >> (4 * half)) & 15) == 0) continue;
+        __m128 d[2], take[2];
+        for (int p = 0; p < 2; ++p) {
+            const int h = 2 * half + p;
+            const __m128d root = (band >> (2 * h)) & 3 ? _mm_sqrt_pd(q[h]) : _mm_setzero_pd();
+            d[p] = _mm_cvtpd_ps(_mm_mul_pd(_mm_set1_pd(dx), _mm_sub_pd(root, _mm_set1_pd(R))));
+            take[p] = _mm_castpd_ps(_mm_andnot_pd(_mm_cmple_pd(q[h], _mm_set1_pd(min2)),
+                                                  _mm_cmplt_pd(q[h], _mm_set1_pd(max2))));
+        }
+        // The two pairs' doubles as four floats (the masks' low halves).
+        const __m128 dist = _mm_movelh_ps(d[0], d[1]);
+        const __m128 in_band = _mm_shuffle_ps(take[0], take[1], _MM_SHUFFLE(2, 0, 2, 0));
+        const __m128 old = _mm_loadu_ps(v + 4 * half);
+        const __m128 now = _mm_and_ps(in_band, _mm_cmplt_ps(dist, old));
+        _mm_storeu_ps(v + 4 * half, _mm_or_ps(_mm_and_ps(now, dist), _mm_andnot_ps(now, old)));
+    }
+#else
+    for (int k = 0; k < 8; ++k) {
+        const double x2y2z2 = x2y2 + z2[k];
+        const bool band = x2y2z2 < max2, core = x2y2z2 <= min2;
+        deep |= uint8_t(core) << k;
+        if (band && !core) {
+            const float d = float(dx * (std::sqrt(x2y2z2) - R));
+            v[k] = d < v[k] ? d : v[k];
+        }
+    }
+#endif
+}
+
 // The narrow-band level set of the spheres' union: the same voxels and bits
 // as OpenVDB's ParticlesToLevelSet::rasterizeSpheres on one thread followed
 // by finalize(prune), whose per-sphere arithmetic this repeats (index-space
@@ -26,8 +123,8 @@ namespace fountain::vdb {
 // voxel takes the smallest distance any sphere gives it, or the inactive
 // "inside" value if it lies deeper than the band in any sphere; neither
 // depends on the spheres' order, so the work goes leaf by leaf: each sphere
-// is listed under the 8^3 leaves its box reaches (sorted, so the leaves and
-// their order are fixed), and each leaf is filled on a dense buffer
+// is listed under the 8^3 leaves its box reaches (grouped by leaf, so the
+// leaves and their order are fixed), and each leaf is filled on a dense buffer
 // (rows along z, the leaf's fastest axis), in parallel, then the leaves go
 // into the tree in order. Spheres under 1.5 or over 100 voxels in radius
 // are skipped and counted, as ParticlesToLevelSet does (its limits).
@@ -51,11 +148,7 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
     spheres.reserve(centres.size());
     size_t skipped = 0;
     // (leaf origin, sphere) for every leaf a sphere's band reaches.
-    struct Entry {
-        openvdb::Coord origin;
-        uint32_t sphere;
-    };
-    std::vector<Entry> entries;
+    std::vector<LeafEntry> entries;
     for (size_t n = 0; n < centres.size(); ++n) {
         const double R = inv_dx * radii[n];
         if (R < kRmin || R > kRmax) {
@@ -87,10 +180,7 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
                 }
         spheres.push_back(s);
     }
-    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-        const auto key = [](const Entry& e) { return std::tuple(e.origin.x(), e.origin.y(), e.origin.z(), e.sphere); };
-        return key(a) < key(b);
-    });
+    group_by_leaf(entries);
     std::vector<size_t> starts;  // each leaf's first entry, then the end
     for (size_t e = 0; e < entries.size(); ++e)
         if (e == 0 || entries[e].origin != entries[e - 1].origin) starts.push_back(e);
@@ -101,54 +191,46 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
         for (size_t l = r.begin(); l < r.end(); ++l) {
             const openvdb::Coord o = entries[starts[l]].origin;
             alignas(64) float value[Leaf::SIZE];
-            alignas(64) uint8_t deep[Leaf::SIZE];
+            uint8_t deep[Leaf::SIZE / kDim] = {};  // a bit per voxel deeper than the band, a byte per row
             std::fill(std::begin(value), std::end(value), background);
-            std::fill(std::begin(deep), std::end(deep), uint8_t(0));
             for (size_t e = starts[l]; e < starts[l + 1]; ++e) {
-                const Sphere& s = spheres[entries[e].sphere];
+                const Sphere& s = spheres[entries[e].item];
                 const openvdb::Coord lo = openvdb::Coord::maxComponent(s.lo, o),
                                      hi = openvdb::Coord::minComponent(s.hi, o.offsetBy(kDim - 1));
-                // Whole rows along z, without branches (so they vectorise):
-                // voxels outside the sphere's box are over a voxel beyond
-                // its band, so the test leaves them.
-                double z2[kDim];
+                // Whole rows along z: voxels outside the sphere's box are
+                // over a voxel beyond its band, so the test leaves them.
+                alignas(16) double z2[kDim];
                 for (int k = 0; k < kDim; ++k) z2[k] = Pow2((o.z() + k) - s.P[2]);
                 for (int x = lo.x(); x <= hi.x(); ++x) {
                     const double x2 = Pow2(x - s.P[0]);
                     for (int y = lo.y(); y <= hi.y(); ++y) {
                         const double x2y2 = x2 + Pow2(y - s.P[1]);
                         if (x2y2 >= s.max2) continue;  // so is every voxel of the row
-                        const int row = ((x - o.x()) << (2 * kLog2)) + ((y - o.y()) << kLog2);
-                        float* v = value + row;
-                        uint8_t* in = deep + row;
-                        // The square roots two at a time (SSE2's, correctly
-                        // rounded like std::sqrt's, which its errno check
-                        // keeps from vectorising).
-                        alignas(16) double root[kDim];
-#if defined(__SSE2__)
-                        for (int k = 0; k < kDim; k += 2)
-                            _mm_store_pd(root + k, _mm_sqrt_pd(_mm_add_pd(_mm_set1_pd(x2y2), _mm_loadu_pd(z2 + k))));
-#else
-                        for (int k = 0; k < kDim; ++k) root[k] = std::sqrt(x2y2 + z2[k]);
-#endif
-                        for (int k = 0; k < kDim; ++k) {
-                            const double x2y2z2 = x2y2 + z2[k];
-                            const float d = float(dx * (root[k] - s.R));
-                            const bool band = x2y2z2 < s.max2, core = x2y2z2 <= s.min2;
-                            in[k] |= uint8_t(core);
-                            v[k] = band && !core && d < v[k] ? d : v[k];
-                        }
+                        const int row = ((x - o.x()) << kLog2) + (y - o.y());
+                        band_row(value + row * kDim, deep[row], z2, x2y2, s.max2, s.min2, s.R, dx);
                     }
                 }
             }
+            // Deep voxels hold "inside" (inactive), band voxels their
+            // distance (active), the rest the background (inactive).
+            openvdb::util::NodeMask<3> on;
             bool any = false;
-            for (int i = 0; i < int(Leaf::SIZE); ++i) any |= deep[i] || value[i] < background;
+            for (openvdb::Index w = 0; w < Leaf::SIZE / 64; ++w) {
+                uint64_t word = 0;
+                for (int b = 0; b < 64; ++b) {
+                    const int i = int(w) * 64 + b;
+                    const bool in = (deep[i / kDim] >> (i % kDim)) & 1;
+                    word |= uint64_t(!in && value[i] < background) << b;
+                    value[i] = in ? inside : value[i];
+                }
+                on.template getWord<uint64_t>(w) = word;
+                any |= word != 0;
+            }
+            for (const uint8_t d : deep) any |= d != 0;
             if (!any) continue;
             auto* leaf = new Leaf(o, background, false);
-            for (openvdb::Index i = 0; i < Leaf::SIZE; ++i) {
-                if (deep[i]) leaf->setValueOnly(i, inside);
-                else if (value[i] < background) leaf->setValueOn(i, value[i]);
-            }
+            std::copy(std::begin(value), std::end(value), leaf->buffer().data());
+            leaf->setValueMask(on);
             leaves[l] = leaf;
         }
     });
