@@ -30,6 +30,9 @@ if(FOUNTAIN_WITH_OPENVDB)
   find_package(OpenVDB REQUIRED)
   fountain_output_test(test_sphere_raster fountain_vdb)
   target_link_libraries(test_sphere_raster PRIVATE OpenVDB::openvdb TBB::tbb)
+  # Against the velocity grid's plain voxel-by-voxel method.
+  fountain_output_test(test_velocity_grid fountain_vdb)
+  target_link_libraries(test_velocity_grid PRIVATE OpenVDB::openvdb)
 endif()
 
 # The output run end to end: the CLI with a test plugin that answers

@@ -127,29 +127,49 @@ openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s, int passes) {
             const openvdb::util::NodeMask<3> none, &was = old_leaf ? old_leaf->getValueMask() : none;
             openvdb::util::NodeMask<3> ring = leaf.getValueMask();
             ring -= was;
-            openvdb::tree::ValueAccessor<const openvdb::MaskTree, false> old(before);  // unregistered: one per leaf
-            openvdb::tree::ValueAccessor<const VelocityTree, false> value(v->tree());
+            if (ring.isOff()) return;
             constexpr int kDim = int(MaskLeaf::DIM);
+            // The leaf's mask k-1 and values (source 0) and those of its six
+            // face neighbours (sources 1-6: an absent one reads as off; the
+            // trees have no tiles), fetched once, so each neighbour is read
+            // without a branch on where it lies.
+            static const openvdb::Vec3s kNoValues[MaskLeaf::SIZE] = {};
+            uint64_t words[7][MaskLeaf::SIZE / 64] = {};
+            const openvdb::Vec3s* values[7] = {out->buffer().data()};
+            for (openvdb::Index w = 0; w < MaskLeaf::SIZE / 64; ++w) words[0][w] = was.template getWord<uint64_t>(w);
+            for (int axis = 0, d = 1; axis < 3; ++axis)
+                for (int sign : {1, -1}) {
+                    openvdb::Coord o = leaf.origin();
+                    o[axis] += sign * kDim;
+                    const MaskLeaf* m = before.probeConstLeaf(o);
+                    const VelocityTree::LeafNodeType* value = m ? v->tree().probeConstLeaf(o) : nullptr;
+                    values[d] = value ? value->buffer().data() : kNoValues;
+                    if (value)
+                        for (openvdb::Index w = 0; w < MaskLeaf::SIZE / 64; ++w)
+                            words[d][w] = m->getValueMask().template getWord<uint64_t>(w);
+                    ++d;
+                }
             for (auto n = ring.beginOn(); n; ++n) {
-                const openvdb::Index i = n.pos();
-                const openvdb::Coord local = MaskLeaf::offsetToLocalCoord(i), c = leaf.origin() + local;
+                const int i = int(n.pos());
+                const openvdb::Coord local = MaskLeaf::offsetToLocalCoord(openvdb::Index(i));
                 openvdb::Vec3s mean(0.f);
                 int count = 0;
-                // The six face neighbours in a fixed order (the sum's rounding):
-                // inside the leaf by offset, outside through the accessors.
-                for (int axis = 0; axis < 3; ++axis)
+                // The six face neighbours in a fixed order (the sum's
+                // rounding); one that is off adds +0, which leaves the sum's
+                // bits as they are (the sum is never -0: it starts at +0).
+                for (int axis = 0, d = 1; axis < 3; ++axis)
                     for (int sign : {1, -1}) {
-                        const int to = local[axis] + sign;
-                        if (to >= 0 && to < kDim) {
-                            const openvdb::Index j = openvdb::Index(int(i) + sign * (1 << (3 * (2 - axis))));
-                            if (was.isOn(j)) mean += out->getValue(j), ++count;
-                        } else {
-                            openvdb::Coord d(0, 0, 0);
-                            d[axis] = sign;
-                            if (old.isValueOn(c + d)) mean += value.getValue(c + d), ++count;
-                        }
+                        const int stride = 1 << (3 * (2 - axis));
+                        const bool inside = unsigned(local[axis] + sign) < unsigned(kDim);
+                        const int source = inside ? 0 : d, j = inside ? i + sign * stride : i - sign * (kDim - 1) * stride;
+                        const bool on = (words[source][j >> 6] >> (j & 63)) & 1;
+                        // (The address is chosen, not the value: a voxel that
+                        // is off may be one another leaf's task writes.)
+                        mean += *(on ? &values[source][j] : kNoValues);
+                        count += on;
+                        ++d;
                     }
-                out->setValueOnly(i, count > 0 ? mean / float(count) : openvdb::Vec3s(0.f));
+                out->setValueOnly(openvdb::Index(i), count > 0 ? mean / float(count) : openvdb::Vec3s(0.f));
             }
         });
     }

@@ -1,0 +1,156 @@
+// The spray's velocity grid "v" (spray_surface.cpp) is built leaf by leaf
+// with its neighbours read straight from the leaves: it must be the grid
+// the plain method gives, voxel for voxel and bit for bit. The reference
+// here is that method written out voxel by voxel: each drop's kernel
+// weights summed in drop order, the weighted velocity divided by the
+// weights, then each ring of face neighbours (3 for spheres, 2 for
+// anisotropic kernels) the mean of its neighbours already set, taken in
+// the order +x -x +y -y +z -z.
+#include "vdb/drop_kernels.hpp"
+#include "vdb/spray_surface.hpp"
+
+#include "output_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
+#include <bit>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <set>
+
+using namespace fountain;
+
+namespace {
+
+openvdb::Vec3STree::Ptr reference(const std::vector<vdb::DropKernel>& kernels, double voxel, int passes) {
+    openvdb::FloatTree sum(0.f);
+    auto v = std::make_shared<openvdb::Vec3STree>(openvdb::Vec3s(0.f));
+    for (const vdb::DropKernel& k : kernels) {
+        const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
+        const openvdb::Vec3s vel(k.velocity.x(), k.velocity.y(), k.velocity.z());
+        for (int z = int(std::ceil(lo.z())); z <= int(std::floor(hi.z())); ++z)
+            for (int y = int(std::ceil(lo.y())); y <= int(std::floor(hi.y())); ++y)
+                for (int x = int(std::ceil(lo.x())); x <= int(std::floor(hi.x())); ++x) {
+                    const Eigen::Vector3d q = k.G * (Eigen::Vector3d(x, y, z) * voxel - k.centre);
+                    const double q2 = q.squaredNorm();
+                    if (q2 >= 1) continue;
+                    const double t = 1 - q2;
+                    const float w = float(t * t * t);
+                    const openvdb::Coord c(x, y, z);
+                    sum.setValue(c, sum.getValue(c) - w);
+                    v->setValue(c, v->getValue(c) + w * vel);
+                }
+    }
+    std::set<openvdb::Coord> set;
+    for (auto it = v->beginValueOn(); it; ++it) {
+        const float w = -sum.getValue(it.getCoord());
+        it.setValue(w > 0 ? *it / w : openvdb::Vec3s(0.f));
+        set.insert(it.getCoord());
+    }
+    for (int pass = 0; pass < passes; ++pass) {
+        std::set<openvdb::Coord> ring;
+        for (const openvdb::Coord& c : set)
+            for (int axis = 0; axis < 3; ++axis)
+                for (int sign : {1, -1}) {
+                    openvdb::Coord n = c;
+                    n[axis] += sign;
+                    if (!set.count(n)) ring.insert(n);
+                }
+        std::vector<std::pair<openvdb::Coord, openvdb::Vec3s>> values;
+        for (const openvdb::Coord& c : ring) {
+            openvdb::Vec3s mean(0.f);
+            int count = 0;
+            for (int axis = 0; axis < 3; ++axis)
+                for (int sign : {1, -1}) {
+                    openvdb::Coord n = c;
+                    n[axis] += sign;
+                    if (set.count(n)) mean += v->getValue(n), ++count;
+                }
+            values.emplace_back(c, mean / float(count));
+        }
+        for (const auto& [c, value] : values) v->setValue(c, value), set.insert(c);
+    }
+    return v;
+}
+
+openvdb::Vec3STree::Ptr ours(const test::ParticleArrays& d, const SprayVdbSettings& s,
+                             const std::filesystem::path& path) {
+    const auto set = d.set("spray", "spray");
+    vdb::SpraySurface::build({&set}, s, 1, 0.0).write(path);
+    openvdb::io::File file(path.string());
+    file.open();
+    auto grid = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("v"));
+    file.close();
+    return grid->treePtr();
+}
+
+// Every value of the trees (voxels and tiles), in order, with its place,
+// extent, state and bits.
+void expect_same_tree(const openvdb::Vec3STree& a, const openvdb::Vec3STree& b) {
+    EXPECT_EQ(a.leafCount(), b.leafCount());
+    EXPECT_EQ(a.activeVoxelCount(), b.activeVoxelCount());
+    const auto bits = [](const openvdb::Vec3s& x) {
+        return std::tuple(std::bit_cast<uint32_t>(x[0]), std::bit_cast<uint32_t>(x[1]), std::bit_cast<uint32_t>(x[2]));
+    };
+    auto i = a.cbeginValueAll(), j = b.cbeginValueAll();
+    size_t differ = 0, values = 0;
+    for (; i && j; ++i, ++j, ++values)
+        differ += i.getCoord() != j.getCoord() || i.getVoxelCount() != j.getVoxelCount() ||
+                  i.isValueOn() != j.isValueOn() || bits(*i) != bits(*j);
+    EXPECT_FALSE(i || j) << "one tree has more values";
+    EXPECT_EQ(differ, 0u) << "of " << values << " values";
+}
+
+// Drops in a small box (so they overlap and their rings meet across leaf
+// borders, on both sides of the origin), with random velocities.
+test::ParticleArrays random_drops(size_t n, double box, double r_lo, double r_hi, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-box, box), r(r_lo, r_hi), speed(-3.0, 3.0);
+    test::ParticleArrays d;
+    for (size_t i = 0; i < n; ++i) {
+        const double p[3] = {u(rng), u(rng), u(rng)}, v[3] = {speed(rng), speed(rng), speed(rng)}, radius = r(rng);
+        d.add(p, v, 1000.0 * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius);
+    }
+    return d;
+}
+
+}  // namespace
+
+TEST(VelocityGrid, SpheresSameGridAsVoxelByVoxel) {
+    openvdb::initialize();
+    test::TempDir dir;
+    SprayVdbSettings s;
+    s.enabled = true;
+    s.voxel = 0.005;
+    s.radius_scale = 1.5;  // the wedge shots'
+    // Fine spray (all enlarged to 1.5 voxels), sparse and crowded, and
+    // drops of a few voxels.
+    for (const auto& [n, box, r_lo, r_hi] : {std::tuple(400, 0.2, 0.001, 0.003), std::tuple(2000, 0.05, 0.001, 0.003),
+                                             std::tuple(300, 0.08, 0.004, 0.012)}) {
+        SCOPED_TRACE(testing::Message() << n << " drops in " << box << " m");
+        const auto d = random_drops(size_t(n), box, r_lo, r_hi, uint32_t(n));
+        const auto set = d.set("spray", "spray");
+        const double r_min = vdb::kMinRadiusVoxels * s.voxel * (1.0 + 1e-9);
+        const auto theirs = reference(vdb::isotropic_kernels({&set}, s.radius_scale, r_min, 1.0), s.voxel, 3);
+        ASSERT_GT(theirs->activeVoxelCount(), 10000u);
+        expect_same_tree(*ours(d, s, dir.path() / "s.vdb"), *theirs);
+    }
+}
+
+TEST(VelocityGrid, AnisotropicKernelsSameGridAsVoxelByVoxel) {
+    openvdb::initialize();
+    test::TempDir dir;
+    SprayVdbSettings s;
+    s.enabled = true;
+    s.voxel = 0.004;
+    s.anisotropic = true;
+    const auto d = random_drops(1500, 0.04, 0.002, 0.004, 7);
+    const auto set = d.set("spray", "spray");
+    const auto theirs = reference(vdb::anisotropic_kernels({&set}, s.radius_scale), s.voxel, 2);
+    ASSERT_GT(theirs->activeVoxelCount(), 10000u);
+    expect_same_tree(*ours(d, s, dir.path() / "a.vdb"), *theirs);
+}
