@@ -18,11 +18,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <mutex>
 #include <numbers>
-#include <streambuf>
 
 namespace fountain::vdb {
 namespace {
@@ -228,61 +225,6 @@ double enclosed_volume(const openvdb::FloatGrid& grid, double voxel) {
     return cells * voxel * voxel * voxel;
 }
 
-// A seekable output stream's buffer in memory (OpenVDB goes back to fill
-// in each grid's offsets), on storage kept by the thread from file to file
-// (fresh pages for every frame's few megabytes cost more than the writing).
-class MemoryBuffer : public std::streambuf {
-public:
-    MemoryBuffer() : data_(storage()) { data_.clear(); }
-    const std::vector<char>& bytes() const { return data_; }
-
-protected:
-    std::streamsize xsputn(const char* s, std::streamsize n) override {
-        if (pos_ + size_t(n) > data_.size()) data_.resize(pos_ + size_t(n));
-        std::memcpy(data_.data() + pos_, s, size_t(n));
-        pos_ += size_t(n);
-        return n;
-    }
-    int_type overflow(int_type c) override {
-        if (traits_type::eq_int_type(c, traits_type::eof())) return traits_type::not_eof(c);
-        const char ch = traits_type::to_char_type(c);
-        xsputn(&ch, 1);
-        return c;
-    }
-    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
-        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? off_type(pos_) : off_type(data_.size());
-        if (base + off < 0 || base + off > off_type(data_.size())) return pos_type(off_type(-1));
-        pos_ = size_t(base + off);
-        return pos_type(base + off);
-    }
-    pos_type seekpos(pos_type p, std::ios_base::openmode which) override {
-        return seekoff(off_type(p), std::ios_base::beg, which);
-    }
-
-private:
-    static std::vector<char>& storage() {
-        thread_local std::vector<char> bytes;
-        return bytes;
-    }
-    std::vector<char>& data_;
-    size_t pos_ = 0;
-};
-
-// io::File's writing (Archive::write, seekable, as io::File::write calls
-// it) into a MemoryBuffer.
-class MemoryArchive : public openvdb::io::Archive {
-public:
-    const std::vector<char>& bytes(const openvdb::GridCPtrVec& grids) {
-        std::ostream os(&buffer_);
-        Archive::write(os, grids, /*seekable=*/true);
-        if (!os) throw OutputError("cannot assemble the VDB file in memory");
-        return buffer_.bytes();
-    }
-
-private:
-    MemoryBuffer buffer_;
-};
-
 }  // namespace
 
 struct SpraySurface::Impl {
@@ -382,6 +324,7 @@ double SpraySurface::volume_factor() const { return impl_->volume_factor; }
 const std::vector<float>& SpraySurface::spheres() const { return impl_->spheres; }
 
 void SpraySurface::write(const std::filesystem::path& path, VdbCompression compression) const {
+    openvdb::io::File file(path.string());
     // Active values only by default, without Blosc (OpenVDB's default adds
     // it): the inactive values of both grids are their backgrounds, so this
     // keeps what a reader needs; Blosc took a third of the write for files
@@ -393,17 +336,10 @@ void SpraySurface::write(const std::filesystem::path& path, VdbCompression compr
         flags |= openvdb::io::COMPRESS_BLOSC;
     }
     if (compression == VdbCompression::Zip) flags |= openvdb::io::COMPRESS_ZIP;
-    // The bytes io::File writes (its header, grid offsets and all), made in
-    // memory and written at once: io::File writes through an ofstream, which
-    // hands every piece of 1 KiB or more (most leaves' values) to the kernel
-    // on its own, a system call per leaf.
-    MemoryArchive archive;
-    archive.setCompression(flags);
-    const std::vector<char>& bytes = archive.bytes({impl_->grid, impl_->velocity});
-    std::ofstream file(path, std::ios::binary | std::ios::trunc);
-    file.write(bytes.data(), std::streamsize(bytes.size()));
+    file.setCompression(flags);
+    openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
+    file.write(grids);
     file.close();
-    if (!file) throw OutputError(path.string() + ": cannot write the VDB file");
 }
 
 TriangleMesh SpraySurface::mesh() const {
