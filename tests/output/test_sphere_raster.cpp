@@ -5,6 +5,7 @@
 #include "vdb/spray_surface.hpp"
 
 #include "output_test_util.hpp"
+#include "vdb_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -82,29 +83,6 @@ openvdb::FloatGrid::Ptr surface_of(const test::ParticleArrays& d, const SprayVdb
     return grid;
 }
 
-// Every value of the trees (voxels and tiles), in order, with its place,
-// extent, state and bits.
-void expect_same_tree(const openvdb::FloatTree& a, const openvdb::FloatTree& b) {
-    EXPECT_EQ(a.leafCount(), b.leafCount());
-    EXPECT_EQ(a.activeVoxelCount(), b.activeVoxelCount());
-    EXPECT_EQ(std::bit_cast<uint32_t>(a.background()), std::bit_cast<uint32_t>(b.background()));
-    auto i = a.cbeginValueAll(), j = b.cbeginValueAll();
-    size_t differ = 0, values = 0;
-    for (; i && j; ++i, ++j, ++values)
-        differ += i.getCoord() != j.getCoord() || i.getVoxelCount() != j.getVoxelCount() || i.isValueOn() != j.isValueOn() ||
-                  std::bit_cast<uint32_t>(*i) != std::bit_cast<uint32_t>(*j);
-    EXPECT_FALSE(i || j) << "one tree has more values";
-    EXPECT_EQ(differ, 0u) << "of " << values << " values";
-}
-
-SprayVdbSettings enabled_at(double voxel) {
-    openvdb::initialize();
-    SprayVdbSettings s;
-    s.enabled = true;
-    s.voxel = voxel;
-    return s;
-}
-
 }  // namespace
 
 TEST(SphereRaster, SameGridAsParticlesToLevelSet) {
@@ -126,7 +104,7 @@ TEST(SphereRaster, SameGridAsParticlesToLevelSet) {
         const auto theirs = reference(drops, s);
         ASSERT_GT(theirs->activeVoxelCount(), 1000u);
         SCOPED_TRACE(testing::Message() << "voxel " << c.voxel);
-        expect_same_tree(ours->tree(), theirs->tree());
+        test::expect_same_tree(ours->tree(), theirs->tree());
     }
 }
 
@@ -135,7 +113,7 @@ TEST(SphereRaster, VoxelsDeeperThanTheBandAreInactiveInside) {
     // inside than the band are inactive "inside" values, as
     // ParticlesToLevelSet leaves them.
     test::TempDir dir;
-    const SprayVdbSettings s = enabled_at(0.001);
+    const SprayVdbSettings s = test::enabled_at(0.001);
     test::ParticleArrays d;
     const double p[3] = {0.004, 0.0, -0.002}, q[3] = {0.0071, 0.0013, 0.0}, v[3] = {0, 0, 0};
     for (const double* c : {p, q}) d.add(c, v, 1000.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.006, 3));
@@ -144,7 +122,7 @@ TEST(SphereRaster, VoxelsDeeperThanTheBandAreInactiveInside) {
     float centre = 0;
     EXPECT_FALSE(ours->tree().probeValue(openvdb::Coord(4, 0, -2), centre));
     EXPECT_LT(centre, 0.f);
-    expect_same_tree(ours->tree(), theirs->tree());
+    test::expect_same_tree(ours->tree(), theirs->tree());
 }
 
 TEST(SphereRaster, DropsOnLeafBordersAndNegativeCoordinates) {
@@ -154,7 +132,7 @@ TEST(SphereRaster, DropsOnLeafBordersAndNegativeCoordinates) {
     // leaves it only just misses or reaches must come out as
     // ParticlesToLevelSet leaves them.
     test::TempDir dir;
-    SprayVdbSettings s = enabled_at(0.005);
+    SprayVdbSettings s = test::enabled_at(0.005);
     s.radius_scale = 1.0;
     std::mt19937 rng(17);
     std::uniform_int_distribution<int> leaf(-6, 5);
@@ -170,5 +148,5 @@ TEST(SphereRaster, DropsOnLeafBordersAndNegativeCoordinates) {
     const auto ours = surface_of(d, s, dir.path() / "b.vdb");
     const auto theirs = reference(d, s);
     ASSERT_GT(theirs->activeVoxelCount(), 1000u);
-    expect_same_tree(ours->tree(), theirs->tree());
+    test::expect_same_tree(ours->tree(), theirs->tree());
 }

@@ -10,6 +10,7 @@
 #include "vdb/spray_surface.hpp"
 
 #include "output_test_util.hpp"
+#include "vdb_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -88,23 +89,6 @@ openvdb::Vec3STree::Ptr ours(const test::ParticleArrays& d, const SprayVdbSettin
     return grid->treePtr();
 }
 
-// Every value of the trees (voxels and tiles), in order, with its place,
-// extent, state and bits.
-void expect_same_tree(const openvdb::Vec3STree& a, const openvdb::Vec3STree& b) {
-    EXPECT_EQ(a.leafCount(), b.leafCount());
-    EXPECT_EQ(a.activeVoxelCount(), b.activeVoxelCount());
-    const auto bits = [](const openvdb::Vec3s& x) {
-        return std::tuple(std::bit_cast<uint32_t>(x[0]), std::bit_cast<uint32_t>(x[1]), std::bit_cast<uint32_t>(x[2]));
-    };
-    auto i = a.cbeginValueAll(), j = b.cbeginValueAll();
-    size_t differ = 0, values = 0;
-    for (; i && j; ++i, ++j, ++values)
-        differ += i.getCoord() != j.getCoord() || i.getVoxelCount() != j.getVoxelCount() ||
-                  i.isValueOn() != j.isValueOn() || bits(*i) != bits(*j);
-    EXPECT_FALSE(i || j) << "one tree has more values";
-    EXPECT_EQ(differ, 0u) << "of " << values << " values";
-}
-
 // Drops in a small box (so they overlap and their rings meet across leaf
 // borders, on both sides of the origin), with random velocities.
 test::ParticleArrays random_drops(size_t n, double box, double r_lo, double r_hi, uint32_t seed) {
@@ -121,11 +105,8 @@ test::ParticleArrays random_drops(size_t n, double box, double r_lo, double r_hi
 }  // namespace
 
 TEST(VelocityGrid, SpheresSameGridAsVoxelByVoxel) {
-    openvdb::initialize();
     test::TempDir dir;
-    SprayVdbSettings s;
-    s.enabled = true;
-    s.voxel = 0.005;
+    SprayVdbSettings s = test::enabled_at(0.005);
     s.radius_scale = 1.5;  // the wedge shots'
     // Fine spray (all enlarged to 1.5 voxels), sparse and crowded, and
     // drops of a few voxels.
@@ -137,20 +118,17 @@ TEST(VelocityGrid, SpheresSameGridAsVoxelByVoxel) {
         const double r_min = vdb::kMinRadiusVoxels * s.voxel * (1.0 + 1e-9);
         const auto theirs = reference(vdb::isotropic_kernels({&set}, s.radius_scale, r_min, 1.0), s.voxel, 3);
         ASSERT_GT(theirs->activeVoxelCount(), 10000u);
-        expect_same_tree(*ours(d, s, dir.path() / "s.vdb"), *theirs);
+        test::expect_same_tree(*ours(d, s, dir.path() / "s.vdb"), *theirs);
     }
 }
 
 TEST(VelocityGrid, AnisotropicKernelsSameGridAsVoxelByVoxel) {
-    openvdb::initialize();
     test::TempDir dir;
-    SprayVdbSettings s;
-    s.enabled = true;
-    s.voxel = 0.004;
+    SprayVdbSettings s = test::enabled_at(0.004);
     s.anisotropic = true;
     const auto d = random_drops(1500, 0.04, 0.002, 0.004, 7);
     const auto set = d.set("spray", "spray");
     const auto theirs = reference(vdb::anisotropic_kernels({&set}, s.radius_scale), s.voxel, 2);
     ASSERT_GT(theirs->activeVoxelCount(), 10000u);
-    expect_same_tree(*ours(d, s, dir.path() / "a.vdb"), *theirs);
+    test::expect_same_tree(*ours(d, s, dir.path() / "a.vdb"), *theirs);
 }
