@@ -41,7 +41,7 @@ done
 scenes=(jet_show wedge_fountain wedge_fountain_low wedge_report)
 declare -A scene_frames=([jet_show]=24 [wedge_fountain]=30 [wedge_fountain_low]=8 [wedge_report]=16)
 declare -A scene_file=([wedge_report]=wedge_fountain_low)
-declare -A scene_sets=([wedge_report]="--set modules.film.model=report")
+declare -A scene_sets=([wedge_report]="--set modules.film.model=report --set modules.film.film_separation=false")
 # OpenVDB writes a random UUID into every file's header (bytes 22-57, after
 # the magic, the versions and the offsets flag): hash the rest.
 file_hash() {
