@@ -90,13 +90,11 @@ void FilmMesh::build_normal_gradients() {
     }
 }
 
-const std::vector<Vec3>& FilmMesh::normal_gravity_gradients(const Vec3& g) {
+void FilmMesh::use_gravity(const Vec3& g) {
     if (g != gn_gravity_) {
-        gn_gradient_.resize(triangle_count());
-        for (uint32_t t = 0; t < triangle_count(); ++t) gn_gradient_[t] = normal_gravity_gradient(t, g);
+        for (uint32_t t = 0; t < triangle_count(); ++t) tris_[t].gn_gradient = normal_gravity_gradient(t, g);
         gn_gravity_ = g;
     }
-    return gn_gradient_;
 }
 
 Vec3 FilmMesh::centroid(uint32_t t) const {

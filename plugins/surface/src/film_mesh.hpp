@@ -32,6 +32,10 @@ struct alignas(64) FilmTriangle {
     uint8_t neighbor_edge[3];
     bool reversed[3];      // the neighbour runs the shared edge the other way (consistent winding)
     bool degenerate;
+    // grad g_n for the gravity FilmMesh::use_gravity was last given (the
+    // film model's pressure reads it with the rest of the record: no
+    // line of its own to fetch).
+    Vec3 gn_gradient = Vec3::Zero();
 };
 
 class FilmMesh {
@@ -57,10 +61,11 @@ public:
     // normals: zero on a plane, g sin(phi) / R up a sphere of radius R. The
     // film's pressure -grad(g_n h) needs it on curved faces (docs/physics.md).
     Vec3 normal_gravity_gradient(uint32_t t, const Vec3& g) const { return -(normal_gradient_[t].transpose() * g); }
-    // The same for every triangle, kept for the last g asked (the step reads
-    // 24 bytes a particle instead of the 72 of dN/dx). Not thread-safe: call
-    // before the parallel pass.
-    const std::vector<Vec3>& normal_gravity_gradients(const Vec3& g);
+    // The same for every triangle into its record's gn_gradient, for g (the
+    // step reads it with the triangle instead of the 72 bytes of dN/dx);
+    // only work where g changed. Not thread-safe: call before the parallel
+    // pass.
+    void use_gravity(const Vec3& g);
 
     // (u, v) of the projection of p onto the plane of t (not clamped).
     void uv_of(uint32_t t, const Vec3& p, double& u, double& v) const {
@@ -82,7 +87,6 @@ private:
     // N_k the vertex normals (angle-weighted), lambda_k the barycentric
     // coordinates (grad: -b1 - b2, b1, b2). Zero for a degenerate triangle.
     std::vector<Eigen::Matrix3d> normal_gradient_;
-    std::vector<Vec3> gn_gradient_;  // normal_gravity_gradients(gn_gravity_)
     Vec3 gn_gravity_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 

@@ -134,7 +134,7 @@ StepConstants FilmModule::constants(const double gravity[3], double dt) const {
     c.field = field_.get();
     c.film = params_.model == FilmModel::Film;
     c.gravity = Vec3(gravity[0], gravity[1], gravity[2]);
-    if (field_) c.gn_gradient = mesh_->normal_gravity_gradients(c.gravity).data();
+    if (field_) mesh_->use_gravity(c.gravity);
     c.capillary = capillary_.get();
     c.film_velocity = film_velocity_.get();
     c.dt = dt;

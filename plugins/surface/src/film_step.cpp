@@ -265,7 +265,7 @@ struct FilmLanes {
     // pressing into the face; the second term is the turn of the face
     // under the film (zero on a plane, a level pool's rest on a bowl).
     if (gn < 0)
-        acc += gn * c.field->gradient(f, texel, column, row) - L.at[k] * c.gn_gradient[s.tri];
+        acc += gn * c.field->gradient(f, texel, column, row) - L.at[k] * f.gn_gradient;
     // Capillary pressure p = -sigma lap h on the film's free surface pushes
     // it by -grad(p) / rho, the pressure averaged over the field's kernel
     // (CapillaryPressure), sigma held to what the step can follow.
@@ -335,7 +335,7 @@ template <class V>
                 __builtin_prefetch(t + 64);
                 __builtin_prefetch(t + 128);
                 const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
-                __builtin_prefetch(&wet.trail()[k]);
+                if (!c.film) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
                 __builtin_prefetch(&wet.texels()[k], 1);
                 if (c.film) {
                     const int64_t* h = c.field->h_at(k);
@@ -343,7 +343,6 @@ template <class V>
                     __builtin_prefetch(h - prm.wet_resolution);
                     __builtin_prefetch(h + prm.wet_resolution);
                     __builtin_prefetch(c.field->self_at(k));
-                    __builtin_prefetch(&c.gn_gradient[a.triangle[j]]);  // 24 B: may straddle two lines
                     if (prm.velocity_sharing) __builtin_prefetch(c.field->deposit_at(k));  // its texel mean
                 }
             }

@@ -23,7 +23,6 @@ struct StepConstants {
     const GradientNoise* noise = nullptr;
     WetMap* wet = nullptr;  // the trail is read; the visible map is set (all writers store 1)
     const ThicknessField* field = nullptr;  // model film: built before the pass, read-only in it
-    const Vec3* gn_gradient = nullptr;      // model film: per triangle, grad g_n (FilmMesh::normal_gravity_gradients)
     const CapillaryPressure* capillary = nullptr;  // model film with surface_tension > 0: updated before the pass
     const FilmVelocity* film_velocity = nullptr;   // model film with film_separation: updated before the pass
     bool film = false;                      // model film (else the report's laws)
