@@ -373,6 +373,18 @@ double state_hash(ModuleHost& h, bool hint) {
     return double(x & ((uint64_t(1) << 52) - 1));
 }
 
+// The same over the drops' kinematics alone (positions, velocities,
+// previous positions): equal for the same motion whatever the contact words.
+double kinematics_hash(ModuleHost& h) {
+    fountain::ParticleStore& p = h.particles();
+    uint64_t x = 1469598103934665603ull;
+    for (const double* d : {p.position(), p.velocity(), p.position_prev()}) {
+        const auto* b = reinterpret_cast<const unsigned char*>(d);
+        for (size_t k = 0; k < 3 * p.size() * sizeof(double); ++k) x = (x ^ b[k]) * 1099511628211ull;
+    }
+    return double(x & ((uint64_t(1) << 52) - 1));
+}
+
 void BM_SprayRain(benchmark::State& state) {
     const size_t n = size_t(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
@@ -398,9 +410,11 @@ void BM_SprayRain(benchmark::State& state) {
     state.counters["supported"] = double(supported) / drop_steps;
     const ContactRegions& r = h->instance<SprayModule>().colliders().regions();
     state.counters["region_bytes_per_triangle"] = double(r.bytes()) / double(r.size());
+    state.counters["grid_marked_cells"] = double(h->instance<SprayModule>().colliders().grid(0).marked_cells());
     count_rain(state, *h);
     state.counters["state_hash"] = state_hash(*h, true);
     state.counters["motion_hash"] = state_hash(*h, false);
+    state.counters["kinematics_hash"] = kinematics_hash(*h);
 }
 // contact 0: every segment near the ground is cast, and a resting drop
 // falls and is caught again every step (the code before the contact cache);
