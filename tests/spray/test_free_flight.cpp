@@ -1,5 +1,6 @@
 // FreeFlight: the vectorised drag-free flight gives Flight's bits, flags the
-// particles that need the full path, and its SSE2, AVX and portable paths agree.
+// particles that need the full path and those that had not moved, and its
+// SSE2, AVX and portable paths agree.
 #include "free_flight.hpp"
 
 #include <fountain/random.h>
@@ -17,18 +18,20 @@ namespace {
 
 struct Flown {
     std::vector<double> x, v, prev, v_old;
-    std::vector<uint8_t> flag;
+    std::vector<uint8_t> flag, still;
 };
 
+// prev0: the previous positions before the flight.
 Flown fly(FreeFlight::Kernel kernel, const std::vector<double>& x0, const std::vector<double>& v0,
-          const std::vector<double>& mass) {
+          const std::vector<double>& mass, const std::vector<double>& prev0) {
     const FreeFlight f(Vec3(0.1, -0.2, -9.81), 0.01, Vec3(-1, -1, -1), Vec3(1, 1, 0.5), Vec3(-5, -5, -5),
                        Vec3(5, 5, 5), kernel);
-    Flown r{x0, v0, std::vector<double>(x0.size()), std::vector<double>(x0.size()),
-          std::vector<uint8_t>(mass.size() / 4)};
+    Flown r{x0, v0, prev0, std::vector<double>(x0.size()), std::vector<uint8_t>(mass.size() / 4),
+            std::vector<uint8_t>(mass.size() / 4)};
     for (size_t i = 0; i < mass.size(); i += FreeFlight::kChunk)
         f.fly(std::min(FreeFlight::kChunk, mass.size() - i), r.x.data() + 3 * i, r.v.data() + 3 * i,
-              r.prev.data() + 3 * i, r.v_old.data() + 3 * i, mass.data() + i, r.flag.data() + i / 4);
+              r.prev.data() + 3 * i, r.v_old.data() + 3 * i, mass.data() + i, r.flag.data() + i / 4,
+              r.still.data() + i / 4);
     return r;
 }
 
@@ -48,7 +51,18 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
         }
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
     x[3 * 10 + 1] = nan, v[3 * 11 + 2] = inf, m[12] = nan, x[3 * 13] = -inf;
-    const Flown sse = fly(FreeFlight::Kernel::Baseline, x, v, m);
+    // Unmoved (previous position equal to the position) for every third,
+    // at rest for every fifth: both for every fifteenth (-0 is zero; a
+    // position that is NaN never equals its previous one).
+    std::vector<double> prev(3 * n);
+    for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) {
+            prev[3 * i + k] = i % 3 == 0 ? x[3 * i + k] : x[3 * i + k] + (k == int(i % 3) ? 1e-9 : 0.0);
+            if (i % 5 == 0) v[3 * i + k] = i % 2 ? -0.0 : 0.0;
+        }
+    prev[3 * 30 + 1] = x[3 * 30 + 1] = nan;
+    v[3 * 45 + 2] = 1e-300;
+    const Flown sse = fly(FreeFlight::Kernel::Baseline, x, v, m, prev);
     for (size_t i = 0; i < n; ++i) {
         const Vec3 x0(x[3 * i], x[3 * i + 1], x[3 * i + 2]), v0(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
         const Flight f(x0, v0, Vec3(0.1, -0.2, -9.81), Drag{});
@@ -60,6 +74,7 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
         const bool finite = std::isfinite(x0.sum() + v0.sum() + m[i]);
         EXPECT_EQ(flagged, near || !inside || !finite) << "particle " << i;
         EXPECT_EQ(bool(sse.flag[i / 4] >> (4 + i % 4) & 1), !inside || !finite) << "particle " << i;
+        EXPECT_EQ(bool(sse.still[i / 4] >> (i % 4) & 1), i % 15 == 0 && i != 30 && i != 45) << "particle " << i;
         if (!finite) continue;
         for (int k = 0; k < 3; ++k) {
             EXPECT_EQ(sse.x[3 * i + k], x1[k]) << "particle " << i;  // the same bits as Flight
@@ -72,10 +87,11 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
     EXPECT_TRUE(sse.flag[12 / 4] >> (4 + 12 % 4) & 1);
     // The widest kernel the CPU has, and the portable one other CPUs get.
     for (FreeFlight::Kernel k : {FreeFlight::Kernel::Widest, FreeFlight::Kernel::Portable}) {
-        const Flown other = fly(k, x, v, m);
+        const Flown other = fly(k, x, v, m, prev);
         EXPECT_TRUE(same_bits(sse.x, other.x) && same_bits(sse.v, other.v) && same_bits(sse.prev, other.prev) &&
                     same_bits(sse.v_old, other.v_old))
             << int(k);
         EXPECT_EQ(sse.flag, other.flag) << int(k);
+        EXPECT_EQ(sse.still, other.still) << int(k);
     }
 }

@@ -163,6 +163,38 @@ TEST(KeptContact, AKickWakesAResterIntoABounceOrAFlight) {
     EXPECT_GT((h.position(0) - in.at(5.0)).dot(in.n), 0.0);
 }
 
+TEST(KeptContact, AResterMovedByTheHostIsCheckedAgainstItsFace) {
+    // Eight drops asleep on the 10-degree slope (through the vectorised
+    // flight's pass, which skips unmoved asleep drops); the host moves the
+    // first between steps (its position only). Along the face it stays
+    // asleep where it was put (no hit); lifted 1 cm off the face it is
+    // woken and falls. The others stay where they are.
+    Incline in(10.0, 0.3);
+    ModuleHost h(spray_type(), in.s.config, in.s.meshes, in.s.scene);
+    for (int k = 0; k < 8; ++k) h.emit({in.at(5.0 + 0.1 * k)}, {Vector3d::Zero()}, {1e-4});
+    for (int i = 0; i < 5; ++i) h.step();
+    ASSERT_EQ(spray_of(h).last_tally().supported, 8u);
+    const Vector3d other = h.position(7);
+    auto move = [&](const Vector3d& by) {
+        double* x = h.particles().position();
+        for (int d = 0; d < 3; ++d) x[d] += by[d];
+        return h.position(0);
+    };
+    const Vector3d along = move(0.01 * in.up);
+    for (int i = 0; i < 3; ++i) {
+        h.step();
+        EXPECT_EQ(h.position(0), along);
+        EXPECT_EQ(spray_of(h).last_tally().hits, 0u);
+        EXPECT_EQ(spray_of(h).last_tally().supported, 8u);
+    }
+    const Vector3d lifted = move(0.01 * in.n);
+    h.step();
+    EXPECT_EQ(spray_of(h).last_tally().supported, 7u);
+    EXPECT_LT(h.position(0).z(), lifted.z());
+    EXPECT_LT(h.velocity(0).z(), 0.0);
+    EXPECT_EQ(h.position(7), other);
+}
+
 namespace {
 
 // A V groove along x: two faces of 30 degrees meeting at y = 0, z = 0 (a

@@ -48,20 +48,21 @@ FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3
 }
 
 void FreeFlight::fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass,
-                     uint8_t* flag) const {
-    fly_(lanes_, count, x, v, prev, v_old, mass, flag);
+                     uint8_t* flag, uint8_t* still) const {
+    fly_(lanes_, count, x, v, prev, v_old, mass, flag, still);
 }
 
 // One lane (particle p / 3, axis p % 3) at a time, the operations of the
 // vector kernels in their order (min/max as minpd/maxpd pick), for CPUs
 // without them.
 void FreeFlight::fly_portable(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                              const double* mass, uint8_t* flag) {
+                              const double* mass, uint8_t* flag, uint8_t* still) {
     for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12, mass += 4) {
-        unsigned apart = 0, outside = 0, bad = 0;  // bit j: lane j
+        unsigned apart = 0, outside = 0, bad = 0, moved = 0;  // bit j: lane j
         for (int j = 0; j < 12; ++j) {
             const double x0 = x[j], v0 = v[j];
             const double x1 = (x0 + v0 * l.dt) + l.g_half_dt2[j];
+            moved |= unsigned(!(x0 == prev[j] && v0 == 0.0)) << j;
             prev[j] = x0, v_old[j] = v0, x[j] = x1, v[j] = v0 + l.g_dt[j];
             const double lo = x0 < x1 ? x0 : x1, hi = x0 > x1 ? x0 : x1;
             apart |= unsigned(hi < l.near_lo[j] || lo > l.near_hi[j]) << j;
@@ -72,17 +73,21 @@ void FreeFlight::fly_portable(const Lanes& l, size_t count, double* x, double* v
             bad |= unsigned(d != d) << k;
         }
         flag[p / 4] = flags(apart, outside, bad);
+        still[p / 4] = uint8_t(~any_of_three(moved) & 0xFu);
     }
 }
 
 #if defined(FOUNTAIN_SPRAY_X86)
 void FreeFlight::fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                          const double* mass, uint8_t* flag) {
-    const __m128d dt = _mm_set1_pd(l.dt);
+                          const double* mass, uint8_t* flag, uint8_t* still) {
+    const __m128d dt = _mm_set1_pd(l.dt), zero = _mm_setzero_pd();
     for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12, mass += 4) {
-        unsigned apart = 0, outside = 0;  // bit j: lane j
+        unsigned apart = 0, outside = 0, kept = 0;  // bit j: lane j
         for (int q = 0; q < 6; ++q) {
             const __m128d x0 = _mm_loadu_pd(x + 2 * q), v0 = _mm_loadu_pd(v + 2 * q);
+            kept |= unsigned(_mm_movemask_pd(_mm_and_pd(_mm_cmpeq_pd(x0, _mm_loadu_pd(prev + 2 * q)),
+                                                        _mm_cmpeq_pd(v0, zero))))
+                    << 2 * q;
             const __m128d x1 = _mm_add_pd(_mm_add_pd(x0, _mm_mul_pd(v0, dt)), _mm_load_pd(l.g_half_dt2 + 2 * q));
             _mm_storeu_pd(prev + 2 * q, x0);
             _mm_storeu_pd(v_old + 2 * q, v0);
@@ -103,6 +108,7 @@ void FreeFlight::fly_sse2(const Lanes& l, size_t count, double* x, double* v, do
         const unsigned bad = unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d01, d01))) |
                              unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d23, d23))) << 2;
         flag[p / 4] = flags(apart, outside, bad);
+        still[p / 4] = uint8_t(~any_of_three(~kept & 0xFFFu) & 0xFu);
     }
 }
 
@@ -110,12 +116,15 @@ void FreeFlight::fly_sse2(const Lanes& l, size_t count, double* x, double* v, do
 // contracted.
 __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t count, double* x, double* v,
                                                           double* prev, double* v_old, const double* mass,
-                                                          uint8_t* flag) {
-    const __m256d dt = _mm256_set1_pd(l.dt);
+                                                          uint8_t* flag, uint8_t* still) {
+    const __m256d dt = _mm256_set1_pd(l.dt), zero = _mm256_setzero_pd();
     for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12, mass += 4) {
-        unsigned apart = 0, outside = 0;
+        unsigned apart = 0, outside = 0, kept = 0;
         for (int q = 0; q < 3; ++q) {
             const __m256d x0 = _mm256_loadu_pd(x + 4 * q), v0 = _mm256_loadu_pd(v + 4 * q);
+            kept |= unsigned(_mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(x0, _mm256_loadu_pd(prev + 4 * q), _CMP_EQ_OQ),
+                                                              _mm256_cmp_pd(v0, zero, _CMP_EQ_OQ))))
+                    << 4 * q;
             const __m256d x1 =
                 _mm256_add_pd(_mm256_add_pd(x0, _mm256_mul_pd(v0, dt)), _mm256_load_pd(l.g_half_dt2 + 4 * q));
             _mm256_storeu_pd(prev + 4 * q, x0);
@@ -132,6 +141,7 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
         }
         const __m256d m = _mm256_loadu_pd(mass), d = _mm256_sub_pd(m, m);
         flag[p / 4] = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
+        still[p / 4] = uint8_t(~any_of_three(~kept & 0xFFFu) & 0xFu);
     }
 }
 
@@ -139,13 +149,16 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
 // go through the AVX2 path.
 __attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, size_t count, double* x, double* v,
                                                               double* prev, double* v_old, const double* mass,
-                                                              uint8_t* flag) {
-    const __m512d dt = _mm512_set1_pd(l.dt);
+                                                              uint8_t* flag, uint8_t* still) {
+    const __m512d dt = _mm512_set1_pd(l.dt), zero = _mm512_setzero_pd();
     size_t p = 0;
     for (; p + 8 <= count; p += 8, x += 24, v += 24, prev += 24, v_old += 24, mass += 8) {
-        unsigned apart = 0, outside = 0;  // bit j: lane j
+        unsigned apart = 0, outside = 0, kept = 0;  // bit j: lane j
         for (int q = 0; q < 3; ++q) {
             const __m512d x0 = _mm512_loadu_pd(x + 8 * q), v0 = _mm512_loadu_pd(v + 8 * q);
+            kept |= unsigned(_mm512_cmp_pd_mask(x0, _mm512_loadu_pd(prev + 8 * q), _CMP_EQ_OQ) &
+                             _mm512_cmp_pd_mask(v0, zero, _CMP_EQ_OQ))
+                    << 8 * q;
             const __m512d x1 =
                 _mm512_add_pd(_mm512_add_pd(x0, _mm512_mul_pd(v0, dt)), _mm512_load_pd(l.g_half_dt2 + 8 * q));
             _mm512_storeu_pd(prev + 8 * q, x0);
@@ -165,8 +178,11 @@ __attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, s
         const unsigned near = ~any_of_three(apart, 8) & 0xFFu, other = (any_of_three(outside, 8) | bad) & 0xFFu;
         flag[p / 4] = uint8_t((near & 0xFu) | (other & 0xFu) << 4);
         flag[p / 4 + 1] = uint8_t(near >> 4 | (other >> 4) << 4);
+        const unsigned stays = ~any_of_three(~kept & 0xFFFFFFu, 8) & 0xFFu;
+        still[p / 4] = uint8_t(stays & 0xFu);
+        still[p / 4 + 1] = uint8_t(stays >> 4);
     }
-    if (p < count) fly_avx2(l, count - p, x, v, prev, v_old, mass, flag + p / 4);
+    if (p < count) fly_avx2(l, count - p, x, v, prev, v_old, mass, flag + p / 4, still + p / 4);
 }
 #endif
 

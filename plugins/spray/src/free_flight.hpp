@@ -42,9 +42,11 @@ public:
     // the old v to v_old, and sets in flag[p / 4], for particle p: bit p % 4
     // if its segment's bounds meet the colliders' bounds (it needs the broad
     // phase), bit 4 + p % 4 if it is outside the scene bounds or not finite.
-    // The full path starts again from x in prev and v in v_old.
-    void fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass,
-             uint8_t* flag) const;
+    // The full path starts again from x in prev and v in v_old. still[p / 4]
+    // bit p % 4: the particle had not moved (x was equal to prev before the
+    // call, every axis) and its velocity was zero.
+    void fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass, uint8_t* flag,
+             uint8_t* still) const;
 
 private:
     // The 12-lane patterns (lane j: particle j / 3, axis j % 3).
@@ -54,16 +56,17 @@ private:
         double dt;
     };
     static void fly_portable(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                             const double* mass, uint8_t* flag);
+                             const double* mass, uint8_t* flag, uint8_t* still);
     static void fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                         const double* mass, uint8_t* flag);
+                         const double* mass, uint8_t* flag, uint8_t* still);
     static void fly_avx2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                         const double* mass, uint8_t* flag);
+                         const double* mass, uint8_t* flag, uint8_t* still);
     static void fly_avx512(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                           const double* mass, uint8_t* flag);
+                           const double* mass, uint8_t* flag, uint8_t* still);
 
     Lanes lanes_;
-    void (*fly_)(const Lanes&, size_t, double*, double*, double*, double*, const double*, uint8_t*) = fly_portable;
+    void (*fly_)(const Lanes&, size_t, double*, double*, double*, double*, const double*, uint8_t*,
+                 uint8_t*) = fly_portable;
 };
 
 }  // namespace fountain::spray

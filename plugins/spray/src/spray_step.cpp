@@ -121,10 +121,7 @@ bool outside(const Vec3& x, const StepParams& sp) {
 }  // namespace
 
 bool Stepper::on_face(uint32_t c, const Vec3& x) const {
-    const ContactRegions& r = colliders_.regions();
-    const uint32_t t = c & kContactTriangle;
-    const double above = (c & kBackSide ? -1.0 : 1.0) * (r.normal(t).dot(x) - r.offset(t));
-    return above > r.plane_margin(t) && above <= 2.0 * p_.surface_offset && r.over(t, x);
+    return above_face(c, x) && colliders_.regions().over(c & kContactTriangle, x);
 }
 
 bool Stepper::supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_t& c) const {
@@ -229,6 +226,10 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
             w |= kAsleep;  // its speed is less than the corner's friction takes away in a step
         }
         if (w & kAsleep) v.setZero();
+        // Asleep only just above its face (where at_rest holds): a drop the
+        // next step skips as unmoved has passed that test once. Off it, the
+        // next step wakes it either way (supported_step finds it off its face).
+        if ((w & kAsleep) && !above_face(w, x)) w &= ~kAsleep;
         *contact = w;
     };
     double T = dt;            // time left in this step
@@ -388,11 +389,29 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
     while (fly && i + 4 <= end) {
         const size_t n = std::min(FreeFlight::kChunk, (end - i) / 4 * 4);
         double v_old[3 * FreeFlight::kChunk];
-        uint8_t flag[FreeFlight::kChunk / 4];
-        fly->fly(n, a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i, flag);
+        uint8_t flag[FreeFlight::kChunk / 4], still[FreeFlight::kChunk / 4];
+        fly->fly(n, a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i, flag,
+                 still);
         for (size_t p = 0; p < n; ++p) {
             const size_t k = i + p;
-            if (p % 4 == 0 && flag[p / 4] == 0 && !(sp.max_age > 0.0)) {  // four in free flight
+            if (p % 4 == 0 && a.contact && p_.keep_contact) {
+                // The unmoved asleep drops of these four (near the colliders,
+                // inside the scene bounds) stay where they are: their flight
+                // is undone, as at_rest would have it (see asleep()).
+                unsigned rest = unsigned(still[p / 4]) & unsigned(flag[p / 4]) & ~unsigned(flag[p / 4] >> 4);
+                rest &= unsigned(asleep(a.contact[k])) | unsigned(asleep(a.contact[k + 1])) << 1 |
+                        unsigned(asleep(a.contact[k + 2])) << 2 | unsigned(asleep(a.contact[k + 3])) << 3;
+                flag[p / 4] &= uint8_t(~rest);
+                for (; rest; rest &= rest - 1) {
+                    const size_t r = k + size_t(__builtin_ctz(rest));
+                    for (int d = 0; d < 3; ++d) {
+                        a.position[3 * r + d] = a.position_prev[3 * r + d];
+                        a.velocity[3 * r + d] = 0.0;
+                    }
+                    ++c.supported;
+                }
+            }
+            if (p % 4 == 0 && flag[p / 4] == 0 && !(sp.max_age > 0.0)) {  // four in free flight (or at rest)
                 for (size_t q = 0; q < 4; ++q) a.age[k + q] += sp.dt;
                 p += 3;
                 continue;

@@ -107,16 +107,31 @@ public:
     // Whether a drop at x with velocity v and contact word c stays at rest
     // over the step: asleep, v zero (a kick wakes it), and still just above
     // its face's plane (a check of the state's consistency that reads 40
-    // bytes of the face: the host moves no particle between steps).
+    // bytes of the face, for a drop the host has moved between steps; the
+    // vectorised pass skips it for drops that have not moved, asleep()).
     bool at_rest(uint32_t c, const Vec3& x, const Vec3& v) const {
         if (!is_supported(c) || !(c & kAsleep) || v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0) return false;
+        return above_face(c, x);
+    }
+
+private:
+    // Whether x lies just above the plane of contact word c's face: beyond
+    // the plane test's rounding, within twice the surface offset.
+    bool above_face(uint32_t c, const Vec3& x) const {
         const ContactRegions& r = colliders_.regions();
         const uint32_t t = c & kContactTriangle;
         const double above = (c & kBackSide ? -1.0 : 1.0) * (r.normal(t).dot(x) - r.offset(t));
         return above > r.plane_margin(t) && above <= 2.0 * p_.surface_offset;
     }
-
-private:
+    // Whether contact word c holds its drop asleep on its face. A drop falls
+    // asleep only just above its face (above_face), so one that is asleep
+    // and has not moved since the last step left it there (its position
+    // still where that step started, in position_prev; velocity zero) is at
+    // rest without reading its face again; one the host has moved or kicked
+    // between steps is checked (at_rest) or woken.
+    static bool asleep(uint32_t c) {
+        return ((c & (kSupported | kAsleep)) == (kSupported | kAsleep)) & (c != kNoContact);
+    }
     struct Counts {
         size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, contact_queries = 0, supported = 0,
                bad = StepTally::none;
