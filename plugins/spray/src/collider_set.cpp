@@ -153,7 +153,7 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
     for (uint32_t k = 0; k < count; ++k) {
         if (list && !ContactRegions::box_meets(list[k], bounds)) continue;
         const uint32_t u = list ? list[k].triangle : t;
-        if (!r.may_hit(u, a, b)) continue;
+        if (list ? !r.may_hit(u, a, b) : !r.may_hit_own(u, a, b)) continue;
         const Entry& e = *entries_[r.collider_of(u)];
         const uint32_t local = r.local_of(u);
         // The vertices as the BVH hands them over (mesh scaling 1).

@@ -125,13 +125,13 @@ public:
     // one edge of the enlarged triangle (its crossing lies outside).
     bool may_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
         const Plane& q = plane_[t];
-        const double sa = q.n[0] * a[0] + q.n[1] * a[1] + q.n[2] * a[2] - q.d,
-                     sb = q.n[0] * b[0] + q.n[1] * b[1] + q.n[2] * b[2] - q.d;
-        if ((sa > q.margin && sb > q.margin) || (sa < -q.margin && sb < -q.margin)) return false;
+        return may_cross(q.n, q.d, q.margin, a, b) && within_edges(region_[t], a, b);
+    }
+    // The same test, with the plane's copy in the region (for a query that
+    // has read the region already: one cache line fewer).
+    bool may_hit_own(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
         const Region& r = region_[t];
-        for (int k = 0; k < 3; ++k)
-            if (r.m[k].dot(a) > r.edge[k] && r.m[k].dot(b) > r.edge[k]) return false;
-        return true;
+        return may_cross(r.n.data(), r.d, r.margin, a, b) && within_edges(r, a, b);
     }
 
     size_t bytes() const {
@@ -144,21 +144,27 @@ private:
     struct Plane {
         double n[3] = {0, 0, 0}, d = 0.0, margin = 0.0;
     };
-    struct Region {
+    // Four cache lines, in the order a query reads them: the first holds
+    // what every query tests first (the length bound, the plane and the
+    // inner band), the second and third the edges, so that a query inside
+    // the inner region reads three lines; the fourth the list's frame.
+    struct alignas(64) Region {
         Eigen::Vector3d n = Eigen::Vector3d::Zero();  // unit normal of the triangle's plane
         double d = 0.0;                                // n.p on the plane
+        double h_inner = -1.0;                         // the inner region's band (< 0: none)
+        double short2 = 0.0;
         double margin = 0.0;                           // for may_hit: far above both sides' rounding
+        uint32_t collider = 0, count = 0;              // count 0: no region
         Eigen::Vector3d m[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
                                                        // outward in-plane normals of the edges
+        double e_inner[3] = {0, 0, 0};                 // the inner region's (shrunk) edges
         double edge[3] = {INFINITY, INFINITY, INFINITY};  // m[k].p on the enlarged triangle's edge k, plus margin
         double h = 0.0;                                // band half-width along n
         double e[3] = {0, 0, 0};                       // m[k].p on grown edge k
-        double h_inner = -1.0;                         // the inner region's band (< 0: none)
-        double e_inner[3] = {0, 0, 0};                 // its (shrunk) edges
-        double short2 = 0.0;
         double frame[4] = {0, 0, 0, 1};                // the list's frame: origin, steps per metre
-        uint32_t collider = 0, first = 0, count = 0;   // count 0: no region
+        uint32_t first = 0;                            // the list's start
     };
+    static_assert(sizeof(Region) == 256);
     // Coordinate x in 16-bit steps of a frame (origin o, steps per metre
     // s), at least one step below (above) it, clamped: rounding in the
     // conversion costs less than a step, and the clamp keeps the order.
@@ -169,6 +175,19 @@ private:
         return int16_t(std::clamp((x - o) * s - kHalfSteps, -kClamp, kClamp)) + 2;
     }
     static constexpr double kHalfSteps = 30000.0, kClamp = 32000.0;
+    // Whether a->b may cross the plane n.p = d (not both beyond the margin
+    // on one side).
+    static bool may_cross(const double* n, double d, double margin, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b) {
+        const double sa = n[0] * a[0] + n[1] * a[1] + n[2] * a[2] - d, sb = n[0] * b[0] + n[1] * b[1] + n[2] * b[2] - d;
+        return !((sa > margin && sb > margin) || (sa < -margin && sb < -margin));
+    }
+    // Whether a->b is not wholly beyond one edge of the enlarged triangle.
+    static bool within_edges(const Region& r, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        for (int k = 0; k < 3; ++k)
+            if (r.m[k].dot(a) > r.edge[k] && r.m[k].dot(b) > r.edge[k]) return false;
+        return true;
+    }
     static bool contains(const Region& r, const double* e, double h, const Eigen::Vector3d& p) {
         return std::abs(r.n.dot(p) - r.d) <= h && r.m[0].dot(p) <= e[0] && r.m[1].dot(p) <= e[1] &&
                r.m[2].dot(p) <= e[2];
