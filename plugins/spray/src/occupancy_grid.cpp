@@ -109,8 +109,8 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
         group.clear();
         for (; g < pairs.size() && size_t(pairs[g].key >> 32) == id; ++g) group.push_back(uint32_t(pairs[g].key));
         const size_t own = group.size() <= kSlabsPerCell ? group.size() : kSlabsPerCell - 1;
-        Slabs& cell = cells_.emplace_back();
-        for (size_t p = 0; p < own; ++p) cell.slot[p] = pairs[first + p].slab;
+        const size_t count = std::min(group.size(), kSlabsPerCell);
+        for (size_t p = 0; p < own; ++p) slabs_.push_back(pairs[first + p].slab);
         if (own < group.size()) {
             V3 n = V3::Zero();
             const V3 ref = normal(group[own]);
@@ -120,15 +120,20 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
                 n += ref.dot(cr) >= 0 ? cr : -cr;
             }
             const double len = n.norm();
-            cell.slot[own] =
-                measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own], group.size() - own);
+            slabs_.push_back(
+                measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own], group.size() - own));
         }
-        bricks_marks_[id >> 6].bits |= uint64_t(1) << (id & 63);
+        Brick& b = bricks_marks_[id >> 6];
+        b.bits |= uint64_t(1) << (id & 63);
+        for (int k = 0; k < 2; ++k) b.more[k] |= uint64_t((count - 1) >> k & 1u) << (id & 63);
+        ++marked_;
     }
+    // The cells are taken in the order of their numbers (pairs are sorted),
+    // so their slabs lie in that order.
     uint64_t below = 0;
     for (Brick& b : bricks_marks_) {
-        b.rank = below;
-        below += count_bits(b.bits);
+        b.first = below;
+        below += count_bits(b.bits) + count_bits(b.more[0]) + 2 * count_bits(b.more[1]);
     }
 }
 
@@ -152,12 +157,13 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
             for (int i = c0.x(); i <= c1.x(); ++i) {
                 const size_t id = index(i, j, k);
                 if (!marked(id)) continue;
-                const CellSlab* slab = cells_[rank(id)].slot;
+                size_t count;
+                const CellSlab* slab = slabs(id, count);
                 const V3 blo = corner(i, j, k).array() - margin_, bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
                 const V3 centre = 0.5 * (blo + bhi);
                 // Whether the segment p0 -> p1 (relative to the centre) meets a slab.
                 auto meets = [&](const V3& p0, const V3& p1) {
-                    for (size_t q = 0; q < kSlabsPerCell && !slab[q].empty(); ++q) {
+                    for (size_t q = 0; q < count; ++q) {
                         const V3 n = slab[q].normal();
                         const double s0 = n.dot(p0), s1 = n.dot(p1);
                         if (std::max(s0, s1) >= double(slab[q].lo) && std::min(s0, s1) <= double(slab[q].hi))

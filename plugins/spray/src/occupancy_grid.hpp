@@ -37,7 +37,9 @@ public:
     const Eigen::Vector3d& hi() const { return hi_; }
     Eigen::Array3i resolution() const { return n_; }
     double cell() const { return cell_; }
-    size_t marked_cells() const { return cells_.size(); }
+    size_t marked_cells() const { return marked_; }
+    // The grid's memory: the bricks' marks and the marked cells' slabs.
+    size_t bytes() const { return bricks_marks_.size() * sizeof(Brick) + slabs_.size() * sizeof(CellSlab); }
 
 private:
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
@@ -57,10 +59,14 @@ private:
                               int(brick / bx / by) * 4 + int(id >> 4 & 3));
     }
     bool marked(size_t c) const { return (bricks_marks_[c >> 6].bits >> (c & 63)) & 1u; }
-    // Rank of marked cell c among the marked cells.
-    size_t rank(size_t c) const {
+    // Marked cell c's slabs: where they start in slabs_, and how many.
+    const CellSlab* slabs(size_t c, size_t& count) const {
         const Brick& b = bricks_marks_[c >> 6];
-        return b.rank + count_bits(b.bits & ((uint64_t(1) << (c & 63)) - 1));
+        const unsigned i = unsigned(c & 63);
+        const uint64_t below = (uint64_t(1) << i) - 1;
+        count = 1 + (b.more[0] >> i & 1u) + 2 * (b.more[1] >> i & 1u);
+        return slabs_.data() + b.first + count_bits(b.bits & below) + count_bits(b.more[0] & below) +
+               2 * count_bits(b.more[1] & below);
     }
     // Bits set in w, by SWAR: x86-64's baseline has no popcnt instruction,
     // and __builtin_popcountll becomes a library call.
@@ -71,25 +77,27 @@ private:
         return size_t((w * 0x0101010101010101u) >> 56);
     }
 
-    static constexpr size_t kSlabsPerCell = 4;  // slots per marked cell; the fourth takes all further pieces
+    static constexpr size_t kSlabsPerCell = 4;  // the most slabs a marked cell keeps; the last takes all further pieces
     static constexpr int kMaxSlabCells = 64;    // segments whose bounds cover more cells skip the slabs
     Eigen::Vector3d lo_, hi_;  // the (enlarged) mesh's bounds, slightly inflated
     double cell_ = 1.0, inv_cell_ = 1.0;
     double margin_ = 0.0;  // cell inflation: far above rounding, far below a cell
     Eigen::Array3i n_{1, 1, 1}, bricks_{1, 1, 1};
-    // Per brick: one bit per cell, and the marked cells before the brick
-    // (together, so a lookup reads one cache line; small enough to stay in
-    // cache).
-    struct Brick {
+    // Per brick: one bit per cell; per marked cell, its number of slabs less
+    // one in two bits (more[0] the low, more[1] the high bit); the slabs
+    // before the brick (together, so a lookup reads one cache line; small
+    // enough to stay in cache).
+    struct alignas(32) Brick {
         uint64_t bits = 0;
-        uint64_t rank = 0;
+        uint64_t more[2] = {0, 0};
+        uint64_t first = 0;
     };
     std::vector<Brick> bricks_marks_;
-    // A marked cell's slabs: one cache line (unused slots empty).
-    struct alignas(64) Slabs {
-        CellSlab slot[kSlabsPerCell];
-    };
-    std::vector<Slabs> cells_;  // per marked cell, by rank
+    // The marked cells' slabs (1 to kSlabsPerCell each), cell after cell in
+    // the order of their numbers: a cell with one piece takes 16 bytes, and
+    // the cells of a short segment in a brick lie close together.
+    std::vector<CellSlab> slabs_;
+    size_t marked_ = 0;
 };
 
 }  // namespace fountain::spray
