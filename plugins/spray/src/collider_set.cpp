@@ -134,6 +134,7 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
                                       Hit& hit) const {
     const ContactRegions& r = *regions_;
     if (!((b - a).squaredNorm() < r.short2(t))) return ContactQuery::Unknown;
+    r.prefetch_list(t);
     // Inside the inner region t alone is tested; else the region's list,
     // the triangles whose bounds the segment's meet.
     const ContactRegions::Listed* list = nullptr;

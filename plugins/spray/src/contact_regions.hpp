@@ -101,6 +101,9 @@ public:
     };
     // The triangles that can be hit inside t's region.
     const Listed* list(uint32_t t) const { return list_.data() + region_[t].first; }
+    // Starts fetching t's region's list (a query that goes on to it waits
+    // less).
+    void prefetch_list(uint32_t t) const { __builtin_prefetch(list(t)); }
     uint32_t list_size(uint32_t t) const { return region_[t].count; }
     // The bounds of the segment a->b in t's frame.
     Bounds bounds(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
@@ -146,23 +149,25 @@ private:
     };
     // Four cache lines, in the order a query reads them: the first holds
     // what every query tests first (the length bound, the plane and the
-    // inner band), the second and third the edges, so that a query inside
-    // the inner region reads three lines; the fourth the list's frame.
+    // inner band) and where the list starts (so that it can be fetched
+    // while the region is tested), the second and third the edges, so that
+    // a query inside the inner region reads three lines; the fourth the
+    // list's frame.
     struct alignas(64) Region {
         Eigen::Vector3d n = Eigen::Vector3d::Zero();  // unit normal of the triangle's plane
         double d = 0.0;                                // n.p on the plane
         double h_inner = -1.0;                         // the inner region's band (< 0: none)
         double short2 = 0.0;
-        double margin = 0.0;                           // for may_hit: far above both sides' rounding
         uint32_t collider = 0, count = 0;              // count 0: no region
+        uint32_t first = 0;                            // the list's start
         Eigen::Vector3d m[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
                                                        // outward in-plane normals of the edges
         double e_inner[3] = {0, 0, 0};                 // the inner region's (shrunk) edges
         double edge[3] = {INFINITY, INFINITY, INFINITY};  // m[k].p on the enlarged triangle's edge k, plus margin
+        double margin = 0.0;                           // for may_hit: far above both sides' rounding
         double h = 0.0;                                // band half-width along n
         double e[3] = {0, 0, 0};                       // m[k].p on grown edge k
         double frame[4] = {0, 0, 0, 1};                // the list's frame: origin, steps per metre
-        uint32_t first = 0;                            // the list's start
     };
     static_assert(sizeof(Region) == 256);
     // Coordinate x in 16-bit steps of a frame (origin o, steps per metre
