@@ -411,10 +411,15 @@ void BM_SprayRain(benchmark::State& state) {
     const ContactRegions& r = h->instance<SprayModule>().colliders().regions();
     state.counters["region_bytes_per_triangle"] = double(r.bytes()) / double(r.size());
     state.counters["grid_marked_cells"] = double(h->instance<SprayModule>().colliders().grid(0).marked_cells());
+    state.counters["grid_bytes"] = double(h->instance<SprayModule>().colliders().grid(0).bytes());
     count_rain(state, *h);
     state.counters["state_hash"] = state_hash(*h, true);
     state.counters["motion_hash"] = state_hash(*h, false);
     state.counters["kinematics_hash"] = kinematics_hash(*h);
+    const uint32_t* w = h->channel<uint32_t>("contact");
+    size_t asleep = 0;
+    for (size_t i = 0; i < h->count(); ++i) asleep += is_supported(w[i]) && (w[i] & kAsleep);
+    state.counters["asleep"] = double(asleep);
 }
 // contact 0: every segment near the ground is cast, and a resting drop
 // falls and is caught again every step (the code before the contact cache);
