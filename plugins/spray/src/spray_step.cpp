@@ -394,11 +394,12 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
                  still);
         for (size_t p = 0; p < n; ++p) {
             const size_t k = i + p;
-            if (p % 4 == 0 && a.contact && p_.keep_contact) {
-                // The unmoved asleep drops of these four (near the colliders,
-                // inside the scene bounds) stay where they are: their flight
-                // is undone, as at_rest would have it (see asleep()).
-                unsigned rest = unsigned(still[p / 4]) & unsigned(flag[p / 4]) & ~unsigned(flag[p / 4] >> 4);
+            // The unmoved asleep drops of these four (near the colliders,
+            // inside the scene bounds) stay where they are: their flight is
+            // undone, as at_rest would have it (see asleep()). Drops in
+            // flight have moved: their contact words are not read here.
+            unsigned rest = p % 4 == 0 ? unsigned(still[p / 4] & flag[p / 4] & ~(flag[p / 4] >> 4)) & 0xFu : 0u;
+            if (rest && a.contact && p_.keep_contact) {
                 rest &= unsigned(asleep(a.contact[k])) | unsigned(asleep(a.contact[k + 1])) << 1 |
                         unsigned(asleep(a.contact[k + 2])) << 2 | unsigned(asleep(a.contact[k + 3])) << 3;
                 flag[p / 4] &= uint8_t(~rest);
