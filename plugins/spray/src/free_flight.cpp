@@ -43,7 +43,7 @@ FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3
     fly_ = fly_sse2;
     if (kernel == Kernel::Baseline) return;
     if (__builtin_cpu_supports("avx2")) fly_ = fly_avx2;
-    if (__builtin_cpu_supports("avx512f")) fly_ = fly_avx512;
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("bmi2")) fly_ = fly_avx512;
 #endif
 }
 
@@ -145,9 +145,15 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
     }
 }
 
+// 24 lane bits to 8 particle bits: whether any of a particle's three is
+// set (BMI2's bit gather; every AVX-512 CPU has it).
+__attribute__((target("bmi2"))) inline unsigned any_of_three_8(unsigned b) {
+    return _pext_u32(b | b >> 1 | b >> 2, 0x249249u);
+}
+
 // Eight particles (24 lanes, three 8-wide vectors) at a time; a last four
 // go through the AVX2 path.
-__attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, size_t count, double* x, double* v,
+__attribute__((target("avx512f,bmi2"))) void FreeFlight::fly_avx512(const Lanes& l, size_t count, double* x, double* v,
                                                               double* prev, double* v_old, const double* mass,
                                                               uint8_t* flag, uint8_t* still) {
     const __m512d dt = _mm512_set1_pd(l.dt), zero = _mm512_setzero_pd();
@@ -175,10 +181,10 @@ __attribute__((target("avx512f"))) void FreeFlight::fly_avx512(const Lanes& l, s
         }
         const __m512d m = _mm512_loadu_pd(mass), d = _mm512_sub_pd(m, m);
         const unsigned bad = _mm512_cmp_pd_mask(d, d, _CMP_UNORD_Q);
-        const unsigned near = ~any_of_three(apart, 8) & 0xFFu, other = (any_of_three(outside, 8) | bad) & 0xFFu;
+        const unsigned near = ~any_of_three_8(apart) & 0xFFu, other = (any_of_three_8(outside) | bad) & 0xFFu;
         flag[p / 4] = uint8_t((near & 0xFu) | (other & 0xFu) << 4);
         flag[p / 4 + 1] = uint8_t(near >> 4 | (other >> 4) << 4);
-        const unsigned stays = ~any_of_three(~kept & 0xFFFFFFu, 8) & 0xFFu;
+        const unsigned stays = ~any_of_three_8(~kept & 0xFFFFFFu) & 0xFFu;
         still[p / 4] = uint8_t(stays & 0xFu);
         still[p / 4 + 1] = uint8_t(stays >> 4);
     }
