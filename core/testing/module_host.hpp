@@ -118,6 +118,9 @@ public:
 
     // The particle store (particle modules).
     ParticleStore& particles() { return *module_->particles(); }
+    // After writing through particles(): the next step() says so to the
+    // module (FTN_STEP_PARTICLES_EDITED), as a script's views do.
+    void mark_edited() { module_->mark_edited(); }
     size_t count() const { return module_->particles()->size(); }
     Eigen::Vector3d position(size_t i) const;
     Eigen::Vector3d velocity(size_t i) const;

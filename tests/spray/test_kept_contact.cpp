@@ -195,6 +195,30 @@ TEST(KeptContact, AResterMovedByTheHostIsCheckedAgainstItsFace) {
     EXPECT_EQ(h.position(7), other);
 }
 
+TEST(KeptContact, AResterTeleportedWithItsPreviousPositionWakesAndFalls) {
+    // The host lifts an asleep drop 1 cm off its face and writes the same
+    // point into position_prev (a move with no swept segment, as a script
+    // may do through its views): it has "not moved" since the last step,
+    // yet it is no longer on its face. The step is told the particles were
+    // edited (FTN_STEP_PARTICLES_EDITED), checks it against its face and
+    // lets it fall; the others stay asleep where they are.
+    Incline in(10.0, 0.3);
+    ModuleHost h(spray_type(), in.s.config, in.s.meshes, in.s.scene);
+    for (int k = 0; k < 8; ++k) h.emit({in.at(5.0 + 0.1 * k)}, {Vector3d::Zero()}, {1e-4});
+    for (int i = 0; i < 5; ++i) h.step();
+    ASSERT_EQ(spray_of(h).last_tally().supported, 8u);
+    const Vector3d other = h.position(7);
+    double *x = h.particles().position(), *prev = h.particles().position_prev();
+    for (int d = 0; d < 3; ++d) prev[d] = x[d] = x[d] + 0.01 * in.n[d];
+    const Vector3d lifted = h.position(0);
+    h.mark_edited();
+    h.step();
+    EXPECT_EQ(spray_of(h).last_tally().supported, 7u);
+    EXPECT_LT(h.position(0).z(), lifted.z());
+    EXPECT_LT(h.velocity(0).z(), 0.0);
+    EXPECT_EQ(h.position(7), other);
+}
+
 namespace {
 
 // A V groove along x: two faces of 30 degrees meeting at y = 0, z = 0 (a

@@ -21,6 +21,7 @@ py::dict particle_views(PyModule& pm) {
     py::dict d;
     ParticleStore* s = pm.module->particles();
     if (!s) return d;
+    pm.module->mark_edited();  // the views are writable: the next step must not trust what they may change
     const py::ssize_t n = static_cast<py::ssize_t>(s->size());
     for (size_t c = 0; c < s->channel_count(); ++c) {
         const ChannelBuffer& ch = s->channel(c);

@@ -308,7 +308,16 @@ typedef struct ftn_step_info {
     double gravity[3];
     double bounds_min[3];
     double bounds_max[3];
+    /* FTN_STEP_* bits, for this module (appended: check struct_size). */
+    uint32_t flags;
 } ftn_step_info;
+
+/* The host (a script through its views, an embedding program) may have
+ * written this module's particle arrays since the module's last step:
+ * positions and position_prev, velocities or channels. A module that keeps
+ * something valid only while its own steps alone move the particles (a
+ * drop known to be at rest because it has not moved) checks it again. */
+#define FTN_STEP_PARTICLES_EDITED 0x1u
 
 typedef enum ftn_insert_origin {
     FTN_INSERT_EMITTER = 1,  /* from a scene emitter */

@@ -162,6 +162,8 @@ void Simulation::step() {
         Module& m = *mp;
         char err[1024] = {0};
         ftn_status st;
+        info.flags = m.edited_ ? FTN_STEP_PARTICLES_EDITED : 0u;
+        m.edited_ = false;
         if (m.store_) {
             ParticleStore& s = *m.store_;
             s.reset_fate();

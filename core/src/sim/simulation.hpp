@@ -61,6 +61,9 @@ public:
     const void* capability(const char* id) const;
     // Mass it holds now (particles: sum of masses; fields: held).
     double mass() const;
+    // Say that the particles' arrays were (or may have been) written from
+    // outside the simulation: its next step carries FTN_STEP_PARTICLES_EDITED.
+    void mark_edited() { edited_ = true; }
 
     struct HostContext;  // the host's per-instance state (host_services.hpp)
 
@@ -71,6 +74,7 @@ private:
     void* instance_ = nullptr;
     std::unique_ptr<ParticleStore> store_;
     std::unique_ptr<HostContext> host_;
+    bool edited_ = false;
 };
 
 class Simulation {

@@ -399,7 +399,7 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
             // undone, as at_rest would have it (see asleep()). Drops in
             // flight have moved: their contact words are not read here.
             unsigned rest = p % 4 == 0 ? unsigned(still[p / 4] & flag[p / 4] & ~(flag[p / 4] >> 4)) & 0xFu : 0u;
-            if (rest && a.contact && p_.keep_contact) {
+            if (rest && a.contact && p_.keep_contact && !sp.particles_edited) {
                 rest &= unsigned(asleep(a.contact[k])) | unsigned(asleep(a.contact[k + 1])) << 1 |
                         unsigned(asleep(a.contact[k + 2])) << 2 | unsigned(asleep(a.contact[k + 3])) << 3;
                 flag[p / 4] &= uint8_t(~rest);

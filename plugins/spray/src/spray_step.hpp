@@ -22,6 +22,10 @@ struct StepParams {
     double max_age = 0.0;  // 0: unlimited
     double time = 0.0;     // at the start of the step, for the wind's gusts
     const ftn_wind_field* wind = nullptr;  // null: still air
+    // The host may have written the particles since the last step
+    // (FTN_STEP_PARTICLES_EDITED): "not moved" no longer means "still at
+    // rest on its face", so no asleep drop is skipped unchecked.
+    bool particles_edited = false;
 };
 
 struct CollisionParams {
