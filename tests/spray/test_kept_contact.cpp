@@ -163,6 +163,27 @@ TEST(KeptContact, AKickWakesAResterIntoABounceOrAFlight) {
     EXPECT_GT((h.position(0) - in.at(5.0)).dot(in.n), 0.0);
 }
 
+namespace {
+
+// Eight drops asleep on the incline (through the vectorised flight's pass).
+void eight_asleep(ModuleHost& h, const Incline& in) {
+    for (int k = 0; k < 8; ++k) h.emit({in.at(5.0 + 0.1 * k)}, {Vector3d::Zero()}, {1e-4});
+    for (int i = 0; i < 5; ++i) h.step();
+    ASSERT_EQ(spray_of(h).last_tally().supported, 8u);
+}
+
+// After the next step the first drop, lifted off its face to `lifted`, is
+// woken and falls; the last stays asleep at `other`.
+void first_falls(ModuleHost& h, const Vector3d& lifted, const Vector3d& other) {
+    h.step();
+    EXPECT_EQ(spray_of(h).last_tally().supported, 7u);
+    EXPECT_LT(h.position(0).z(), lifted.z());
+    EXPECT_LT(h.velocity(0).z(), 0.0);
+    EXPECT_EQ(h.position(7), other);
+}
+
+}  // namespace
+
 TEST(KeptContact, AResterMovedByTheHostIsCheckedAgainstItsFace) {
     // Eight drops asleep on the 10-degree slope (through the vectorised
     // flight's pass, which skips unmoved asleep drops); the host moves the
@@ -171,9 +192,7 @@ TEST(KeptContact, AResterMovedByTheHostIsCheckedAgainstItsFace) {
     // woken and falls. The others stay where they are.
     Incline in(10.0, 0.3);
     ModuleHost h(spray_type(), in.s.config, in.s.meshes, in.s.scene);
-    for (int k = 0; k < 8; ++k) h.emit({in.at(5.0 + 0.1 * k)}, {Vector3d::Zero()}, {1e-4});
-    for (int i = 0; i < 5; ++i) h.step();
-    ASSERT_EQ(spray_of(h).last_tally().supported, 8u);
+    eight_asleep(h, in);
     const Vector3d other = h.position(7);
     auto move = [&](const Vector3d& by) {
         double* x = h.particles().position();
@@ -188,11 +207,7 @@ TEST(KeptContact, AResterMovedByTheHostIsCheckedAgainstItsFace) {
         EXPECT_EQ(spray_of(h).last_tally().supported, 8u);
     }
     const Vector3d lifted = move(0.01 * in.n);
-    h.step();
-    EXPECT_EQ(spray_of(h).last_tally().supported, 7u);
-    EXPECT_LT(h.position(0).z(), lifted.z());
-    EXPECT_LT(h.velocity(0).z(), 0.0);
-    EXPECT_EQ(h.position(7), other);
+    first_falls(h, lifted, other);
 }
 
 TEST(KeptContact, AResterTeleportedWithItsPreviousPositionWakesAndFalls) {
@@ -204,19 +219,13 @@ TEST(KeptContact, AResterTeleportedWithItsPreviousPositionWakesAndFalls) {
     // lets it fall; the others stay asleep where they are.
     Incline in(10.0, 0.3);
     ModuleHost h(spray_type(), in.s.config, in.s.meshes, in.s.scene);
-    for (int k = 0; k < 8; ++k) h.emit({in.at(5.0 + 0.1 * k)}, {Vector3d::Zero()}, {1e-4});
-    for (int i = 0; i < 5; ++i) h.step();
-    ASSERT_EQ(spray_of(h).last_tally().supported, 8u);
+    eight_asleep(h, in);
     const Vector3d other = h.position(7);
     double *x = h.particles().position(), *prev = h.particles().position_prev();
     for (int d = 0; d < 3; ++d) prev[d] = x[d] = x[d] + 0.01 * in.n[d];
     const Vector3d lifted = h.position(0);
     h.mark_edited();
-    h.step();
-    EXPECT_EQ(spray_of(h).last_tally().supported, 7u);
-    EXPECT_LT(h.position(0).z(), lifted.z());
-    EXPECT_LT(h.velocity(0).z(), 0.0);
-    EXPECT_EQ(h.position(7), other);
+    first_falls(h, lifted, other);
 }
 
 namespace {
