@@ -1,6 +1,7 @@
 #include "spray_step.hpp"
 
 #include "free_flight.hpp"
+#include "plane_crossing.hpp"
 
 #include <fountain/plugin.h>
 
@@ -19,50 +20,6 @@
 namespace fountain::spray {
 
 namespace {
-
-// Time at which the flight crosses the plane through `p` with normal `n`
-// (facing the start), given that it starts in front (s(0) >= 0) and ends
-// behind (s(T) < 0). Newton's method, kept inside the bracket by bisection;
-// it stops when the step is below 1e-15 T or the distance is down to the
-// rounding of the positions (no step can improve on that).
-double crossing_time(const Flight& f, const Vec3& n, const Vec3& p, double T, double guess) {
-    const double noise = 8.0 * std::numeric_limits<double>::epsilon() * p.cwiseAbs().maxCoeff();
-    double lo = 0.0, hi = T, t = guess;
-    for (int it = 0; it < 60; ++it) {
-        const double s = n.dot(f.position(t) - p);
-        if (std::abs(s) <= noise) return t;
-        (s > 0.0 ? lo : hi) = t;
-        const double ds = n.dot(f.velocity(t));
-        double next = ds != 0.0 ? t - s / ds : 0.5 * (lo + hi);
-        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-        if (std::abs(next - t) <= 1e-15 * T) return next;
-        t = next;
-    }
-    return t;
-}
-
-// A first guess for crossing_time: the first root in [0, T] of the plane
-// distance without drag, s0 + ds0 t + a t^2 / 2 (the exact answer when drag
-// is off), or `fallback` if it has none there. From the chord's fraction
-// Newton needs ~14 steps for a particle resting on a face (its distance is
-// flat at t = 0); from here one or two.
-double quadratic_guess(double s0, double ds0, double a, double T, double fallback) {
-    double best = INFINITY;
-    auto take = [&](double t) {
-        if (t >= 0.0 && t <= T && t < best) best = t;
-    };
-    if (a == 0.0) {
-        if (ds0 != 0.0) take(-s0 / ds0);
-    } else {
-        const double disc = ds0 * ds0 - 2.0 * a * s0;
-        if (disc >= 0.0) {
-            const double q = -0.5 * (ds0 + std::copysign(std::sqrt(disc), ds0));  // no cancellation
-            take(q / (0.5 * a));
-            if (q != 0.0) take(s0 / q);
-        }
-    }
-    return best <= T ? best : fallback;
-}
 
 // Coulomb friction of a supporting surface: lowers the speed along it by
 // up to `dv`; true if that stops it along the surface.
