@@ -12,6 +12,8 @@
 // region inflated by far more than rounding.
 #pragma once
 
+#include "huge_pages.hpp"
+
 #include <fountain/plugin.h>
 
 #include <Eigen/Core>
@@ -199,9 +201,9 @@ private:
     }
 
     std::vector<uint32_t> first_;
-    std::vector<Region> region_;
-    std::vector<Plane> plane_;
-    std::vector<Listed> list_;
+    HugePageVector<Region> region_;
+    HugePageVector<Plane> plane_;
+    HugePageVector<Listed> list_;
 };
 
 }  // namespace fountain::spray
