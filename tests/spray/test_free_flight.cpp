@@ -18,20 +18,24 @@ namespace {
 
 struct Flown {
     std::vector<double> x, v, prev, v_old;
-    std::vector<uint8_t> flag, still;
+    std::vector<uint8_t> flag, still, kept;
 };
 
-// prev0: the previous positions before the flight.
+constexpr uint32_t kAsleepBits = 3u << 30;  // the words' bits of a drop asleep (as the stepper's)
+
+// prev0: the previous positions before the flight; contact: the contact
+// words (empty: none).
 Flown fly(FreeFlight::Kernel kernel, const std::vector<double>& x0, const std::vector<double>& v0,
-          const std::vector<double>& mass, const std::vector<double>& prev0) {
+          const std::vector<double>& mass, const std::vector<double>& prev0,
+          const std::vector<uint32_t>& contact = {}) {
     const FreeFlight f(Vec3(0.1, -0.2, -9.81), 0.01, Vec3(-1, -1, -1), Vec3(1, 1, 0.5), Vec3(-5, -5, -5),
-                       Vec3(5, 5, 5), kernel);
+                       Vec3(5, 5, 5), kernel, kAsleepBits);
     Flown r{x0, v0, prev0, std::vector<double>(x0.size()), std::vector<uint8_t>(mass.size() / 4),
-            std::vector<uint8_t>(mass.size() / 4)};
+            std::vector<uint8_t>(mass.size() / 4), std::vector<uint8_t>(mass.size() / 4, 0xFF)};
     for (size_t i = 0; i < mass.size(); i += FreeFlight::kChunk)
         f.fly(std::min(FreeFlight::kChunk, mass.size() - i), r.x.data() + 3 * i, r.v.data() + 3 * i,
               r.prev.data() + 3 * i, r.v_old.data() + 3 * i, mass.data() + i, r.flag.data() + i / 4,
-              r.still.data() + i / 4);
+              r.still.data() + i / 4, contact.empty() ? nullptr : contact.data() + i, r.kept.data() + i / 4);
     return r;
 }
 
@@ -93,5 +97,59 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
             << int(k);
         EXPECT_EQ(sse.flag, other.flag) << int(k);
         EXPECT_EQ(sse.still, other.still) << int(k);
+        EXPECT_EQ(sse.kept, other.kept) << int(k);
+    }
+    for (uint8_t k : sse.kept) EXPECT_EQ(k, 0);  // no contact words: none kept
+}
+
+// With contact words, an unmoved drop asleep on its face near the colliders
+// is kept: left unwritten (the bits its undone flight would give), its near
+// flag cleared. Unmoved to the bit only: -0 for 0 is left to the stepper.
+TEST(FreeFlight, KeepsUnmovedAsleepDrops) {
+    const size_t n = 4092;
+    std::vector<double> x(3 * n), v(3 * n, 0.0), m(n, 1e-4);
+    std::vector<uint32_t> contact(n);
+    for (size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) x[3 * i + k] = (i % 7 == 0 ? 8 : 2.4) * ftn_random_uniform(6, 0, i, 0, k) - 1.2;
+        if (i % 3 == 1) v[3 * i + 2] = 0.5;  // in flight
+        if (i % 11 == 0) v[3 * i] = -0.0;
+        // Asleep (supported and asleep), supported only, asleep only, none.
+        const uint32_t words[4] = {kAsleepBits | uint32_t(i), 1u << 31 | uint32_t(i), 1u << 30, ~0u};
+        contact[i] = words[i % 5 < 2 ? 0 : i % 4];
+    }
+    std::vector<double> prev = x;
+    for (size_t i = 0; i < n; i += 13) prev[3 * i + 1] += 1e-9;  // moved
+    prev[3 * 35] = -0.0, x[3 * 35] = 0.0;                          // unmoved, but not to the bit
+    const Flown sse = fly(FreeFlight::Kernel::Baseline, x, v, m, prev, contact);
+    const Flown plain = fly(FreeFlight::Kernel::Baseline, x, v, m, prev);
+    size_t kept = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const bool near = plain.flag[i / 4] >> (i % 4) & 1, out = plain.flag[i / 4] >> (4 + i % 4) & 1;
+        const bool asleep = (contact[i] & kAsleepBits) == kAsleepBits && contact[i] != ~0u;
+        const bool unmoved = i % 3 != 1 && i % 13 != 0 && i % 11 != 0 && i != 35;
+        const bool keep = near && !out && asleep && unmoved;
+        kept += keep;
+        EXPECT_EQ(bool(sse.kept[i / 4] >> (i % 4) & 1), keep) << "particle " << i;
+        EXPECT_EQ(bool(sse.flag[i / 4] >> (i % 4) & 1), near && !keep) << "particle " << i;
+        EXPECT_EQ(sse.flag[i / 4] >> 4, plain.flag[i / 4] >> 4);
+        EXPECT_EQ(sse.still[i / 4], plain.still[i / 4]);
+        for (int k = 0; k < 3; ++k) {
+            const size_t j = 3 * i + k;
+            EXPECT_EQ(sse.x[j], keep ? x[j] : plain.x[j]) << "particle " << i;
+            EXPECT_TRUE(same_bits({sse.v[j]}, {keep ? v[j] : plain.v[j]})) << "particle " << i;
+            EXPECT_TRUE(same_bits({sse.prev[j]}, {keep ? prev[j] : plain.prev[j]})) << "particle " << i;
+            EXPECT_TRUE(same_bits({sse.v_old[j]}, {plain.v_old[j]}));
+        }
+    }
+    EXPECT_GT(kept, n / 10);
+    EXPECT_LT(kept, n / 2);
+    for (FreeFlight::Kernel k : {FreeFlight::Kernel::Widest, FreeFlight::Kernel::Portable}) {
+        const Flown other = fly(k, x, v, m, prev, contact);
+        EXPECT_TRUE(same_bits(sse.x, other.x) && same_bits(sse.v, other.v) && same_bits(sse.prev, other.prev) &&
+                    same_bits(sse.v_old, other.v_old))
+            << int(k);
+        EXPECT_EQ(sse.flag, other.flag) << int(k);
+        EXPECT_EQ(sse.still, other.still) << int(k);
+        EXPECT_EQ(sse.kept, other.kept) << int(k);
     }
 }

@@ -34,8 +34,10 @@ public:
 
     // near_lo/near_hi: the colliders' union bounds; box_lo/box_hi: the
     // scene bounds.
+    // asleep: the contact word's bits of a particle asleep on its face
+    // (Stepper's kSupported | kAsleep; 0: none is kept).
     FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
-               const Vec3& box_hi, Kernel kernel = Kernel::Widest);
+               const Vec3& box_hi, Kernel kernel = Kernel::Widest, uint32_t asleep = 0);
 
     // Flies `count` particles (a multiple of 4, at most kChunk) of the
     // arrays (x, v: 3 doubles each; mass: 1), writes the old x to prev and
@@ -45,8 +47,14 @@ public:
     // The full path starts again from x in prev and v in v_old. still[p / 4]
     // bit p % 4: the particle had not moved (x was equal to prev before the
     // call, every axis) and its velocity was zero.
+    // contact (the particles' contact words, or null): a particle whose word
+    // has every bit of `asleep` (not kNoContact), that has not moved to the
+    // bit (x the same bits as prev, v all zero bits), is near the colliders
+    // and inside the box, is kept: x, v and prev are left as they are (what
+    // its flight undone would give), its near bit is cleared and kept[p / 4]
+    // bit p % 4 set (kept may be null where contact is).
     void fly(size_t count, double* x, double* v, double* prev, double* v_old, const double* mass, uint8_t* flag,
-             uint8_t* still) const;
+             uint8_t* still, const uint32_t* contact = nullptr, uint8_t* kept = nullptr) const;
 
 private:
     // The 12-lane patterns (lane j: particle j / 3, axis j % 3).
@@ -54,19 +62,22 @@ private:
         // 24 lanes (8 particles) for AVX-512; the first 12 for the others.
         alignas(64) double g_half_dt2[24], g_dt[24], near_lo[24], near_hi[24], box_lo[24], box_hi[24];
         double dt;
+        uint32_t asleep;
     };
-    static void fly_portable(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                             const double* mass, uint8_t* flag, uint8_t* still);
-    static void fly_sse2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                         const double* mass, uint8_t* flag, uint8_t* still);
-    static void fly_avx2(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                         const double* mass, uint8_t* flag, uint8_t* still);
-    static void fly_avx512(const Lanes& l, size_t count, double* x, double* v, double* prev, double* v_old,
-                           const double* mass, uint8_t* flag, uint8_t* still);
+    // The arrays of one call.
+    struct Arrays {
+        double *x, *v, *prev, *v_old;
+        const double* mass;
+        uint8_t *flag, *still, *kept;
+        const uint32_t* contact;
+    };
+    static void fly_portable(const Lanes& l, size_t count, const Arrays& a);
+    static void fly_sse2(const Lanes& l, size_t count, const Arrays& a);
+    static void fly_avx2(const Lanes& l, size_t count, const Arrays& a);
+    static void fly_avx512(const Lanes& l, size_t count, const Arrays& a);
 
     Lanes lanes_;
-    void (*fly_)(const Lanes&, size_t, double*, double*, double*, double*, const double*, uint8_t*,
-                 uint8_t*) = fly_portable;
+    void (*fly_)(const Lanes&, size_t, const Arrays&) = fly_portable;
 };
 
 }  // namespace fountain::spray

@@ -339,6 +339,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
 void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin,
                          size_t end, Counts& c) const {
     size_t i = begin;
+    const bool skip_asleep = a.contact && p_.keep_contact && !sp.particles_edited;
     // Chunks through the vectorised flight (without drag); the particles it
     // flags take the full path, except those only near the colliders'
     // bounds that their contact region or the broad phase clears: their
@@ -346,17 +347,23 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
     while (fly && i + 4 <= end) {
         const size_t n = std::min(FreeFlight::kChunk, (end - i) / 4 * 4);
         double v_old[3 * FreeFlight::kChunk];
-        uint8_t flag[FreeFlight::kChunk / 4], still[FreeFlight::kChunk / 4];
+        uint8_t flag[FreeFlight::kChunk / 4], still[FreeFlight::kChunk / 4], kept[FreeFlight::kChunk / 4];
+        // The unmoved asleep drops (see asleep()) are kept where they are by
+        // the flight itself, which leaves them unwritten.
         fly->fly(n, a.position + 3 * i, a.velocity + 3 * i, a.position_prev + 3 * i, v_old, a.mass + i, flag,
-                 still);
+                 still, skip_asleep ? a.contact + i : nullptr, kept);
         for (size_t p = 0; p < n; ++p) {
             const size_t k = i + p;
-            // The unmoved asleep drops of these four (near the colliders,
-            // inside the scene bounds) stay where they are: their flight is
-            // undone, as at_rest would have it (see asleep()). Drops in
-            // flight have moved: their contact words are not read here.
+            // (The number of bits in the four: popcount is a library call
+            // on x86-64's baseline.)
+            if (p % 4 == 0 && skip_asleep) c.supported += size_t(0x4332322132212110ull >> 4 * kept[p / 4] & 0xFu);
+            // The other unmoved asleep drops of these four (near the
+            // colliders, inside the scene bounds; unmoved but not to the bit,
+            // as -0 for 0) stay where they are too: their flight is undone,
+            // as at_rest would have it. Drops in flight have moved: their
+            // contact words are not read here.
             unsigned rest = p % 4 == 0 ? unsigned(still[p / 4] & flag[p / 4] & ~(flag[p / 4] >> 4)) & 0xFu : 0u;
-            if (rest && a.contact && p_.keep_contact && !sp.particles_edited) {
+            if (rest && skip_asleep) {
                 rest &= unsigned(asleep(a.contact[k])) | unsigned(asleep(a.contact[k + 1])) << 1 |
                         unsigned(asleep(a.contact[k + 2])) << 2 | unsigned(asleep(a.contact[k + 3])) << 3;
                 flag[p / 4] &= uint8_t(~rest);
@@ -435,7 +442,8 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, contact_queries{0},
         supported{0}, first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
-    const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max);
+    const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max,
+                         FreeFlight::Kernel::Widest, kSupported | kAsleep);
     // Blocks of equal size, two per thread (at least 1024 particles): a
     // short step is not left waiting for one thread's odd remainder. The
     // split does not change any result (particles are independent).
