@@ -43,6 +43,22 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
+// The widest kernel the CPU has, and the portable one other CPUs get, give
+// the SSE2 kernel's bits and flags.
+void expect_kernels_agree(const Flown& sse, const std::vector<double>& x, const std::vector<double>& v,
+                          const std::vector<double>& m, const std::vector<double>& prev,
+                          const std::vector<uint32_t>& contact = {}) {
+    for (FreeFlight::Kernel k : {FreeFlight::Kernel::Widest, FreeFlight::Kernel::Portable}) {
+        const Flown other = fly(k, x, v, m, prev, contact);
+        EXPECT_TRUE(same_bits(sse.x, other.x) && same_bits(sse.v, other.v) && same_bits(sse.prev, other.prev) &&
+                    same_bits(sse.v_old, other.v_old))
+            << int(k);
+        EXPECT_EQ(sse.flag, other.flag) << int(k);
+        EXPECT_EQ(sse.still, other.still) << int(k);
+        EXPECT_EQ(sse.kept, other.kept) << int(k);
+    }
+}
+
 }  // namespace
 
 TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
@@ -89,16 +105,7 @@ TEST(FreeFlight, MatchesFlightAndFlagsTheFullPath) {
     }
     EXPECT_TRUE(sse.flag[10 / 4] >> (4 + 10 % 4) & 1);
     EXPECT_TRUE(sse.flag[12 / 4] >> (4 + 12 % 4) & 1);
-    // The widest kernel the CPU has, and the portable one other CPUs get.
-    for (FreeFlight::Kernel k : {FreeFlight::Kernel::Widest, FreeFlight::Kernel::Portable}) {
-        const Flown other = fly(k, x, v, m, prev);
-        EXPECT_TRUE(same_bits(sse.x, other.x) && same_bits(sse.v, other.v) && same_bits(sse.prev, other.prev) &&
-                    same_bits(sse.v_old, other.v_old))
-            << int(k);
-        EXPECT_EQ(sse.flag, other.flag) << int(k);
-        EXPECT_EQ(sse.still, other.still) << int(k);
-        EXPECT_EQ(sse.kept, other.kept) << int(k);
-    }
+    expect_kernels_agree(sse, x, v, m, prev);
     for (uint8_t k : sse.kept) EXPECT_EQ(k, 0);  // no contact words: none kept
 }
 
@@ -143,13 +150,5 @@ TEST(FreeFlight, KeepsUnmovedAsleepDrops) {
     }
     EXPECT_GT(kept, n / 10);
     EXPECT_LT(kept, n / 2);
-    for (FreeFlight::Kernel k : {FreeFlight::Kernel::Widest, FreeFlight::Kernel::Portable}) {
-        const Flown other = fly(k, x, v, m, prev, contact);
-        EXPECT_TRUE(same_bits(sse.x, other.x) && same_bits(sse.v, other.v) && same_bits(sse.prev, other.prev) &&
-                    same_bits(sse.v_old, other.v_old))
-            << int(k);
-        EXPECT_EQ(sse.flag, other.flag) << int(k);
-        EXPECT_EQ(sse.still, other.still) << int(k);
-        EXPECT_EQ(sse.kept, other.kept) << int(k);
-    }
+    expect_kernels_agree(sse, x, v, m, prev, contact);
 }

@@ -12,7 +12,7 @@
 // region inflated by far more than rounding.
 #pragma once
 
-#include "huge_pages.hpp"
+#include <fountain/huge_pages.hpp>
 
 #include <fountain/plugin.h>
 
@@ -201,9 +201,9 @@ private:
     }
 
     std::vector<uint32_t> first_;
-    HugePageVector<Region> region_;
-    HugePageVector<Plane> plane_;
-    HugePageVector<Listed> list_;
+    sdk::HugeVector<Region> region_;
+    sdk::HugeVector<Plane> plane_;
+    sdk::HugeVector<Listed> list_;
 };
 
 }  // namespace fountain::spray

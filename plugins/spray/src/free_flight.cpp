@@ -55,6 +55,19 @@ void restore(unsigned kept, double* x, double* v, const double* prev) {
         for (int k = 3 * __builtin_ctz(kept), e = k + 3; k < e; ++k) x[k] = prev[k], v[k] = 0.0;
 }
 
+// The flags of four particles (flags()) less the kept ones, which it
+// restores and writes to kept (if given): near, inside, asleep by their
+// contact words (or none) and not moved to the bit (changed: bit j, lane j
+// differs from its previous position or has a velocity not all zero bits).
+uint8_t keep_unmoved(uint8_t f, unsigned changed, const uint32_t* contact, uint32_t asleep, double* x, double* v,
+                     const double* prev, uint8_t* kept) {
+    unsigned keep = f & ~(f >> 4) & ~any_of_three(changed) & 0xFu;
+    if (keep) keep &= asleep_words(contact, asleep);
+    restore(keep, x, v, prev);
+    if (kept) *kept = uint8_t(keep);
+    return uint8_t(f & ~keep);
+}
+
 }  // namespace
 
 FreeFlight::FreeFlight(const Vec3& g, double dt, const Vec3& near_lo, const Vec3& near_hi, const Vec3& box_lo,
@@ -103,13 +116,9 @@ void FreeFlight::fly_portable(const Lanes& l, size_t count, const Arrays& a) {
             const double d = a.mass[p + k] - a.mass[p + k];  // NaN unless finite
             bad |= unsigned(d != d) << k;
         }
-        uint8_t f = flags(apart, outside, bad);
         a.still[p / 4] = uint8_t(~any_of_three(moved) & 0xFu);
-        const unsigned keep = f & ~(f >> 4) & ~any_of_three(changed) & asleep_words(a.contact ? a.contact + p : nullptr, l.asleep) & 0xFu;
-        restore(keep, x, v, prev);
-        f &= uint8_t(~keep);
-        if (a.kept) a.kept[p / 4] = uint8_t(keep);
-        a.flag[p / 4] = f;
+        a.flag[p / 4] = keep_unmoved(flags(apart, outside, bad), changed, a.contact ? a.contact + p : nullptr,
+                                     l.asleep, x, v, prev, a.kept ? a.kept + p / 4 : nullptr);
     }
 }
 
@@ -146,14 +155,10 @@ void FreeFlight::fly_sse2(const Lanes& l, size_t count, const Arrays& a) {
         const __m128d d01 = _mm_sub_pd(m01, m01), d23 = _mm_sub_pd(m23, m23);
         const unsigned bad = unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d01, d01))) |
                              unsigned(_mm_movemask_pd(_mm_cmpunord_pd(d23, d23))) << 2;
-        uint8_t f = flags(apart, outside, bad);
+        const uint8_t f = flags(apart, outside, bad);
         a.still[p / 4] = uint8_t(~any_of_three(~kept & 0xFFFu) & 0xFu);
-        const unsigned keep =
-            f & ~(f >> 4) & ~any_of_three(~same & 0xFFFu) & asleep_words(a.contact ? a.contact + p : nullptr, l.asleep) & 0xFu;
-        restore(keep, x, v, prev);
-        f &= uint8_t(~keep);
-        if (a.kept) a.kept[p / 4] = uint8_t(keep);
-        a.flag[p / 4] = f;
+        a.flag[p / 4] = keep_unmoved(f, ~same & 0xFFFu, a.contact ? a.contact + p : nullptr, l.asleep, x, v, prev,
+                                     a.kept ? a.kept + p / 4 : nullptr);
     }
 }
 
@@ -188,14 +193,10 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
             outside |= unsigned(_mm256_movemask_pd(in) ^ 15) << 4 * q;
         }
         const __m256d m = _mm256_loadu_pd(a.mass + p), d = _mm256_sub_pd(m, m);
-        uint8_t f = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
+        const uint8_t f = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
         a.still[p / 4] = uint8_t(~any_of_three(~kept & 0xFFFu) & 0xFu);
-        const unsigned keep =
-            f & ~(f >> 4) & ~any_of_three(~same & 0xFFFu) & asleep_words(a.contact ? a.contact + p : nullptr, l.asleep) & 0xFu;
-        restore(keep, x, v, prev);
-        f &= uint8_t(~keep);
-        if (a.kept) a.kept[p / 4] = uint8_t(keep);
-        a.flag[p / 4] = f;
+        a.flag[p / 4] = keep_unmoved(f, ~same & 0xFFFu, a.contact ? a.contact + p : nullptr, l.asleep, x, v, prev,
+                                     a.kept ? a.kept + p / 4 : nullptr);
     }
 }
 
@@ -242,12 +243,14 @@ __attribute__((target("avx512f,bmi2"))) void FreeFlight::fly_avx512(const Lanes&
         unsigned near = ~any_of_three_8(apart) & 0xFFu;
         const unsigned other = (any_of_three_8(outside) | bad) & 0xFFu;
         unsigned keep = 0;
-        if (keeps) {
+        // The contact words only where some of the eight may be kept (not
+        // for eight in free flight).
+        const unsigned may_keep = keeps ? near & ~other & ~any_of_three_8(~same & 0xFFFFFFu) : 0u;
+        if (may_keep) {
             const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a.contact + p));
             const __m256i s = _mm256_andnot_si256(_mm256_cmpeq_epi32(c, none),
                                                   _mm256_cmpeq_epi32(_mm256_and_si256(c, asleep), asleep));
-            keep = near & ~other & ~any_of_three_8(~same & 0xFFFFFFu) &
-                   unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(s)));
+            keep = may_keep & unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(s)));
             near &= ~keep;
         }
         if (a.kept) a.kept[p / 4] = uint8_t(keep & 0xFu), a.kept[p / 4 + 1] = uint8_t(keep >> 4);

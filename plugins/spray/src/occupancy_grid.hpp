@@ -14,7 +14,7 @@
 #pragma once
 
 #include "cell_slab.hpp"
-#include "huge_pages.hpp"
+#include <fountain/huge_pages.hpp>
 
 #include <fountain/plugin.h>
 
@@ -93,11 +93,11 @@ private:
         uint64_t more[2] = {0, 0};
         uint64_t first = 0;
     };
-    HugePageVector<Brick> bricks_marks_;
+    sdk::HugeVector<Brick> bricks_marks_;
     // The marked cells' slabs (1 to kSlabsPerCell each), cell after cell in
     // the order of their numbers: a cell with one piece takes 16 bytes, and
     // the cells of a short segment in a brick lie close together.
-    HugePageVector<CellSlab> slabs_;
+    sdk::HugeVector<CellSlab> slabs_;
     size_t marked_ = 0;
 };
 
