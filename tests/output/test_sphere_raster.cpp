@@ -95,9 +95,11 @@ TEST(SphereRaster, SameGridAsParticlesToLevelSet) {
         size_t n;
     };
     // Fine spray all enlarged to 1.5 voxels (the wedge shots'), mixed sizes,
-    // and drops of many band widths (inactive inside voxels).
+    // drops of many band widths (inactive inside voxels), and crowded drops
+    // of one radius deeper than the band (a leaf's spheres of one radius
+    // are taken together: the nearest centre per voxel).
     for (const Case& c : {Case{0.005, 0.001, 0.004, 1.5, 3000}, Case{0.002, 0.0005, 0.006, 1.0, 1500},
-                          Case{0.001, 0.004, 0.012, 1.0, 60}}) {
+                          Case{0.001, 0.004, 0.012, 1.0, 60}, Case{0.001, 0.006, 0.006, 1.0, 200}}) {
         s.voxel = c.voxel, s.radius_scale = c.scale;
         const auto drops = random_drops(c.n, c.r_lo, c.r_hi, uint32_t(c.n));
         const auto ours = surface_of(drops, s, dir.path() / "s.vdb");

@@ -67,19 +67,19 @@ inline void group_by_leaf(std::vector<LeafEntry>& entries) {
     }
 }
 
-// One row of 8 voxels along z of a leaf against one sphere (index space):
-// each voxel's squared distance x2y2 + z2[k] to the centre, in the band
-// (< max2) and not deeper (> min2), takes dx (sqrt - R) rounded to float if
-// that is below its value; a voxel deeper (<= min2) sets its bit of `deep`.
-// The square roots only for pairs that hold a band voxel (SSE2's, rounded
-// as std::sqrt's, which its errno check keeps from vectorising).
-inline void band_row(float* v, uint8_t& deep, const double* z2, double x2y2, double max2, double min2, double R,
-                     double dx) {
+// One row of 8 voxels along z of a leaf against a sphere of index-space
+// radius R (or the nearest of several of that radius): each voxel's
+// squared distance q[k] to the centre, in the band (< max2) and not deeper
+// (> min2), takes dx (sqrt - R) rounded to float if that is below its
+// value; a voxel deeper (<= min2) sets its bit of `deep`. The square roots
+// only for pairs that hold a band voxel (SSE2's, rounded as std::sqrt's,
+// which its errno check keeps from vectorising).
+inline void band_row(float* v, uint8_t& deep, const double* q8, double max2, double min2, double R, double dx) {
 #if defined(__SSE2__)
     __m128d q[4];
     int band = 0, core = 0;
     for (int h = 0; h < 4; ++h) {
-        q[h] = _mm_add_pd(_mm_set1_pd(x2y2), _mm_load_pd(z2 + 2 * h));
+        q[h] = _mm_loadu_pd(q8 + 2 * h);
         band |= _mm_movemask_pd(_mm_cmplt_pd(q[h], _mm_set1_pd(max2))) << (2 * h);
         core |= _mm_movemask_pd(_mm_cmple_pd(q[h], _mm_set1_pd(min2))) << (2 * h);
     }
@@ -104,11 +104,10 @@ inline void band_row(float* v, uint8_t& deep, const double* z2, double x2y2, dou
     }
 #else
     for (int k = 0; k < 8; ++k) {
-        const double x2y2z2 = x2y2 + z2[k];
-        const bool band = x2y2z2 < max2, core = x2y2z2 <= min2;
+        const bool band = q8[k] < max2, core = q8[k] <= min2;
         deep |= uint8_t(core) << k;
         if (band && !core) {
-            const float d = float(dx * (std::sqrt(x2y2z2) - R));
+            const float d = float(dx * (std::sqrt(q8[k]) - R));
             v[k] = d < v[k] ? d : v[k];
         }
     }
@@ -125,7 +124,8 @@ inline void band_row(float* v, uint8_t& deep, const double* z2, double x2y2, dou
 // depends on the spheres' order, so the work goes leaf by leaf: each sphere
 // is listed under the 8^3 leaves its box reaches (grouped by leaf, so the
 // leaves and their order are fixed), and each leaf is filled on a dense buffer
-// (rows along z, the leaf's fastest axis), in parallel, then the leaves go
+// (rows along z, the leaf's fastest axis; its spheres of one radius through
+// their least squared distance per voxel), in parallel, then the leaves go
 // into the tree in order. Spheres under 1.5 or over 100 voxels in radius
 // are skipped and counted, as ParticlesToLevelSet does (its limits).
 // Returns the count of skipped spheres.
@@ -188,27 +188,52 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
     const size_t leaf_count = starts.size() - 1;
     std::vector<Leaf*> leaves(leaf_count, nullptr);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, leaf_count, 16), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<uint32_t> ids;
         for (size_t l = r.begin(); l < r.end(); ++l) {
             const openvdb::Coord o = entries[starts[l]].origin;
             alignas(64) float value[Leaf::SIZE];
             uint8_t deep[Leaf::SIZE / kDim] = {};  // a bit per voxel deeper than the band, a byte per row
             std::fill(std::begin(value), std::end(value), background);
-            for (size_t e = starts[l]; e < starts[l + 1]; ++e) {
-                const Sphere& s = spheres[entries[e].item];
-                const openvdb::Coord lo = openvdb::Coord::maxComponent(s.lo, o),
-                                     hi = openvdb::Coord::minComponent(s.hi, o.offsetBy(kDim - 1));
-                // Whole rows along z: voxels outside the sphere's box are
-                // over a voxel beyond its band, so the test leaves them.
-                alignas(16) double z2[kDim];
-                for (int k = 0; k < kDim; ++k) z2[k] = Pow2((o.z() + k) - s.P[2]);
-                for (int x = lo.x(); x <= hi.x(); ++x) {
-                    const double x2 = Pow2(x - s.P[0]);
-                    for (int y = lo.y(); y <= hi.y(); ++y) {
-                        const double x2y2 = x2 + Pow2(y - s.P[1]);
-                        if (x2y2 >= s.max2) continue;  // so is every voxel of the row
-                        const int row = ((x - o.x()) << kLog2) + (y - o.y());
-                        band_row(value + row * kDim, deep[row], z2, x2y2, s.max2, s.min2, s.R, dx);
+            // The leaf's spheres, those of one radius together: for them a
+            // voxel's distance is that of its nearest centre (the rounded
+            // dx (sqrt(q) - R) grows with q), so each run keeps the least
+            // squared distance per voxel and takes one root per voxel at
+            // the end. The order changes nothing (a minimum and an "or").
+            ids.clear();
+            for (size_t e = starts[l]; e < starts[l + 1]; ++e) ids.push_back(entries[e].item);
+            const auto by_radius = [&](uint32_t i, uint32_t j) { return spheres[i].R < spheres[j].R; };
+            if (!std::is_sorted(ids.begin(), ids.end(), by_radius)) std::sort(ids.begin(), ids.end(), by_radius);
+            alignas(64) double q_min[Leaf::SIZE];
+            for (size_t run = 0, end = 0; run < ids.size(); run = end) {
+                const Sphere& first = spheres[ids[run]];
+                uint64_t touched = 0;  // the rows of q_min this run has set
+                for (end = run; end < ids.size() && spheres[ids[end]].R == first.R; ++end) {
+                    const Sphere& s = spheres[ids[end]];
+                    const openvdb::Coord lo = openvdb::Coord::maxComponent(s.lo, o),
+                                         hi = openvdb::Coord::minComponent(s.hi, o.offsetBy(kDim - 1));
+                    // Whole rows along z: voxels outside the sphere's box are
+                    // over a voxel beyond its band, so the test leaves them.
+                    double z2[kDim];
+                    for (int k = 0; k < kDim; ++k) z2[k] = Pow2((o.z() + k) - s.P[2]);
+                    for (int x = lo.x(); x <= hi.x(); ++x) {
+                        const double x2 = Pow2(x - s.P[0]);
+                        for (int y = lo.y(); y <= hi.y(); ++y) {
+                            const double x2y2 = x2 + Pow2(y - s.P[1]);
+                            if (x2y2 >= s.max2) continue;  // so is every voxel of the row
+                            const int row = ((x - o.x()) << kLog2) + (y - o.y());
+                            double* q = q_min + row * kDim;
+                            if ((touched >> row) & 1) {
+                                for (int k = 0; k < kDim; ++k) q[k] = std::min(q[k], x2y2 + z2[k]);
+                            } else {
+                                for (int k = 0; k < kDim; ++k) q[k] = x2y2 + z2[k];
+                                touched |= uint64_t(1) << row;
+                            }
+                        }
                     }
+                }
+                for (; touched; touched &= touched - 1) {
+                    const int row = __builtin_ctzll(touched);
+                    band_row(value + row * kDim, deep[row], q_min + row * kDim, first.max2, first.min2, first.R, dx);
                 }
             }
             // Deep voxels hold "inside" (inactive), band voxels their
