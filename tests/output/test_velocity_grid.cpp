@@ -8,6 +8,7 @@
 // the order +x -x +y -y +z -z.
 #include "vdb/drop_kernels.hpp"
 #include "vdb/spray_surface.hpp"
+#include "vdb/velocity_grid.hpp"
 
 #include "output_test_util.hpp"
 #include "vdb_test_util.hpp"
@@ -131,4 +132,27 @@ TEST(VelocityGrid, AnisotropicKernelsSameGridAsVoxelByVoxel) {
     const auto theirs = reference(vdb::anisotropic_kernels({&set}, s.radius_scale), s.voxel, 2);
     ASSERT_GT(theirs->activeVoxelCount(), 10000u);
     test::expect_same_tree(*ours(d, s, dir.path() / "a.vdb"), *theirs);
+}
+
+TEST(VelocityGrid, LeafByLeafSumsChunksAsTheSplat) {
+    // Over kSplatChunk drops: the splat sums each chunk of drops on its own
+    // and adds the chunks in order; the leaf-by-leaf sums must do the same.
+    SprayVdbSettings s = test::enabled_at(0.005);
+    s.radius_scale = 1.5;
+    const auto d = random_drops(2 * vdb::kSplatChunk + 5000, 0.06, 0.001, 0.003, 11);
+    const auto set = d.set("spray", "spray");
+    const double r_min = vdb::kMinRadiusVoxels * s.voxel * (1.0 + 1e-9);
+    const auto kernels = vdb::isotropic_kernels({&set}, s.radius_scale, r_min, 1.0);
+    std::vector<openvdb::Vec3R> centres;
+    std::vector<openvdb::Real> radii;
+    for (size_t i = 0; i < d.mass.size(); ++i) {
+        centres.emplace_back(d.pos[3 * i], d.pos[3 * i + 1], d.pos[3 * i + 2]);
+        radii.push_back(r_min);  // all drops are under it: the kernels' radius
+    }
+    auto level_set = openvdb::createLevelSet<openvdb::FloatGrid>(s.voxel, vdb::kHalfWidthVoxels);
+    vdb::LeafBins bins;
+    ASSERT_EQ(vdb::rasterise_spheres(*level_set, centres, radii, bins), 0u);
+    const auto theirs = vdb::mean_velocity(vdb::splat(kernels, s.voxel));
+    ASSERT_GT(theirs->activeVoxelCount(), 10000u);
+    test::expect_same_tree(vdb::mean_velocity(kernels, bins, s.voxel)->tree(), theirs->tree());
 }

@@ -24,6 +24,14 @@ struct LeafEntry {
     uint32_t item;
 };
 
+// Entries grouped by leaf (group_by_leaf): leaf l's are entries[starts[l]]
+// up to entries[starts[l + 1]], its items in the order they were listed.
+struct LeafBins {
+    std::vector<LeafEntry> entries;
+    std::vector<size_t> starts;
+    size_t leaf_count() const { return starts.empty() ? 0 : starts.size() - 1; }
+};
+
 // Orders the entries by leaf origin (x, then y, then z), keeping the order
 // they came in within each leaf (so items stay in the order they were
 // listed): a stable radix sort on the origins' leaf indices, 8 bits a pass
@@ -128,9 +136,11 @@ inline void band_row(float* v, uint8_t& deep, const double* q8, double max2, dou
 // their least squared distance per voxel), in parallel, then the leaves go
 // into the tree in order. Spheres under 1.5 or over 100 voxels in radius
 // are skipped and counted, as ParticlesToLevelSet does (its limits).
-// Returns the count of skipped spheres.
+// Returns the count of skipped spheres; `bins` gets the leaves each sphere
+// (its index among those not skipped) reaches, so other grids of the same
+// drops can use them (the spray's velocity).
 inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<openvdb::Vec3R>& centres,
-                         const std::vector<openvdb::Real>& radii) {
+                                const std::vector<openvdb::Real>& radii, LeafBins& bins) {
     using openvdb::math::Pow2;
     using Leaf = openvdb::FloatTree::LeafNodeType;
     constexpr int kDim = int(Leaf::DIM), kLog2 = int(Leaf::LOG2DIM);
@@ -148,7 +158,8 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
     spheres.reserve(centres.size());
     size_t skipped = 0;
     // (leaf origin, sphere) for every leaf a sphere's band reaches.
-    std::vector<LeafEntry> entries;
+    std::vector<LeafEntry>& entries = bins.entries;
+    entries.clear();
     for (size_t n = 0; n < centres.size(); ++n) {
         const double R = inv_dx * radii[n];
         if (R < kRmin || R > kRmax) {
@@ -181,11 +192,12 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
         spheres.push_back(s);
     }
     group_by_leaf(entries);
-    std::vector<size_t> starts;  // each leaf's first entry, then the end
+    std::vector<size_t>& starts = bins.starts;  // each leaf's first entry, then the end
+    starts.clear();
     for (size_t e = 0; e < entries.size(); ++e)
         if (e == 0 || entries[e].origin != entries[e - 1].origin) starts.push_back(e);
     starts.push_back(entries.size());
-    const size_t leaf_count = starts.size() - 1;
+    const size_t leaf_count = bins.leaf_count();
     std::vector<Leaf*> leaves(leaf_count, nullptr);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, leaf_count, 16), [&](const tbb::blocked_range<size_t>& r) {
         std::vector<uint32_t> ids;

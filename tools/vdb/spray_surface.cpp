@@ -4,6 +4,7 @@
 #include "output/output_error.hpp"
 #include "vdb/drop_kernels.hpp"
 #include "vdb/sphere_raster.hpp"
+#include "vdb/velocity_grid.hpp"
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
@@ -37,146 +38,6 @@ struct SphereList {
     std::vector<openvdb::Real> rad;
     size_t size() const { return pos.size(); }
 };
-
-// The kernels' sum, negated (so "inside" is below -kIsoLevel, as a level
-// set's inside is negative), and the kernel-weighted sum of velocities, on
-// voxels of size `voxel`. Drops go in fixed chunks, each into grids of its
-// own, merged in chunk order: the same bits for any thread count.
-struct Splat {
-    openvdb::FloatGrid::Ptr negative_sum;
-    openvdb::Vec3SGrid::Ptr weighted_velocity;
-};
-
-Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
-    constexpr size_t kChunk = 16384;
-    const size_t chunks = (kernels.size() + kChunk - 1) / kChunk;
-    std::vector<Splat> parts(chunks);
-    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
-        Splat part{openvdb::FloatGrid::create(0.f), openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f))};
-        auto sum = part.negative_sum->getAccessor();
-        auto vel = part.weighted_velocity->getAccessor();
-        for (size_t n = c * kChunk; n < std::min(kernels.size(), (c + 1) * kChunk); ++n) {
-            const DropKernel& k = kernels[n];
-            const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
-            const openvdb::Vec3s v(k.velocity.x(), k.velocity.y(), k.velocity.z());
-            for (int z = int(std::ceil(lo.z())); z <= int(std::floor(hi.z())); ++z)
-                for (int y = int(std::ceil(lo.y())); y <= int(std::floor(hi.y())); ++y)
-                    for (int x = int(std::ceil(lo.x())); x <= int(std::floor(hi.x())); ++x) {
-                        const Eigen::Vector3d q = k.G * (Eigen::Vector3d(x, y, z) * voxel - k.centre);
-                        const double q2 = q.squaredNorm();
-                        if (q2 >= 1) continue;
-                        const double t = 1 - q2;
-                        const float w = float(t * t * t);
-                        const openvdb::Coord ijk(x, y, z);
-                        sum.setValue(ijk, sum.getValue(ijk) - w);
-                        vel.setValue(ijk, vel.getValue(ijk) + w * v);
-                    }
-        }
-        parts[c] = part;
-    });
-    // The first chunk is the start (summing it into empty grids would copy it
-    // for the same values: no voxel holds -0).
-    Splat all = chunks > 0 ? parts[0]
-                           : Splat{openvdb::FloatGrid::create(0.f), openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f))};
-    for (size_t c = 1; c < chunks; ++c) {
-        openvdb::tools::compSum(*all.negative_sum, *parts[c].negative_sum);
-        openvdb::tools::compSum(*all.weighted_velocity, *parts[c].weighted_velocity);
-    }
-    const auto xform = openvdb::math::Transform::createLinearTransform(voxel);
-    all.negative_sum->setTransform(xform);
-    all.weighted_velocity->setTransform(xform->copy());
-    return all;
-}
-
-// "v": the weighted velocity sum divided by the weights, then carried
-// `passes` voxels further out (each new voxel the mean of its active face
-// neighbours), so trilinear sampling anywhere on the surface never blends
-// in the zero background: 2 when the surface lies inside the kernels'
-// reach, 3 when it lies on its edge (within sqrt(3) voxels of a corner).
-openvdb::Vec3SGrid::Ptr velocity_grid(const Splat& s, int passes) {
-    using VelocityTree = openvdb::Vec3STree;
-    openvdb::Vec3SGrid::Ptr v = s.weighted_velocity;
-    // Leaf by leaf (the sum has the same leaves: both are written at the
-    // same voxels); each voxel on its own, so any thread count gives the
-    // same bits.
-    const openvdb::FloatTree& sum = s.negative_sum->tree();
-    openvdb::tree::LeafManager<VelocityTree>(v->tree()).foreach([&](VelocityTree::LeafNodeType& leaf, size_t) {
-        const openvdb::FloatTree::LeafNodeType* w_leaf = sum.probeConstLeaf(leaf.origin());
-        for (auto it = leaf.beginValueOn(); it; ++it) {
-            const float w = w_leaf ? -w_leaf->getValue(it.pos()) : -sum.background();
-            it.setValue(w > 0 ? *it / w : openvdb::Vec3s(0.f));
-        }
-    });
-    // The voxels each pass adds: the active mask dilated by one face
-    // neighbour per pass (masks only; the grid takes the last one's
-    // topology at once). Pass k reads only voxels of mask k-1, whose values
-    // are final, and writes only those of mask k that are not in it.
-    using MaskLeaf = openvdb::MaskTree::LeafNodeType;
-    std::vector<std::unique_ptr<openvdb::MaskTree>> reach;
-    reach.push_back(std::make_unique<openvdb::MaskTree>(v->tree(), false, openvdb::TopologyCopy()));
-    for (int pass = 0; pass < passes; ++pass) {
-        reach.push_back(std::make_unique<openvdb::MaskTree>(*reach.back()));
-        openvdb::tools::dilateActiveValues(*reach.back(), 1, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
-    }
-    v->tree().topologyUnion(*reach.back());
-    for (int pass = 1; pass <= passes; ++pass) {
-        const openvdb::MaskTree& before = *reach[pass - 1];
-        openvdb::tree::LeafManager<const openvdb::MaskTree>(*reach[pass]).foreach([&](const MaskLeaf& leaf, size_t) {
-            VelocityTree::LeafNodeType* out = v->tree().probeLeaf(leaf.origin());
-            const MaskLeaf* old_leaf = before.probeConstLeaf(leaf.origin());
-            const openvdb::util::NodeMask<3> none, &was = old_leaf ? old_leaf->getValueMask() : none;
-            openvdb::util::NodeMask<3> ring = leaf.getValueMask();
-            ring -= was;
-            if (ring.isOff()) return;
-            constexpr int kDim = int(MaskLeaf::DIM);
-            // The leaf's mask k-1 and values (source 0) and those of its six
-            // face neighbours (sources 1-6: an absent one reads as off; the
-            // trees have no tiles), fetched once, so each neighbour is read
-            // without a branch on where it lies.
-            static const openvdb::Vec3s kNoValues[MaskLeaf::SIZE] = {};
-            uint64_t words[7][MaskLeaf::SIZE / 64] = {};
-            const openvdb::Vec3s* values[7] = {out->buffer().data()};
-            for (openvdb::Index w = 0; w < MaskLeaf::SIZE / 64; ++w) words[0][w] = was.template getWord<uint64_t>(w);
-            for (int axis = 0, d = 1; axis < 3; ++axis)
-                for (int sign : {1, -1}) {
-                    openvdb::Coord o = leaf.origin();
-                    o[axis] += sign * kDim;
-                    const MaskLeaf* m = before.probeConstLeaf(o);
-                    const VelocityTree::LeafNodeType* value = m ? v->tree().probeConstLeaf(o) : nullptr;
-                    values[d] = value ? value->buffer().data() : kNoValues;
-                    if (value)
-                        for (openvdb::Index w = 0; w < MaskLeaf::SIZE / 64; ++w)
-                            words[d][w] = m->getValueMask().template getWord<uint64_t>(w);
-                    ++d;
-                }
-            for (auto n = ring.beginOn(); n; ++n) {
-                const int i = int(n.pos());
-                const openvdb::Coord local = MaskLeaf::offsetToLocalCoord(openvdb::Index(i));
-                openvdb::Vec3s mean(0.f);
-                int count = 0;
-                // The six face neighbours in a fixed order (the sum's
-                // rounding); one that is off adds +0, which leaves the sum's
-                // bits as they are (the sum is never -0: it starts at +0).
-                for (int axis = 0, d = 1; axis < 3; ++axis)
-                    for (int sign : {1, -1}) {
-                        const int stride = 1 << (3 * (2 - axis));
-                        const bool inside = unsigned(local[axis] + sign) < unsigned(kDim);
-                        const int source = inside ? 0 : d, j = inside ? i + sign * stride : i - sign * (kDim - 1) * stride;
-                        const bool on = (words[source][j >> 6] >> (j & 63)) & 1;
-                        // (The address is chosen, not the value: a voxel that
-                        // is off may be one another leaf's task writes.)
-                        mean += *(on ? &values[source][j] : kNoValues);
-                        count += on;
-                        ++d;
-                    }
-                out->setValueOnly(openvdb::Index(i), count > 0 ? mean / float(count) : openvdb::Vec3s(0.f));
-            }
-        });
-    }
-    v->setName("v");
-    v->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
-    return v;
-}
 
 // The level set of the kernels' sum at kIsoLevel: each voxel's signed
 // distance to the iso-surface to first order, (kIsoLevel - D) / |grad D|
@@ -279,8 +140,9 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
         impl->spheres.insert(impl->spheres.end(),
                              {float(list.pos[n].x()), float(list.pos[n].y()), float(list.pos[n].z()), float(list.rad[n])});
     impl->grid = openvdb::createLevelSet<openvdb::FloatGrid>(voxel, kHalfWidthVoxels);
+    LeafBins bins;  // the leaves each sphere reaches: its kernel's too (radius under the band's reach)
     if (list.size() > 0)
-        if (const size_t skipped = rasterise_spheres(*impl->grid, list.pos, list.rad))
+        if (const size_t skipped = rasterise_spheres(*impl->grid, list.pos, list.rad, bins))
             throw OutputError("spray surfacing: " + std::to_string(skipped) +
                               " particles were outside the radius range of 1.5 to 100 voxels");
     impl->grid->setName("surface");
@@ -288,7 +150,8 @@ SpraySurface SpraySurface::build(const std::vector<const output::ParticleSet*>& 
     impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
     impl->grid->insertMeta("time", openvdb::DoubleMetadata(time));
     // The velocities through the spheres rasterised above, and 3 voxels on.
-    impl->velocity = velocity_grid(splat(isotropic_kernels(sets, settings.radius_scale, r_min, 1.0), voxel), 3);
+    const std::vector<DropKernel> kernels = isotropic_kernels(sets, settings.radius_scale, r_min, 1.0);
+    impl->velocity = velocity_grid(mean_velocity(kernels, bins, voxel), 3);
     return SpraySurface(std::move(impl));
 }
 
@@ -308,7 +171,7 @@ SpraySurface SpraySurface::build_anisotropic(const std::vector<const output::Par
     for (const DropKernel& k : kernels) water += k.volume;
     if (water > 0 && impl->grid->activeVoxelCount() > 0)
         impl->volume_factor = enclosed_volume(*impl->grid, voxel) / water;
-    impl->velocity = velocity_grid(s, 2);
+    impl->velocity = velocity_grid(mean_velocity(s), 2);
     impl->grid->setName("surface");
     impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
     impl->grid->insertMeta("frame", openvdb::Int32Metadata(frame));
