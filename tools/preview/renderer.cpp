@@ -40,7 +40,7 @@ double particle_radius(const output::ParticleSet& s) {
 struct Renderer::Impl {
     OffscreenContext context;
     GlApi gl;
-    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0, pool_prog = 0;
+    GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0, sphere_depth_prog = 0, pool_prog = 0;
     // One vertex array per kind of draw, so attribute state never leaks between them.
     GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0, pool_vao = 0;
     GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, pool_vbo = 0, pool_ibo = 0, wet_tex = 0;
@@ -61,6 +61,9 @@ struct Renderer::Impl {
         point_prog = build_program(gl, kPointVS, {kPointFS}, "points");
         water_prog = build_program(gl, kWaterVS, {kVersion, kWaterShade, kWaterFS}, "water");
         sphere_prog = build_program(gl, kSphereVS, {kVersion, kWaterShade, kSphereFS}, "water spheres");
+        // The spheres' depth pass: the same depth, without the shading.
+        sphere_depth_prog =
+            build_program(gl, kSphereVS, {kVersion, "#define DEPTH_ONLY\n", kWaterShade, kSphereFS}, "sphere depth");
         pool_prog = build_program(gl, kPoolVS, {kVersion, kWaterShade, kPoolFS}, "pool");
         gl.GenVertexArrays(1, &mesh_vao);
         gl.GenVertexArrays(1, &point_vao);
@@ -104,6 +107,7 @@ struct Renderer::Impl {
         gl.DeleteProgram(point_prog);
         gl.DeleteProgram(water_prog);
         gl.DeleteProgram(sphere_prog);
+        gl.DeleteProgram(sphere_depth_prog);
         gl.DeleteProgram(pool_prog);
     }
 
@@ -302,16 +306,18 @@ struct Renderer::Impl {
         const Eigen::Vector3f f = fwd.cast<float>(),
                               r = (right * tan_half * double(cam.width) / double(cam.height)).cast<float>(),
                               u = (right.cross(fwd) * tan_half).cast<float>();
-        gl.UseProgram(sphere_prog);
-        auto at = [&](const char* name) { return gl.GetUniformLocation(sphere_prog, name); };
-        gl.UniformMatrix4fv(at("u_mvp"), 1, GL_FALSE, mvp);
-        gl.Uniform1f(at("u_focal"), float(cam.focal_pixels()));
-        gl.Uniform3f(at("u_light"), light.x(), light.y(), light.z());
-        gl.Uniform3f(at("u_eye"), float(cam.eye.x()), float(cam.eye.y()), float(cam.eye.z()));
-        gl.Uniform3f(at("u_forward"), f.x(), f.y(), f.z());
-        gl.Uniform3f(at("u_right"), r.x(), r.y(), r.z());
-        gl.Uniform3f(at("u_up"), u.x(), u.y(), u.z());
-        gl.Uniform2f(at("u_viewport"), float(cam.width), float(cam.height));
+        const auto use = [&](GLuint prog) {
+            gl.UseProgram(prog);
+            auto at = [&](const char* name) { return gl.GetUniformLocation(prog, name); };
+            gl.UniformMatrix4fv(at("u_mvp"), 1, GL_FALSE, mvp);
+            gl.Uniform1f(at("u_focal"), float(cam.focal_pixels()));
+            gl.Uniform3f(at("u_light"), light.x(), light.y(), light.z());
+            gl.Uniform3f(at("u_eye"), float(cam.eye.x()), float(cam.eye.y()), float(cam.eye.z()));
+            gl.Uniform3f(at("u_forward"), f.x(), f.y(), f.z());
+            gl.Uniform3f(at("u_right"), r.x(), r.y(), r.z());
+            gl.Uniform3f(at("u_up"), u.x(), u.y(), u.z());
+            gl.Uniform2f(at("u_viewport"), float(cam.width), float(cam.height));
+        };
         gl.BindVertexArray(sphere_vao);
         gl.BindBuffer(GL_ARRAY_BUFFER, sphere_vbo);
         gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(spheres.size() * sizeof(float)), spheres.data(), GL_STREAM_DRAW);
@@ -320,9 +326,11 @@ struct Renderer::Impl {
         // blends the union's front surface once, whatever the spheres' order
         // (as the union's mesh has no surfaces inside it).
         const GLsizei n = GLsizei(spheres.size() / 4);
+        use(sphere_depth_prog);
         gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         gl.DrawArrays(GL_POINTS, 0, n);
         gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        use(sphere_prog);
         gl.DepthMask(GL_FALSE);
         gl.DepthFunc(GL_EQUAL);
         gl.Enable(GL_BLEND);

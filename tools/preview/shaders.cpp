@@ -158,7 +158,11 @@ void main() {
     vec3 p = u_eye + (along - sqrt(d2)) * dir;
     vec4 clip = u_mvp * vec4(p, 1.0);
     gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;
+#ifdef DEPTH_ONLY
+    o_color = vec4(0.0);  // the depth pass draws no colour
+#else
     o_color = water((p - v_sphere.xyz) / v_sphere.w, p);
+#endif
 })";
 
 }  // namespace shaders
