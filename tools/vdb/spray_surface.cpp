@@ -17,10 +17,16 @@
 
 #include <tbb/parallel_for.h>
 
+#include <ext/stdio_sync_filebuf.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <numbers>
+#include <ostream>
 
 namespace fountain::vdb {
 namespace {
@@ -73,6 +79,18 @@ openvdb::FloatGrid::Ptr level_set_of_sum(const openvdb::FloatGrid& negative_sum,
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
     return grid;
 }
+
+// OpenVDB's archive writer as io::File::write calls it (seekable), to a
+// stdio stream with a buffer of 1 MiB: the same bytes (the header's random
+// UUID apart). io::File's ofstream hands every piece of 1 KiB or more (most
+// leaves' values) to the kernel in a call of its own.
+class VdbArchive : public openvdb::io::Archive {
+public:
+    explicit VdbArchive(uint32_t compression) { setCompression(compression); }
+    void write_to(std::ostream& os, const openvdb::GridPtrVec& grids) const {
+        openvdb::io::Archive::write(os, grids, /*seekable=*/true);
+    }
+};
 
 // The volume a level set encloses: each voxel counts the fraction of it
 // inside, clamp(1/2 - phi / voxel, 0, 1) (exact for a plane through it);
@@ -187,7 +205,6 @@ double SpraySurface::volume_factor() const { return impl_->volume_factor; }
 const std::vector<float>& SpraySurface::spheres() const { return impl_->spheres; }
 
 void SpraySurface::write(const std::filesystem::path& path, VdbCompression compression) const {
-    openvdb::io::File file(path.string());
     // Active values only by default, without Blosc (OpenVDB's default adds
     // it): the inactive values of both grids are their backgrounds, so this
     // keeps what a reader needs; Blosc took a third of the write for files
@@ -199,10 +216,24 @@ void SpraySurface::write(const std::filesystem::path& path, VdbCompression compr
         flags |= openvdb::io::COMPRESS_BLOSC;
     }
     if (compression == VdbCompression::Zip) flags |= openvdb::io::COMPRESS_ZIP;
-    file.setCompression(flags);
-    openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
-    file.write(grids);
-    file.close();
+    const openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
+    std::FILE* file = std::fopen(path.c_str(), "wb");
+    if (!file) throw OutputError(path.string() + ": cannot open for writing: " + std::strerror(errno));
+    thread_local std::vector<char> buffer(size_t(1) << 20);  // one file at a time per thread
+    std::setvbuf(file, buffer.data(), _IOFBF, buffer.size());
+    bool ok = true;
+    try {
+        __gnu_cxx::stdio_sync_filebuf<char> sink(file);
+        std::ostream os(&sink);
+        VdbArchive(flags).write_to(os, grids);
+        ok = bool(os) && std::fflush(file) == 0;
+    } catch (...) {
+        std::fclose(file);
+        throw;
+    }
+    const int error = errno;
+    if (std::fclose(file) != 0 || !ok)
+        throw OutputError(path.string() + ": write failed: " + std::strerror(ok ? errno : error));
 }
 
 TriangleMesh SpraySurface::mesh() const {
