@@ -8,14 +8,10 @@
 
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/Composite.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tree/LeafManager.h>
-#include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/VolumeToMesh.h>
-
-#include <tbb/parallel_for.h>
 
 #include <ext/stdio_sync_filebuf.h>
 

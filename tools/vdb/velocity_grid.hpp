@@ -172,7 +172,6 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
     return v;
 }
 
-
 // mean_velocity(splat(kernels, voxel)) leaf by leaf, for kernels listed
 // under the leaves they reach (`bins`, items the kernels' indices, in
 // order; a leaf listed for a kernel need not hold any of its voxels): each
