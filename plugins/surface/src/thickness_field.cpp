@@ -333,6 +333,16 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
             const size_t end = std::min(n, begin + kChunk);
             uint32_t count = 0;
             for (size_t i = begin; i < end; ++i) {
+                // The particles' own lines two chunks ahead (8 particles a
+                // time: their uv, mass and velocity), fetched by hand: the
+                // random prefetches keep the line fill buffers busy and the
+                // hardware's stream prefetch falls behind.
+                if (const size_t j = i + 2 * kChunk; i % 8 == 0 && j < n) {
+                    for (size_t b = 0; b < 3 * 8; b += 8) __builtin_prefetch(vel + 3 * j + b);
+                    __builtin_prefetch(mass + j);
+                    __builtin_prefetch(uv + 2 * j);
+                    __builtin_prefetch(uv + 2 * j + 8);
+                }
                 const uint32_t t = tri[i];
                 if (t - lo >= hi - lo) continue;  // another range's, or not on the mesh (t >= triangle count)
                 const uint32_t k = texel_index(res_, t, uv[2 * i], uv[2 * i + 1]);
