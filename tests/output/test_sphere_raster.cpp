@@ -9,7 +9,6 @@
 
 #include <gtest/gtest.h>
 
-#include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
 
@@ -74,13 +73,7 @@ openvdb::FloatGrid::Ptr reference(const test::ParticleArrays& d, const SprayVdbS
 
 openvdb::FloatGrid::Ptr surface_of(const test::ParticleArrays& d, const SprayVdbSettings& s,
                                    const std::filesystem::path& path) {
-    const auto set = d.set("spray", "spray");
-    vdb::SpraySurface::build({&set}, s, 1, 0.0).write(path);
-    openvdb::io::File file(path.string());
-    file.open();
-    auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("surface"));
-    file.close();
-    return grid;
+    return test::written_grid<openvdb::FloatGrid>(d, s, path, "surface");
 }
 
 }  // namespace

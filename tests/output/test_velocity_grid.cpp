@@ -15,7 +15,6 @@
 
 #include <gtest/gtest.h>
 
-#include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
 #include <bit>
@@ -81,13 +80,7 @@ openvdb::Vec3STree::Ptr reference(const std::vector<vdb::DropKernel>& kernels, d
 
 openvdb::Vec3STree::Ptr ours(const test::ParticleArrays& d, const SprayVdbSettings& s,
                              const std::filesystem::path& path) {
-    const auto set = d.set("spray", "spray");
-    vdb::SpraySurface::build({&set}, s, 1, 0.0).write(path);
-    openvdb::io::File file(path.string());
-    file.open();
-    auto grid = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("v"));
-    file.close();
-    return grid->treePtr();
+    return test::written_grid<openvdb::Vec3SGrid>(d, s, path, "v")->treePtr();
 }
 
 // Drops in a small box (so they overlap and their rings meet across leaf

@@ -2,14 +2,19 @@
 // built another way: trees compared value for value and bit for bit.
 #pragma once
 
+#include "output_test_util.hpp"
 #include "scene/output_settings.hpp"
+#include "vdb/spray_surface.hpp"
 
 #include <gtest/gtest.h>
 
+#include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
 #include <bit>
 #include <cstdint>
+#include <filesystem>
+#include <string>
 #include <tuple>
 
 namespace fountain::test {
@@ -41,6 +46,20 @@ inline SprayVdbSettings enabled_at(double voxel) {
     s.enabled = true;
     s.voxel = voxel;
     return s;
+}
+
+// The spray's grid `name` as SpraySurface writes it to `path` for the
+// drops of d's set "spray".
+template <typename GridT>
+typename GridT::Ptr written_grid(const ParticleArrays& d, const SprayVdbSettings& s,
+                                           const std::filesystem::path& path, const std::string& name) {
+    const auto set = d.set("spray", "spray");
+    vdb::SpraySurface::build({&set}, s, 1, 0.0).write(path);
+    openvdb::io::File file(path.string());
+    file.open();
+    auto grid = openvdb::gridPtrCast<GridT>(file.readGrid(name));
+    file.close();
+    return grid;
 }
 
 }  // namespace fountain::test

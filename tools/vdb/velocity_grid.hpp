@@ -25,6 +25,26 @@ namespace fountain::vdb {
 // added in chunk order, so the bits do not depend on the thread count.
 inline constexpr size_t kSplatChunk = 16384;
 
+// The voxels (of size `voxel`) of a kernel's support's bounding box.
+inline openvdb::CoordBBox voxel_box(const DropKernel& k, double voxel) {
+    const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
+    openvdb::CoordBBox box;
+    for (int axis = 0; axis < 3; ++axis)
+        box.min()[axis] = int(std::ceil(lo[axis])), box.max()[axis] = int(std::floor(hi[axis]));
+    return box;
+}
+
+// The kernel's weight P(q) at voxel (x, y, z), rounded to float; false
+// where the voxel lies outside its support.
+inline bool kernel_weight(const DropKernel& k, double voxel, int x, int y, int z, float& w) {
+    const Eigen::Vector3d q = k.G * (Eigen::Vector3d(x, y, z) * voxel - k.centre);
+    const double q2 = q.squaredNorm();
+    if (q2 >= 1) return false;
+    const double t = 1 - q2;
+    w = float(t * t * t);
+    return true;
+}
+
 // The kernels' sum, negated (so "inside" is below -kIsoLevel, as a level
 // set's inside is negative), and the kernel-weighted sum of velocities, on
 // voxels of size `voxel`. Drops go in fixed chunks, each into grids of its
@@ -44,16 +64,13 @@ inline Splat splat(const std::vector<DropKernel>& kernels, double voxel) {
         auto vel = part.weighted_velocity->getAccessor();
         for (size_t n = c * kChunk; n < std::min(kernels.size(), (c + 1) * kChunk); ++n) {
             const DropKernel& k = kernels[n];
-            const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
+            const openvdb::CoordBBox box = voxel_box(k, voxel);
             const openvdb::Vec3s v(k.velocity.x(), k.velocity.y(), k.velocity.z());
-            for (int z = int(std::ceil(lo.z())); z <= int(std::floor(hi.z())); ++z)
-                for (int y = int(std::ceil(lo.y())); y <= int(std::floor(hi.y())); ++y)
-                    for (int x = int(std::ceil(lo.x())); x <= int(std::floor(hi.x())); ++x) {
-                        const Eigen::Vector3d q = k.G * (Eigen::Vector3d(x, y, z) * voxel - k.centre);
-                        const double q2 = q.squaredNorm();
-                        if (q2 >= 1) continue;
-                        const double t = 1 - q2;
-                        const float w = float(t * t * t);
+            for (int z = box.min().z(); z <= box.max().z(); ++z)
+                for (int y = box.min().y(); y <= box.max().y(); ++y)
+                    for (int x = box.min().x(); x <= box.max().x(); ++x) {
+                        float w;
+                        if (!kernel_weight(k, voxel, x, y, z, w)) continue;
                         const openvdb::Coord ijk(x, y, z);
                         sum.setValue(ijk, sum.getValue(ijk) - w);
                         vel.setValue(ijk, vel.getValue(ijk) + w * v);
@@ -186,12 +203,7 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
     constexpr int kDim = int(Leaf::DIM), kLog2 = int(Leaf::LOG2DIM);
     // Each kernel's box of voxels (as splat() loops over it).
     std::vector<openvdb::CoordBBox> boxes(kernels.size());
-    for (size_t n = 0; n < kernels.size(); ++n) {
-        const DropKernel& k = kernels[n];
-        const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
-        for (int axis = 0; axis < 3; ++axis)
-            boxes[n].min()[axis] = int(std::ceil(lo[axis])), boxes[n].max()[axis] = int(std::floor(hi[axis]));
-    }
+    for (size_t n = 0; n < kernels.size(); ++n) boxes[n] = voxel_box(kernels[n], voxel);
     const size_t leaf_count = bins.leaf_count();
     std::vector<Leaf*> leaves(leaf_count, nullptr);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, leaf_count, 16), [&](const tbb::blocked_range<size_t>& r) {
@@ -225,11 +237,8 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
                 for (int z = from[2]; z <= to[2]; ++z)
                     for (int y = from[1]; y <= to[1]; ++y)
                         for (int x = from[0]; x <= to[0]; ++x) {
-                            const Eigen::Vector3d q = k.G * (Eigen::Vector3d(x, y, z) * voxel - k.centre);
-                            const double q2 = q.squaredNorm();
-                            if (q2 >= 1) continue;
-                            const double t = 1 - q2;
-                            const float w = float(t * t * t);
+                            float w;
+                            if (!kernel_weight(k, voxel, x, y, z, w)) continue;
                             const openvdb::Index i((((x - o.x()) << kLog2) + (y - o.y())) * kDim + (z - o.z()));
                             const bool old = part_on.isOn(i);
                             part_sum[i] = (old ? part_sum[i] : 0.f) - w;
