@@ -8,6 +8,7 @@ function(fountain_output_test name)
 endfunction()
 
 fountain_output_test(test_safe_file fountain_output_io)
+fountain_output_test(test_write_behind fountain_output_io)
 fountain_output_test(test_png_io fountain_output_io)
 fountain_output_test(test_ply_writer fountain_output_io)
 fountain_output_test(test_pool_surface fountain_output_io)

@@ -4,6 +4,7 @@
 # writer that drives them all per frame is in tools/run.
 add_library(fountain_output_io STATIC
   safe_file.cpp
+  write_behind.cpp
   png_io.cpp
   ply_writer.cpp
   pool_surface.cpp

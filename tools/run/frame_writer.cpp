@@ -255,6 +255,7 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
     t.emplace(timings_.spray_files, &cpu_timings_.spray_files);
     const std::string base = frame_name("spray_", s.frame);
     write_via_temp_path(dir / (base + ".vdb"), [&](const fs::path& temp) { surface.write(temp, settings_.spray_vdb.compression); });
+    write_behind_.add(dir / (base + ".vdb"));
     // The preview draws an isotropic level set as its spheres (the same
     // surface, per pixel); only anisotropic kernels need the mesh for it.
     const bool preview = settings_.preview.enabled && !settings_.preview.water_points;
@@ -267,9 +268,11 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
         t.emplace(timings_.surfacing, &cpu_timings_.surfacing);
         vdb::TriangleMesh mesh = surface.mesh();
         t.emplace(timings_.spray_files, &cpu_timings_.spray_files);
-        if (settings_.spray_vdb.mesh)
+        if (settings_.spray_vdb.mesh) {
             write_mesh_ply(dir / (base + ".ply"), mesh.points, mesh.triangles, {},
                            {{{"vx", "vy", "vz"}, &mesh.velocity}});
+            write_behind_.add(dir / (base + ".ply"));
+        }
         if (preview_mesh) {
             water.spray_points = std::move(mesh.points);
             water.spray_triangles = std::move(mesh.triangles);
@@ -284,8 +287,11 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
 void FrameWriter::write_particles(const Snapshot& s) {
     const fs::path dir = out_ / "particles";
     ensure_directory(dir);
-    for (const auto& p : s.particles)
-        write_particles_ply(dir / (frame_name(safe_module(p.module) + "_", s.frame) + ".ply"), p);
+    for (const auto& p : s.particles) {
+        const fs::path file = dir / (frame_name(safe_module(p.module) + "_", s.frame) + ".ply");
+        write_particles_ply(file, p);
+        write_behind_.add(file);
+    }
 }
 
 void FrameWriter::write_pool(const Snapshot& s) {
@@ -293,8 +299,9 @@ void FrameWriter::write_pool(const Snapshot& s) {
     ensure_directory(dir);
     for (const auto& f : s.fields) {
         const PoolSurface pool = build_pool_surface(f.grid, f.module);
-        write_mesh_ply(dir / (frame_name(safe_module(f.module) + "_", s.frame) + ".ply"), pool.points,
-                       pool.triangles, pool.normals);
+        const fs::path file = dir / (frame_name(safe_module(f.module) + "_", s.frame) + ".ply");
+        write_mesh_ply(file, pool.points, pool.triangles, pool.normals);
+        write_behind_.add(file);
     }
 }
 
@@ -317,7 +324,9 @@ void FrameWriter::write_films(const Snapshot& s, Water& water) {
     ensure_directory(dir);
     for (const auto& f : s.films) {
         FilmLayer layer = film_surfacer_.build(f, settings_.film_mesh.min_thickness);
-        write_film_ply(dir / (frame_name(safe_module(f.module) + "_", s.frame) + ".ply"), f.module, layer);
+        const fs::path file = dir / (frame_name(safe_module(f.module) + "_", s.frame) + ".ply");
+        write_film_ply(file, f.module, layer);
+        write_behind_.add(file);
         water.films.emplace_back(f.module, std::move(layer));
     }
 }

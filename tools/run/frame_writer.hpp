@@ -20,6 +20,7 @@
 #include "output/manifest.hpp"
 #include "output/output_error.hpp"
 #include "output/snapshot.hpp"
+#include "output/write_behind.hpp"
 #include "run/run_timings.hpp"
 #include "scene/output_settings.hpp"
 
@@ -100,6 +101,7 @@ private:
     FilmSurfacer film_surfacer_;
     std::set<std::string> obj_written_;  // wet-map modules whose MODULE_uv.obj exists
     WriterTimings timings_, cpu_timings_;
+    WriteBehind write_behind_;  // the frames' large files out of the page cache once written
     int preview_frames_ = 0;
     int first_frame_ = -1, last_frame_ = -1;
     double first_time_ = 0.0, last_time_ = 0.0;
