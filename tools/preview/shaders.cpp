@@ -125,18 +125,36 @@ void main() {
     o_color = water(normalize(texture(u_normals, (c + 0.5) / vec2(u_nodes)).xyz), v_pos);
 })";
 
-// A sphere of water as a point sprite large enough to hold its outline
-// (perspective widens it off the axis: 1.5 times the radius at the centre's
-// depth, and a pixel each side).
+// A sphere of water as a point sprite just large enough to hold its
+// outline: the rays that meet it lie within the angle a = asin(r / d) of the
+// ray to its centre (d away, at the angle t off the view axis), and such a
+// ray's pixel lies at most f (tan(t + a) - tan t) pixels from the centre's
+// (f the focal length in pixels; the most is outward, along t), and half a
+// pixel more each side. Never more than the looser size of before (1.5
+// times the radius at the centre's depth, and a pixel each side), which
+// also serves where t + a nears a right angle. The pixels the sprite adds
+// or leaves out are ones whose rays miss the sphere: the same image, with
+// fewer pixels to shade.
 const char* const kSphereVS = R"(#version 330 core
 layout(location = 0) in vec4 a_sphere;  // centre, radius
 uniform mat4 u_mvp;
 uniform float u_focal;  // pixels per metre at unit depth
+uniform vec3 u_eye;
+uniform vec3 u_forward;  // the view axis, unit
 flat out vec4 v_sphere;
 void main() {
     v_sphere = a_sphere;
     gl_Position = u_mvp * vec4(a_sphere.xyz, 1.0);
-    gl_PointSize = 3.0 * a_sphere.w * u_focal / max(gl_Position.w, 1e-6) + 2.0;
+    float loose = 3.0 * a_sphere.w * u_focal / max(gl_Position.w, 1e-6) + 2.0;
+    vec3 to_centre = a_sphere.xyz - u_eye;
+    float d2 = dot(to_centre, to_centre), along = dot(to_centre, u_forward), r2 = a_sphere.w * a_sphere.w;
+    float size = loose;
+    if (along > 0.0 && d2 > r2) {
+        float tan_t = sqrt(max(d2 - along * along, 0.0)) / along, tan_a = a_sphere.w / sqrt(d2 - r2);
+        float below = 1.0 - tan_t * tan_a;  // tan(t + a) = (tan t + tan a) / below
+        if (below > 0.05) size = min(loose, 2.0 * u_focal * ((tan_t + tan_a) / below - tan_t) + 1.0);
+    }
+    gl_PointSize = size;
 })";
 
 // Each pixel's ray meets the sphere (or misses it: discarded); the depth is
