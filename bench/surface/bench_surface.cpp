@@ -1,7 +1,12 @@
 // Surface film step throughput: 100k and 1M particles on a 10,000-triangle
 // torus, gravity + friction + roughness on, about one edge crossing every
 // 10 steps, on 1 and 2 threads; model report (0) and film (1: the
-// thickness field built every step, kernel radius 1 cm); 10k and 10M
+// thickness field built every step, kernel radius 1 cm); steps_per_frame
+// 1: every step is read after (the host's step(), a script's hooks), 10:
+// the steps of output frames of 10 steps, each but the last flagged
+// FTN_STEP_UNREAD as the host's step_frame() does (the wedge scenes' 240
+// Hz in 24 frames a second: the film then sums its deposit's momenta, for
+// the film velocity output, in 1 step of 10); 10k and 10M
 // particles on 2 threads for the cost per particle beyond any cache, and a
 // STREAM-style triad over 8192^2 doubles as that run's memory bound. The
 // module runs under the real host (fountain_testing's ModuleHost); the timed
@@ -55,8 +60,11 @@ void BM_SurfaceStep(benchmark::State& state) {
         film.emit(p, Eigen::Vector3d(-4 * std::sin(a), 4 * std::cos(a), 0), 1e-5);
     }
     std::string error;
+    const size_t per_frame = size_t(state.range(3));
+    size_t stepped = 0;
     auto step = [&] {
-        if (film.step_unchecked(&error) != FTN_OK) state.SkipWithError(error.c_str());
+        const uint32_t flags = ++stepped % per_frame != 0 ? FTN_STEP_UNREAD : 0u;
+        if (film.step_unchecked(&error, flags) != FTN_OK) state.SkipWithError(error.c_str());
     };
     for (int n = 0; n < 20; ++n) step();  // settle into the flow
     std::vector<uint32_t> before(count);
@@ -80,27 +88,33 @@ void BM_SurfaceStep(benchmark::State& state) {
     // velocity, mass, triangle, uv (76 B); writes position_prev (24 B,
     // streamed) and position, velocity, triangle, uv, thickness (76 B, each
     // line also read for ownership); the film model's deposit reads triangle
-    // and uv again, mass and velocity (52 B) on each of its ranges' threads.
+    // and uv again, mass and velocity (52 B; 28 B without the velocity in
+    // an unread step) on each of its ranges' threads.
     const double ranges = state.range(2) ? double(state.range(1)) : 0.0;
-    state.counters["bytes_per_particle_step"] = 76 + 24 + 2 * 76 + 52 * ranges;
+    const double deposit = (52.0 + 28.0 * double(per_frame - 1)) / double(per_frame);
+    state.counters["bytes_per_particle_step"] = 76 + 24 + 2 * 76 + deposit * ranges;
     state.counters["steps_per_crossing"] = double(steps * count) / double(crossed ? crossed : 1);
     state.counters["left"] = double(left);  // fates set (adhesion holds all: none)
 }
 
 BENCHMARK(BM_SurfaceStep)
-    ->ArgNames({"particles", "threads", "film"})
-    ->Args({100000, 1, 0})
-    ->Args({100000, 1, 1})
-    ->Args({100000, 2, 0})
-    ->Args({100000, 2, 1})
-    ->Args({1000000, 1, 0})
-    ->Args({1000000, 1, 1})
-    ->Args({1000000, 2, 0})
-    ->Args({1000000, 2, 1})
-    ->Args({10000, 2, 0})
-    ->Args({10000, 2, 1})
-    ->Args({10000000, 2, 0})
-    ->Args({10000000, 2, 1})
+    ->ArgNames({"particles", "threads", "film", "steps_per_frame"})
+    ->Args({100000, 1, 0, 1})
+    ->Args({100000, 1, 1, 1})
+    ->Args({100000, 1, 1, 10})
+    ->Args({100000, 2, 0, 1})
+    ->Args({100000, 2, 1, 1})
+    ->Args({1000000, 1, 0, 1})
+    ->Args({1000000, 1, 1, 1})
+    ->Args({1000000, 1, 1, 10})
+    ->Args({1000000, 2, 0, 1})
+    ->Args({1000000, 2, 1, 1})
+    ->Args({10000, 2, 0, 1})
+    ->Args({10000, 2, 1, 1})
+    ->Args({10000, 2, 1, 10})
+    ->Args({10000000, 2, 0, 1})
+    ->Args({10000000, 2, 1, 1})
+    ->Args({10000000, 2, 1, 10})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);

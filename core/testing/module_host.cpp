@@ -227,9 +227,10 @@ ftn_status ModuleHost::insert_unchecked(size_t first, size_t count, std::string*
     return st;
 }
 
-ftn_status ModuleHost::step_unchecked(std::string* error) {
+ftn_status ModuleHost::step_unchecked(std::string* error, uint32_t flags) {
     ftn_step_info info{};
     info.struct_size = sizeof info;
+    info.flags = flags;
     // Its own clock, going on from the host's (which it does not move).
     info.dt = scene_.dt;
     info.step = static_cast<uint64_t>(std::llround(sim_->time() / scene_.dt)) + unchecked_steps_;

@@ -114,7 +114,9 @@ public:
     // module's step alone (leavers stay, with their fates, as the host has
     // not routed them). The error text goes to `error`.
     ftn_status insert_unchecked(size_t first, size_t count, std::string* error);
-    ftn_status step_unchecked(std::string* error);
+    // `flags`: FTN_STEP_* bits the step carries (FTN_STEP_UNREAD: one of a
+    // frame's steps before its last, as step_frame sets it).
+    ftn_status step_unchecked(std::string* error, uint32_t flags = 0);
 
     // The particle store (particle modules).
     ParticleStore& particles() { return *module_->particles(); }

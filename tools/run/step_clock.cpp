@@ -7,21 +7,19 @@ StepClock::StepClock(Simulation& sim) : sim_(sim) {
         order_.push_back(m);
         seconds_.emplace_back(m->name(), 0.0);
     }
-    // Last among the script emitters, so the ones before it (Python's) count
-    // as the host's work of the step.
-    emitter_index_ = sim_.script_emitters.size();
-    sim_.script_emitters.push_back([this](Simulation&, double) { mark_ = Clock::now(); });
-    previous_on_module_step_ = sim_.on_module_step;
-    sim_.on_module_step = [this](Simulation& s, Module& m) {
-        mark_module(m);
-        if (previous_on_module_step_) previous_on_module_step_(s, m);
+    // The simulation's timing marks (not hooks that may read between steps,
+    // so the steps of a frame still carry FTN_STEP_UNREAD): after the script
+    // emitters, so they count as the host's work of the step, and after
+    // each module.
+    previous_on_mark_ = sim_.on_mark;
+    sim_.on_mark = [this](const Module* m) {
+        if (m) mark_module(*m);
+        else mark_ = Clock::now();
+        if (previous_on_mark_) previous_on_mark_(m);
     };
 }
 
-StepClock::~StepClock() {
-    sim_.script_emitters.erase(sim_.script_emitters.begin() + static_cast<std::ptrdiff_t>(emitter_index_));
-    sim_.on_module_step = previous_on_module_step_;
-}
+StepClock::~StepClock() { sim_.on_mark = previous_on_mark_; }
 
 void StepClock::mark_module(const Module& m) {
     const Clock::time_point now = Clock::now();

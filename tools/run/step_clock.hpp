@@ -1,9 +1,9 @@
-// Times each module's step while it lives, through the simulation's own
-// hooks: a script emitter that does nothing but mark the start of a step,
-// and on_module_step after each module (the hooks already set are kept and
-// still called). A module's time runs from the previous mark in its step;
-// the first module's includes the scene's emitters. Emits nothing, so the
-// simulation's results are unchanged.
+// Times each module's step while it lives, through the simulation's timing
+// marks (on_mark: once the script emitters have run, and after each
+// module; a mark already set is kept and still called). A module's time
+// runs from the previous mark in its step; the first module's includes the
+// scene's emitters. Emits nothing, so the simulation's results are
+// unchanged.
 #pragma once
 
 #include "sim/simulation.hpp"
@@ -38,8 +38,7 @@ private:
     std::vector<std::pair<std::string, double>> seconds_;
     double host_ = 0;
     Clock::time_point mark_{};
-    size_t emitter_index_ = 0;
-    std::function<void(Simulation&, Module&)> previous_on_module_step_;
+    std::function<void(const Module*)> previous_on_mark_;
 };
 
 }  // namespace fountain

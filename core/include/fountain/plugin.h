@@ -319,6 +319,13 @@ typedef struct ftn_step_info {
  * drop known to be at rest because it has not moved) checks it again. */
 #define FTN_STEP_PARTICLES_EDITED 0x1u
 
+/* Nothing reads what this module hands out through its capabilities (the
+ * fields, e.g. a film's velocity) after this step: the host steps on
+ * before anyone looks (a step inside an output frame, with no script hooks
+ * or script emitters). A module may leave out work that only such a read
+ * needs; what its own steps use stays the same. */
+#define FTN_STEP_UNREAD 0x2u
+
 typedef enum ftn_insert_origin {
     FTN_INSERT_EMITTER = 1,  /* from a scene emitter */
     FTN_INSERT_TRANSFER = 2, /* from another module, through a transition */

@@ -155,6 +155,7 @@ void Simulation::step() {
     Impl& I = *impl_;
     I.account_user_writes();
     for (auto& e : script_emitters) e(*this, I.scene.dt);
+    if (on_mark) on_mark(nullptr);
     I.emit_from_emitters();
 
     ftn_step_info info = I.step_info();
@@ -162,7 +163,7 @@ void Simulation::step() {
         Module& m = *mp;
         char err[1024] = {0};
         ftn_status st;
-        info.flags = m.edited_ ? FTN_STEP_PARTICLES_EDITED : 0u;
+        info.flags = (m.edited_ ? FTN_STEP_PARTICLES_EDITED : 0u) | (I.unread ? FTN_STEP_UNREAD : 0u);
         m.edited_ = false;
         if (m.store_) {
             ParticleStore& s = *m.store_;
@@ -176,6 +177,7 @@ void Simulation::step() {
         }
         if (st != FTN_OK) I.module_failed(m, "step", err);
         if (m.store_) I.check_step_output(m);
+        if (on_mark) on_mark(&m);
         if (on_module_step) on_module_step(*this, m);
     }
     for (auto& mp : I.modules)
@@ -190,8 +192,21 @@ void Simulation::step() {
 }
 
 void Simulation::step_frame() {
-    for (int i = 0; i < impl_->steps_per_frame; ++i) step();
-    impl_->frame += 1;
+    Impl& I = *impl_;
+    // Only the frame's last step is followed by a read (outputs, views),
+    // unless scripts may look in between.
+    const bool hooks = on_step || on_module_step || !script_emitters.empty();
+    for (int i = 0; i < I.steps_per_frame; ++i) {
+        I.unread = !hooks && i + 1 < I.steps_per_frame;
+        try {
+            step();
+        } catch (...) {
+            I.unread = false;
+            throw;
+        }
+    }
+    I.unread = false;
+    I.frame += 1;
 }
 
 double Simulation::time() const { return impl_->time; }

@@ -142,6 +142,11 @@ public:
     std::function<void(Simulation&, Module&)> on_module_step;
     // Extra emitters called at the start of each step with (sim, dt).
     std::vector<std::function<void(Simulation&, double)>> script_emitters;
+    // Timing marks (tools/run's StepClock), which read nothing: called with
+    // null once a step's script emitters have run, and with each module
+    // after its step. Unlike the hooks above they do not keep step_frame
+    // from flagging a frame's steps before its last FTN_STEP_UNREAD.
+    std::function<void(const Module*)> on_mark;
 
     struct Impl;
 

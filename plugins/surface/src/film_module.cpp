@@ -7,6 +7,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <numbers>
@@ -60,7 +61,9 @@ ftn_status get_film(void* instance, ftn_film_field* out) {
     f.triangle_count = m.field().triangle_count();
     f.resolution = m.field().resolution();
     f.thickness = m.field().thickness().data();
-    f.velocity = m.field().velocity().data();
+    // Null after a step the host said nobody reads (FTN_STEP_UNREAD): its
+    // build summed no momenta.
+    f.velocity = m.field().velocity_known() ? m.field().velocity().data() : nullptr;
     f.density = m.field().density();
     return sdk::hand_out(f, out);
 }
@@ -150,9 +153,15 @@ void FilmModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     const bool flow_trail = !wet_->binary_trail();
     if (flow_trail) trail_texels_.resize(n);  // every entry is written below
     // The field from where the particles are now: read by the film laws of
-    // this step and exported until the next.
+    // this step and exported until the next. The deposit's momenta are for
+    // velocity sharing and for whoever reads the film's velocity after the
+    // step: left out of a step that the host says nobody reads, where the
+    // laws do not share velocities.
+    const bool unread = info.struct_size >= offsetof(ftn_step_info, flags) + sizeof info.flags &&
+                        (info.flags & FTN_STEP_UNREAD);
     if (field_)
-        field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(), ps.velocity(), n);
+        field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(),
+                      unread && !params_.velocity_sharing ? nullptr : ps.velocity(), n);
     if (capillary_) capillary_->update(field_->thickness().data(), ps.channel<uint32_t>(kTriangleChannel), n);
     if (film_velocity_)
         film_velocity_->update(ps.channel<uint32_t>(kTriangleChannel), ps.mass(), ps.velocity(), n);

@@ -316,6 +316,7 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
     // texel's first particle this step overwrites it, and update() zeroes
     // the texels that had water last step and have none now.
     vel_current_ = false;
+    momentum_ = vel != nullptr;
     plan_ranges();
     const size_t ranges = cut_.size() - 1;
     // Deposit: each particle's volume and momentum into its texel, each
@@ -338,7 +339,8 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
                 // random prefetches keep the line fill buffers busy and the
                 // hardware's stream prefetch falls behind.
                 if (const size_t j = i + 2 * kChunk; i % 8 == 0 && j < n) {
-                    for (size_t b = 0; b < 3 * 8; b += 8) __builtin_prefetch(vel + 3 * j + b);
+                    if (vel)
+                        for (size_t b = 0; b < 3 * 8; b += 8) __builtin_prefetch(vel + 3 * j + b);
                     __builtin_prefetch(mass + j);
                     __builtin_prefetch(uv + 2 * j);
                     __builtin_prefetch(uv + 2 * j + 8);
@@ -359,7 +361,10 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
                 Deposit& d = deposit_[texel[q]];
                 if (!(now & bit)) d = Deposit{}, now |= bit;  // the texel's first this step: last step's sums go
                 d.volume += volume;
-                for (int c = 0; c < 3; ++c) d.momentum[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
+                // Without them the momenta hold what they may: nothing reads
+                // them before a build that sums them from zero again.
+                if (vel)
+                    for (int c = 0; c < 3; ++c) d.momentum[c] += to_quanta(m * vel[3 * i + c] / kMomentumQuantum);
                 ++count_[t];
             }
         }

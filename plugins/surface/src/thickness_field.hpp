@@ -56,8 +56,10 @@ public:
     ~ThicknessField();
 
     // Builds h from the particles (tri[i] >= triangle count: not on the
-    // mesh yet, skipped) and keeps their deposit for velocity(). Parallel,
-    // deterministic; not safe while velocity() or thickness() runs.
+    // mesh yet, skipped) and keeps their deposit for velocity(). vel null:
+    // volumes only, no momenta (nothing will ask for the velocity before the
+    // next build: velocity_known() is then false). Parallel, deterministic;
+    // not safe while velocity() or thickness() runs.
     void build(const uint32_t* tri, const double* uv, const double* mass, const double* vel, size_t n);
 
     uint32_t resolution() const { return res_; }
@@ -69,7 +71,10 @@ public:
     const Table<double>& thickness() const;
     // The texels' mean velocities, worked out from the deposit when first
     // asked after a build (outputs ask once a frame; the laws never do).
+    // Only when velocity_known().
     const Table<float>& velocity() const;
+    // The last build summed the momenta (velocity() and mean_velocity()).
+    bool velocity_known() const { return momentum_; }
 
     double at(uint32_t texel) const { return double(spread_[texel]) * kVolumeQuantum; }
     // h that a volume V alone in texel k makes there: V * self_weight(k)
@@ -81,7 +86,8 @@ public:
     }
     // The mean velocity (m/s) of the particles put into texel k at the last
     // build, their momentum over their mass (zero where none): the film's
-    // one velocity there. Read-only: safe during the step.
+    // one velocity there. Only when velocity_known(). Read-only: safe
+    // during the step.
     Vec3 mean_velocity(uint32_t k) const {
         const Deposit& d = deposit_[k];
         if (d.volume <= 0) return Vec3::Zero();
@@ -129,6 +135,7 @@ private:
     mutable bool thickness_current_ = true;
     mutable Table<float> vel_;
     mutable bool vel_current_ = true;  // vel_ is of the last build's deposit
+    bool momentum_ = true;             // the last build summed the momenta
     Table<double> norm_;            // per texel: Z = sum_i W A_i of its row (0: no stencil yet)
     Table<float> self_;             // per texel: its own weight in its row (0: no stencil yet)
     // Per triangle, words_ bit masks over its texel slots: the texels a

@@ -27,7 +27,9 @@ typedef struct ftn_film_field {
     uint32_t resolution;      /* texels per triangle edge */
     const double *thickness;  /* m, triangle_count * res * res */
     const float *velocity;    /* m/s, world space, 3 per texel (x y z);
-                                 the film's mean velocity there, 0 where dry */
+                                 the film's mean velocity there, 0 where dry;
+                                 NULL after a step the host flagged
+                                 FTN_STEP_UNREAD (none worked out) */
     double density;           /* kg/m^3 of the film's water */
 } ftn_film_field;
 
