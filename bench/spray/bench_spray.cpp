@@ -393,7 +393,7 @@ void BM_SprayRain(benchmark::State& state) {
     h->instance<SprayModule>().set_keep_contact(state.range(2) >= 2);
     const int settle = state.range(3) ? kRainLate : kRainSettle;
     for (int i = 0; i < settle; ++i) step(state, *h);
-    size_t hits = 0, casts = 0, cached = 0, supported = 0;
+    size_t hits = 0, casts = 0, cached = 0, supported = 0, grid = 0;
     for (auto _ : state) {
         step(state, *h);
         const StepTally& t = h->instance<SprayModule>().last_tally();
@@ -401,11 +401,13 @@ void BM_SprayRain(benchmark::State& state) {
         casts += t.casts;
         cached += t.contact_queries;
         supported += t.supported;
+        grid += t.grid_queries;
     }
     const double drop_steps = double(state.iterations() * n);
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(n));
     state.counters["casts"] = double(casts) / drop_steps;
     state.counters["cached"] = double(cached) / drop_steps;
+    state.counters["grid"] = double(grid) / drop_steps;  // answered by the grid's lists (no cast)
     state.counters["hits"] = double(hits) / drop_steps;
     state.counters["supported"] = double(supported) / drop_steps;
     const ContactRegions& r = h->instance<SprayModule>().colliders().regions();

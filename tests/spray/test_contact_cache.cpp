@@ -20,6 +20,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdio>
 
 using namespace fountain::spray;
 using Eigen::Vector3d;
@@ -141,6 +142,111 @@ TEST(ContactCache, ListBoundsNeverDropATriangleBulletHits) {
     EXPECT_GT(rejected, tested / 2);
 }
 
+namespace {
+
+// Segments past the broad phase, answered by the grids' lists
+// (ColliderSet::grid_hit) and by the cast (first_hit after may_hit):
+// through points at, near or on the way to triangles' vertices and edges
+// (shared by their neighbours), grazing their faces, and flying over them.
+struct GridTally {
+    size_t hits = 0, misses = 0, unknown = 0, clear = 0;
+};
+
+GridTally compare_grid(const std::vector<fountain::geometry::Mesh>& meshes, uint64_t seed, size_t count) {
+    std::vector<ColliderSpec> specs;
+    for (const auto& m : meshes) specs.push_back(spec(m));
+    const ColliderSet set(specs);
+    GridTally tally;
+    for (uint64_t k = 0; k < count; ++k) {
+        auto u = [&](int j) { return ftn_random_uniform(seed, 2, k, 0, j); };
+        const auto& m = meshes[size_t(u(0) * double(meshes.size()))];
+        const uint32_t t = uint32_t(u(1) * double(m.triangles.size() / 3));
+        const Vector3d p0 = vertex(m, t, 0), p1 = vertex(m, t, 1), p2 = vertex(m, t, 2);
+        const Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
+        // A vertex, a point of an edge, within 1e-3 of one (inside or out),
+        // or anywhere over the triangle (barycentric coordinates).
+        double w0, w1;
+        const double kind = u(2);
+        if (kind < 0.15) {
+            w0 = u(3) < 1.0 / 3 ? 0.0 : u(3) < 2.0 / 3 ? 1.0 : 0.0;
+            w1 = u(3) < 2.0 / 3 ? 0.0 : 1.0;
+        } else if (kind < 0.35) {
+            const double e = u(3);
+            w0 = e < 1.0 / 3 ? u(4) : e < 2.0 / 3 ? 0.0 : 1.0 - u(4);
+            w1 = e < 1.0 / 3 ? 0.0 : e < 2.0 / 3 ? u(4) : u(4);
+        } else if (kind < 0.6) {
+            w0 = u(4) < 0.5 ? 2e-3 * u(3) - 1e-3 : u(3);
+            w1 = u(4) < 0.5 ? u(5) * (1 - w0) : 1 - w0 + 2e-3 * u(5) - 1e-3;
+        } else {
+            w0 = 1.2 * u(3) - 0.1;
+            w1 = (1.2 - w0) * u(4) - 0.1;
+        }
+        const Vector3d p = p0 + w0 * (p1 - p0) + w1 * (p2 - p0);
+        // Through p (down the normal, or slanted), grazing the face (nearly
+        // along it, a hair above or through), or over it (from above, a miss
+        // or a landing); lengths from 1e-6 to ~10 cm, some beyond the box
+        // query's bound.
+        const double len = std::pow(10.0, -6.0 + 5.0 * u(6));
+        const Vector3d side(2 * u(7) - 1, 2 * u(8) - 1, 2 * u(9) - 1);
+        const Vector3d along = (side - side.dot(n) * n).normalized();
+        Vector3d a, b;
+        const double how = u(10);
+        if (how < 0.4) {
+            a = p + len * (n + 0.5 * side) * u(11);
+            b = p - len * (n - 0.5 * side) * (1 - u(11));
+        } else if (how < 0.7) {
+            const double lift = (u(11) < 0.5 ? 1e-9 : 1e-6) * (2 * u(12) - 1);
+            a = p + lift * n - len * along;
+            b = p - lift * n + len * along;
+        } else {
+            a = p + len * (0.2 + u(11)) * n;
+            b = a + len * side;
+        }
+        Hit grid, cast;
+        const ContactQuery q = set.grid_hit(a, b, grid);
+        const bool passes = set.may_hit(a, b);
+        const bool found = passes && set.first_hit(a, b, cast, nullptr, true);
+        if (q == ContactQuery::Unknown) {
+            ++tally.unknown;
+            EXPECT_TRUE(passes) << "segment " << k;  // the cast's cue
+            continue;
+        }
+        EXPECT_EQ(q == ContactQuery::Hit, found) << "segment " << k;
+        if (q == ContactQuery::Hit) {
+            ++tally.hits;
+            EXPECT_TRUE(same(grid, cast)) << "segment " << k << ": fraction " << grid.fraction << " vs "
+                                          << cast.fraction << ", triangle " << grid.triangle << " vs "
+                                          << cast.triangle;
+        } else {
+            ++(passes ? tally.misses : tally.clear);
+        }
+    }
+    return tally;
+}
+
+}  // namespace
+
+TEST(ContactCache, GridAnswersAreTheCastsOnABumpyGround) {
+    // A steep ground, and a gentle one under a thin box (two colliders,
+    // edges and corners in the air): every answer the grids' lists give is
+    // the cast's, to the bit; many are hits, many misses past the slabs.
+    const fountain::testing::BumpyGround steep(40, 4.0, 0.0, 0.3, 11), gentle(20, 2.0, -0.05, 0.02, 5);
+    for (int scene = 0; scene < 2; ++scene) {
+        std::vector<fountain::geometry::Mesh> meshes{scene == 0 ? steep.mesh("ground") : gentle.mesh("ground")};
+        if (scene == 1)
+            meshes.push_back(
+                fountain::testing::box_mesh("slab", Vector3d(0.5, 0.5, 0.0), Vector3d(1.5, 1.5, 0.02)));
+        const size_t n = 200000;
+        const GridTally t = compare_grid(meshes, 20 + uint64_t(scene), n);
+        EXPECT_GT(t.hits, n / 5) << "scene " << scene;
+        EXPECT_GT(t.misses, n / 20) << "scene " << scene;
+        EXPECT_GT(t.clear, n / 20) << "scene " << scene;
+        EXPECT_LT(t.unknown, n / 3) << "scene " << scene;  // long segments, mostly
+        std::printf("scene %d: %zu hits, %zu misses past the slabs, %zu cleared, %zu left to the cast\n", scene,
+                    t.hits, t.misses, t.clear, t.unknown);
+    }
+}
+
 TEST(ContactCache, RegionAnswersAreTheCastsOnAThinBoxOverAGround) {
     // Two colliders, thin box edges, a gentle ground under the box.
     const fountain::testing::BumpyGround ground(20, 2.0, -0.05, 0.02, 5);
@@ -154,7 +260,7 @@ namespace {
 
 struct Outcome {
     std::vector<double> state;  // positions, then velocities
-    size_t casts = 0, cached = 0, hits = 0, supported = 0;
+    size_t casts = 0, cached = 0, hits = 0, supported = 0, grid = 0;
 };
 
 // `steps` steps of the scene, with or without the contact cache; `between`
@@ -173,6 +279,7 @@ Outcome run(const SpraySetup& s, const std::vector<Vector3d>& x, const std::vect
         r.cached += t.contact_queries;
         r.hits += t.hits;
         r.supported += t.supported;
+        r.grid += t.grid_queries;
         between(h, i);
     }
     for (size_t i = 0; i < h.count(); ++i)
@@ -313,9 +420,9 @@ TEST(ContactCache, RestingDropsKickedIntoTheGroundDoNotTunnel) {
 TEST(ContactCache, HighBouncesAreLeftToTheBroadPhaseLowHopsToTheRegion) {
     // Restitution 0.9: every landing sends the drop off higher than its
     // face's region reaches, so it forgets the contact and flies (and lands
-    // again) through the broad phase and the cast, as without the cache
-    // (only the rest of the bounce's step, which starts on the face, is the
-    // region's).
+    // again) through the broad phase and the cast (or the grids' lists,
+    // which answer as it would), as without the cache (only the rest of the
+    // bounce's step, which starts on the face, is the region's).
     // Restitution 0.8 from 1 cm over a flat ground: hops of a few mm, each
     // within the band of the face's region, whose flight and landing the
     // region answers: only the first landing of a drop is cast. Both give
@@ -341,7 +448,9 @@ TEST(ContactCache, HighBouncesAreLeftToTheBroadPhaseLowHopsToTheRegion) {
             EXPECT_LT(cached.casts, n + n / 10);  // about one a drop
             EXPECT_GT(cached.cached, cached.hits);  // the hops' steps and landings
         } else {
-            EXPECT_GT(cached.casts, cast.casts - cast.casts / 5);  // nearly every landing
+            // Nearly every landing: cast, or answered by the grids' lists.
+            EXPECT_GT(cached.casts + cached.grid, cast.casts - cast.casts / 5);
+            EXPECT_GT(cached.grid, cast.casts / 4);
         }
     }
 }

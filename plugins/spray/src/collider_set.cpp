@@ -130,6 +130,54 @@ bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
     return found;
 }
 
+// (Inlined: contact_hit's loop runs several times a drop-step.)
+__attribute__((always_inline)) inline void ColliderSet::nearest(uint32_t u, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Nearest& n) const {
+    const ContactRegions& r = *regions_;
+    const ftn_mesh& m = entries_[r.collider_of(u)]->mesh;
+    const uint32_t local = r.local_of(u);
+    // The vertices as the BVH hands them over (mesh scaling 1).
+    btVector3 tri[3];
+    for (int j = 0; j < 3; ++j) {
+        const double* p = m.vertices + 3 * size_t(m.triangles[3 * size_t(local) + j]);
+        tri[j].setValue(p[0], p[1], p[2]);
+    }
+    ClosestTriangle cb(btVector3(a.x(), a.y(), a.z()), btVector3(b.x(), b.y(), b.z()), 1.0);
+    cb.btTriangleRaycastCallback::processTriangle(tri, 0, int(local));
+    if (cb.hit_triangle < 0) return;
+    if (cb.m_hitFraction < n.best) {
+        n.best = cb.m_hitFraction;
+        n.winner = u;
+        n.normal = {cb.hit_normal.x(), cb.hit_normal.y(), cb.hit_normal.z()};
+        n.tie = false;
+    } else if (cb.m_hitFraction == n.best) {
+        n.tie = true;
+    }
+}
+
+inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                 Hit& hit) const {
+    if (n.winner == kNoContact) return ContactQuery::Miss;
+    if (n.tie) return ContactQuery::Unknown;
+    // Bullet's box query meets the winner only if the bounds overlap.
+    const ContactRegions& r = *regions_;
+    const ftn_mesh& m = entries_[r.collider_of(n.winner)]->mesh;
+    const uint32_t local = r.local_of(n.winner);
+    Eigen::Vector3d tlo = Eigen::Vector3d::Constant(INFINITY), thi = -tlo;
+    for (int j = 0; j < 3; ++j) {
+        const double* p = m.vertices + 3 * size_t(m.triangles[3 * size_t(local) + j]);
+        const Eigen::Vector3d q(p[0], p[1], p[2]);
+        tlo = tlo.cwiseMin(q);
+        thi = thi.cwiseMax(q);
+    }
+    if ((a.cwiseMax(b).array() < tlo.array()).any() || (a.cwiseMin(b).array() > thi.array()).any())
+        return ContactQuery::Unknown;
+    hit.fraction = n.best;
+    hit.normal = n.normal;
+    hit.collider = r.collider_of(n.winner);
+    hit.triangle = local;
+    return ContactQuery::Hit;
+}
+
 ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                       Hit& hit) const {
     const ContactRegions& r = *regions_;
@@ -137,63 +185,47 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
     r.prefetch_list(t);
     // Inside the inner region t alone is tested; else the region's list,
     // the triangles whose bounds the segment's meet.
-    const ContactRegions::Listed* list = nullptr;
-    uint32_t count = 1;
-    ContactRegions::Bounds bounds;
-    if (!r.inside_inner(t, a, b)) {
-        if (!r.inside(t, a, b)) return ContactQuery::Unknown;
-        list = r.list(t);
-        count = r.list_size(t);
-        bounds = r.bounds(t, a, b);
+    if (r.inside_inner(t, a, b)) {
+        Nearest n;
+        if (r.may_hit_own(t, a, b)) nearest(t, a, b, n);
+        return answer(n, a, b, hit);
     }
-    const btVector3 from(a.x(), a.y(), a.z()), to(b.x(), b.y(), b.z());
-    double best = 1.0;
-    uint32_t winner = kNoContact;
-    btVector3 normal(0, 0, 0);
-    bool tie = false;
-    for (uint32_t k = 0; k < count; ++k) {
-        if (list && !ContactRegions::box_meets(list[k], bounds)) continue;
-        const uint32_t u = list ? list[k].triangle : t;
-        if (list ? !r.may_hit(u, a, b) : !r.may_hit_own(u, a, b)) continue;
-        const Entry& e = *entries_[r.collider_of(u)];
-        const uint32_t local = r.local_of(u);
-        // The vertices as the BVH hands them over (mesh scaling 1).
-        btVector3 tri[3];
-        for (int j = 0; j < 3; ++j) {
-            const double* p = e.mesh.vertices + 3 * size_t(e.mesh.triangles[3 * size_t(local) + j]);
-            tri[j].setValue(p[0], p[1], p[2]);
+    if (!r.inside(t, a, b)) return ContactQuery::Unknown;
+    const ContactRegions::Listed* list = r.list(t);
+    const uint32_t count = r.list_size(t);
+    const ContactRegions::Bounds bounds = r.bounds(t, a, b);
+    Nearest n;
+    for (uint32_t k = 0; k < count; ++k)
+        if (ContactRegions::box_meets(list[k], bounds) && r.may_hit(list[k].triangle, a, b))
+            nearest(list[k].triangle, a, b, n);
+    return answer(n, a, b, hit);
+}
+
+ContactQuery ColliderSet::grid_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit,
+                                   size_t* answered) const {
+    if (!near_bounds(a, b)) return ContactQuery::Miss;
+    const ContactRegions& r = *regions_;
+    Nearest n;
+    bool listed = false;
+    for (size_t i = 0; i < entries_.size(); ++i) {
+        const OccupancyGrid& grid = entries_[i]->grid;
+        // Only the box query reaches every triangle whose bounds the
+        // segment's meet (the ray walk of a long one may pass a grazed one).
+        if (!((b - a).squaredNorm() < short2(i))) {
+            if (grid.may_touch(a, b)) return ContactQuery::Unknown;
+            continue;
         }
-        ClosestTriangle cb(from, to, 1.0);
-        cb.btTriangleRaycastCallback::processTriangle(tri, 0, int(local));
-        if (cb.hit_triangle < 0) continue;
-        if (cb.m_hitFraction < best) {
-            best = cb.m_hitFraction;
-            winner = u;
-            normal = cb.hit_normal;
-            tie = false;
-        } else if (cb.m_hitFraction == best) {
-            tie = true;
-        }
+        uint32_t t[kGridList];
+        size_t count;
+        const OccupancyGrid::Reach reach = grid.touched(a, b, t, kGridList, count);
+        if (reach == OccupancyGrid::Reach::Clear) continue;
+        if (reach == OccupancyGrid::Reach::Unsure) return ContactQuery::Unknown;
+        listed = true;
+        for (size_t k = 0; k < count; ++k) nearest(r.first(i) + t[k], a, b, n);
     }
-    if (winner == kNoContact) return ContactQuery::Miss;
-    if (tie) return ContactQuery::Unknown;
-    // Bullet's box query meets the winner only if the bounds overlap.
-    const Entry& e = *entries_[r.collider_of(winner)];
-    const uint32_t local = r.local_of(winner);
-    Eigen::Vector3d tlo = Eigen::Vector3d::Constant(INFINITY), thi = -tlo;
-    for (int j = 0; j < 3; ++j) {
-        const double* p = e.mesh.vertices + 3 * size_t(e.mesh.triangles[3 * size_t(local) + j]);
-        const Eigen::Vector3d q(p[0], p[1], p[2]);
-        tlo = tlo.cwiseMin(q);
-        thi = thi.cwiseMax(q);
-    }
-    if ((a.cwiseMax(b).array() < tlo.array()).any() || (a.cwiseMin(b).array() > thi.array()).any())
-        return ContactQuery::Unknown;
-    hit.fraction = best;
-    hit.normal = {normal.x(), normal.y(), normal.z()};
-    hit.collider = r.collider_of(winner);
-    hit.triangle = local;
-    return ContactQuery::Hit;
+    const ContactQuery q = answer(n, a, b, hit);
+    if (answered && listed && q != ContactQuery::Unknown) ++*answered;
+    return q;
 }
 
 }  // namespace fountain::spray

@@ -109,11 +109,40 @@ public:
     // tested with Bullet's own ray-triangle test, so the hit has the cast's
     // bits. Thread-safe.
     ContactQuery contact_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit) const;
+    // The first hit along a->b, as first_hit() would give it after
+    // may_hit(), from the grids alone: Miss where may_hit() is false or no
+    // triangle the grids list for the segment (those of the marked cells
+    // where it meets a slab, which include every triangle Bullet's test
+    // can report) is hit; Hit where one of them is hit first, as
+    // contact_hit() vouches for its answer (a short segment, a unique
+    // nearest hit, whose triangle's bounds the segment's meet); Unknown
+    // (may_hit() is true: cast) otherwise. `answered`, if given, is
+    // increased when the lists answered (a Hit, or a Miss past the slabs).
+    // Thread-safe.
+    ContactQuery grid_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit,
+                          size_t* answered = nullptr) const;
     // The contact triangle of a hit, in the regions' numbering.
     uint32_t contact_of(const Hit& hit) const { return regions_->first(hit.collider) + hit.triangle; }
     const ContactRegions& regions() const { return *regions_; }
 
 private:
+    // The nearest hit of Bullet's ray-triangle test over the triangles
+    // (the regions' numbering) offered to nearest() in turn, each once.
+    struct Nearest {
+        double best = 1.0;
+        uint32_t winner = kNoContact;
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        bool tie = false;  // another triangle is hit at the same fraction
+    };
+    void nearest(uint32_t u, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Nearest& n) const;
+    // Nearest's hit where the cast would certainly give it (unique, and
+    // the segment's bounds meet its triangle's), Miss where there is none.
+    ContactQuery answer(const Nearest& n, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit) const;
+    // Segments this short (squared) take Bullet's box query in collider i
+    // (first_hit()).
+    double short2(size_t i) const { return 16.0 * entries_[i]->grid.cell() * entries_[i]->grid.cell(); }
+    static constexpr size_t kGridList = 32;  // triangles grid_hit() tests at most
+
     struct Entry {
         std::string name;
         Material material;

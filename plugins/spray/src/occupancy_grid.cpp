@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace fountain::spray {
 
@@ -22,6 +23,7 @@ constexpr double kEnlarge = 1e-3;
 OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
     // The triangles, enlarged about their centroids.
     const uint32_t nt = mesh.triangle_count;
+    if (nt >= kShared) throw std::length_error("spray: a collider has 2^31 triangles or more");
     std::vector<V3> tri(size_t(3) * nt);
     for (uint32_t t = 0; t < nt; ++t) {
         V3 p[3];
@@ -111,7 +113,11 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
         const size_t own = group.size() <= kSlabsPerCell ? group.size() : kSlabsPerCell - 1;
         const size_t count = std::min(group.size(), kSlabsPerCell);
         for (size_t p = 0; p < own; ++p) slabs_.push_back(pairs[first + p].slab);
+        slab_triangle_.insert(slab_triangle_.end(), group.begin(), group.begin() + own);
         if (own < group.size()) {
+            slab_triangle_.push_back(kShared | uint32_t(shared_.size()));
+            shared_.push_back(uint32_t(group.size() - own));
+            shared_.insert(shared_.end(), group.begin() + own, group.end());
             V3 n = V3::Zero();
             const V3 ref = normal(group[own]);
             for (size_t p = own; p < group.size(); ++p) {
@@ -128,6 +134,8 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
         for (int k = 0; k < 2; ++k) b.more[k] |= uint64_t((count - 1) >> k & 1u) << (id & 63);
         ++marked_;
     }
+    if (shared_.size() >= kShared)
+        throw std::length_error("spray: a collider's broad-phase grid lists more than 2^31 shared pieces");
     // The cells are taken in the order of their numbers (pairs are sorted),
     // so their slabs lie in that order.
     uint64_t below = 0;
@@ -137,9 +145,10 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
     }
 }
 
-bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
+template <class Touched>
+int OccupancyGrid::walk(const V3& a, const V3& b, Touched&& touched) const {
     const V3 lo = a.cwiseMin(b), hi = a.cwiseMax(b);
-    if ((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any()) return false;
+    if ((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any()) return 0;
     const Eigen::Array3i c0 = cell_of(lo), c1 = cell_of(hi);
     // A long segment (bounds over many cells) only asks for a marked cell:
     // the slab test pays for short segments, which meet few cells.
@@ -147,8 +156,8 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
         for (int k = c0.z(); k <= c1.z(); ++k)
             for (int j = c0.y(); j <= c1.y(); ++j)
                 for (int i = c0.x(); i <= c1.x(); ++i)
-                    if (marked(index(i, j, k))) return true;
-        return false;
+                    if (marked(index(i, j, k))) return -1;
+        return 0;
     }
     const V3 d = b - a;
     const V3 inv_d = d.cwiseInverse();  // inf on an axis the segment does not move along
@@ -161,20 +170,19 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
                 const CellSlab* slab = slabs(id, count);
                 const V3 blo = corner(i, j, k).array() - margin_, bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
                 const V3 centre = 0.5 * (blo + bhi);
-                // Whether the segment p0 -> p1 (relative to the centre) meets a slab.
-                auto meets = [&](const V3& p0, const V3& p1) {
-                    for (size_t q = 0; q < count; ++q) {
-                        const V3 n = slab[q].normal();
-                        const double s0 = n.dot(p0), s1 = n.dot(p1);
-                        if (std::max(s0, s1) >= double(slab[q].lo) && std::min(s0, s1) <= double(slab[q].hi))
-                            return true;
-                    }
-                    return false;
+                // Whether the segment p0 -> p1 (relative to the centre)
+                // meets slab q.
+                auto meets = [&](size_t q, const V3& p0, const V3& p1) {
+                    const V3 n = slab[q].normal();
+                    const double s0 = n.dot(p0), s1 = n.dot(p1);
+                    return std::max(s0, s1) >= double(slab[q].lo) && std::min(s0, s1) <= double(slab[q].hi);
                 };
                 // The whole segment first (most miss every slab), then only
                 // its part a + t d, t in [t0, t1], inside the inflated cell.
-                const V3 pa = a - centre;
-                if (!meets(pa, b - centre)) continue;
+                const V3 pa = a - centre, pb = b - centre;
+                size_t q = 0;
+                while (q < count && !meets(q, pa, pb)) ++q;
+                if (q == count) continue;
                 double t0 = 0.0, t1 = 1.0;
                 for (int x = 0; x < 3; ++x) {
                     if (d[x] == 0.0) {
@@ -185,9 +193,45 @@ bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
                     t0 = std::max(t0, std::min(ta, tb));
                     t1 = std::min(t1, std::max(ta, tb));
                 }
-                if (t0 <= t1 && meets(pa + t0 * d, pa + t1 * d)) return true;
+                if (!(t0 <= t1)) continue;
+                const V3 p0 = pa + t0 * d, p1 = pa + t1 * d;
+                unsigned met = 0;  // bit q: the part meets slab q
+                for (q = 0; q < count; ++q) met |= unsigned(meets(q, p0, p1)) << q;
+                if (met && touched(size_t(slab - slabs_.data()), met)) return 1;
             }
-    return false;
+    return 0;
+}
+
+bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
+    return walk(a, b, [](size_t, unsigned) { return true; }) != 0;
+}
+
+OccupancyGrid::Reach OccupancyGrid::touched(const V3& a, const V3& b, uint32_t* out, size_t cap,
+                                            size_t& count) const {
+    count = 0;
+    bool full = false;
+    // Adds triangle t unless met in an earlier cell; false when full.
+    auto add = [&](uint32_t t) {
+        if (std::find(out, out + count, t) != out + count) return true;
+        if (count == cap) return false;
+        out[count++] = t;
+        return true;
+    };
+    const int w = walk(a, b, [&](size_t first, unsigned met) {
+        for (; met; met &= met - 1) {
+            const uint32_t s = slab_triangle_[first + size_t(__builtin_ctz(met))];
+            if (!(s & kShared)) {
+                if (!add(s)) return full = true;
+                continue;
+            }
+            const uint32_t* shared = shared_.data() + (s & ~kShared);
+            for (uint32_t k = 1; k <= shared[0]; ++k)
+                if (!add(shared[k])) return full = true;
+        }
+        return false;
+    });
+    if (w < 0 || full) return Reach::Unsure;
+    return count == 0 ? Reach::Clear : Reach::Listed;
 }
 
 }  // namespace fountain::spray

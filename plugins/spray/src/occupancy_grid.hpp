@@ -34,15 +34,43 @@ public:
     // Whether the segment a->b may touch a triangle (conservative).
     bool may_touch(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 
+    // What the segment a->b may touch, for a narrow phase without the BVH.
+    enum class Reach {
+        Clear,   // nothing (may_touch is false)
+        Listed,  // only the triangles written to `out`
+        Unsure,  // something, but the triangles are not listed (too many cells or triangles)
+    };
+    // The triangles (the mesh's numbers, each once, at most `cap`) whose
+    // slab in some marked cell the segment's part inside that cell meets:
+    // every triangle Bullet's test can report on a->b is among them, since
+    // its hit lies on the segment and in the enlarged triangle's piece of
+    // some cell, inside that piece's slab (the argument that makes
+    // may_touch conservative). A cell's first pieces (up to four) have a
+    // slab each, in the order its triangles are listed; a fifth and further
+    // share the fourth.
+    Reach touched(const Eigen::Vector3d& a, const Eigen::Vector3d& b, uint32_t* out, size_t cap,
+                  size_t& count) const;
+
     const Eigen::Vector3d& lo() const { return lo_; }
     const Eigen::Vector3d& hi() const { return hi_; }
     Eigen::Array3i resolution() const { return n_; }
     double cell() const { return cell_; }
     size_t marked_cells() const { return marked_; }
     // The grid's memory: the bricks' marks and the marked cells' slabs.
-    size_t bytes() const { return bricks_marks_.size() * sizeof(Brick) + slabs_.size() * sizeof(CellSlab); }
+    size_t bytes() const {
+        return bricks_marks_.size() * sizeof(Brick) + slabs_.size() * sizeof(CellSlab) +
+               (slab_triangle_.size() + shared_.size()) * sizeof(uint32_t);
+    }
 
 private:
+    // The marked cells of a->b's bounds in whose part of the segment some
+    // slab is met, in turn: touched(first, met), first the cell's first
+    // slab's index in slabs_ and met's bit q set where the cell's slab q is
+    // met, returns true to stop the walk. 1:
+    // stopped, 0: none met, -1: the bounds cover more than kMaxSlabCells
+    // cells, one of them marked (slabs not tested).
+    template <class Touched>
+    int walk(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Touched&& touched) const;
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
         Eigen::Array3i c = ((p - lo_).array() * inv_cell_).floor().cast<int>();
         return c.max(0).min(n_ - 1);
@@ -98,6 +126,12 @@ private:
     // the order of their numbers: a cell with one piece takes 16 bytes, and
     // the cells of a short segment in a brick lie close together.
     sdk::HugeVector<CellSlab> slabs_;
+    // Per slab, the triangle of its piece; a shared fourth slab's entry is
+    // kShared | where its triangles are listed in shared_ (their number,
+    // then the triangles). Beside the slabs, in their order, so a cell's
+    // triangles are read from one line.
+    static constexpr uint32_t kShared = 1u << 31;
+    sdk::HugeVector<uint32_t> slab_triangle_, shared_;
     size_t marked_ = 0;
 };
 

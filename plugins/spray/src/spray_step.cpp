@@ -413,9 +413,19 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
                         full = known = q == ContactQuery::Hit;
                     } else {
                         // The region cannot tell (or there is none): the
-                        // drop left it and forgets it, the broad phase asks.
+                        // drop left it and forgets it, the broad phase asks
+                        // (with the cache, the grid's lists answer where
+                        // they can tell: a miss lets the flight stand, a hit
+                        // goes on to the full path with it).
                         if (contact != kNoContact) a.contact[k] = kNoContact;
-                        full = passed = colliders_.may_hit(a0, a1);
+                        if (p_.contact_cache) {
+                            const ContactQuery g = colliders_.grid_hit(a0, a1, hit, &c.grid_queries);
+                            full = g != ContactQuery::Miss;
+                            known = g == ContactQuery::Hit;
+                            passed = g == ContactQuery::Unknown;
+                        } else {
+                            full = passed = colliders_.may_hit(a0, a1);
+                        }
                     }
                 }
             }
@@ -440,7 +450,7 @@ void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const Fr
 
 StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     std::atomic<size_t> drained{0}, culled_bounds{0}, culled_age{0}, casts{0}, hits{0}, contact_queries{0},
-        supported{0}, first_bad{StepTally::none};
+        supported{0}, grid_queries{0}, first_bad{StepTally::none};
     const bool drag = p_.drag.linear != 0.0 || p_.drag.quadratic != 0.0;
     const FreeFlight fly(sp.gravity, sp.dt, colliders_.lo(), colliders_.hi(), sp.bounds_min, sp.bounds_max,
                          FreeFlight::Kernel::Widest, kSupported | kAsleep);
@@ -461,6 +471,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
             hits += c.hits;
             contact_queries += c.contact_queries;
             supported += c.supported;
+            grid_queries += c.grid_queries;
             size_t cur = first_bad.load();
             while (c.bad < cur && !first_bad.compare_exchange_weak(cur, c.bad)) {
             }
@@ -474,6 +485,7 @@ StepTally Stepper::step(const StepParams& sp, const ParticleArrays& a) const {
     t.hits = hits;
     t.contact_queries = contact_queries;
     t.supported = supported;
+    t.grid_queries = grid_queries;
     t.first_bad = first_bad;
     return t;
 }

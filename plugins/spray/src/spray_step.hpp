@@ -79,6 +79,7 @@ struct StepTally {
     size_t hits = 0;          // collisions resolved (bounces and drains)
     size_t contact_queries = 0;  // segments the contact cache answered (no cast)
     size_t supported = 0;        // steps of drops on their support (no fall, no cast)
+    size_t grid_queries = 0;     // segments past the slabs that the grid's lists answered (no cast)
     size_t first_bad = none;  // lowest index with a non-finite state (left unchanged)
     size_t fates() const { return drained + culled_bounds + culled_age; }
 };
@@ -138,7 +139,7 @@ private:
     }
     struct Counts {
         size_t drained = 0, bounds = 0, age = 0, casts = 0, hits = 0, contact_queries = 0, supported = 0,
-               bad = StepTally::none;
+               grid_queries = 0, bad = StepTally::none;
     };
     // The step of a drop (without drag) resting on the face of its contact
     // word c: on that plane, under gravity's part along it and Coulomb
