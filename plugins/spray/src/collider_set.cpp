@@ -131,10 +131,12 @@ bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
 }
 
 // (Inlined: contact_hit's loop runs several times a drop-step.)
-__attribute__((always_inline)) inline void ColliderSet::nearest(uint32_t u, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Nearest& n) const {
+__attribute__((always_inline)) inline void ColliderSet::nearest(uint32_t u, const Eigen::Vector3d& a,
+                                                                 const Eigen::Vector3d& b, Nearest& n) const {
     const ContactRegions& r = *regions_;
-    const ftn_mesh& m = entries_[r.collider_of(u)]->mesh;
-    const uint32_t local = r.local_of(u);
+    const uint32_t c = r.collider_of(u);
+    const ftn_mesh& m = entries_[c]->mesh;
+    const uint32_t local = u - r.first(c);
     // The vertices as the BVH hands them over (mesh scaling 1).
     btVector3 tri[3];
     for (int j = 0; j < 3; ++j) {
@@ -160,8 +162,9 @@ inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d&
     if (n.tie) return ContactQuery::Unknown;
     // Bullet's box query meets the winner only if the bounds overlap.
     const ContactRegions& r = *regions_;
-    const ftn_mesh& m = entries_[r.collider_of(n.winner)]->mesh;
-    const uint32_t local = r.local_of(n.winner);
+    const uint32_t c = r.collider_of(n.winner);
+    const ftn_mesh& m = entries_[c]->mesh;
+    const uint32_t local = n.winner - r.first(c);
     Eigen::Vector3d tlo = Eigen::Vector3d::Constant(INFINITY), thi = -tlo;
     for (int j = 0; j < 3; ++j) {
         const double* p = m.vertices + 3 * size_t(m.triangles[3 * size_t(local) + j]);
@@ -173,7 +176,7 @@ inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d&
         return ContactQuery::Unknown;
     hit.fraction = n.best;
     hit.normal = n.normal;
-    hit.collider = r.collider_of(n.winner);
+    hit.collider = c;
     hit.triangle = local;
     return ContactQuery::Hit;
 }

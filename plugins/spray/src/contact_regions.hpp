@@ -43,8 +43,15 @@ public:
     // first(c) + k.
     uint32_t first(size_t collider) const { return first_[collider]; }
     uint32_t size() const { return uint32_t(region_.size()); }
-    uint32_t collider_of(uint32_t t) const { return region_[t].collider; }
-    uint32_t local_of(uint32_t t) const { return t - first_[region_[t].collider]; }
+    // (From the colliders' first numbers, a few words in cache, not from
+    // t's region: a query of a region's list would read each listed
+    // triangle's region for it.)
+    uint32_t collider_of(uint32_t t) const {
+        uint32_t c = 0;
+        while (c + 1 < first_.size() && first_[c + 1] <= t) ++c;
+        return c;
+    }
+    uint32_t local_of(uint32_t t) const { return t - first_[collider_of(t)]; }
 
     // Whether the segment a->b lies inside triangle t's region (false if t
     // has none).
