@@ -21,6 +21,7 @@
 #include <fountain/module_schema.hpp>
 #include <fountain/plugin.h>
 
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -52,6 +53,11 @@ ftn_status hand_out(const T& full, T* out) {
     std::memcpy(out, &full, n);
     out->struct_size = uint32_t(n);
     return FTN_OK;
+}
+
+// A step's FTN_STEP_* bits; 0 from a host whose ftn_step_info predates them.
+inline uint32_t step_flags(const ftn_step_info& info) {
+    return info.struct_size >= offsetof(ftn_step_info, flags) + sizeof info.flags ? info.flags : 0u;
 }
 
 struct Channel {

@@ -151,7 +151,9 @@ void Simulation::add_injected(double kg) {
     impl_->ledger.inject(kg);
 }
 
-void Simulation::step() {
+void Simulation::step() { step_with(0u); }
+
+void Simulation::step_with(uint32_t host_flags) {
     Impl& I = *impl_;
     I.account_user_writes();
     for (auto& e : script_emitters) e(*this, I.scene.dt);
@@ -163,7 +165,7 @@ void Simulation::step() {
         Module& m = *mp;
         char err[1024] = {0};
         ftn_status st;
-        info.flags = (m.edited_ ? FTN_STEP_PARTICLES_EDITED : 0u) | (I.unread ? FTN_STEP_UNREAD : 0u);
+        info.flags = (m.edited_ ? FTN_STEP_PARTICLES_EDITED : 0u) | host_flags;
         m.edited_ = false;
         if (m.store_) {
             ParticleStore& s = *m.store_;
@@ -196,16 +198,8 @@ void Simulation::step_frame() {
     // Only the frame's last step is followed by a read (outputs, views),
     // unless scripts may look in between.
     const bool hooks = on_step || on_module_step || !script_emitters.empty();
-    for (int i = 0; i < I.steps_per_frame; ++i) {
-        I.unread = !hooks && i + 1 < I.steps_per_frame;
-        try {
-            step();
-        } catch (...) {
-            I.unread = false;
-            throw;
-        }
-    }
-    I.unread = false;
+    for (int i = 0; i < I.steps_per_frame; ++i)
+        step_with(!hooks && i + 1 < I.steps_per_frame ? FTN_STEP_UNREAD : 0u);
     I.frame += 1;
 }
 

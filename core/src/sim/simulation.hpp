@@ -152,6 +152,9 @@ public:
 
 private:
     Simulation();
+    // step() with `host_flags` (FTN_STEP_UNREAD from step_frame) added to
+    // every module's FTN_STEP_* bits.
+    void step_with(uint32_t host_flags);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -36,7 +36,6 @@ struct Simulation::Impl {
     double time = 0;
     int frame = 0;
     int steps_per_frame = 1;
-    bool unread = false;  // the step running now is one of step_frame's before its last (FTN_STEP_UNREAD)
     std::vector<uint32_t> claims;
     std::vector<std::vector<size_t>> per_port;  // scratch of route_exits: leavers per exit port
     std::vector<size_t> removed;                 // scratch: indices leaving a store

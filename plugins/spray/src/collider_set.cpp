@@ -89,7 +89,7 @@ ColliderSet::ColliderSet(const std::vector<ColliderSpec>& specs) {
         throw sdk::Error("spray: the colliders have " + std::to_string(triangles) + " triangles, more than " +
                          std::to_string(kContactTriangle));
     std::vector<ContactRegions::Source> sources;
-    for (const auto& e : entries_) sources.push_back({&e->mesh, e->shape.get(), 16.0 * e->grid.cell() * e->grid.cell()});
+    for (size_t i = 0; i < entries_.size(); ++i) sources.push_back({&entries_[i]->mesh, entries_[i]->shape.get(), short2(i)});
     regions_ = std::make_unique<ContactRegions>(sources, entries_.empty() ? 0.0 : (hi_ - lo_).maxCoeff());
 }
 
@@ -114,7 +114,7 @@ bool ColliderSet::first_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
         // ~1.8x faster than its ray walk (measured, bench/RESULTS.md); long
         // ones would gather too many triangles that way. (ContactRegions'
         // short2 is this bound.)
-        if ((b - a).squaredNorm() < 16.0 * e.grid.cell() * e.grid.cell())
+        if ((b - a).squaredNorm() < short2(i))
             e.shape->processAllTriangles(&cb, btVector3(lo.x(), lo.y(), lo.z()), btVector3(hi.x(), hi.y(), hi.z()));
         else
             e.shape->performRaycast(&cb, from, to);

@@ -77,10 +77,8 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, total), [&](const tbb::blocked_range<uint32_t>& r) {
         std::vector<uint32_t> candidates;
         for (uint32_t t = r.begin(); t != r.end(); ++t) {
-            size_t c = 0;
-            while (c + 1 < first_.size() && first_[c + 1] <= t) ++c;
+            const uint32_t c = collider_of(t);
             Region& rg = region_[t];
-            rg.collider = uint32_t(c);
             const ftn_mesh& m = *sources[c].mesh;
             const uint32_t local = t - first_[c];
             const V3 p[3] = {vertex(m, local, 0), vertex(m, local, 1), vertex(m, local, 2)};
@@ -193,7 +191,7 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
             list_.push_back(e);
         }
         rg.short2 = INFINITY;
-        for (uint32_t u : lists[t]) rg.short2 = std::min(rg.short2, sources[region_[u].collider].short2);
+        for (uint32_t u : lists[t]) rg.short2 = std::min(rg.short2, sources[collider_of(u)].short2);
     }
 }
 

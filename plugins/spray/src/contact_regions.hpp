@@ -47,9 +47,7 @@ public:
     // t's region: a query of a region's list would read each listed
     // triangle's region for it.)
     uint32_t collider_of(uint32_t t) const {
-        uint32_t c = 0;
-        while (c + 1 < first_.size() && first_[c + 1] <= t) ++c;
-        return c;
+        return uint32_t(std::upper_bound(first_.begin(), first_.end(), t) - first_.begin() - 1);
     }
     uint32_t local_of(uint32_t t) const { return t - first_[collider_of(t)]; }
 
@@ -167,7 +165,7 @@ private:
         double d = 0.0;                                // n.p on the plane
         double h_inner = -1.0;                         // the inner region's band (< 0: none)
         double short2 = 0.0;
-        uint32_t collider = 0, count = 0;              // count 0: no region
+        uint32_t count = 0;                            // 0: no region
         uint32_t first = 0;                            // the list's start
         Eigen::Vector3d m[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
                                                        // outward in-plane normals of the edges

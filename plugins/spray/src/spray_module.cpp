@@ -135,8 +135,7 @@ void SprayModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     sp.bounds_max = Vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]);
     sp.max_age = params_.max_age;
     sp.time = info.time;
-    sp.particles_edited = info.struct_size >= offsetof(ftn_step_info, flags) + sizeof info.flags &&
-                          (info.flags & FTN_STEP_PARTICLES_EDITED) != 0;
+    sp.particles_edited = (sdk::step_flags(info) & FTN_STEP_PARTICLES_EDITED) != 0;
     sp.wind = windy_ ? &wind_ : nullptr;
     if (!(sp.bounds_min.array() <= sp.bounds_max.array()).all())
         throw sdk::Error(error_prefix() + "scene bounds are empty: min " + vec_text(info.bounds_min) + ", max " +

@@ -7,7 +7,6 @@
 #include <tbb/parallel_reduce.h>
 
 #include <cmath>
-#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <numbers>
@@ -157,8 +156,7 @@ void FilmModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     // velocity sharing and for whoever reads the film's velocity after the
     // step: left out of a step that the host says nobody reads, where the
     // laws do not share velocities.
-    const bool unread = info.struct_size >= offsetof(ftn_step_info, flags) + sizeof info.flags &&
-                        (info.flags & FTN_STEP_UNREAD);
+    const bool unread = (sdk::step_flags(info) & FTN_STEP_UNREAD) != 0;
     if (field_)
         field_->build(ps.channel<uint32_t>(kTriangleChannel), ps.channel<double>(kUvChannel), ps.mass(),
                       unread && !params_.velocity_sharing ? nullptr : ps.velocity(), n);
