@@ -10,11 +10,13 @@
 # change of the machine's load falls on all of them alike. At the end, a
 # summary per mode and thread count: the minimum wall over the rounds, the
 # CPU seconds of that run (process = simulation thread + writer thread +
-# the rest: TBB's workers, the renderer's threads) and its wall over the
-# simulation alone's; with --threads 1, also the ratio an idle 2-core
-# machine gives at least, from the CPU seconds: max(simulation thread,
-# writer thread + the rest, process / 2) over the simulation alone's CPU
-# (the renderer's threads work while the writer waits for them).
+# preview thread + the rest: TBB's workers, the renderer's threads) and
+# its wall over the simulation alone's; with --threads 1, also the ratio an
+# idle 2-core machine gives at least, from the CPU seconds: max(simulation
+# thread, writer thread, preview thread + the rest, process / 2) over the
+# simulation alone's CPU (the renderer's threads work while the preview
+# thread waits for them; an engine without a preview thread: max(simulation
+# thread, writer thread + the rest, process / 2)).
 #
 #   bench/output/shot_outputs.sh [--engine BIN] [--scene FILE] [--rounds N] [--threads "2 1"] [--frames N]
 set -euo pipefail
@@ -49,10 +51,11 @@ one() {  # mode threads args...
     /usr/bin/time -f "   wall %e s, user %U s, sys %S s, max RSS %M kB" "$engine" --threads "$t" "${frames[@]}" --out "$work/out" "$@" \
         "$scene" >"$work/log" 2>&1 || true
     grep -E "time:|wall .* user|error" "$work/log" || true
-    # The CPU line: "time: CPU P s: simulation thread S, writer thread W, ..."
-    sed -nE 's/.*time: CPU ([0-9.]+) s: simulation thread ([0-9.]+), writer thread ([0-9.]+),.*/\1 \2 \3/p' "$work/log" |
-        while read -r p sim w; do
-            echo "${mode// /_} $t $(sed -nE 's/^ +wall ([0-9.]+) s.*/\1/p' "$work/log") $p $sim $w" >>"$summary"
+    # The CPU line: "time: CPU P s: simulation thread S, writer thread W, [preview thread V,] ..."
+    # (an engine that renders the previews on the writer thread has no V: 0)
+    sed -nE 's/.*time: CPU ([0-9.]+) s: simulation thread ([0-9.]+), writer thread ([0-9.]+),( preview thread ([0-9.]+),)?.*/\1 \2 \3 \5/p' "$work/log" |
+        while read -r p sim w v; do
+            echo "${mode// /_} $t $(sed -nE 's/^ +wall ([0-9.]+) s.*/\1/p' "$work/log") $p $sim $w ${v:-0}" >>"$summary"
         done
     rm -rf "$work/out"
 }
@@ -65,17 +68,20 @@ for round in $(seq "$rounds"); do
     done
 done
 
-echo "== summary: the fastest run of each (wall s; CPU s: process = simulation thread + writer thread + rest)"
+echo "== summary: the fastest run of each (wall s; CPU s: process = simulation thread + writer thread + preview thread + rest)"
 for t in $threads; do
     for mode in simulation_only outputs_in_line outputs_beside; do
         grep "^$mode $t " "$summary" | sort -t' ' -k3,3g | head -1
     done | awk '{
-        mode = $1; gsub("_", " ", mode); t = $2; wall = $3; p = $4; sim = $5; w = $6; rest = p - sim - w
+        mode = $1; gsub("_", " ", mode); t = $2; wall = $3; p = $4; sim = $5; w = $6; v = $7; rest = p - sim - w - v
         if (NR == 1) { base = wall; base_cpu = p }
-        printf "--threads %s, %-16s wall %6.2f  CPU %6.2f = %5.2f + %5.2f + %5.2f  wall / simulation only %.2f", \
-            t, mode ":", wall, p, sim, w, rest, wall / base
+        printf "--threads %s, %-16s wall %6.2f  CPU %6.2f = %5.2f + %5.2f + %5.2f + %5.2f  wall / simulation only %.2f", \
+            t, mode ":", wall, p, sim, w, v, rest, wall / base
         if (t == 1 && $1 == "outputs_beside") {
-            idle = sim; if (w + rest > idle) idle = w + rest; if (p / 2 > idle) idle = p / 2
+            # The renderer threads work while the thread that renders waits
+            # for them: one path with it (the writer thread, or the preview thread).
+            path = v > 0 ? v + rest : w + rest
+            idle = sim; if (w > idle) idle = w; if (path > idle) idle = path; if (p / 2 > idle) idle = p / 2
             printf ", idle 2-core bound %.2f", idle / base_cpu
         }
         printf "\n"

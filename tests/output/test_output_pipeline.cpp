@@ -166,3 +166,86 @@ TEST(OutputPipeline, AnAbandonedRunWritesTheFramesItStepped) {
     EXPECT_FALSE(fs::exists(out / "film" / "film_0005.ply"));
     EXPECT_FALSE(fs::exists(out / "stats.jsonl.part"));
 }
+
+// The previews go through a second queue (the renderer's thread, after the
+// writer's): the same bytes, checkpoints behind them, their errors out.
+namespace {
+const std::vector<std::string> with_preview = {"output.preview={size: [64, 48]}"};
+}
+
+TEST(OutputPipeline, PreviewsBesideTheWriterAreTheSameBytes) {
+    if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
+    TempDir dir;
+    const auto in_line = run_into(dir.path() / "q0", 0, 5, with_preview);
+    ASSERT_TRUE(in_line.count("preview/frame_0012.png"));
+    for (int q : {1, 2}) {
+        const auto queued = run_into(dir.path() / ("q" + std::to_string(q)), q, 5, with_preview);
+        ASSERT_EQ(queued.size(), in_line.size()) << "queue " << q;
+        for (const auto& [name, bytes] : in_line) EXPECT_TRUE(queued.at(name) == bytes) << name << ", queue " << q;
+    }
+}
+
+TEST(OutputPipeline, ACheckpointClaimsOnlyFramesWhosePreviewsAreWritten) {
+    if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
+    TempDir dir;
+    const fs::path out = dir.path() / "out";
+    auto sim = film_scene(12, with_preview);
+    OutputRun run(*sim, {out, 12, 2, 3});
+    int newest = 0;
+    OutputRun::Hooks hooks;
+    hooks.stepped = [&] {
+        if (!fs::exists(out / "checkpoint.state")) return;
+        auto resumed = film_scene(12, with_preview);
+        resumed->load_state((out / "checkpoint.state").string());
+        const int frame = resumed->frame();
+        newest = std::max(newest, frame);
+        char name[32];
+        std::snprintf(name, sizeof name, "preview/frame_%04d.png", frame);
+        EXPECT_TRUE(fs::exists(out / name)) << "checkpoint of frame " << frame << " ahead of its preview";
+    };
+    run.run(hooks);
+    run.finish();
+    EXPECT_GE(newest, 2);
+    EXPECT_GT(run.timings().cpu_preview_thread, 0.0);
+}
+
+TEST(OutputPipeline, APreviewErrorReachesTheCaller) {
+    if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
+    TempDir dir;
+    const fs::path out = dir.path() / "out";
+    fs::create_directories(out / "preview" / "frame_0005.png");  // frame 5's preview cannot be written
+    auto sim = film_scene(12, with_preview);
+    bool thrown = false;
+    {
+        OutputRun run(*sim, {out, 12, 0, 2});
+        try {
+            run.run();
+            run.finish();
+        } catch (const fountain::output::OutputError& e) {
+            thrown = true;
+            EXPECT_NE(std::string(e.what()).find("frame_0005.png"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_TRUE(thrown);
+    EXPECT_LE(sim->frame(), 5 + 1 + 2 + 1 + 2 + 1);  // within the reach of both queues
+    EXPECT_FALSE(fs::exists(out / "stats.jsonl"));
+    EXPECT_TRUE(fs::exists(out / "preview" / "frame_0004.png"));
+    EXPECT_FALSE(fs::exists(out / "preview" / "frame_0006.png"));  // no preview after the failed one
+}
+
+TEST(OutputPipeline, HooksAfterAFrameSeeItsPreview) {
+    if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
+    TempDir dir;
+    const fs::path out = dir.path() / "out";
+    auto sim = film_scene(4, with_preview);
+    OutputRun run(*sim, {out, 4, 0, 2});
+    int after = 0;
+    OutputRun::Hooks hooks;
+    hooks.after_frame = [&] {
+        ++after;
+        EXPECT_TRUE(fs::exists(out / "preview" / ("frame_000" + std::to_string(after) + ".png")));
+    };
+    run.run(hooks);
+    run.finish();
+    EXPECT_EQ(after, 4);
+}

@@ -113,6 +113,7 @@ def test_run_timings_say_where_the_run_went(jet_path, tmp_path):
     assert w["other_files"] > 0  # the particle files
     assert w["total"] == pytest.approx(sum(v for k, v in w.items() if k != "total"))
     assert t["cpu"]["process"] >= t["cpu"]["simulation_thread"] > 0 and t["cpu"]["writer_thread"] > 0
+    assert t["cpu"]["preview_thread"] == 0  # no preview in this scene: no preview thread
     assert t["summary"].count("time: ") == 3 and "3 frames" in t["summary"]
     sim.run(frames=1)
     assert sim.run_timings is None

@@ -188,20 +188,27 @@ struct FrameWriter::Water {
 };
 
 void FrameWriter::write(const Snapshot& s) {
+    if (const std::shared_ptr<const Water> water = write_files(s)) write_preview(s, *water);
+}
+
+std::shared_ptr<const FrameWriter::Water> FrameWriter::write_files(const Snapshot& s) {
     if (s.frame < 0) throw OutputError("frame number " + std::to_string(s.frame) + " is negative");
-    if (s.frame % settings_.every != 0) return;
-    Water water;
-    if (settings_.spray_vdb.enabled) write_spray(s, water);
+    if (s.frame % settings_.every != 0) return nullptr;
+    auto water = std::make_shared<Water>();
+    if (settings_.spray_vdb.enabled) write_spray(s, *water);
     if (settings_.film_mesh.enabled) {
         ScopedSeconds t(timings_.film, &cpu_timings_.film);
-        write_films(s, water);
+        write_films(s, *water);
     }
-    if (settings_.preview.enabled) write_preview(s, water);
-    ScopedSeconds t(timings_.other_files, &cpu_timings_.other_files);
-    if (settings_.particles) write_particles(s);
-    if (settings_.pool_mesh) write_pool(s);
-    if (settings_.wetmap) write_wetmaps(s);
+    {
+        ScopedSeconds t(timings_.other_files, &cpu_timings_.other_files);
+        if (settings_.particles) write_particles(s);
+        if (settings_.pool_mesh) write_pool(s);
+        if (settings_.wetmap) write_wetmaps(s);
+    }
     if (manifest_.frames.empty() || manifest_.frames.back() < s.frame) manifest_.frames.push_back(s.frame);
+    if (!settings_.preview.enabled) return nullptr;
+    return water;
 }
 
 void FrameWriter::write_preview(const Snapshot& s, const Water& water) {
@@ -262,7 +269,7 @@ void FrameWriter::write_spray(const Snapshot& s, Water& water) {
     const bool preview_mesh = preview && surface.spheres().empty() && surface.particle_count() > 0;
     if (preview) {
         water.spray_modules = std::move(modules);
-        water.spray_spheres = surface.spheres();
+        water.spray_spheres = surface.spheres();  // the surface goes with this frame's files
     }
     if (settings_.spray_vdb.mesh || preview_mesh) {
         t.emplace(timings_.surfacing, &cpu_timings_.surfacing);

@@ -59,10 +59,22 @@ public:
         return settings_.preview.enabled || settings_.spray_vdb.enabled || settings_.particles ||
                settings_.pool_mesh || settings_.wetmap || settings_.film_mesh.enabled;
     }
+    // Whether write() renders previews (output.preview).
+    bool writes_previews() const { return settings_.preview.enabled; }
     // Whether write() reads a snapshot's film fields (output.film_mesh).
     bool reads_films() const { return settings_.film_mesh.enabled; }
     // Writes this frame's outputs if frame % every == 0.
     void write(const Snapshot& snapshot);
+    // write() in two parts, for a pipeline: write_files() writes the
+    // frame's files but its preview and returns what the preview draws
+    // (the frame's film layers and spray surface; null when the frame has
+    // no preview); write_preview() renders and writes the preview from it,
+    // after write_files() of the same frame, the frames in order, on the
+    // renderer's thread. The two may run on two threads at once (each
+    // stage's timings are its own thread's).
+    struct Water;
+    std::shared_ptr<const Water> write_files(const Snapshot& snapshot);
+    void write_preview(const Snapshot& snapshot, const Water& water);
     // The preview's renderer (an OSMesa context) belongs to the thread that
     // renders: open_renderer() makes it there (OutputError if it cannot),
     // close_renderer() ends it there. write() opens it on first use; the
@@ -82,8 +94,6 @@ public:
     const std::filesystem::path& out_dir() const { return out_; }
 
 private:
-    struct Water;  // the frame's film layers and spray mesh, written and previewed
-    void write_preview(const Snapshot& s, const Water& water);
     void write_spray(const Snapshot& s, Water& water);
     void write_particles(const Snapshot& s);
     void write_pool(const Snapshot& s);

@@ -61,12 +61,17 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
         throw output::OutputError("cannot create the output folder " + settings_.out.string() + ": " + ec.message());
     writer_ = std::make_unique<output::FrameWriter>(effective_output(sim_), settings_.out,
                                                     run_info_of(sim_, settings_.last_frame), snapshot_of(sim_));
-    // The renderer is made on the thread that renders and ends there (the
+    // The previews are rendered and encoded on a thread of their own, after
+    // the writer thread has written the frame's other files (what they draw
+    // comes from those): the two stages work on two frames at once. The
+    // renderer is made on the thread that renders and ends there (the
     // queue's last act); made now, so a renderer that cannot be made is
     // an error before any file of the run's frames.
-    queue_ = std::make_unique<WriteQueue>(settings_.write_queue, [w = writer_.get()] { w->close_renderer(); });
-    queue_->push([w = writer_.get()] { w->open_renderer(); });
-    queue_->drain();
+    preview_queue_ = std::make_unique<WriteQueue>(writer_->writes_previews() ? settings_.write_queue : 0,
+                                                  [w = writer_.get()] { w->close_renderer(); });
+    queue_ = std::make_unique<WriteQueue>(settings_.write_queue);
+    preview_queue_->push([w = writer_.get()] { w->open_renderer(); });
+    preview_queue_->drain();
     remove_pending_checkpoints(settings_.out);
     // A run keeps the records of the frames before its first one only, so
     // a checkpoint an older run left in the folder at a later frame (or any,
@@ -89,14 +94,16 @@ OutputRun::OutputRun(Simulation& sim, Settings settings) : sim_(sim), settings_(
 
 OutputRun::~OutputRun() {
     // The frames already queued are written (as they would have been in
-    // line) before the stats file decides what it keeps.
-    if (std::exception_ptr failed = queue_->close()) try {
-            std::rethrow_exception(failed);
-        } catch (const std::exception& e) {
-            spdlog::error("writing the outputs of an abandoned run: {}", e.what());
-        } catch (...) {
-            spdlog::error("writing the outputs of an abandoned run failed");
-        }
+    // line) before the stats file decides what it keeps: the writer's
+    // first, as its frames queue their previews.
+    for (WriteQueue* q : {queue_.get(), preview_queue_.get()})
+        if (std::exception_ptr failed = q->close()) try {
+                std::rethrow_exception(failed);
+            } catch (const std::exception& e) {
+                spdlog::error("writing the outputs of an abandoned run: {}", e.what());
+            } catch (...) {
+                spdlog::error("writing the outputs of an abandoned run failed");
+            }
     // Abandoned (an error) with a checkpoint in the folder: keep the records
     // for --resume OUT/checkpoint.state, as a killed run does.
     std::error_code ec;
@@ -109,7 +116,7 @@ void OutputRun::run(const Hooks& hooks) {
     StepClock clock(sim_);
     struct Tally {  // the clock's and the queue's seconds reach the timings however the loop ends
         const StepClock& clock;
-        WriteQueue& queue;
+        WriteQueue &queue, &previews;
         RunTimings& t;
         double thread_cpu = thread_cpu_seconds(), process_cpu = process_cpu_seconds();
         ~Tally() {
@@ -119,8 +126,9 @@ void OutputRun::run(const Hooks& hooks) {
             t.cpu_simulation_thread += thread_cpu_seconds() - thread_cpu;
             t.cpu_process += process_cpu_seconds() - process_cpu;
             t.cpu_writer_thread = queue.cpu();
+            t.cpu_preview_thread = previews.cpu();
         }
-    } tally{clock, *queue_, timings_};
+    } tally{clock, *queue_, *preview_queue_, timings_};
     const bool in_line = queue_->capacity() == 0;
     const int every = settings_.checkpoint_every, end = settings_.last_frame;
     for (int f = sim_.frame(); f < end && !(hooks.stop && hooks.stop()); ++f) {
@@ -149,16 +157,23 @@ void OutputRun::run(const Hooks& hooks) {
                     ScopedSeconds t(queued_.stats, &queued_cpu_.stats);
                     stats_->write(record);
                 }
-                if (copy) writer_->write(copy->view());
+                if (!copy) return;
+                if (std::shared_ptr<const output::FrameWriter::Water> water = writer_->write_files(copy->view()))
+                    preview_queue_->push([this, copy, water] { writer_->write_preview(copy->view(), *water); });
             });
         }
         if (every > 0 && (f + 1) % every == 0 && f + 1 < end) checkpoint(f + 1);
         if (hooks.stepped) hooks.stepped();
         if (hooks.after_frame) {
-            queue_->drain();
+            drain();
             hooks.after_frame();
         }
     }
+}
+
+void OutputRun::drain() {
+    queue_->drain();  // its frames have queued their previews
+    preview_queue_->drain();
 }
 
 void OutputRun::checkpoint(int frame) {
@@ -179,6 +194,7 @@ void OutputRun::checkpoint(int frame) {
     const fs::path pending = pending_checkpoint(settings_.out, frame);
     sim_.save_state(pending.string());
     queue_->push([this, pending, final_path] {
+        preview_queue_->drain();  // the previews of the frames before it too
         ScopedSeconds t(queued_.checkpoints, &queued_cpu_.checkpoints);
         stats_->flush();
         std::error_code ec;
@@ -191,9 +207,10 @@ void OutputRun::checkpoint(int frame) {
 void OutputRun::finish() {
     ScopedSeconds wall(timings_.wall);
     const double thread_cpu = thread_cpu_seconds(), process_cpu = process_cpu_seconds();
-    queue_->drain();  // the last frames
+    drain();  // the last frames
     timings_.waiting = queue_->waited();
     timings_.cpu_writer_thread = queue_->cpu();
+    timings_.cpu_preview_thread = preview_queue_->cpu();
     WriterTimings& w = timings_.writer;
     w = writer_->timings();
     w.stats = queued_.stats;

@@ -13,11 +13,13 @@
 //   5. finish(): the manifest with its frames, the video, stats.jsonl.
 // The files of step 4 are written beside the simulation: each frame's
 // stats record and a copy of its state (SnapshotCopy) go into a bounded
-// queue (WriteQueue) that one writer thread works through in frame order,
-// so the files are the same bytes as when written in line. A checkpoint
+// queue (WriteQueue) that one writer thread works through in frame order;
+// the writer queues each frame's preview (FrameWriter::write_preview) for
+// a second thread, the renderer's, in a bounded queue of its own, so the
+// files are the same bytes as when written in line. A checkpoint
 // is saved under a hidden name and becomes OUT/checkpoint.state on the
-// writer thread, after the records and files of every frame before it: it
-// never claims a frame that is still in the queue. An error of the writer
+// writer thread, after the records and files (previews included) of every
+// frame before it: it never claims a frame that is still in a queue. An error of the writer
 // comes out of run() or finish() as it would in line (the frame's files are
 // written under temporary names, so none is left half-written).
 // Without finish() (an error) the temporary stats file is removed, unless
@@ -81,12 +83,16 @@ public:
 
 private:
     void checkpoint(int frame);
+    void drain();  // until every frame queued so far is written, previews included
 
     Simulation& sim_;
     Settings settings_;
     std::unique_ptr<output::FrameWriter> writer_;
     std::unique_ptr<StatsFile> stats_;
-    std::unique_ptr<WriteQueue> queue_;  // after writer_ and stats_: its jobs use them
+    // After writer_ and stats_: their jobs use them; the writer's jobs queue
+    // the previews' (the preview queue goes last).
+    std::unique_ptr<WriteQueue> preview_queue_;
+    std::unique_ptr<WriteQueue> queue_;
     WriterTimings queued_, queued_cpu_;  // the stats and checkpoint jobs' seconds (writer thread): wall, CPU
     RunTimings timings_;
     bool finished_ = false;

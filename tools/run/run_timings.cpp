@@ -41,10 +41,10 @@ std::string RunTimings::summary() const {
                      w.total(), c.total(), w.surfacing, c.surfacing, w.spray_files, c.spray_files, w.film, c.film,
                      w.preview, c.preview, w.encoding, c.encoding, w.other_files, c.other_files, w.stats, c.stats,
                      w.checkpoints, c.checkpoints);
-    s += fmt::format("\ntime: CPU {:.2f} s: simulation thread {:.2f}, writer thread {:.2f}, other threads (TBB's "
-                     "workers, the renderer's) {:.2f}",
-                     cpu_process, cpu_simulation_thread, cpu_writer_thread,
-                     cpu_process - cpu_simulation_thread - cpu_writer_thread);
+    s += fmt::format("\ntime: CPU {:.2f} s: simulation thread {:.2f}, writer thread {:.2f}, preview thread {:.2f}, "
+                     "other threads (TBB's workers, the renderer's) {:.2f}",
+                     cpu_process, cpu_simulation_thread, cpu_writer_thread, cpu_preview_thread,
+                     cpu_process - cpu_simulation_thread - cpu_writer_thread - cpu_preview_thread);
     return s;
 }
 

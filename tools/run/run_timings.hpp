@@ -37,15 +37,17 @@ struct RunTimings {
     double finish = 0;       // the last frames, the manifest, the video, stats.jsonl
     double wall = 0;         // run() and finish() together
     // CPU seconds of run() and finish(): the whole process, the calling
-    // (simulation) thread, the writer thread; the rest ran on TBB's workers
-    // and the renderer's threads.
-    double cpu_process = 0, cpu_simulation_thread = 0, cpu_writer_thread = 0;
+    // (simulation) thread, the writer thread, the preview thread (which
+    // renders and encodes the previews beside the writer); the rest ran on
+    // TBB's workers and the renderer's own threads.
+    double cpu_process = 0, cpu_simulation_thread = 0, cpu_writer_thread = 0, cpu_preview_thread = 0;
     int frames = 0;          // frames stepped
     int write_queue = 0;     // frames that may wait for the writer (0: written in line)
     WriterTimings writer;
-    // The writer thread's CPU seconds in the same stages (its wall seconds
-    // above also count the time it waited for a core or for the renderer's
-    // threads).
+    // The CPU seconds of the thread that ran each stage (the writer's, the
+    // preview's for the preview and its encoding) in the same stages (their
+    // wall seconds above also count the time it waited for a core or for
+    // the renderer's threads).
     WriterTimings writer_cpu;
 
     double simulation() const;

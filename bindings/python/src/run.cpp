@@ -30,7 +30,7 @@ py::dict timings_dict(const RunTimings& t) {
     writer["preview"] = w.preview, writer["encoding"] = w.encoding, writer["other_files"] = w.other_files;
     writer["stats"] = w.stats, writer["checkpoints"] = w.checkpoints, writer["total"] = w.total();
     cpu["process"] = t.cpu_process, cpu["simulation_thread"] = t.cpu_simulation_thread;
-    cpu["writer_thread"] = t.cpu_writer_thread;
+    cpu["writer_thread"] = t.cpu_writer_thread, cpu["preview_thread"] = t.cpu_preview_thread;
     d["wall"] = t.wall, d["frames"] = t.frames, d["write_queue"] = t.write_queue;
     d["simulation"] = t.simulation(), d["modules"] = modules, d["host"] = t.host, d["stats"] = t.stats;
     d["snapshots"] = t.snapshot, d["checkpoints"] = t.checkpoints, d["waiting"] = t.waiting, d["finish"] = t.finish;
