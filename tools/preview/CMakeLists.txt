@@ -13,6 +13,7 @@ add_library(fountain_preview STATIC
   gl_api.cpp
   renderer.cpp
   shaders.cpp
+  sphere_cull.cpp
 )
 target_link_libraries(fountain_preview PUBLIC fountain_camera PRIVATE PkgConfig::OSMESA)
 set_target_properties(fountain_preview PROPERTIES POSITION_INDEPENDENT_CODE ON)

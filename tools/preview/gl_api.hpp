@@ -21,6 +21,7 @@ namespace fountain::preview {
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                                             \
     X(PFNGLCOLORMASKPROC, ColorMask)                                                                             \
     X(PFNGLFINISHPROC, Finish)                                                                                   \
+    X(PFNGLREADPIXELSPROC, ReadPixels)                                                                           \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                                         \
     X(PFNGLCREATESHADERPROC, CreateShader)                                                                       \
     X(PFNGLSHADERSOURCEPROC, ShaderSource)                                                                       \

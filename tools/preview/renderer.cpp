@@ -8,6 +8,7 @@
 #include "preview/gl_api.hpp"
 #include "preview/offscreen_context.hpp"
 #include "preview/shaders.hpp"
+#include "preview/sphere_cull.hpp"
 
 #include <Eigen/Geometry>
 
@@ -43,7 +44,9 @@ struct Renderer::Impl {
     GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0, sphere_depth_prog = 0, pool_prog = 0;
     // One vertex array per kind of draw, so attribute state never leaks between them.
     GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0, pool_vao = 0;
-    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, pool_vbo = 0, pool_ibo = 0, wet_tex = 0;
+    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, sphere_ibo = 0, pool_vbo = 0, pool_ibo = 0,
+           wet_tex = 0;
+    std::vector<uint32_t> depth;  // the spheres' depth pass, read back
     GLuint pool_normal_tex = 0, pool_cell_tex = 0;
     GLint max_texture = 0;
 
@@ -74,6 +77,7 @@ struct Renderer::Impl {
         gl.GenBuffers(1, &water_vbo);
         gl.GenBuffers(1, &water_ibo);
         gl.GenBuffers(1, &sphere_vbo);
+        gl.GenBuffers(1, &sphere_ibo);
         gl.GenBuffers(1, &pool_vbo);
         gl.GenBuffers(1, &pool_ibo);
         gl.GenTextures(1, &pool_normal_tex);
@@ -93,6 +97,7 @@ struct Renderer::Impl {
         gl.DeleteBuffers(1, &water_vbo);
         gl.DeleteBuffers(1, &water_ibo);
         gl.DeleteBuffers(1, &sphere_vbo);
+        gl.DeleteBuffers(1, &sphere_ibo);
         gl.DeleteBuffers(1, &pool_vbo);
         gl.DeleteBuffers(1, &pool_ibo);
         gl.DeleteTextures(1, &pool_normal_tex);
@@ -330,12 +335,26 @@ struct Renderer::Impl {
         gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         gl.DrawArrays(GL_POINTS, 0, n);
         gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        // The colour pass leaves out the spheres hidden everywhere after the
+        // depth pass (sphere_cull.hpp), in their order: the same pixels.
+        const SphereCull cull(spheres, cam);
+        const SphereCull::Rect& box = cull.rect();
+        depth.resize(size_t(box.width) * size_t(box.height));
+        gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+        if (!depth.empty())
+            gl.ReadPixels(box.x, box.y, box.width, box.height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, depth.data());
+        const std::vector<uint32_t> shown = cull.shown(depth);
         use(sphere_prog);
         gl.DepthMask(GL_FALSE);
         gl.DepthFunc(GL_EQUAL);
         gl.Enable(GL_BLEND);
         gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-        gl.DrawArrays(GL_POINTS, 0, n);
+        if (!shown.empty()) {
+            gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, sphere_ibo);
+            gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(shown.size() * sizeof(uint32_t)), shown.data(),
+                          GL_STREAM_DRAW);
+            gl.DrawElements(GL_POINTS, GLsizei(shown.size()), GL_UNSIGNED_INT, nullptr);
+        }
         gl.Disable(GL_BLEND);
         gl.DepthFunc(GL_LESS);
         gl.DepthMask(GL_TRUE);
