@@ -491,16 +491,13 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     gl.Finish();
 
     // OSMesa's buffer is bottom-up; images are top-down.
-    output::Image img(width(), height(), 3);
+    const int w = width(), h = height();
+    output::Image img(w, h, 3);
     const uint8_t* src = r.context.pixels();
-    for (int y = 0; y < height(); ++y) {
-        const uint8_t* row = src + size_t(height() - 1 - y) * size_t(width()) * 4;
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* row = src + size_t(h - 1 - y) * size_t(w) * 4;
         uint8_t* dst = img.at(0, y);
-        for (int x = 0; x < width(); ++x) {
-            dst[3 * x] = row[4 * x];
-            dst[3 * x + 1] = row[4 * x + 1];
-            dst[3 * x + 2] = row[4 * x + 2];
-        }
+        for (int x = 0; x < w; ++x, row += 4, dst += 3) dst[0] = row[0], dst[1] = row[1], dst[2] = row[2];
     }
     return img;
 }
