@@ -55,19 +55,70 @@ std::map<std::string, std::string> run_into(const fs::path& out, int write_queue
     return files(out);
 }
 
+// Runs to frame 12 with the writer beside (a queue of 2) and returns the
+// writer's error, or "" if there was none.
+std::string failed_run(Simulation& sim, const fs::path& out) {
+    OutputRun run(sim, {out, 12, 0, 2});
+    try {
+        run.run();
+        run.finish();
+    } catch (const fountain::output::OutputError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+// Runs with write queues q = 1.. against the files written in line (returned).
+std::map<std::string, std::string> expect_same_files_queued(const fs::path& dir, int queues, int checkpoint_every,
+                                                            const std::vector<std::string>& overrides = {}) {
+    const auto in_line = run_into(dir / "q0", 0, checkpoint_every, overrides);
+    for (int q = 1; q <= queues; ++q) {
+        const auto queued = run_into(dir / ("q" + std::to_string(q)), q, checkpoint_every, overrides);
+        EXPECT_EQ(queued.size(), in_line.size()) << "queue " << q;  // no pending checkpoint is left either
+        for (const auto& [name, bytes] : in_line)
+            EXPECT_TRUE(queued.count(name) && queued.at(name) == bytes) << name << ", queue " << q;
+    }
+    return in_line;
+}
+
+// Whenever the simulation is between frames, OUT/checkpoint.state (if
+// any) is of a frame whose stats records and files (its preview too, with
+// a preview) are on disk; the newest checkpoint seen.
+int newest_checkpoint_behind_its_files(const fs::path& out, const std::vector<std::string>& overrides) {
+    auto sim = film_scene(12, overrides);
+    OutputRun run(*sim, {out, 12, 2, 3});
+    int newest = 0;
+    OutputRun::Hooks hooks;
+    hooks.stepped = [&] {
+        if (!fs::exists(out / "checkpoint.state")) return;
+        auto resumed = film_scene(12, overrides);
+        resumed->load_state((out / "checkpoint.state").string());
+        const int frame = resumed->frame();
+        EXPECT_LE(frame, sim->frame());
+        newest = std::max(newest, frame);
+        std::ifstream part(out / "stats.jsonl.part");
+        int records = 0;
+        for (std::string line; std::getline(part, line);) records += !line.empty() && line.back() == '}';
+        EXPECT_GE(records, frame) << "checkpoint of frame " << frame << " ahead of its stats records";
+        char name[32];
+        std::snprintf(name, sizeof name, "film/film_%04d.ply", frame);
+        EXPECT_TRUE(fs::exists(out / name)) << "checkpoint of frame " << frame << " ahead of its files";
+        std::snprintf(name, sizeof name, "preview/frame_%04d.png", frame);
+        EXPECT_EQ(fs::exists(out / name), fs::exists(out / "preview")) << "checkpoint of frame " << frame << " ahead of its preview";
+    };
+    run.run(hooks);
+    run.finish();
+    return newest;
+}
+
 }  // namespace
 
 TEST(OutputPipeline, SameBytesAsWritingInLine) {
     TempDir dir;
-    const auto in_line = run_into(dir.path() / "q0", 0, 5);
+    const auto in_line = expect_same_files_queued(dir.path(), 3, 5);
     EXPECT_TRUE(in_line.count("stats.jsonl"));
     EXPECT_TRUE(in_line.count("checkpoint.state"));
     EXPECT_TRUE(in_line.count("film/film_0012.ply"));
-    for (int q : {1, 2, 3}) {
-        const auto queued = run_into(dir.path() / ("q" + std::to_string(q)), q, 5);
-        ASSERT_EQ(queued.size(), in_line.size()) << "queue " << q;  // no pending checkpoint is left either
-        for (const auto& [name, bytes] : in_line) EXPECT_TRUE(queued.at(name) == bytes) << name << ", queue " << q;
-    }
 }
 
 TEST(OutputPipeline, AStatsOnlyRunListsTheSameFrames) {
@@ -80,32 +131,8 @@ TEST(OutputPipeline, AStatsOnlyRunListsTheSameFrames) {
 }
 
 TEST(OutputPipeline, ACheckpointClaimsOnlyFramesWhoseFilesAreWritten) {
-    // Whenever the simulation is between frames, OUT/checkpoint.state (if
-    // any) is of a frame whose stats records and files are on disk.
     TempDir dir;
-    const fs::path out = dir.path() / "out";
-    auto sim = film_scene(12);
-    OutputRun run(*sim, {out, 12, 2, 3});
-    int newest = 0;
-    OutputRun::Hooks hooks;
-    hooks.stepped = [&] {
-        if (!fs::exists(out / "checkpoint.state")) return;
-        auto resumed = film_scene(12);
-        resumed->load_state((out / "checkpoint.state").string());
-        const int frame = resumed->frame();
-        EXPECT_LE(frame, sim->frame());
-        newest = std::max(newest, frame);
-        std::ifstream part(out / "stats.jsonl.part");
-        int records = 0;
-        for (std::string line; std::getline(part, line);) records += !line.empty() && line.back() == '}';
-        EXPECT_GE(records, frame) << "checkpoint of frame " << frame << " ahead of its stats records";
-        char name[32];
-        std::snprintf(name, sizeof name, "film/film_%04d.ply", frame);
-        EXPECT_TRUE(fs::exists(out / name)) << "checkpoint of frame " << frame << " ahead of its files";
-    };
-    run.run(hooks);
-    run.finish();
-    EXPECT_GE(newest, 2);
+    EXPECT_GE(newest_checkpoint_behind_its_files(dir.path() / "out", {}), 2);
 }
 
 TEST(OutputPipeline, AWriterErrorReachesTheCallerAndLeavesNoStatsFile) {
@@ -113,18 +140,8 @@ TEST(OutputPipeline, AWriterErrorReachesTheCallerAndLeavesNoStatsFile) {
     const fs::path out = dir.path() / "out";
     fs::create_directories(out / "particles" / "air_0005.ply");  // frame 5's particle file cannot be written
     auto sim = film_scene(12);
-    bool thrown = false;
-    {
-        OutputRun run(*sim, {out, 12, 0, 2});
-        try {
-            run.run();
-            run.finish();
-        } catch (const fountain::output::OutputError& e) {
-            thrown = true;
-            EXPECT_NE(std::string(e.what()).find("air_0005.ply"), std::string::npos) << e.what();
-        }
-    }
-    EXPECT_TRUE(thrown);
+    const std::string error = failed_run(*sim, out);
+    EXPECT_NE(error.find("air_0005.ply"), std::string::npos) << error;
     EXPECT_LE(sim->frame(), 5 + 1 + 2 + 1);  // the simulation stopped within the queue's reach
     EXPECT_FALSE(fs::exists(out / "stats.jsonl"));
     EXPECT_FALSE(fs::exists(out / "stats.jsonl.part"));
@@ -176,37 +193,13 @@ const std::vector<std::string> with_preview = {"output.preview={size: [64, 48]}"
 TEST(OutputPipeline, PreviewsBesideTheWriterAreTheSameBytes) {
     if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
     TempDir dir;
-    const auto in_line = run_into(dir.path() / "q0", 0, 5, with_preview);
-    ASSERT_TRUE(in_line.count("preview/frame_0012.png"));
-    for (int q : {1, 2}) {
-        const auto queued = run_into(dir.path() / ("q" + std::to_string(q)), q, 5, with_preview);
-        ASSERT_EQ(queued.size(), in_line.size()) << "queue " << q;
-        for (const auto& [name, bytes] : in_line) EXPECT_TRUE(queued.at(name) == bytes) << name << ", queue " << q;
-    }
+    EXPECT_TRUE(expect_same_files_queued(dir.path(), 2, 5, with_preview).count("preview/frame_0012.png"));
 }
 
 TEST(OutputPipeline, ACheckpointClaimsOnlyFramesWhosePreviewsAreWritten) {
     if (!FOUNTAIN_OUTPUT_HAS_PREVIEW) GTEST_SKIP() << "no preview in this build";
     TempDir dir;
-    const fs::path out = dir.path() / "out";
-    auto sim = film_scene(12, with_preview);
-    OutputRun run(*sim, {out, 12, 2, 3});
-    int newest = 0;
-    OutputRun::Hooks hooks;
-    hooks.stepped = [&] {
-        if (!fs::exists(out / "checkpoint.state")) return;
-        auto resumed = film_scene(12, with_preview);
-        resumed->load_state((out / "checkpoint.state").string());
-        const int frame = resumed->frame();
-        newest = std::max(newest, frame);
-        char name[32];
-        std::snprintf(name, sizeof name, "preview/frame_%04d.png", frame);
-        EXPECT_TRUE(fs::exists(out / name)) << "checkpoint of frame " << frame << " ahead of its preview";
-    };
-    run.run(hooks);
-    run.finish();
-    EXPECT_GE(newest, 2);
-    EXPECT_GT(run.timings().cpu_preview_thread, 0.0);
+    EXPECT_GE(newest_checkpoint_behind_its_files(dir.path() / "out", with_preview), 2);
 }
 
 TEST(OutputPipeline, APreviewErrorReachesTheCaller) {
@@ -215,18 +208,8 @@ TEST(OutputPipeline, APreviewErrorReachesTheCaller) {
     const fs::path out = dir.path() / "out";
     fs::create_directories(out / "preview" / "frame_0005.png");  // frame 5's preview cannot be written
     auto sim = film_scene(12, with_preview);
-    bool thrown = false;
-    {
-        OutputRun run(*sim, {out, 12, 0, 2});
-        try {
-            run.run();
-            run.finish();
-        } catch (const fountain::output::OutputError& e) {
-            thrown = true;
-            EXPECT_NE(std::string(e.what()).find("frame_0005.png"), std::string::npos) << e.what();
-        }
-    }
-    EXPECT_TRUE(thrown);
+    const std::string error = failed_run(*sim, out);
+    EXPECT_NE(error.find("frame_0005.png"), std::string::npos) << error;
     EXPECT_LE(sim->frame(), 5 + 1 + 2 + 1 + 2 + 1);  // within the reach of both queues
     EXPECT_FALSE(fs::exists(out / "stats.jsonl"));
     EXPECT_TRUE(fs::exists(out / "preview" / "frame_0004.png"));
@@ -248,4 +231,5 @@ TEST(OutputPipeline, HooksAfterAFrameSeeItsPreview) {
     run.run(hooks);
     run.finish();
     EXPECT_EQ(after, 4);
+    EXPECT_GT(run.timings().cpu_preview_thread, 0.0);  // the previews' own thread
 }
