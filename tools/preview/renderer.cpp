@@ -8,6 +8,7 @@
 #include "preview/gl_api.hpp"
 #include "preview/offscreen_context.hpp"
 #include "preview/shaders.hpp"
+#include "preview/sphere_cull.hpp"
 
 #include <Eigen/Geometry>
 
@@ -43,7 +44,9 @@ struct Renderer::Impl {
     GLuint mesh_prog = 0, point_prog = 0, water_prog = 0, sphere_prog = 0, sphere_depth_prog = 0, pool_prog = 0;
     // One vertex array per kind of draw, so attribute state never leaks between them.
     GLuint mesh_vao = 0, point_vao = 0, water_vao = 0, sphere_vao = 0, pool_vao = 0;
-    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, pool_vbo = 0, pool_ibo = 0, wet_tex = 0;
+    GLuint point_vbo = 0, water_vbo = 0, water_ibo = 0, sphere_vbo = 0, sphere_ibo = 0, pool_vbo = 0, pool_ibo = 0,
+           wet_tex = 0;
+    std::vector<uint32_t> depth;  // the spheres' depth pass, read back
     GLuint pool_normal_tex = 0, pool_cell_tex = 0;
     GLint max_texture = 0;
 
@@ -74,6 +77,7 @@ struct Renderer::Impl {
         gl.GenBuffers(1, &water_vbo);
         gl.GenBuffers(1, &water_ibo);
         gl.GenBuffers(1, &sphere_vbo);
+        gl.GenBuffers(1, &sphere_ibo);
         gl.GenBuffers(1, &pool_vbo);
         gl.GenBuffers(1, &pool_ibo);
         gl.GenTextures(1, &pool_normal_tex);
@@ -93,6 +97,7 @@ struct Renderer::Impl {
         gl.DeleteBuffers(1, &water_vbo);
         gl.DeleteBuffers(1, &water_ibo);
         gl.DeleteBuffers(1, &sphere_vbo);
+        gl.DeleteBuffers(1, &sphere_ibo);
         gl.DeleteBuffers(1, &pool_vbo);
         gl.DeleteBuffers(1, &pool_ibo);
         gl.DeleteTextures(1, &pool_normal_tex);
@@ -330,12 +335,26 @@ struct Renderer::Impl {
         gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
         gl.DrawArrays(GL_POINTS, 0, n);
         gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        // The colour pass leaves out the spheres hidden everywhere after the
+        // depth pass (sphere_cull.hpp), in their order: the same pixels.
+        const SphereCull cull(spheres, cam);
+        const SphereCull::Rect& box = cull.rect();
+        depth.resize(size_t(box.width) * size_t(box.height));
+        gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+        if (!depth.empty())
+            gl.ReadPixels(box.x, box.y, box.width, box.height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, depth.data());
+        const std::vector<uint32_t> shown = cull.shown(depth);
         use(sphere_prog);
         gl.DepthMask(GL_FALSE);
         gl.DepthFunc(GL_EQUAL);
         gl.Enable(GL_BLEND);
         gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-        gl.DrawArrays(GL_POINTS, 0, n);
+        if (!shown.empty()) {
+            gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, sphere_ibo);
+            gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(shown.size() * sizeof(uint32_t)), shown.data(),
+                          GL_STREAM_DRAW);
+            gl.DrawElements(GL_POINTS, GLsizei(shown.size()), GL_UNSIGNED_INT, nullptr);
+        }
         gl.Disable(GL_BLEND);
         gl.DepthFunc(GL_LESS);
         gl.DepthMask(GL_TRUE);
@@ -472,16 +491,13 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     gl.Finish();
 
     // OSMesa's buffer is bottom-up; images are top-down.
-    output::Image img(width(), height(), 3);
+    const int w = width(), h = height();
+    output::Image img(w, h, 3);
     const uint8_t* src = r.context.pixels();
-    for (int y = 0; y < height(); ++y) {
-        const uint8_t* row = src + size_t(height() - 1 - y) * size_t(width()) * 4;
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* row = src + size_t(h - 1 - y) * size_t(w) * 4;
         uint8_t* dst = img.at(0, y);
-        for (int x = 0; x < width(); ++x) {
-            dst[3 * x] = row[4 * x];
-            dst[3 * x + 1] = row[4 * x + 1];
-            dst[3 * x + 2] = row[4 * x + 2];
-        }
+        for (int x = 0; x < w; ++x, row += 4, dst += 3) dst[0] = row[0], dst[1] = row[1], dst[2] = row[2];
     }
     return img;
 }
