@@ -150,9 +150,12 @@ namespace {
 // (shared by their neighbours), grazing their faces, and flying over them.
 struct GridTally {
     size_t hits = 0, misses = 0, unknown = 0, clear = 0;
+    size_t long_hits = 0;  // hits on segments that the cast takes through the BVH's ray walk
 };
 
-GridTally compare_grid(const std::vector<fountain::geometry::Mesh>& meshes, uint64_t seed, size_t count) {
+// Segment lengths 10^(lo + span u), u uniform in [0, 1).
+GridTally compare_grid(const std::vector<fountain::geometry::Mesh>& meshes, uint64_t seed, size_t count,
+                       double lo = -6.0, double span = 5.0) {
     std::vector<ColliderSpec> specs;
     for (const auto& m : meshes) specs.push_back(spec(m));
     const ColliderSet set(specs);
@@ -186,7 +189,7 @@ GridTally compare_grid(const std::vector<fountain::geometry::Mesh>& meshes, uint
         // along it, a hair above or through), or over it (from above, a miss
         // or a landing); lengths from 1e-6 to ~10 cm, some beyond the box
         // query's bound.
-        const double len = std::pow(10.0, -6.0 + 5.0 * u(6));
+        const double len = std::pow(10.0, lo + span * u(6));
         const Vector3d side(2 * u(7) - 1, 2 * u(8) - 1, 2 * u(9) - 1);
         const Vector3d along = (side - side.dot(n) * n).normalized();
         Vector3d a, b;
@@ -214,6 +217,8 @@ GridTally compare_grid(const std::vector<fountain::geometry::Mesh>& meshes, uint
         EXPECT_EQ(q == ContactQuery::Hit, found) << "segment " << k;
         if (q == ContactQuery::Hit) {
             ++tally.hits;
+            const double cell = set.grid(grid.collider).cell();
+            if ((b - a).squaredNorm() >= 16.0 * cell * cell) ++tally.long_hits;
             EXPECT_TRUE(same(grid, cast)) << "segment " << k << ": fraction " << grid.fraction << " vs "
                                           << cast.fraction << ", triangle " << grid.triangle << " vs "
                                           << cast.triangle;
@@ -244,6 +249,27 @@ TEST(ContactCache, GridAnswersAreTheCastsOnABumpyGround) {
         EXPECT_LT(t.unknown, n / 3) << "scene " << scene;  // long segments, mostly
         std::printf("scene %d: %zu hits, %zu misses past the slabs, %zu cleared, %zu left to the cast\n", scene,
                     t.hits, t.misses, t.clear, t.unknown);
+    }
+}
+
+TEST(ContactCache, GridAnswersAreTheRayWalksOfLongSegments) {
+    // Segments of 2 to 13 cm (the steep ground's cells are 7.8 mm: past the
+    // box query's four cells, so the cast walks the BVH along the ray) through
+    // vertices, edges and faces, grazing and flying over them: the lists
+    // answer those whose hit lies inside its triangle's bounds, and every
+    // answer is the ray walk's, to the bit.
+    const fountain::testing::BumpyGround steep(40, 4.0, 0.0, 0.3, 11), gentle(20, 2.0, -0.05, 0.02, 5);
+    for (int scene = 0; scene < 2; ++scene) {
+        std::vector<fountain::geometry::Mesh> meshes{scene == 0 ? steep.mesh("ground") : gentle.mesh("ground")};
+        if (scene == 1)
+            meshes.push_back(
+                fountain::testing::box_mesh("slab", Vector3d(0.5, 0.5, 0.0), Vector3d(1.5, 1.5, 0.02)));
+        const size_t n = 100000;
+        const GridTally t = compare_grid(meshes, 40 + uint64_t(scene), n, -1.7, 0.8);
+        EXPECT_GT(t.long_hits, n / 10) << "scene " << scene;
+        std::printf("scene %d: %zu hits (%zu by the ray walk), %zu misses past the slabs, %zu cleared, %zu left to "
+                    "the cast\n",
+                    scene, t.hits, t.long_hits, t.misses, t.clear, t.unknown);
     }
 }
 

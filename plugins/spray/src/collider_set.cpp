@@ -88,6 +88,9 @@ ColliderSet::ColliderSet(const std::vector<ColliderSpec>& specs) {
     if (triangles > kContactTriangle)  // contact words hold a triangle in 30 bits
         throw sdk::Error("spray: the colliders have " + std::to_string(triangles) + " triangles, more than " +
                          std::to_string(kContactTriangle));
+    // Far above the rounding of a hit point and of Bullet's ray-box test
+    // (answer()).
+    ray_margin_ = entries_.empty() ? 0.0 : 1e-9 * ((hi_ - lo_).maxCoeff() + lo_.cwiseAbs().cwiseMax(hi_.cwiseAbs()).maxCoeff());
     std::vector<ContactRegions::Source> sources;
     for (size_t i = 0; i < entries_.size(); ++i) sources.push_back({&entries_[i]->mesh, entries_[i]->shape.get(), short2(i)});
     regions_ = std::make_unique<ContactRegions>(sources, entries_.empty() ? 0.0 : (hi_ - lo_).maxCoeff());
@@ -157,10 +160,9 @@ __attribute__((always_inline)) inline void ColliderSet::nearest(uint32_t u, cons
 }
 
 inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                 Hit& hit) const {
+                                        Hit& hit) const {
     if (n.winner == kNoContact) return ContactQuery::Miss;
     if (n.tie) return ContactQuery::Unknown;
-    // Bullet's box query meets the winner only if the bounds overlap.
     const ContactRegions& r = *regions_;
     const uint32_t c = r.collider_of(n.winner);
     const ftn_mesh& m = entries_[c]->mesh;
@@ -172,8 +174,19 @@ inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d&
         tlo = tlo.cwiseMin(q);
         thi = thi.cwiseMax(q);
     }
-    if ((a.cwiseMax(b).array() < tlo.array()).any() || (a.cwiseMin(b).array() > thi.array()).any())
-        return ContactQuery::Unknown;
+    if ((b - a).squaredNorm() < short2(c)) {
+        // Bullet's box query meets the winner only if the bounds overlap.
+        if ((a.cwiseMax(b).array() < tlo.array()).any() || (a.cwiseMin(b).array() > thi.array()).any())
+            return ContactQuery::Unknown;
+    } else {
+        // The ray walk reaches the winner's leaf if the hit point lies
+        // inside its triangle's bounds by more than rounding: every box on
+        // the way holds those bounds (quantised outwards), so the ray meets
+        // each of them there.
+        const Eigen::Vector3d p = a + n.best * (b - a);
+        if (((p.array() - ray_margin_) <= tlo.array()).any() || ((p.array() + ray_margin_) >= thi.array()).any())
+            return ContactQuery::Unknown;
+    }
     hit.fraction = n.best;
     hit.normal = n.normal;
     hit.collider = c;
@@ -211,16 +224,9 @@ ContactQuery ColliderSet::grid_hit(const Eigen::Vector3d& a, const Eigen::Vector
     Nearest n;
     bool listed = false;
     for (size_t i = 0; i < entries_.size(); ++i) {
-        const OccupancyGrid& grid = entries_[i]->grid;
-        // Only the box query reaches every triangle whose bounds the
-        // segment's meet (the ray walk of a long one may pass a grazed one).
-        if (!((b - a).squaredNorm() < short2(i))) {
-            if (grid.may_touch(a, b)) return ContactQuery::Unknown;
-            continue;
-        }
         uint32_t t[kGridList];
         size_t count;
-        const OccupancyGrid::Reach reach = grid.touched(a, b, t, kGridList, count);
+        const OccupancyGrid::Reach reach = entries_[i]->grid.touched(a, b, t, kGridList, count);
         if (reach == OccupancyGrid::Reach::Clear) continue;
         if (reach == OccupancyGrid::Reach::Unsure) return ContactQuery::Unknown;
         listed = true;

@@ -113,12 +113,10 @@ public:
     // may_hit(), from the grids alone: Miss where may_hit() is false or no
     // triangle the grids list for the segment (those of the marked cells
     // where it meets a slab, which include every triangle Bullet's test
-    // can report) is hit; Hit where one of them is hit first, as
-    // contact_hit() vouches for its answer (a short segment, a unique
-    // nearest hit, whose triangle's bounds the segment's meet); Unknown
-    // (may_hit() is true: cast) otherwise. `answered`, if given, is
-    // increased when the lists answered (a Hit, or a Miss past the slabs).
-    // Thread-safe.
+    // can report) is hit; Hit where one of them is hit first and the cast
+    // certainly reaches it (answer()); Unknown (may_hit() is true: cast)
+    // otherwise. `answered`, if given, is increased when the lists
+    // answered (a Hit, or a Miss past the slabs). Thread-safe.
     ContactQuery grid_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit,
                           size_t* answered = nullptr) const;
     // The contact triangle of a hit, in the regions' numbering.
@@ -135,8 +133,12 @@ private:
         bool tie = false;  // another triangle is hit at the same fraction
     };
     void nearest(uint32_t u, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Nearest& n) const;
-    // Nearest's hit where the cast would certainly give it (unique, and
-    // the segment's bounds meet its triangle's), Miss where there is none.
+    // Nearest's hit where the cast would certainly give it, Miss where
+    // there is none: the hit is unique (Bullet keeps whichever of a tie it
+    // meets first) and the cast reaches its triangle: a short segment's box
+    // query where the segment's bounds meet the triangle's, a long one's
+    // ray walk where the hit point lies inside the triangle's bounds by
+    // more than rounding (ray_margin_).
     ContactQuery answer(const Nearest& n, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit) const;
     // Segments this short (squared) take Bullet's box query in collider i
     // (first_hit()).
@@ -162,6 +164,7 @@ private:
     std::vector<std::unique_ptr<Entry>> entries_;
     std::unique_ptr<ContactRegions> regions_;
     Eigen::Vector3d lo_, hi_;  // union of the colliders' grid bounds
+    double ray_margin_ = 0.0;  // how far inside its triangle's bounds a hit answered for the ray walk lies
 };
 
 }  // namespace fountain::spray
