@@ -112,10 +112,9 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
         for (; g < pairs.size() && size_t(pairs[g].key >> 32) == id; ++g) group.push_back(uint32_t(pairs[g].key));
         const size_t own = group.size() <= kSlabsPerCell ? group.size() : kSlabsPerCell - 1;
         const size_t count = std::min(group.size(), kSlabsPerCell);
-        for (size_t p = 0; p < own; ++p) slabs_.push_back(pairs[first + p].slab);
-        slab_triangle_.insert(slab_triangle_.end(), group.begin(), group.begin() + own);
+        for (size_t p = 0; p < own; ++p) slabs_.push_back({pairs[first + p].slab, group[p]});
         if (own < group.size()) {
-            slab_triangle_.push_back(kShared | uint32_t(shared_.size()));
+            const uint32_t list = kShared | uint32_t(shared_.size());
             shared_.push_back(uint32_t(group.size() - own));
             shared_.insert(shared_.end(), group.begin() + own, group.end());
             V3 n = V3::Zero();
@@ -127,7 +126,8 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
             }
             const double len = n.norm();
             slabs_.push_back(
-                measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own], group.size() - own));
+                {measure(id, len > 0 && std::isfinite(len) ? V3(n / len) : ref, &group[own], group.size() - own),
+                 list});
         }
         Brick& b = bricks_marks_[id >> 6];
         b.bits |= uint64_t(1) << (id & 63);
@@ -167,15 +167,16 @@ int OccupancyGrid::walk(const V3& a, const V3& b, Touched&& touched) const {
                 const size_t id = index(i, j, k);
                 if (!marked(id)) continue;
                 size_t count;
-                const CellSlab* slab = slabs(id, count);
+                const Slab* slab = slabs(id, count);
                 const V3 blo = corner(i, j, k).array() - margin_, bhi = corner(i + 1, j + 1, k + 1).array() + margin_;
                 const V3 centre = 0.5 * (blo + bhi);
                 // Whether the segment p0 -> p1 (relative to the centre)
                 // meets slab q.
                 auto meets = [&](size_t q, const V3& p0, const V3& p1) {
-                    const V3 n = slab[q].normal();
+                    const CellSlab& c = slab[q].slab;
+                    const V3 n = c.normal();
                     const double s0 = n.dot(p0), s1 = n.dot(p1);
-                    return std::max(s0, s1) >= double(slab[q].lo) && std::min(s0, s1) <= double(slab[q].hi);
+                    return std::max(s0, s1) >= double(c.lo) && std::min(s0, s1) <= double(c.hi);
                 };
                 // The whole segment first (most miss every slab), then only
                 // its part a + t d, t in [t0, t1], inside the inflated cell.
@@ -197,13 +198,13 @@ int OccupancyGrid::walk(const V3& a, const V3& b, Touched&& touched) const {
                 const V3 p0 = pa + t0 * d, p1 = pa + t1 * d;
                 unsigned met = 0;  // bit q: the part meets slab q
                 for (q = 0; q < count; ++q) met |= unsigned(meets(q, p0, p1)) << q;
-                if (met && touched(size_t(slab - slabs_.data()), met)) return 1;
+                if (met && touched(slab, met)) return 1;
             }
     return 0;
 }
 
 bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
-    return walk(a, b, [](size_t, unsigned) { return true; }) != 0;
+    return walk(a, b, [](const Slab*, unsigned) { return true; }) != 0;
 }
 
 OccupancyGrid::Reach OccupancyGrid::touched(const V3& a, const V3& b, uint32_t* out, size_t cap,
@@ -217,9 +218,9 @@ OccupancyGrid::Reach OccupancyGrid::touched(const V3& a, const V3& b, uint32_t* 
         out[count++] = t;
         return true;
     };
-    const int w = walk(a, b, [&](size_t first, unsigned met) {
+    const int w = walk(a, b, [&](const Slab* slab, unsigned met) {
         for (; met; met &= met - 1) {
-            const uint32_t s = slab_triangle_[first + size_t(__builtin_ctz(met))];
+            const uint32_t s = slab[__builtin_ctz(met)].triangle;
             if (!(s & kShared)) {
                 if (!add(s)) return full = true;
                 continue;

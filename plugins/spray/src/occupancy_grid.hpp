@@ -58,15 +58,23 @@ public:
     size_t marked_cells() const { return marked_; }
     // The grid's memory: the bricks' marks and the marked cells' slabs.
     size_t bytes() const {
-        return bricks_marks_.size() * sizeof(Brick) + slabs_.size() * sizeof(CellSlab) +
-               (slab_triangle_.size() + shared_.size()) * sizeof(uint32_t);
+        return bricks_marks_.size() * sizeof(Brick) + slabs_.size() * sizeof(Slab) + shared_.size() * sizeof(uint32_t);
     }
 
 private:
+    // A slab and the triangle of its piece; a shared fourth slab's
+    // triangle is kShared | where its triangles are listed in shared_
+    // (their number, then the triangles). Together, so that a walk that
+    // meets a slab finds its triangle in the same cache line (mostly).
+    struct Slab {
+        CellSlab slab;
+        uint32_t triangle;
+    };
+    static_assert(sizeof(Slab) == 20);
     // The marked cells of a->b's bounds in whose part of the segment some
     // slab is met, in turn: touched(first, met), first the cell's first
-    // slab's index in slabs_ and met's bit q set where the cell's slab q is
-    // met, returns true to stop the walk. 1:
+    // slab and met's bit q set where the cell's slab q is met, returns true
+    // to stop the walk. 1:
     // stopped, 0: none met, -1: the bounds cover more than kMaxSlabCells
     // cells, one of them marked (slabs not tested).
     template <class Touched>
@@ -89,7 +97,7 @@ private:
     }
     bool marked(size_t c) const { return (bricks_marks_[c >> 6].bits >> (c & 63)) & 1u; }
     // Marked cell c's slabs: where they start in slabs_, and how many.
-    const CellSlab* slabs(size_t c, size_t& count) const {
+    const Slab* slabs(size_t c, size_t& count) const {
         const Brick& b = bricks_marks_[c >> 6];
         const unsigned i = unsigned(c & 63);
         const uint64_t below = (uint64_t(1) << i) - 1;
@@ -123,15 +131,11 @@ private:
     };
     sdk::HugeVector<Brick> bricks_marks_;
     // The marked cells' slabs (1 to kSlabsPerCell each), cell after cell in
-    // the order of their numbers: a cell with one piece takes 16 bytes, and
+    // the order of their numbers: a cell with one piece takes 20 bytes, and
     // the cells of a short segment in a brick lie close together.
-    sdk::HugeVector<CellSlab> slabs_;
-    // Per slab, the triangle of its piece; a shared fourth slab's entry is
-    // kShared | where its triangles are listed in shared_ (their number,
-    // then the triangles). Beside the slabs, in their order, so a cell's
-    // triangles are read from one line.
+    sdk::HugeVector<Slab> slabs_;
     static constexpr uint32_t kShared = 1u << 31;
-    sdk::HugeVector<uint32_t> slab_triangle_, shared_;
+    sdk::HugeVector<uint32_t> shared_;
     size_t marked_ = 0;
 };
 
