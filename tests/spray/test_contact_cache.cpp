@@ -229,18 +229,22 @@ GridTally compare_grid(const std::vector<fountain::geometry::Mesh>& meshes, uint
     return tally;
 }
 
+// The grid tests' scenes: 0 a steep ground, 1 a gentle one under a thin
+// box (two colliders, edges and corners in the air).
+std::vector<fountain::geometry::Mesh> grid_scene(int scene) {
+    if (scene == 0) return {fountain::testing::BumpyGround(40, 4.0, 0.0, 0.3, 11).mesh("ground")};
+    return {fountain::testing::BumpyGround(20, 2.0, -0.05, 0.02, 5).mesh("ground"),
+            fountain::testing::box_mesh("slab", Vector3d(0.5, 0.5, 0.0), Vector3d(1.5, 1.5, 0.02))};
+}
+
 }  // namespace
 
 TEST(ContactCache, GridAnswersAreTheCastsOnABumpyGround) {
     // A steep ground, and a gentle one under a thin box (two colliders,
     // edges and corners in the air): every answer the grids' lists give is
     // the cast's, to the bit; many are hits, many misses past the slabs.
-    const fountain::testing::BumpyGround steep(40, 4.0, 0.0, 0.3, 11), gentle(20, 2.0, -0.05, 0.02, 5);
     for (int scene = 0; scene < 2; ++scene) {
-        std::vector<fountain::geometry::Mesh> meshes{scene == 0 ? steep.mesh("ground") : gentle.mesh("ground")};
-        if (scene == 1)
-            meshes.push_back(
-                fountain::testing::box_mesh("slab", Vector3d(0.5, 0.5, 0.0), Vector3d(1.5, 1.5, 0.02)));
+        const std::vector<fountain::geometry::Mesh> meshes = grid_scene(scene);
         const size_t n = 200000;
         const GridTally t = compare_grid(meshes, 20 + uint64_t(scene), n);
         EXPECT_GT(t.hits, n / 5) << "scene " << scene;
@@ -258,12 +262,8 @@ TEST(ContactCache, GridAnswersAreTheRayWalksOfLongSegments) {
     // vertices, edges and faces, grazing and flying over them: the lists
     // answer those whose hit lies inside its triangle's bounds, and every
     // answer is the ray walk's, to the bit.
-    const fountain::testing::BumpyGround steep(40, 4.0, 0.0, 0.3, 11), gentle(20, 2.0, -0.05, 0.02, 5);
     for (int scene = 0; scene < 2; ++scene) {
-        std::vector<fountain::geometry::Mesh> meshes{scene == 0 ? steep.mesh("ground") : gentle.mesh("ground")};
-        if (scene == 1)
-            meshes.push_back(
-                fountain::testing::box_mesh("slab", Vector3d(0.5, 0.5, 0.0), Vector3d(1.5, 1.5, 0.02)));
+        const std::vector<fountain::geometry::Mesh> meshes = grid_scene(scene);
         const size_t n = 100000;
         const GridTally t = compare_grid(meshes, 40 + uint64_t(scene), n, -1.7, 0.8);
         EXPECT_GT(t.long_hits, n / 10) << "scene " << scene;
