@@ -90,7 +90,8 @@ ColliderSet::ColliderSet(const std::vector<ColliderSpec>& specs) {
                          std::to_string(kContactTriangle));
     // Far above the rounding of a hit point and of Bullet's ray-box test
     // (answer()).
-    ray_margin_ = entries_.empty() ? 0.0 : 1e-9 * ((hi_ - lo_).maxCoeff() + lo_.cwiseAbs().cwiseMax(hi_.cwiseAbs()).maxCoeff());
+    if (!entries_.empty())
+        ray_margin_ = 1e-9 * ((hi_ - lo_).maxCoeff() + lo_.cwiseAbs().cwiseMax(hi_.cwiseAbs()).maxCoeff());
     std::vector<ContactRegions::Source> sources;
     for (size_t i = 0; i < entries_.size(); ++i) sources.push_back({&entries_[i]->mesh, entries_[i]->shape.get(), short2(i)});
     regions_ = std::make_unique<ContactRegions>(sources, entries_.empty() ? 0.0 : (hi_ - lo_).maxCoeff());
