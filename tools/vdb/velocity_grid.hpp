@@ -9,14 +9,18 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
-#include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 namespace fountain::vdb {
@@ -111,82 +115,196 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const Splat& s) {
     return v;
 }
 
+// A sum of 3-vectors of floats, component by component, each rounded as
+// float (SSE2 takes the three at once; the same bits).
+struct Sum3 {
+#if defined(__SSE2__)
+    __m128 v = _mm_setzero_ps();
+    void add(const float* p) {
+        const __m128 xy = _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p)));
+        v = _mm_add_ps(v, _mm_movelh_ps(xy, _mm_load_ss(p + 2)));
+    }
+    openvdb::Vec3s over(float d) const {
+        const __m128 q = _mm_div_ps(v, _mm_set1_ps(d));
+        openvdb::Vec3s r;
+        _mm_storel_pi(reinterpret_cast<__m64*>(&r.x()), q);
+        _mm_store_ss(&r.z(), _mm_movehl_ps(q, q));
+        return r;
+    }
+#else
+    openvdb::Vec3s v{0.f};
+    void add(const float* p) { v += openvdb::Vec3s(p[0], p[1], p[2]); }
+    openvdb::Vec3s over(float d) const { return v / d; }
+#endif
+};
+
 // "v": the mean velocity carried `passes` voxels further out (each new
 // voxel the mean of its active face neighbours), so trilinear sampling
 // anywhere on the surface never blends in the zero background: 2 when the
 // surface lies inside the kernels' reach, 3 when it lies on its edge
 // (within sqrt(3) voxels of a corner).
+//
+// The leaves are taken out of the tree and kept in a table with their six
+// face neighbours; each pass dilates every leaf's mask by one face
+// neighbour with word operations on its 64-bit words (one word per x, a
+// byte per row along z), creating a neighbour leaf where bits cross into
+// it, then computes the pass's new voxels (its "ring": the new mask less
+// the one before) row by row: the row's eight voxels at once from the rows
+// beside it, each voxel's sum taken in the fixed order +x, -x, +y, -y, +z,
+// -z (a neighbour that is off adds +0, which leaves the sum's bits as they
+// are: the sum starts at +0, so it is never -0). The results go to a
+// buffer first and into the leaves once every leaf's are computed, so no
+// task reads a voxel another writes. The same bits as a voxel-by-voxel
+// method (tested), for any thread count.
 inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int passes) {
-    using VelocityTree = openvdb::Vec3STree;
-    // The voxels each pass adds: the active mask dilated by one face
-    // neighbour per pass (masks only; the grid takes the last one's
-    // topology at once). Pass k reads only voxels of mask k-1, whose values
-    // are final, and writes only those of mask k that are not in it.
-    using MaskLeaf = openvdb::MaskTree::LeafNodeType;
-    std::vector<std::unique_ptr<openvdb::MaskTree>> reach;
-    reach.push_back(std::make_unique<openvdb::MaskTree>(v->tree(), false, openvdb::TopologyCopy()));
-    for (int pass = 0; pass < passes; ++pass) {
-        reach.push_back(std::make_unique<openvdb::MaskTree>(*reach.back()));
-        openvdb::tools::dilateActiveValues(*reach.back(), 1, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
-    }
-    v->tree().topologyUnion(*reach.back());
+    using Leaf = openvdb::Vec3STree::LeafNodeType;
+    constexpr int kDim = int(Leaf::DIM), kRow = 3 * kDim;  // floats in a row of voxels
+    constexpr uint64_t kZ0 = 0x0101010101010101ull, kZ7 = kZ0 << 7;  // the rows' z = 0 and z = 7 bits
+    enum Side { kPX, kMX, kPY, kMY, kPZ, kMZ };  // the face neighbours in the sums' order
+    struct Node {
+        Leaf* leaf;
+        float* values;       // the leaf's voxels, x y z each
+        uint64_t was[kDim];  // the mask before this pass (word x: bit 8 y + z)
+        uint64_t now[kDim];  // after it
+        int side[6];         // the face neighbours' indices, -1 where absent
+        size_t first;        // this pass's first entry in `ring_values`
+    };
+    std::vector<Leaf*> stolen;
+    v->tree().stealNodes(stolen);
+    std::vector<Node> nodes;
+    nodes.reserve(stolen.size() * 2);
+    struct Hash {
+        size_t operator()(const openvdb::Coord& c) const {
+            return size_t(c.x()) * 73856093u ^ size_t(c.y()) * 19349663u ^ size_t(c.z()) * 83492791u;
+        }
+    };
+    std::unordered_map<openvdb::Coord, int, Hash> index;
+    index.reserve(stolen.size() * 3);
+    static const openvdb::Coord kStep[6] = {{kDim, 0, 0},  {-kDim, 0, 0}, {0, kDim, 0},
+                                            {0, -kDim, 0}, {0, 0, kDim},  {0, 0, -kDim}};
+    const auto add = [&](Leaf* leaf) {
+        const int n = int(nodes.size());
+        Node node{leaf, &leaf->buffer().data()->x(), {}, {}, {-1, -1, -1, -1, -1, -1}, 0};
+        for (int w = 0; w < kDim; ++w) node.was[w] = leaf->getValueMask().template getWord<uint64_t>(w);
+        for (int s = 0; s < 6; ++s)
+            if (const auto it = index.find(leaf->origin() + kStep[s]); it != index.end())
+                node.side[s] = it->second, nodes[size_t(it->second)].side[s ^ 1] = n;
+        index.emplace(leaf->origin(), n);
+        nodes.push_back(node);
+    };
+    for (Leaf* leaf : stolen) add(leaf);
+    static const float kNoRow[kRow] = {};
+    static const uint64_t kNoMask[kDim] = {};
+    std::vector<openvdb::Vec3s> ring_values;
     for (int pass = 1; pass <= passes; ++pass) {
-        const openvdb::MaskTree& before = *reach[pass - 1];
-        openvdb::tree::LeafManager<const openvdb::MaskTree>(*reach[pass]).foreach([&](const MaskLeaf& leaf, size_t) {
-            VelocityTree::LeafNodeType* out = v->tree().probeLeaf(leaf.origin());
-            const MaskLeaf* old_leaf = before.probeConstLeaf(leaf.origin());
-            const openvdb::util::NodeMask<3> none, &was = old_leaf ? old_leaf->getValueMask() : none;
-            openvdb::util::NodeMask<3> ring = leaf.getValueMask();
-            ring -= was;
-            if (ring.isOff()) return;
-            constexpr int kDim = int(MaskLeaf::DIM);
-            // The leaf's mask k-1 and values (source 0) and those of its six
-            // face neighbours (sources 1-6: an absent one reads as off; the
-            // trees have no tiles), fetched once, so each neighbour is read
-            // without a branch on where it lies.
-            static const openvdb::Vec3s kNoValues[MaskLeaf::SIZE] = {};
-            uint64_t words[7][MaskLeaf::SIZE / 64] = {};
-            const openvdb::Vec3s* values[7] = {out->buffer().data()};
-            for (openvdb::Index w = 0; w < MaskLeaf::SIZE / 64; ++w) words[0][w] = was.template getWord<uint64_t>(w);
-            for (int axis = 0, d = 1; axis < 3; ++axis)
-                for (int sign : {1, -1}) {
-                    openvdb::Coord o = leaf.origin();
-                    o[axis] += sign * kDim;
-                    const MaskLeaf* m = before.probeConstLeaf(o);
-                    const VelocityTree::LeafNodeType* value = m ? v->tree().probeConstLeaf(o) : nullptr;
-                    values[d] = value ? value->buffer().data() : kNoValues;
-                    if (value)
-                        for (openvdb::Index w = 0; w < MaskLeaf::SIZE / 64; ++w)
-                            words[d][w] = m->getValueMask().template getWord<uint64_t>(w);
-                    ++d;
-                }
-            for (auto n = ring.beginOn(); n; ++n) {
-                const int i = int(n.pos());
-                const openvdb::Coord local = MaskLeaf::offsetToLocalCoord(openvdb::Index(i));
-                openvdb::Vec3s mean(0.f);
-                int count = 0;
-                // The six face neighbours in a fixed order (the sum's
-                // rounding); one that is off adds +0, which leaves the sum's
-                // bits as they are (the sum is never -0: it starts at +0).
-                for (int axis = 0, d = 1; axis < 3; ++axis)
-                    for (int sign : {1, -1}) {
-                        const int stride = 1 << (3 * (2 - axis));
-                        const bool inside = unsigned(local[axis] + sign) < unsigned(kDim);
-                        const int source = inside ? 0 : d, j = inside ? i + sign * stride : i - sign * (kDim - 1) * stride;
-                        const bool on = (words[source][j >> 6] >> (j & 63)) & 1;
-                        // (The address is chosen, not the value: a voxel that
-                        // is off may be one another leaf's task writes.)
-                        mean += *(on ? &values[source][j] : kNoValues);
-                        count += on;
-                        ++d;
+        // Neighbours that this pass's dilation reaches into and that are missing.
+        for (size_t n = 0, count = nodes.size(); n < count; ++n) {
+            uint64_t any = 0, face[6] = {nodes[n].was[kDim - 1], nodes[n].was[0], 0, 0, 0, 0};
+            for (int w = 0; w < kDim; ++w) any |= nodes[n].was[w];
+            face[kPY] = any & (0xffull << 56), face[kMY] = any & 0xff, face[kPZ] = any & kZ7, face[kMZ] = any & kZ0;
+            for (int s = 0; s < 6; ++s)
+                if (face[s] && nodes[n].side[s] < 0) add(new Leaf(nodes[n].leaf->origin() + kStep[s], openvdb::Vec3s(0.f), false));
+        }
+        // The masks dilated by one face neighbour, and each leaf's share of the ring's values.
+        const auto was_of = [&](const Node& node, int s) {
+            return node.side[s] < 0 ? kNoMask : nodes[size_t(node.side[s])].was;
+        };
+        size_t total = 0;
+        for (Node& node : nodes) {
+            const uint64_t *px = was_of(node, kPX), *mx = was_of(node, kMX), *py = was_of(node, kPY),
+                           *my = was_of(node, kMY), *pz = was_of(node, kPZ), *mz = was_of(node, kMZ);
+            node.first = total;
+            for (int x = 0; x < kDim; ++x) {
+                const uint64_t w = node.was[x];
+                uint64_t d = w | ((w << 1) & ~kZ0) | ((w >> 1) & ~kZ7) | (w << 8) | (w >> 8);
+                d |= x + 1 < kDim ? node.was[x + 1] : px[0];
+                d |= x > 0 ? node.was[x - 1] : mx[kDim - 1];
+                d |= (py[x] << 56) | (my[x] >> 56) | ((pz[x] & kZ0) << 7) | ((mz[x] & kZ7) >> 7);
+                node.now[x] = d;
+                total += size_t(std::popcount(d & ~w));
+            }
+        }
+        ring_values.resize(total);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t n = r.begin(); n < r.end(); ++n) {
+                const Node& node = nodes[n];
+                openvdb::Vec3s* out = ring_values.data() + node.first;
+                const auto other = [&](int s) -> const Node* {
+                    return node.side[s] < 0 ? nullptr : &nodes[size_t(node.side[s])];
+                };
+                const Node *px = other(kPX), *mx = other(kMX), *py = other(kPY), *my = other(kMY), *pz = other(kPZ),
+                           *mz = other(kMZ);
+                for (int x = 0; x < kDim; ++x) {
+                    const uint64_t ring_word = node.now[x] & ~node.was[x];
+                    for (int y = 0; y < kDim; ++y) {
+                        const unsigned ring = unsigned(ring_word >> (8 * y)) & 0xff;
+                        if (!ring) continue;
+                        // Each neighbour's row: its voxels' bits (bit k: voxel z = k's
+                        // neighbour) and values, in the sums' order.
+                        const auto row = [&](const Node* m, int xx, int yy, unsigned& bits) -> const float* {
+                            if (!m) return bits = 0, kNoRow;
+                            bits = unsigned(m->was[xx] >> (8 * yy)) & 0xff;
+                            return m->values + kRow * (kDim * xx + yy);
+                        };
+                        unsigned bits[6];
+                        const float* src[6];
+                        src[kPX] = x + 1 < kDim ? row(&node, x + 1, y, bits[kPX]) : row(px, 0, y, bits[kPX]);
+                        src[kMX] = x > 0 ? row(&node, x - 1, y, bits[kMX]) : row(mx, kDim - 1, y, bits[kMX]);
+                        src[kPY] = y + 1 < kDim ? row(&node, x, y + 1, bits[kPY]) : row(py, x, 0, bits[kPY]);
+                        src[kMY] = y > 0 ? row(&node, x, y - 1, bits[kMY]) : row(my, x, kDim - 1, bits[kMY]);
+                        // Along z the row itself, one voxel on, with the z neighbours' end voxels.
+                        unsigned own, above, below;
+                        const float* self = row(&node, x, y, own);
+                        const float* up = row(pz, x, y, above);
+                        const float* down = row(mz, x, y, below);
+                        alignas(16) float line[kRow + 6];
+                        std::copy(down + kRow - 3, down + kRow, line);
+                        std::copy(self, self + kRow, line + 3);
+                        std::copy(up, up + 3, line + kRow + 3);
+                        bits[kPZ] = (own >> 1) | ((above & 1) << (kDim - 1));
+                        src[kPZ] = line + 6;
+                        bits[kMZ] = ((own << 1) & 0xff) | (below >> (kDim - 1));
+                        src[kMZ] = line;
+                        for (unsigned k = ring; k; k &= k - 1) {
+                            const int z = std::countr_zero(k);
+                            Sum3 sum;
+                            int count = 0;
+                            for (int s = 0; s < 6; ++s) {
+                                const bool on = (bits[s] >> z) & 1;
+                                sum.add(on ? src[s] + 3 * z : kNoRow);  // the address chosen, not the value
+                                count += on;
+                            }
+                            *out++ = sum.over(float(count));
+                        }
                     }
-                out->setValueOnly(openvdb::Index(i), count > 0 ? mean / float(count) : openvdb::Vec3s(0.f));
+                }
+            }
+        });
+        // The ring's values into the leaves, and this pass's masks become the next one's "before".
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t n = r.begin(); n < r.end(); ++n) {
+                Node& node = nodes[n];
+                const openvdb::Vec3s* in = ring_values.data() + node.first;
+                openvdb::Vec3s* values = node.leaf->buffer().data();
+                for (int x = 0; x < kDim; ++x) {
+                    for (uint64_t k = node.now[x] & ~node.was[x]; k; k &= k - 1)
+                        values[kDim * kDim * x + std::countr_zero(k)] = *in++;
+                    node.was[x] = node.now[x];
+                }
             }
         });
     }
-    v->setName("v");
-    v->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
-    return v;
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f));
+    grid->setTransform(v->transform().copy());
+    for (Node& node : nodes) {
+        openvdb::util::NodeMask<3> mask;
+        for (int w = 0; w < kDim; ++w) mask.template getWord<uint64_t>(w) = node.was[w];
+        node.leaf->setValueMask(mask);
+        grid->tree().addLeaf(node.leaf);
+    }
+    grid->setName("v");
+    grid->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
+    return grid;
 }
 
 // mean_velocity(splat(kernels, voxel)) leaf by leaf, for kernels listed
