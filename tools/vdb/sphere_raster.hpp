@@ -13,6 +13,7 @@
 #include <emmintrin.h>
 #endif
 #include <cmath>
+#include <cstring>
 #include <tuple>
 #include <vector>
 
@@ -120,6 +121,31 @@ inline void band_row(float* v, uint8_t& deep, const double* q8, double max2, dou
         }
     }
 #endif
+}
+
+// q[k] = min(q[k], c + z2[k]) for a row of 8 (SSE2's minimum: the same
+// value, as no q is NaN or -0).
+inline void min_row(double* q, double c, const double* z2) {
+#if defined(__SSE2__)
+    const __m128d cc = _mm_set1_pd(c);
+    for (int h = 0; h < 8; h += 2)
+        _mm_storeu_pd(q + h, _mm_min_pd(_mm_add_pd(cc, _mm_loadu_pd(z2 + h)), _mm_loadu_pd(q + h)));
+#else
+    for (int k = 0; k < 8; ++k) q[k] = std::min(q[k], c + z2[k]);
+#endif
+}
+
+// Bit k set where v[k] < limit, for 64 values.
+inline uint64_t below(const float* v, float limit) {
+    uint64_t bits = 0;
+#if defined(__SSE2__)
+    const __m128 l = _mm_set1_ps(limit);
+    for (int k = 0; k < 64; k += 4)
+        bits |= uint64_t(_mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(v + k), l))) << k;
+#else
+    for (int k = 0; k < 64; ++k) bits |= uint64_t(v[k] < limit) << k;
+#endif
+    return bits;
 }
 
 // The narrow-band level set of the spheres' union: the same voxels and bits
@@ -235,7 +261,7 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
                             const int row = ((x - o.x()) << kLog2) + (y - o.y());
                             double* q = q_min + row * kDim;
                             if ((touched >> row) & 1) {
-                                for (int k = 0; k < kDim; ++k) q[k] = std::min(q[k], x2y2 + z2[k]);
+                                min_row(q, x2y2, z2);
                             } else {
                                 for (int k = 0; k < kDim; ++k) q[k] = x2y2 + z2[k];
                                 touched |= uint64_t(1) << row;
@@ -253,13 +279,10 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
             openvdb::util::NodeMask<3> on;
             bool any = false;
             for (openvdb::Index w = 0; w < Leaf::SIZE / 64; ++w) {
-                uint64_t word = 0;
-                for (int b = 0; b < 64; ++b) {
-                    const int i = int(w) * 64 + b;
-                    const bool in = (deep[i / kDim] >> (i % kDim)) & 1;
-                    word |= uint64_t(!in && value[i] < background) << b;
-                    value[i] = in ? inside : value[i];
-                }
+                uint64_t in;  // the deep bits of rows 8 w to 8 w + 7, a byte each (little-endian)
+                std::memcpy(&in, deep + 8 * w, sizeof in);
+                const uint64_t word = below(value + 64 * w, background) & ~in;
+                for (uint64_t b = in; b; b &= b - 1) value[64 * w + __builtin_ctzll(b)] = inside;
                 on.template getWord<uint64_t>(w) = word;
                 any |= word != 0;
             }
