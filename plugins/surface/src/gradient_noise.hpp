@@ -10,6 +10,12 @@
 // components are computed and interpolated together as lanes of one
 // vector. Same values, bit for bit, as the per-component scalar form, and
 // the same on every lane type (each lane is the same IEEE operations).
+//
+// On AVX-512 CPUs the step evaluates it across particles instead, one point
+// per lane of 8 (batch(): the floor, fade and lerps as lane arithmetic, the
+// corner hashes gathered, each corner's gradient entries picked from a
+// 16-entry register table by the gradient's index): the same operations
+// on each lane, so the same bits as operator().
 #pragma once
 
 #include <Eigen/Core>
@@ -45,6 +51,20 @@ public:
     // Each component roughly in [-1, 1]; zero at lattice points; continuous
     // with continuous first derivatives. Works on any target.
     Eigen::Vector3d operator()(const Eigen::Vector3d& q) const { return eval<lanes::Pair>(q); }
+
+    // The noise at kLanes points, one per lane: q[axis][k] in, n[component][k]
+    // out, each point's values those of operator() bit for bit (finite
+    // points). One pass of vector code where has_batch() (AVX-512), else
+    // operator() point by point.
+    static constexpr size_t kLanes = 8;
+    bool has_batch() const { return batch_ != nullptr; }
+    void batch(const double (&q)[3][kLanes], double (&n)[3][kLanes]) const {
+        if (batch_) return batch_(*this, q, n);
+        for (size_t k = 0; k < kLanes; ++k) {
+            const Eigen::Vector3d v = (*this)(Eigen::Vector3d(q[0][k], q[1][k], q[2][k]));
+            for (int c = 0; c < 3; ++c) n[c][k] = v[c];
+        }
+    }
 
     // The same values computed on lane type V (lanes::Wide only inside
     // target("avx2") code).
@@ -86,10 +106,20 @@ private:
     template <class V>
     [[gnu::always_inline]] static V lerp(double t, V a, V b) { return a + t * (b - a); }
 
-    std::array<uint8_t, 512> perm_;
+    using Batch = void (*)(const GradientNoise&, const double (&)[3][kLanes], double (&)[3][kLanes]);
+    friend struct NoiseLanes;  // the AVX-512 pass (gradient_noise.cpp)
+
+    // The permutation twice over, then zeros: batch() reads 4 bytes from any
+    // index up to 510.
+    std::array<uint8_t, 516> perm_;
     // Per corner hash, for the axes x, y, z: that entry of the gradients of
     // components 0, 1, 2 (lane 3 zero). 32-byte aligned rows for wide loads.
     alignas(32) std::array<std::array<std::array<double, 4>, 3>, 256> rows_;
+    // For batch(), per hash input i (0..510): the gradient index (0..15) of
+    // components 0, 1, 2 of corner hash perm[i] in bits 0-3, 4-7, 8-11 and
+    // those of perm[i + 1] in bits 12-23 (a corner pair that differs in z).
+    std::array<uint64_t, 512> pairs_;
+    Batch batch_ = nullptr;  // the AVX-512 pass, if the CPU has it
 };
 
 }  // namespace fountain::surface
