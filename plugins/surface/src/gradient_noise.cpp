@@ -41,8 +41,8 @@ constexpr Columns kColumns = columns_of();
 // 8 bits from the 64-bit integer (vcvttpd2qq: the conversion the scalar
 // code compiles to, the same result for any double), the offsets and the
 // fade in the same order; the hash chain on 32-bit lanes, each gather
-// reading the permutation's entries i and i + 1 at once (4 bytes from
-// index i); per corner and component the three gradient entries (+-1, 0)
+// reading two neighbouring entries at once (4 bytes from index i), its
+// first two levels from one table; per corner and component the three gradient entries (+-1, 0)
 // picked by the gradient index from kGrad's columns and multiplied as the
 // table rows are, summed x + y, then + z; the same 7 lerps. No FMA (the
 // file is built with -ffp-contract=off), nothing reassociated.
@@ -86,11 +86,14 @@ struct NoiseLanes {
             const __m512d in = _mm512_mul_pd(t, _mm512_sub_pd(_mm512_mul_pd(t, _mm512_set1_pd(6)), _mm512_set1_pd(15)));
             f[a] = _mm512_mul_pd(t3, _mm512_add_pd(in, _mm512_set1_pd(10)));
         }
-        // The hash: P[i] and P[i + 1] from one 4-byte gather at i.
-        const int* P = reinterpret_cast<const int*>(g.perm_.data());
-        const __m256i px = _mm256_i32gather_epi32(P, cell[0], 1);
-        const __m256i pa = _mm256_i32gather_epi32(P, first(px, cell[1]), 1);   // at A
-        const __m256i pb = _mm256_i32gather_epi32(P, second(px, cell[1]), 1);  // at B
+        // The hash: P[A] and P[A + 1] (A = P[X] + Y) from one 4-byte gather
+        // in levels_, P[B] and P[B + 1] (B = P[X + 1] + Y) from the next row.
+        const int* levels = reinterpret_cast<const int*>(g.levels_.data());
+        static_assert(GradientNoise::kRow == 256 + 4);
+        const __m256i at = _mm256_add_epi32(
+            _mm256_add_epi32(_mm256_slli_epi32(cell[0], 8), _mm256_slli_epi32(cell[0], 2)), cell[1]);
+        const __m256i pa = _mm256_i32gather_epi32(levels, at, 1);
+        const __m256i pb = _mm256_i32gather_epi32(levels + GradientNoise::kRow / 4, at, 1);
         // Corners k and k + 4 (z low, z high) from one entry of pairs_: k = 0
         // at AA, 1 at BA, 2 at AB, 3 at BB.
         const long long* pairs = reinterpret_cast<const long long*>(g.pairs_.data());
@@ -123,7 +126,6 @@ GradientNoise::GradientNoise(uint64_t seed) {
         int j = int(ftn_random_u64(seed, kNoiseStream, 0, 0, uint64_t(i)) % uint64_t(i + 1));
         std::swap(p[i], p[j]);
     }
-    perm_.fill(0);
     for (int i = 0; i < 512; ++i) perm_[i] = p[i & 255];
     // Component c of corner hash h uses gradient kGrad[perm[(h + 85 c) & 255] & 15].
     for (int h = 0; h < 256; ++h)
@@ -131,6 +133,8 @@ GradientNoise::GradientNoise(uint64_t seed) {
             rows_[h][a] = {0, 0, 0, 0};
             for (int c = 0; c < 3; ++c) rows_[h][a][c] = kGrad[perm_[(h + 85 * c) & 255] & 15][a];
         }
+    for (int x = 0; x <= 256; ++x)
+        for (int y = 0; y < kRow; ++y) levels_[x * kRow + y] = y <= 256 ? perm_[perm_[x] + y] : 0;
     auto index = [&](int h, int c) { return uint64_t(perm_[(h + 85 * c) & 255] & 15); };
     for (int i = 0; i < 511; ++i) {
         pairs_[i] = 0;

@@ -109,15 +109,17 @@ private:
     using Batch = void (*)(const GradientNoise&, const double (&)[3][kLanes], double (&)[3][kLanes]);
     friend struct NoiseLanes;  // the AVX-512 pass (gradient_noise.cpp)
 
-    // The permutation twice over, then zeros: batch() reads 4 bytes from any
-    // index up to 510.
-    std::array<uint8_t, 516> perm_;
+    std::array<uint8_t, 512> perm_;
     // Per corner hash, for the axes x, y, z: that entry of the gradients of
     // components 0, 1, 2 (lane 3 zero). 32-byte aligned rows for wide loads.
     alignas(32) std::array<std::array<std::array<double, 4>, 3>, 256> rows_;
-    // For batch(), per hash input i (0..510): the gradient index (0..15) of
+    // For batch(): the hash's first two levels, perm[perm[x] + y] at
+    // x * kRow + y (x 0..256, y 0..256, then zeros for 4-byte reads), and
+    // per hash input i (0..510): the gradient index (0..15) of
     // components 0, 1, 2 of corner hash perm[i] in bits 0-3, 4-7, 8-11 and
     // those of perm[i + 1] in bits 12-23 (a corner pair that differs in z).
+    static constexpr int kRow = 260;
+    std::array<uint8_t, 257 * kRow> levels_;
     std::array<uint64_t, 512> pairs_;
     Batch batch_ = nullptr;  // the AVX-512 pass, if the CPU has it
 };
