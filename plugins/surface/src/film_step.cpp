@@ -300,11 +300,11 @@ struct Start {
 // report, the division after it: chains of dependent loads and long
 // latencies that depend on the particle's start alone, so the batch's
 // chains overlap instead of stalling the step one particle at a time),
-// then the steps in order. With `noise_batch` (the CPU has
-// GradientNoise::batch's vector pass) the batch's noise is one call, a
-// particle a lane, after the start states; else each particle's
-// evaluation on lanes V. The same operations on the same values: same
-// bits.
+// then the steps in order. With `noise_batch` (the report's laws on a CPU
+// with GradientNoise::batch's vector pass) the batch's noise is one call, a
+// particle a lane, after the start states; else each particle's evaluation
+// on lanes V (the film model: there the call made its step slower, see
+// docs/surface.md). The same operations on the same values: same bits.
 template <class V>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end,
                                                 bool noise_batch) {
@@ -378,7 +378,7 @@ template <class V>
             }
         }
         if (rough && noise_batch) {
-            for (size_t i = last; i != first + kBatch; ++i) point[0][i - first] = point[1][i - first] = point[2][i - first] = 0;
+            for (size_t k = last - first; k != kBatch; ++k) point[0][k] = point[1][k] = point[2][k] = 0;
             c.noise->batch(point, noise);
             for (size_t k = 0; k != last - first; ++k) start[k].pull = Vec3(noise[0][k], noise[1][k], noise[2][k]);
         }
@@ -475,7 +475,7 @@ size_t step_block_baseline(const StepConstants& c, const FilmArrays& a, size_t b
 }  // namespace
 
 size_t step_particles(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
-    const bool noise_batch = c.noise->has_batch();
+    const bool noise_batch = !c.film && c.noise->has_batch();
 #if defined(FOUNTAIN_SURFACE_X86)
     static const bool avx2 = __builtin_cpu_supports("avx2");
     if (avx2) return step_block_avx2(c, a, begin, end, noise_batch);

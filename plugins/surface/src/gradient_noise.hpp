@@ -58,13 +58,7 @@ public:
     // operator() point by point.
     static constexpr size_t kLanes = 8;
     bool has_batch() const { return batch_ != nullptr; }
-    void batch(const double (&q)[3][kLanes], double (&n)[3][kLanes]) const {
-        if (batch_) return batch_(*this, q, n);
-        for (size_t k = 0; k < kLanes; ++k) {
-            const Eigen::Vector3d v = (*this)(Eigen::Vector3d(q[0][k], q[1][k], q[2][k]));
-            for (int c = 0; c < 3; ++c) n[c][k] = v[c];
-        }
-    }
+    void batch(const double (&q)[3][kLanes], double (&n)[3][kLanes]) const;
 
     // The same values computed on lane type V (lanes::Wide only inside
     // target("avx2") code).
@@ -115,12 +109,13 @@ private:
     alignas(32) std::array<std::array<std::array<double, 4>, 3>, 256> rows_;
     // For batch(): the hash's first two levels, perm[perm[x] + y] at
     // x * kRow + y (x 0..256, y 0..256, then zeros for 4-byte reads), and
-    // per hash input i (0..510): the gradient index (0..15) of
-    // components 0, 1, 2 of corner hash perm[i] in bits 0-3, 4-7, 8-11 and
-    // those of perm[i + 1] in bits 12-23 (a corner pair that differs in z).
+    // per hash input i (0..510): the gradient entries of corner hash
+    // perm[i], component c, axis a as 2-bit codes (+1, -1, 0: 0, 1, 2) at
+    // bit 6 c + 2 a, and those of perm[i + 1] at 18 + 6 c + 2 a (a corner
+    // pair that differs in z).
     static constexpr int kRow = 260;
     std::array<uint8_t, 257 * kRow> levels_;
-    std::array<uint64_t, 512> pairs_;
+    std::array<uint64_t, 512> codes_;
     Batch batch_ = nullptr;  // the AVX-512 pass, if the CPU has it
 };
 
