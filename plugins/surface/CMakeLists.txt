@@ -19,12 +19,11 @@ set_target_properties(fountain_surface_impl PROPERTIES
   POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
-# The step runs the roughness noise on AVX lanes in a target("avx2") clone
-# (or across particles on AVX-512 lanes, gradient_noise.cpp);
+# The step runs the roughness noise on AVX lanes in a target("avx2") clone;
 # its helpers are always inlined, so GCC's note that AVX vectors would
 # change a function's ABI never applies. No contraction into FMA, should the
 # flags ever allow it: both clones must give the same bits.
-set_source_files_properties(src/film_step.cpp src/gradient_noise.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi;-ffp-contract=off")
+set_source_files_properties(src/film_step.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi;-ffp-contract=off")
 target_include_directories(fountain_surface_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fountain_surface_impl PUBLIC fountain_sdk Eigen3::Eigen TBB::tbb PkgConfig::BULLET)
 

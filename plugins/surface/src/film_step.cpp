@@ -101,16 +101,15 @@ inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
 }
 
 // The report's downhill pull at a particle's start state s: gravity turned
-// by the (rough) normal, then onto the true plane (`noise`: the roughness
-// noise at the start point, read only with roughness on). It depends on
-// the start state alone, so the loop works it out a batch of particles
-// ahead.
-[[gnu::always_inline]] inline Vec3 rough_pull(const StepConstants& c, const FilmState& s, const Vec3& noise) {
+// by the (rough) normal, then onto the true plane. It depends on the start
+// state alone, so the loop works it out a batch of particles ahead.
+template <class V>
+[[gnu::always_inline]] inline Vec3 rough_pull(const StepConstants& c, const FilmState& s) {
     const FilmMesh& mesh = *c.mesh;
     const Vec3& n = mesh.tri(s.tri).n;
     const double amplitude = c.params->roughness_amplitude;
     Vec3 np = n;
-    if (amplitude > 0) np += amplitude * noise;
+    if (amplitude > 0) np += amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
     Vec3 acc = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
     acc -= acc.dot(n) * n;
     return acc;
@@ -300,14 +299,10 @@ struct Start {
 // report, the division after it: chains of dependent loads and long
 // latencies that depend on the particle's start alone, so the batch's
 // chains overlap instead of stalling the step one particle at a time),
-// then the steps in order. With `noise_batch` (the report's laws on a CPU
-// with GradientNoise::batch's vector pass) the batch's noise is one call, a
-// particle a lane, after the start states; else each particle's evaluation
-// on lanes V (the film model: there the call made its step slower, see
-// docs/surface.md). The same operations on the same values: same bits.
+// then the steps in order. The same operations on the same values: same
+// bits.
 template <class V>
-[[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end,
-                                                bool noise_batch) {
+[[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
     WetMap& wet = *c.wet;
     const uint32_t ntri = mesh.triangle_count();
@@ -325,9 +320,7 @@ template <class V>
     const bool aligned = reinterpret_cast<uintptr_t>(a.position_prev) % 16 == 0;
     const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
     const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
-    static_assert(kBatch == GradientNoise::kLanes);
     Start start[kBatch];
-    double point[3][kBatch], noise[3][kBatch];  // the batch's noise points (noise_batch) and values
     FilmLanes lanes;        // film: the laws' lanes
     EdgeHold edge[kBatch];  // film: each particle's hold at convex edges, for its walk
     for (size_t first = begin; first < end; first += kBatch) {
@@ -360,31 +353,16 @@ template <class V>
             // A bad mass throws in the step below, before anything is placed.
             const double m = a.mass[i];
             b.placed = m > 0 && std::isfinite(m);
-            const size_t k = i - first;
-            if (noise_batch) point[0][k] = point[1][k] = point[2][k] = 0;  // a harmless point where none is placed
             if (!b.placed) continue;
             if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
             else clamp_uv(b.s.u, b.s.v);
             b.texel = c.film ? wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row) : wet.texel(b.s.tri, b.s.u, b.s.v);
             if (!c.film) {
+                b.pull = rough_pull<V>(c, b.s);
                 friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
                 b.friction = friction;
-            }
-            // b.pull holds the noise until the report's pull replaces it.
-            if (rough) {
-                const Vec3 q = mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale;
-                if (noise_batch) point[0][k] = q.x(), point[1][k] = q.y(), point[2][k] = q.z();
-                else b.pull = c.noise->eval<V>(q);
-            }
+            } else if (rough) b.pull = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale);
         }
-        if (rough && noise_batch) {
-            for (size_t k = last - first; k != kBatch; ++k) point[0][k] = point[1][k] = point[2][k] = 0;
-            c.noise->batch(point, noise);
-            for (size_t k = 0; k != last - first; ++k) start[k].pull = Vec3(noise[0][k], noise[1][k], noise[2][k]);
-        }
-        if (!c.film)
-            for (size_t k = 0; k != last - first; ++k)
-                if (start[k].placed) start[k].pull = rough_pull(c, start[k].s, start[k].pull);
         // The film's laws up to the velocity update, after the batch's loads
         // above were issued: the inputs, the batch's lanes, then each
         // particle's rest.
@@ -463,24 +441,23 @@ template <class V>
 // The noise runs 4 lanes wide where the CPU has AVX2 (same values, bit for
 // bit: no FMA, the same operations per lane).
 __attribute__((target("avx2"))) size_t step_block_avx2(const StepConstants& c, const FilmArrays& a, size_t begin,
-                                                       size_t end, bool noise_batch) {
-    return step_block<lanes::Wide>(c, a, begin, end, noise_batch);
+                                                       size_t end) {
+    return step_block<lanes::Wide>(c, a, begin, end);
 }
 #endif
 
-size_t step_block_baseline(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end, bool noise_batch) {
-    return step_block<lanes::Pair>(c, a, begin, end, noise_batch);
+size_t step_block_baseline(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+    return step_block<lanes::Pair>(c, a, begin, end);
 }
 
 }  // namespace
 
 size_t step_particles(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
-    const bool noise_batch = !c.film && c.noise->has_batch();
 #if defined(FOUNTAIN_SURFACE_X86)
     static const bool avx2 = __builtin_cpu_supports("avx2");
-    if (avx2) return step_block_avx2(c, a, begin, end, noise_batch);
+    if (avx2) return step_block_avx2(c, a, begin, end);
 #endif
-    return step_block_baseline(c, a, begin, end, noise_batch);
+    return step_block_baseline(c, a, begin, end);
 }
 
 FilmState snap(const MeshSearch& search, const FilmMesh& mesh, const Vec3& p, const Vec3& vel) {

@@ -10,12 +10,6 @@
 // components are computed and interpolated together as lanes of one
 // vector. Same values, bit for bit, as the per-component scalar form, and
 // the same on every lane type (each lane is the same IEEE operations).
-//
-// On AVX-512 CPUs the step evaluates it across particles instead, one point
-// per lane of 8 (batch(): the floor, fade and lerps as lane arithmetic, the
-// corner hashes gathered, each corner's gradient entries picked from a
-// 16-entry register table by the gradient's index): the same operations
-// on each lane, so the same bits as operator().
 #pragma once
 
 #include <Eigen/Core>
@@ -51,14 +45,6 @@ public:
     // Each component roughly in [-1, 1]; zero at lattice points; continuous
     // with continuous first derivatives. Works on any target.
     Eigen::Vector3d operator()(const Eigen::Vector3d& q) const { return eval<lanes::Pair>(q); }
-
-    // The noise at kLanes points, one per lane: q[axis][k] in, n[component][k]
-    // out, each point's values those of operator() bit for bit (finite
-    // points). One pass of vector code where has_batch() (AVX-512), else
-    // operator() point by point.
-    static constexpr size_t kLanes = 8;
-    bool has_batch() const { return batch_ != nullptr; }
-    void batch(const double (&q)[3][kLanes], double (&n)[3][kLanes]) const;
 
     // The same values computed on lane type V (lanes::Wide only inside
     // target("avx2") code).
@@ -100,23 +86,10 @@ private:
     template <class V>
     [[gnu::always_inline]] static V lerp(double t, V a, V b) { return a + t * (b - a); }
 
-    using Batch = void (*)(const GradientNoise&, const double (&)[3][kLanes], double (&)[3][kLanes]);
-    friend struct NoiseLanes;  // the AVX-512 pass (gradient_noise.cpp)
-
     std::array<uint8_t, 512> perm_;
     // Per corner hash, for the axes x, y, z: that entry of the gradients of
     // components 0, 1, 2 (lane 3 zero). 32-byte aligned rows for wide loads.
     alignas(32) std::array<std::array<std::array<double, 4>, 3>, 256> rows_;
-    // For batch(): the hash's first two levels, perm[perm[x] + y] at
-    // x * kRow + y (x 0..256, y 0..256, then zeros for 4-byte reads), and
-    // per hash input i (0..510): the gradient entries of corner hash
-    // perm[i], component c, axis a as 2-bit codes (+1, -1, 0: 0, 1, 2) at
-    // bit 6 c + 2 a, and those of perm[i + 1] at 18 + 6 c + 2 a (a corner
-    // pair that differs in z).
-    static constexpr int kRow = 260;
-    std::array<uint8_t, 257 * kRow> levels_;
-    std::array<uint64_t, 512> codes_;
-    Batch batch_ = nullptr;  // the AVX-512 pass, if the CPU has it
 };
 
 }  // namespace fountain::surface
