@@ -40,4 +40,14 @@ OffscreenContext::Proc OffscreenContext::proc(const char* name) {
     return reinterpret_cast<Proc>(OSMesaGetProcAddress(name));
 }
 
+output::Image OffscreenContext::image() const {
+    output::Image img(width_, height_, 3);
+    for (int y = 0; y < height_; ++y) {
+        const uint8_t* row = buffer_.data() + size_t(height_ - 1 - y) * size_t(width_) * 4;
+        uint8_t* dst = img.at(0, y);
+        for (int x = 0; x < width_; ++x, row += 4, dst += 3) dst[0] = row[0], dst[1] = row[1], dst[2] = row[2];
+    }
+    return img;
+}
+
 }  // namespace fountain::preview

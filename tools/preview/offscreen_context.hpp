@@ -5,6 +5,8 @@
 // the same thread (the destructor releases it from the calling thread).
 #pragma once
 
+#include "output/image.hpp"
+
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +25,8 @@ public:
     void make_current();
     // RGBA, bottom row first (OpenGL's order), valid after glFinish.
     const uint8_t* pixels() const { return buffer_.data(); }
+    // The same pixels as an RGB image, top row first.
+    output::Image image() const;
     int width() const { return width_; }
     int height() const { return height_; }
 

@@ -337,13 +337,7 @@ struct Renderer::Impl {
         gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
         // The colour pass leaves out the spheres hidden everywhere after the
         // depth pass (sphere_cull.hpp), in their order: the same pixels.
-        const SphereCull cull(spheres, cam);
-        const SphereCull::Rect& box = cull.rect();
-        depth.resize(size_t(box.width) * size_t(box.height));
-        gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
-        if (!depth.empty())
-            gl.ReadPixels(box.x, box.y, box.width, box.height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, depth.data());
-        const std::vector<uint32_t> shown = cull.shown(depth);
+        const std::vector<uint32_t> shown = SphereCull(spheres, cam).shown(gl, depth);
         use(sphere_prog);
         gl.DepthMask(GL_FALSE);
         gl.DepthFunc(GL_EQUAL);
@@ -489,17 +483,7 @@ output::Image Renderer::render(const output::Snapshot& s, const PreviewSettings&
     }
     r.check("drawing water surfaces");
     gl.Finish();
-
-    // OSMesa's buffer is bottom-up; images are top-down.
-    const int w = width(), h = height();
-    output::Image img(w, h, 3);
-    const uint8_t* src = r.context.pixels();
-    for (int y = 0; y < h; ++y) {
-        const uint8_t* row = src + size_t(h - 1 - y) * size_t(w) * 4;
-        uint8_t* dst = img.at(0, y);
-        for (int x = 0; x < w; ++x, row += 4, dst += 3) dst[0] = row[0], dst[1] = row[1], dst[2] = row[2];
-    }
-    return img;
+    return r.context.image();  // OSMesa's buffer is bottom-up; images are top-down
 }
 
 void render_to_png(const output::Snapshot& snapshot, const PreviewSettings& settings,

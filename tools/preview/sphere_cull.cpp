@@ -73,4 +73,12 @@ std::vector<uint32_t> SphereCull::shown(const std::vector<uint32_t>& depth) cons
     return kept;
 }
 
+std::vector<uint32_t> SphereCull::shown(const GlApi& gl, std::vector<uint32_t>& depth) const {
+    depth.resize(size_t(rect_.width) * size_t(rect_.height));
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    if (!depth.empty())
+        gl.ReadPixels(rect_.x, rect_.y, rect_.width, rect_.height, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, depth.data());
+    return shown(depth);
+}
+
 }  // namespace fountain::preview

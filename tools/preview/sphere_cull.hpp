@@ -7,6 +7,7 @@
 #pragma once
 
 #include "preview/camera.hpp"
+#include "preview/gl_api.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -35,6 +36,9 @@ public:
     // is kept; margins cover the float arithmetic of the shaders (1e-5 of
     // the depth range, 1 % of a sphere's reach in pixels).
     std::vector<uint32_t> shown(const std::vector<uint32_t>& depth) const;
+    // shown() over the current context's depth buffer, read back over
+    // rect() into `depth` (kept by the caller to reuse its memory).
+    std::vector<uint32_t> shown(const GlApi& gl, std::vector<uint32_t>& depth) const;
 
 private:
     struct Footprint {
