@@ -32,7 +32,7 @@ uint32_t depth_value(const Camera& c, double d) {
     return uint32_t(std::lround(z * 4294967295.0));
 }
 
-// A depth buffer over the cull's rect: `d` everywhere, `hole` at one pixel.
+// A depth buffer over the cull's rect, `d` everywhere.
 std::vector<uint32_t> buffer(const SphereCull& cull, uint32_t d) {
     return std::vector<uint32_t>(size_t(cull.rect().width) * size_t(cull.rect().height), d);
 }
