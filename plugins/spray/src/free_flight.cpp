@@ -163,40 +163,62 @@ void FreeFlight::fly_sse2(const Lanes& l, size_t count, const Arrays& a) {
 }
 
 // The same with 4-wide vectors. target("avx2") enables no FMA, so nothing is
-// contracted.
+// contracted. The flight is computed first and stored after the flags, the
+// kept particles' lanes with their old bits (the same as unwritten): no
+// restore reads back a lane just stored, which stalls on CPUs that cannot
+// forward part of a wide store to a narrow load.
 __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t count, const Arrays& a) {
     const __m256d dt = _mm256_set1_pd(l.dt), zero = _mm256_setzero_pd();
+    const __m128i asleep = _mm_set1_epi32(int(l.asleep)), none = _mm_set1_epi32(-1);
+    const __m256i lane_bit = _mm256_setr_epi64x(1, 2, 4, 8);
+    const bool keeps = a.contact && l.asleep;
     double *x = a.x, *v = a.v, *prev = a.prev, *v_old = a.v_old;
     for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12) {
         unsigned apart = 0, outside = 0, kept = 0, same = 0;
+        __m256d x0[3], v0[3], x1[3], v1[3];
         for (int q = 0; q < 3; ++q) {
-            const __m256d x0 = _mm256_loadu_pd(x + 4 * q), v0 = _mm256_loadu_pd(v + 4 * q),
-                          p0 = _mm256_loadu_pd(prev + 4 * q);
-            kept |= unsigned(_mm256_movemask_pd(
-                        _mm256_and_pd(_mm256_cmp_pd(x0, p0, _CMP_EQ_OQ), _mm256_cmp_pd(v0, zero, _CMP_EQ_OQ))))
+            x0[q] = _mm256_loadu_pd(x + 4 * q), v0[q] = _mm256_loadu_pd(v + 4 * q);
+            const __m256d p0 = _mm256_loadu_pd(prev + 4 * q);
+            kept |= unsigned(_mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(x0[q], p0, _CMP_EQ_OQ),
+                                                              _mm256_cmp_pd(v0[q], zero, _CMP_EQ_OQ))))
                     << 4 * q;
-            const __m256i e = _mm256_and_si256(_mm256_cmpeq_epi64(_mm256_castpd_si256(x0), _mm256_castpd_si256(p0)),
-                                               _mm256_cmpeq_epi64(_mm256_castpd_si256(v0), _mm256_setzero_si256()));
+            const __m256i e = _mm256_and_si256(_mm256_cmpeq_epi64(_mm256_castpd_si256(x0[q]), _mm256_castpd_si256(p0)),
+                                               _mm256_cmpeq_epi64(_mm256_castpd_si256(v0[q]), _mm256_setzero_si256()));
             same |= unsigned(_mm256_movemask_pd(_mm256_castsi256_pd(e))) << 4 * q;
-            const __m256d x1 =
-                _mm256_add_pd(_mm256_add_pd(x0, _mm256_mul_pd(v0, dt)), _mm256_load_pd(l.g_half_dt2 + 4 * q));
-            _mm256_storeu_pd(prev + 4 * q, x0);
-            _mm256_storeu_pd(v_old + 4 * q, v0);
-            _mm256_storeu_pd(x + 4 * q, x1);
-            _mm256_storeu_pd(v + 4 * q, _mm256_add_pd(v0, _mm256_load_pd(l.g_dt + 4 * q)));
-            const __m256d lo = _mm256_min_pd(x0, x1), hi = _mm256_max_pd(x0, x1);
+            x1[q] = _mm256_add_pd(_mm256_add_pd(x0[q], _mm256_mul_pd(v0[q], dt)), _mm256_load_pd(l.g_half_dt2 + 4 * q));
+            v1[q] = _mm256_add_pd(v0[q], _mm256_load_pd(l.g_dt + 4 * q));
+            _mm256_storeu_pd(prev + 4 * q, x0[q]);
+            _mm256_storeu_pd(v_old + 4 * q, v0[q]);
+            const __m256d lo = _mm256_min_pd(x0[q], x1[q]), hi = _mm256_max_pd(x0[q], x1[q]);
             const __m256d sep = _mm256_or_pd(_mm256_cmp_pd(hi, _mm256_load_pd(l.near_lo + 4 * q), _CMP_LT_OQ),
                                              _mm256_cmp_pd(lo, _mm256_load_pd(l.near_hi + 4 * q), _CMP_GT_OQ));
-            const __m256d in = _mm256_and_pd(_mm256_cmp_pd(x1, _mm256_load_pd(l.box_lo + 4 * q), _CMP_GE_OQ),
-                                             _mm256_cmp_pd(x1, _mm256_load_pd(l.box_hi + 4 * q), _CMP_LE_OQ));
+            const __m256d in = _mm256_and_pd(_mm256_cmp_pd(x1[q], _mm256_load_pd(l.box_lo + 4 * q), _CMP_GE_OQ),
+                                             _mm256_cmp_pd(x1[q], _mm256_load_pd(l.box_hi + 4 * q), _CMP_LE_OQ));
             apart |= unsigned(_mm256_movemask_pd(sep)) << 4 * q;
             outside |= unsigned(_mm256_movemask_pd(in) ^ 15) << 4 * q;
         }
         const __m256d m = _mm256_loadu_pd(a.mass + p), d = _mm256_sub_pd(m, m);
-        const uint8_t f = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
+        uint8_t f = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
+        // The contact words only where some of the four may be kept.
+        unsigned keep = keeps ? f & ~(f >> 4) & ~any_of_three(~same & 0xFFFu) & 0xFu : 0u;
+        if (keep) {
+            const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a.contact + p));
+            const __m128i s = _mm_andnot_si128(_mm_cmpeq_epi32(c, none), _mm_cmpeq_epi32(_mm_and_si128(c, asleep), asleep));
+            keep &= unsigned(_mm_movemask_ps(_mm_castsi128_ps(s)));
+            f = uint8_t(f & ~keep);
+        }
+        if (a.kept) a.kept[p / 4] = uint8_t(keep);
+        // Lane bits of the kept particles (three a particle).
+        unsigned lanes = 0;
+        for (int k = 0; k < 4; ++k) lanes |= (keep >> k & 1u) * (7u << 3 * k);
+        for (int q = 0; q < 3; ++q) {
+            const __m256d k = _mm256_castsi256_pd(
+                _mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(lanes >> 4 * q), lane_bit), lane_bit));
+            _mm256_storeu_pd(x + 4 * q, _mm256_blendv_pd(x1[q], x0[q], k));
+            _mm256_storeu_pd(v + 4 * q, _mm256_blendv_pd(v1[q], v0[q], k));
+        }
+        a.flag[p / 4] = f;
         a.still[p / 4] = uint8_t(~any_of_three(~kept & 0xFFFu) & 0xFu);
-        a.flag[p / 4] = keep_unmoved(f, ~same & 0xFFFu, a.contact ? a.contact + p : nullptr, l.asleep, x, v, prev,
-                                     a.kept ? a.kept + p / 4 : nullptr);
     }
 }
 
