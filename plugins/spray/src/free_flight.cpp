@@ -15,12 +15,26 @@ namespace {
 
 // 3n lane bits to n particle bits (n <= 8): whether any of a particle's 3
 // is set.
-unsigned any_of_three(unsigned b, int n = 4) {
+constexpr unsigned any_of_three(unsigned b, int n = 4) {
     const unsigned t = b | b >> 1 | b >> 2;
     unsigned r = 0;
     for (int p = 0; p < n; ++p) r |= (t >> 3 * p & 1u) << p;
     return r;
 }
+
+// Tables for the AVX2 kernel's scalar work, a load each instead of a dozen
+// steps: any_of_three of 12 lane bits (4 KiB), and for four particle bits
+// the lanes of those particles as blend masks (all bits set: kept).
+struct FlagTables {
+    uint8_t any_of_three[4096];
+    alignas(32) int64_t lanes[16][12];
+    constexpr FlagTables() : any_of_three{}, lanes{} {
+        for (unsigned b = 0; b < 4096; ++b) any_of_three[b] = uint8_t(fountain::spray::any_of_three(b));
+        for (unsigned k = 0; k < 16; ++k)
+            for (int j = 0; j < 12; ++j) lanes[k][j] = (k >> j / 3 & 1u) ? -1 : 0;
+    }
+};
+constexpr FlagTables kFlagTables;
 
 // Low nibble: near the colliders (not apart on any axis); high nibble:
 // outside the box on some axis, or a non-finite mass.
@@ -170,7 +184,6 @@ void FreeFlight::fly_sse2(const Lanes& l, size_t count, const Arrays& a) {
 __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t count, const Arrays& a) {
     const __m256d dt = _mm256_set1_pd(l.dt), zero = _mm256_setzero_pd();
     const __m128i asleep = _mm_set1_epi32(int(l.asleep)), none = _mm_set1_epi32(-1);
-    const __m256i lane_bit = _mm256_setr_epi64x(1, 2, 4, 8);
     const bool keeps = a.contact && l.asleep;
     double *x = a.x, *v = a.v, *prev = a.prev, *v_old = a.v_old;
     for (size_t p = 0; p < count; p += 4, x += 12, v += 12, prev += 12, v_old += 12) {
@@ -198,9 +211,10 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
             outside |= unsigned(_mm256_movemask_pd(in) ^ 15) << 4 * q;
         }
         const __m256d m = _mm256_loadu_pd(a.mass + p), d = _mm256_sub_pd(m, m);
-        uint8_t f = flags(apart, outside, unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q))));
+        const unsigned bad = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q)));
+        uint8_t f = uint8_t((~kFlagTables.any_of_three[apart] & 0xFu) | ((kFlagTables.any_of_three[outside] | bad) & 0xFu) << 4);
         // The contact words only where some of the four may be kept.
-        unsigned keep = keeps ? f & ~(f >> 4) & ~any_of_three(~same & 0xFFFu) & 0xFu : 0u;
+        unsigned keep = keeps ? f & ~(f >> 4) & ~kFlagTables.any_of_three[~same & 0xFFFu] & 0xFu : 0u;
         if (keep) {
             const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a.contact + p));
             const __m128i s = _mm_andnot_si128(_mm_cmpeq_epi32(c, none), _mm_cmpeq_epi32(_mm_and_si128(c, asleep), asleep));
@@ -208,17 +222,13 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
             f = uint8_t(f & ~keep);
         }
         if (a.kept) a.kept[p / 4] = uint8_t(keep);
-        // Lane bits of the kept particles (three a particle).
-        unsigned lanes = 0;
-        for (int k = 0; k < 4; ++k) lanes |= (keep >> k & 1u) * (7u << 3 * k);
         for (int q = 0; q < 3; ++q) {
-            const __m256d k = _mm256_castsi256_pd(
-                _mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(lanes >> 4 * q), lane_bit), lane_bit));
+            const __m256d k = _mm256_load_pd(reinterpret_cast<const double*>(kFlagTables.lanes[keep] + 4 * q));
             _mm256_storeu_pd(x + 4 * q, _mm256_blendv_pd(x1[q], x0[q], k));
             _mm256_storeu_pd(v + 4 * q, _mm256_blendv_pd(v1[q], v0[q], k));
         }
         a.flag[p / 4] = f;
-        a.still[p / 4] = uint8_t(~any_of_three(~kept & 0xFFFu) & 0xFu);
+        a.still[p / 4] = uint8_t(~kFlagTables.any_of_three[~kept & 0xFFFu] & 0xFu);
     }
 }
 
