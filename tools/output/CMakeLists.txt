@@ -16,5 +16,5 @@ add_library(fountain_output_io STATIC
 target_include_directories(fountain_output_io PUBLIC
   ${PROJECT_SOURCE_DIR}/tools        # "output/...", "preview/...", "vdb/...", "run/..."
   ${PROJECT_SOURCE_DIR}/core/src)    # "geometry/mesh.hpp", "scene/output_settings.hpp"
-target_link_libraries(fountain_output_io PUBLIC fountain_sdk Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PNG::PNG)
+target_link_libraries(fountain_output_io PUBLIC fountain_sdk Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PNG::PNG ZLIB::ZLIB)
 set_target_properties(fountain_output_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

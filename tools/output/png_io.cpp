@@ -3,21 +3,22 @@
 #include "output/safe_file.hpp"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <csetjmp>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace fountain::output {
 namespace {
 
-// libpng reports errors by longjmp; we keep the message and the C++
-// exception (from SafeFile) to rethrow after the jump.
+// libpng (reading) reports errors by longjmp; we keep the message to
+// throw after the jump.
 struct PngContext {
-    SafeFile* file = nullptr;
     std::string error;
-    std::exception_ptr exception;
 };
 
 void on_error(png_structp png, png_const_charp message) {
@@ -26,17 +27,6 @@ void on_error(png_structp png, png_const_charp message) {
     png_longjmp(png, 1);
 }
 void on_warning(png_structp, png_const_charp) {}
-
-void on_write(png_structp png, png_bytep data, png_size_t length) {
-    auto* ctx = static_cast<PngContext*>(png_get_io_ptr(png));
-    try {
-        ctx->file->write(data, length);
-    } catch (...) {
-        ctx->exception = std::current_exception();
-        png_error(png, "write failed");
-    }
-}
-void on_flush(png_structp) {}
 
 int color_type_for(int channels) {
     switch (channels) {
@@ -47,42 +37,110 @@ int color_type_for(int channels) {
     }
 }
 
+void put_be32(uint8_t* p, uint32_t v) {
+    for (int k = 0; k < 4; ++k) p[k] = uint8_t(v >> (24 - 8 * k));
+}
+
+// A chunk: length, type, data, CRC of type and data.
+void put_chunk(std::vector<uint8_t>& out, const char* type, const uint8_t* data, size_t bytes) {
+    uint8_t head[8];
+    put_be32(head, uint32_t(bytes));
+    std::memcpy(head + 4, type, 4);
+    out.insert(out.end(), head, head + 8);
+    if (bytes) out.insert(out.end(), data, data + bytes);
+    uLong crc = crc32(0, head + 4, 4);
+    if (bytes) crc = crc32(crc, data, uInt(bytes));
+    uint8_t tail[4];
+    put_be32(tail, uint32_t(crc));
+    out.insert(out.end(), tail, tail + 4);
+}
+
+// libpng's rewrite of the zlib header of a small image's stream: the
+// smallest window that holds the image (the stream is the same).
+void optimize_cmf(uint8_t* data, uint64_t data_size) {
+    if (data_size > 16384) return;
+    const unsigned cmf = data[0];
+    if ((cmf & 0x0f) != 8 || (cmf & 0xf0) > 0x70) return;
+    unsigned cinfo = cmf >> 4, half = 1u << (cinfo + 7);
+    if (data_size > half) return;
+    do {
+        half >>= 1;
+        --cinfo;
+    } while (cinfo > 0 && data_size <= half);
+    const unsigned new_cmf = (cmf & 0x0f) | (cinfo << 4);
+    unsigned flg = data[1] & 0xe0;
+    flg += 0x1f - ((new_cmf << 8) + flg) % 0x1f;
+    data[0] = uint8_t(new_cmf);
+    data[1] = uint8_t(flg);
+}
+
 }  // namespace
 
+// Written without libpng, byte for byte as libpng 1.6 writes it with the
+// settings the previews always had (zlib level 2, every row SUB-filtered):
+// its filter loop and row handling were a third of the encoding, and the
+// files stay the same bytes. deflate() gives one stream however its input
+// and output are cut, so the rows go in one at a time and the stream comes
+// out in libpng's 8 KiB IDAT chunks.
 void write_png(const std::filesystem::path& path, const Image& image) {
     const int color_type = color_type_for(image.channels);
     if (color_type < 0 || image.width <= 0 || image.height <= 0 ||
         image.pixels.size() != size_t(image.width) * size_t(image.height) * size_t(image.channels))
         throw OutputError(path.string() + ": cannot write PNG: image is empty or has an inconsistent size");
+    const size_t bpp = size_t(image.channels), stride = size_t(image.width) * bpp;
+    const uint64_t data_size = (stride + 1) * uint64_t(image.height);
+    std::vector<uint8_t> out = {137, 80, 78, 71, 13, 10, 26, 10};
+    uint8_t ihdr[13] = {};
+    put_be32(ihdr, uint32_t(image.width));
+    put_be32(ihdr + 4, uint32_t(image.height));
+    ihdr[8] = 8;
+    ihdr[9] = uint8_t(color_type);
+    put_chunk(out, "IHDR", ihdr, sizeof ihdr);
 
+    // libpng's zlib settings: a filtered image's strategy, and a window cut
+    // down to the image when it is small.
+    int window_bits = 15;
+    if (data_size <= 16384)
+        for (unsigned half = 1u << (window_bits - 1); data_size + 262 <= half; half >>= 1) --window_bits;
+    z_stream z{};
+    if (deflateInit2(&z, 2, Z_DEFLATED, window_bits, 8, Z_FILTERED) != Z_OK)
+        throw OutputError(path.string() + ": cannot write PNG: zlib initialisation failed");
+    std::vector<uint8_t> row(stride + 1), zbuf(8192);
+    bool first = true;
+    z.next_out = zbuf.data();
+    z.avail_out = uInt(zbuf.size());
+    auto emit = [&](size_t bytes) {
+        if (first) optimize_cmf(zbuf.data(), data_size);
+        first = false;
+        put_chunk(out, "IDAT", zbuf.data(), bytes);
+        z.next_out = zbuf.data();
+        z.avail_out = uInt(zbuf.size());
+    };
+    int ret = Z_OK;
+    for (int y = 0; y <= image.height && ret == Z_OK; ++y) {
+        const bool last = y == image.height;
+        if (!last) {
+            const uint8_t* src = image.pixels.data() + size_t(y) * stride;
+            uint8_t* dst = row.data() + 1;
+            // SUB: each byte less the one a pixel to its left (libpng says
+            // NONE for a row of one pixel: the same bytes).
+            row[0] = image.width > 1 ? 1 : 0;
+            for (size_t i = 0; i < bpp; ++i) dst[i] = src[i];
+            for (size_t i = bpp; i < stride; ++i) dst[i] = uint8_t(src[i] - src[i - bpp]);
+            z.next_in = row.data();
+            z.avail_in = uInt(row.size());
+        }
+        do {
+            ret = deflate(&z, last ? Z_FINISH : Z_NO_FLUSH);
+            if (z.avail_out == 0) emit(zbuf.size());
+        } while (ret == Z_OK && (last || z.avail_in > 0));
+    }
+    if (ret == Z_STREAM_END && z.avail_out < zbuf.size()) emit(zbuf.size() - z.avail_out);
+    deflateEnd(&z);
+    if (ret != Z_STREAM_END) throw OutputError(path.string() + ": cannot write PNG: zlib failed");
+    put_chunk(out, "IEND", nullptr, 0);
     SafeFile file(path);
-    PngContext ctx;
-    ctx.file = &file;
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_error, on_warning);
-    if (!png) throw OutputError(path.string() + ": cannot write PNG: libpng initialisation failed");
-    png_infop info = png_create_info_struct(png);
-    if (!info) {
-        png_destroy_write_struct(&png, nullptr);
-        throw OutputError(path.string() + ": cannot write PNG: libpng initialisation failed");
-    }
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        if (ctx.exception) std::rethrow_exception(ctx.exception);
-        throw OutputError(path.string() + ": cannot write PNG: " + ctx.error);
-    }
-    png_set_write_fn(png, &ctx, on_write, on_flush);
-    // Fast compression and one cheap filter: previews are written every
-    // frame, and adaptive filtering costs more than it saves here.
-    png_set_compression_level(png, 2);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    png_set_IHDR(png, info, png_uint_32(image.width), png_uint_32(image.height), 8, color_type, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    const size_t stride = size_t(image.width) * size_t(image.channels);
-    for (int y = 0; y < image.height; ++y)
-        png_write_row(png, const_cast<png_bytep>(image.pixels.data() + size_t(y) * stride));
-    png_write_end(png, nullptr);
-    png_destroy_write_struct(&png, &info);
+    file.write(out.data(), out.size());
     file.commit();
 }
 

@@ -1,5 +1,6 @@
-// PNG files through libpng. Writing goes through SafeFile (temporary name,
-// then rename); reading is for tests and tools.
+// PNG files: written with zlib (the bytes libpng writes at zlib level 2,
+// rows SUB-filtered), read through libpng. Writing goes through SafeFile
+// (temporary name, then rename); reading is for tests and tools.
 #pragma once
 
 #include "output/image.hpp"
