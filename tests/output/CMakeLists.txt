@@ -9,6 +9,8 @@ endfunction()
 
 fountain_output_test(test_safe_file fountain_output_io)
 fountain_output_test(test_write_behind fountain_output_io)
+fountain_output_test(test_adler32 fountain_output_io)
+target_link_libraries(test_adler32 PRIVATE ZLIB::ZLIB)
 fountain_output_test(test_png_io fountain_output_io)
 target_link_libraries(test_png_io PRIVATE PNG::PNG)
 fountain_output_test(test_ply_writer fountain_output_io)

@@ -6,6 +6,7 @@ add_library(fountain_output_io STATIC
   safe_file.cpp
   write_behind.cpp
   png_io.cpp
+  adler32.cpp
   ply_writer.cpp
   pool_surface.cpp
   wetmap_atlas.cpp

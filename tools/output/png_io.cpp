@@ -1,10 +1,12 @@
 #include "output/png_io.hpp"
 
+#include "output/adler32.hpp"
 #include "output/safe_file.hpp"
 
 #include <png.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -80,8 +82,9 @@ void optimize_cmf(uint8_t* data, uint64_t data_size) {
 // settings the previews always had (zlib level 2, every row SUB-filtered):
 // its filter loop and row handling were a third of the encoding, and the
 // files stay the same bytes. deflate() gives one stream however its input
-// and output are cut, so the rows go in one at a time and the stream comes
-// out in libpng's 8 KiB IDAT chunks.
+// and output are cut, so the rows go in one at a time; zlib's header and
+// checksum are added here (the checksum with SSE2, adler32.hpp), and the
+// stream goes out in libpng's 8 KiB IDAT chunks.
 void write_png(const std::filesystem::path& path, const Image& image) {
     const int color_type = color_type_for(image.channels);
     if (color_type < 0 || image.width <= 0 || image.height <= 0 ||
@@ -89,33 +92,20 @@ void write_png(const std::filesystem::path& path, const Image& image) {
         throw OutputError(path.string() + ": cannot write PNG: image is empty or has an inconsistent size");
     const size_t bpp = size_t(image.channels), stride = size_t(image.width) * bpp;
     const uint64_t data_size = (stride + 1) * uint64_t(image.height);
-    std::vector<uint8_t> out = {137, 80, 78, 71, 13, 10, 26, 10};
-    uint8_t ihdr[13] = {};
-    put_be32(ihdr, uint32_t(image.width));
-    put_be32(ihdr + 4, uint32_t(image.height));
-    ihdr[8] = 8;
-    ihdr[9] = uint8_t(color_type);
-    put_chunk(out, "IHDR", ihdr, sizeof ihdr);
 
     // libpng's zlib settings: a filtered image's strategy, and a window cut
-    // down to the image when it is small.
+    // down to the image when it is small (never under 512 bytes).
     int window_bits = 15;
     if (data_size <= 16384)
         for (unsigned half = 1u << (window_bits - 1); data_size + 262 <= half; half >>= 1) --window_bits;
     z_stream z{};
-    if (deflateInit2(&z, 2, Z_DEFLATED, window_bits, 8, Z_FILTERED) != Z_OK)
+    if (deflateInit2(&z, 2, Z_DEFLATED, -window_bits, 8, Z_FILTERED) != Z_OK)
         throw OutputError(path.string() + ": cannot write PNG: zlib initialisation failed");
+    // zlib's header for the window and level 2 (FLEVEL 1), then the raw stream.
+    const unsigned cmf = unsigned(window_bits - 8) << 4 | 8, flg = 1u << 6;
+    std::vector<uint8_t> stream = {uint8_t(cmf), uint8_t(flg + 31 - (cmf << 8 | flg) % 31)};
     std::vector<uint8_t> row(stride + 1), zbuf(8192);
-    bool first = true;
-    z.next_out = zbuf.data();
-    z.avail_out = uInt(zbuf.size());
-    auto emit = [&](size_t bytes) {
-        if (first) optimize_cmf(zbuf.data(), data_size);
-        first = false;
-        put_chunk(out, "IDAT", zbuf.data(), bytes);
-        z.next_out = zbuf.data();
-        z.avail_out = uInt(zbuf.size());
-    };
+    uint32_t adler = 1;
     int ret = Z_OK;
     for (int y = 0; y <= image.height && ret == Z_OK; ++y) {
         const bool last = y == image.height;
@@ -127,17 +117,31 @@ void write_png(const std::filesystem::path& path, const Image& image) {
             row[0] = image.width > 1 ? 1 : 0;
             for (size_t i = 0; i < bpp; ++i) dst[i] = src[i];
             for (size_t i = bpp; i < stride; ++i) dst[i] = uint8_t(src[i] - src[i - bpp]);
+            adler = adler32(adler, row.data(), row.size());
             z.next_in = row.data();
             z.avail_in = uInt(row.size());
         }
         do {
+            z.next_out = zbuf.data();
+            z.avail_out = uInt(zbuf.size());
             ret = deflate(&z, last ? Z_FINISH : Z_NO_FLUSH);
-            if (z.avail_out == 0) emit(zbuf.size());
-        } while (ret == Z_OK && (last || z.avail_in > 0));
+            stream.insert(stream.end(), zbuf.data(), zbuf.data() + (zbuf.size() - z.avail_out));
+        } while (ret == Z_OK && (last || z.avail_in > 0 || z.avail_out == 0));
     }
-    if (ret == Z_STREAM_END && z.avail_out < zbuf.size()) emit(zbuf.size() - z.avail_out);
     deflateEnd(&z);
     if (ret != Z_STREAM_END) throw OutputError(path.string() + ": cannot write PNG: zlib failed");
+    for (int k = 3; k >= 0; --k) stream.push_back(uint8_t(adler >> (8 * k)));
+    optimize_cmf(stream.data(), data_size);
+
+    std::vector<uint8_t> out = {137, 80, 78, 71, 13, 10, 26, 10};
+    uint8_t ihdr[13] = {};
+    put_be32(ihdr, uint32_t(image.width));
+    put_be32(ihdr + 4, uint32_t(image.height));
+    ihdr[8] = 8;
+    ihdr[9] = uint8_t(color_type);
+    put_chunk(out, "IHDR", ihdr, sizeof ihdr);
+    for (size_t at = 0; at < stream.size(); at += 8192)
+        put_chunk(out, "IDAT", stream.data() + at, std::min<size_t>(8192, stream.size() - at));
     put_chunk(out, "IEND", nullptr, 0);
     SafeFile file(path);
     file.write(out.data(), out.size());
