@@ -106,3 +106,32 @@ TEST(WetmapAtlas, MismatchAndNanAreErrors) {
     t.texels[5] = NAN;
     EXPECT_THROW(wetmap_atlas(t.view), OutputError);
 }
+
+// Every texel's byte is round(clamp(w, 0, 1) * 255) as the plain loop
+// computes it (c * 255 + 0.5, truncated), for values either side of each
+// step, signed zeros and values out of range, in the 16-texel groups and
+// in the tail; an infinity anywhere is an error naming its triangle.
+TEST(WetmapAtlas, TexelBytesAreTheClampedRoundedValue) {
+    Scene s(37, 1);  // one texel per triangle: texel t at tile t, 37 = 2 x 16 + 5
+    const float values[] = {-0.f, 0.f, -1.f, 1.f, 2.f, 1e30f, -1e30f, 0.5f / 255.f, 1.5f / 255.f, 0.999f, 1e-30f};
+    for (size_t i = 0; i < s.texels.size(); ++i) {
+        const float step = float(i) / 255.f;
+        s.texels[i] = i < std::size(values) ? values[i] : std::nextafter(step + 0.5f / 255.f, i % 2 ? 0.f : 1.f);
+    }
+    const Image img = wetmap_atlas(s.view);
+    const AtlasLayout l = atlas_layout(37, 1);
+    for (uint32_t t = 0; t < 37; ++t) {
+        const float w = s.texels[t], c = w < 0.f ? 0.f : (w > 1.f ? 1.f : w);
+        EXPECT_EQ(*img.at(int(t % l.cols), l.height - 1 - int(t / l.cols)), uint8_t(c * 255.f + 0.5f)) << t;
+    }
+    for (size_t at : {size_t(3), size_t(20), size_t(35)}) {
+        Scene bad(37, 1);
+        bad.texels[at] = INFINITY;
+        try {
+            wetmap_atlas(bad.view);
+            ADD_FAILURE() << "no error for an infinity at " << at;
+        } catch (const OutputError& e) {
+            EXPECT_NE(std::string(e.what()).find("triangle " + std::to_string(at)), std::string::npos) << e.what();
+        }
+    }
+}

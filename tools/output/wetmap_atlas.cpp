@@ -2,6 +2,8 @@
 
 #include "output/safe_file.hpp"
 
+#include <emmintrin.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -39,11 +41,34 @@ Image wetmap_atlas(const WetmapView& v) {
     const uint32_t res = v.map.resolution, nt = v.map.triangle_count;
     const AtlasLayout l = atlas_layout(nt, res);
     Image img(l.width, l.height, 1);
-    // One long pass over all texels (vectorises), then the tile layout on bytes.
+    // One long pass over all texels, 16 at a time with SSE2 (the compiler
+    // left the clamp and the finiteness test scalar: most of the atlas's
+    // time), then the tile layout on bytes.
     const size_t n = size_t(nt) * res * res;
     std::vector<uint8_t> bytes(n);
     bool finite = true;
-    for (size_t i = 0; i < n; ++i) {
+    size_t i = 0;
+    {
+        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), scale = _mm_set1_ps(255.f),
+                     half = _mm_set1_ps(0.5f), largest = _mm_set1_ps(std::numeric_limits<float>::max()),
+                     magnitude = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+        __m128 ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
+        auto quantise = [&](const float* w4) {
+            const __m128 w = _mm_loadu_ps(w4);
+            ok = _mm_and_ps(ok, _mm_cmple_ps(_mm_and_ps(w, magnitude), largest));  // false for NaN and inf
+            // The scalar loop's clamp, product and sum, then truncation.
+            const __m128 c = _mm_min_ps(_mm_max_ps(w, zero), one);
+            return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(c, scale), half));
+        };
+        for (; i + 16 <= n; i += 16) {
+            const float* w = v.map.texels + i;
+            const __m128i lo = _mm_packs_epi32(quantise(w), quantise(w + 4)),
+                          hi = _mm_packs_epi32(quantise(w + 8), quantise(w + 12));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(bytes.data() + i), _mm_packus_epi16(lo, hi));
+        }
+        finite = _mm_movemask_ps(ok) == 0xf;
+    }
+    for (; i < n; ++i) {
         const float w = v.map.texels[i];
         finite &= std::fabs(w) <= std::numeric_limits<float>::max();
         const float c = w < 0.f ? 0.f : (w > 1.f ? 1.f : w);
