@@ -1,5 +1,6 @@
-// The Adler-32 checksum of a zlib stream (RFC 1950), with SSE2: zlib's own
-// loop was a tenth of a preview's PNG encoding.
+// The Adler-32 checksum of a zlib stream (RFC 1950), with SSE2 where the
+// target has it (a portable loop elsewhere, or with FOUNTAIN_PORTABLE_KERNELS;
+// the same value): zlib's own loop was a tenth of a preview's PNG encoding.
 #pragma once
 
 #include <cstddef>

@@ -2,7 +2,10 @@
 
 #include "output/safe_file.hpp"
 
+#if defined(__SSE2__) && !defined(FOUNTAIN_PORTABLE_KERNELS)
 #include <emmintrin.h>
+#define FOUNTAIN_ATLAS_SSE2 1
+#endif
 
 #include <cmath>
 #include <cstdio>
@@ -41,13 +44,15 @@ Image wetmap_atlas(const WetmapView& v) {
     const uint32_t res = v.map.resolution, nt = v.map.triangle_count;
     const AtlasLayout l = atlas_layout(nt, res);
     Image img(l.width, l.height, 1);
-    // One long pass over all texels, 16 at a time with SSE2 (the compiler
-    // left the clamp and the finiteness test scalar: most of the atlas's
-    // time), then the tile layout on bytes.
+    // One long pass over all texels, 16 at a time with SSE2 where the
+    // target has it (the compiler left the clamp and the finiteness test
+    // scalar: most of the atlas's time; the same bytes), then the tile
+    // layout on bytes.
     const size_t n = size_t(nt) * res * res;
     std::vector<uint8_t> bytes(n);
     bool finite = true;
     size_t i = 0;
+#ifdef FOUNTAIN_ATLAS_SSE2
     {
         const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), scale = _mm_set1_ps(255.f),
                      half = _mm_set1_ps(0.5f), largest = _mm_set1_ps(std::numeric_limits<float>::max()),
@@ -68,6 +73,7 @@ Image wetmap_atlas(const WetmapView& v) {
         }
         finite = _mm_movemask_ps(ok) == 0xf;
     }
+#endif
     for (; i < n; ++i) {
         const float w = v.map.texels[i];
         finite &= std::fabs(w) <= std::numeric_limits<float>::max();
