@@ -35,6 +35,9 @@ if(FOUNTAIN_WITH_OPENVDB)
   # Against the velocity grid's plain voxel-by-voxel method.
   fountain_output_test(test_velocity_grid fountain_vdb)
   target_link_libraries(test_velocity_grid PRIVATE OpenVDB::openvdb)
+  # Against OpenVDB's own archive writer, byte for byte.
+  fountain_output_test(test_vdb_archive fountain_vdb)
+  target_link_libraries(test_vdb_archive PRIVATE OpenVDB::openvdb)
 endif()
 
 # The output run end to end: the CLI with a test plugin that answers

@@ -135,18 +135,23 @@ inline void min_row(double* q, double c, const double* z2) {
 #endif
 }
 
-// Bit k set where v[k] < limit, for 64 values.
-inline uint64_t below(const float* v, float limit) {
+// Bit k set where v[k] < limit (kBelow) or v[k] == limit (kEqual), for 64 values.
+enum class FloatTest { kBelow, kEqual };
+template <FloatTest T>
+inline uint64_t test_bits(const float* v, float limit) {
     uint64_t bits = 0;
 #if defined(__SSE2__)
     const __m128 l = _mm_set1_ps(limit);
-    for (int k = 0; k < 64; k += 4)
-        bits |= uint64_t(_mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(v + k), l))) << k;
+    for (int k = 0; k < 64; k += 4) {
+        const __m128 x = _mm_loadu_ps(v + k);
+        bits |= uint64_t(_mm_movemask_ps(T == FloatTest::kBelow ? _mm_cmplt_ps(x, l) : _mm_cmpeq_ps(x, l))) << k;
+    }
 #else
-    for (int k = 0; k < 64; ++k) bits |= uint64_t(v[k] < limit) << k;
+    for (int k = 0; k < 64; ++k) bits |= uint64_t(T == FloatTest::kBelow ? v[k] < limit : v[k] == limit) << k;
 #endif
     return bits;
 }
+inline uint64_t below(const float* v, float limit) { return test_bits<FloatTest::kBelow>(v, limit); }
 
 // The narrow-band level set of the spheres' union: the same voxels and bits
 // as OpenVDB's ParticlesToLevelSet::rasterizeSpheres on one thread followed

@@ -4,6 +4,7 @@
 #include "output/output_error.hpp"
 #include "vdb/drop_kernels.hpp"
 #include "vdb/sphere_raster.hpp"
+#include "vdb/vdb_archive.hpp"
 #include "vdb/velocity_grid.hpp"
 
 #include <openvdb/io/File.h>
@@ -75,18 +76,6 @@ openvdb::FloatGrid::Ptr level_set_of_sum(const openvdb::FloatGrid& negative_sum,
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
     return grid;
 }
-
-// OpenVDB's archive writer as io::File::write calls it (seekable), to a
-// stdio stream with a buffer of 1 MiB: the same bytes (the header's random
-// UUID apart). io::File's ofstream hands every piece of 1 KiB or more (most
-// leaves' values) to the kernel in a call of its own.
-class VdbArchive : public openvdb::io::Archive {
-public:
-    explicit VdbArchive(uint32_t compression) { setCompression(compression); }
-    void write_to(std::ostream& os, const openvdb::GridPtrVec& grids) const {
-        openvdb::io::Archive::write(os, grids, /*seekable=*/true);
-    }
-};
 
 // The volume a level set encloses: each voxel counts the fraction of it
 // inside, clamp(1/2 - phi / voxel, 0, 1) (exact for a plane through it);
@@ -213,6 +202,8 @@ void SpraySurface::write(const std::filesystem::path& path, VdbCompression compr
     }
     if (compression == VdbCompression::Zip) flags |= openvdb::io::COMPRESS_ZIP;
     const openvdb::GridPtrVec grids{impl_->grid, impl_->velocity};
+    // To a stdio stream with a buffer of 1 MiB (io::File's ofstream hands
+    // every piece of 1 KiB or more to the kernel in a call of its own).
     std::FILE* file = std::fopen(path.c_str(), "wb");
     if (!file) throw OutputError(path.string() + ": cannot open for writing: " + std::strerror(errno));
     thread_local std::vector<char> buffer(size_t(1) << 20);  // one file at a time per thread
