@@ -152,10 +152,10 @@ struct Sum3 {
 // the one before) row by row: the row's eight voxels at once from the rows
 // beside it, each voxel's sum taken in the fixed order +x, -x, +y, -y, +z,
 // -z (a neighbour that is off adds +0, which leaves the sum's bits as they
-// are: the sum starts at +0, so it is never -0). The results go to a
-// buffer first and into the leaves once every leaf's are computed, so no
-// task reads a voxel another writes. The same bits as a voxel-by-voxel
-// method (tested), for any thread count.
+// are: the sum starts at +0, so it is never -0). The results go straight
+// into the leaves: a pass reads only voxels of the masks before it, and
+// writes only its ring's, so no task reads a voxel another writes. The
+// same bits as a voxel-by-voxel method (tested), for any thread count.
 inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int passes) {
     using Leaf = openvdb::Vec3STree::LeafNodeType;
     constexpr int kDim = int(Leaf::DIM), kRow = 3 * kDim;  // floats in a row of voxels
@@ -167,7 +167,6 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
         uint64_t was[kDim];  // the mask before this pass (word x: bit 8 y + z)
         uint64_t now[kDim];  // after it
         int side[6];         // the face neighbours' indices, -1 where absent
-        size_t first;        // this pass's first entry in `ring_values`
     };
     std::vector<Leaf*> stolen;
     v->tree().stealNodes(stolen);
@@ -184,7 +183,7 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
                                             {0, -kDim, 0}, {0, 0, kDim},  {0, 0, -kDim}};
     const auto add = [&](Leaf* leaf) {
         const int n = int(nodes.size());
-        Node node{leaf, &leaf->buffer().data()->x(), {}, {}, {-1, -1, -1, -1, -1, -1}, 0};
+        Node node{leaf, &leaf->buffer().data()->x(), {}, {}, {-1, -1, -1, -1, -1, -1}};
         for (int w = 0; w < kDim; ++w) node.was[w] = leaf->getValueMask().template getWord<uint64_t>(w);
         for (int s = 0; s < 6; ++s)
             if (const auto it = index.find(leaf->origin() + kStep[s]); it != index.end())
@@ -195,7 +194,6 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
     for (Leaf* leaf : stolen) add(leaf);
     static const float kNoRow[kRow] = {};
     static const uint64_t kNoMask[kDim] = {};
-    std::vector<openvdb::Vec3s> ring_values;
     for (int pass = 1; pass <= passes; ++pass) {
         // Neighbours that this pass's dilation reaches into and that are missing.
         for (size_t n = 0, count = nodes.size(); n < count; ++n) {
@@ -205,15 +203,13 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
             for (int s = 0; s < 6; ++s)
                 if (face[s] && nodes[n].side[s] < 0) add(new Leaf(nodes[n].leaf->origin() + kStep[s], openvdb::Vec3s(0.f), false));
         }
-        // The masks dilated by one face neighbour, and each leaf's share of the ring's values.
+        // The masks dilated by one face neighbour.
         const auto was_of = [&](const Node& node, int s) {
             return node.side[s] < 0 ? kNoMask : nodes[size_t(node.side[s])].was;
         };
-        size_t total = 0;
         for (Node& node : nodes) {
             const uint64_t *px = was_of(node, kPX), *mx = was_of(node, kMX), *py = was_of(node, kPY),
                            *my = was_of(node, kMY), *pz = was_of(node, kPZ), *mz = was_of(node, kMZ);
-            node.first = total;
             for (int x = 0; x < kDim; ++x) {
                 const uint64_t w = node.was[x];
                 uint64_t d = w | ((w << 1) & ~kZ0) | ((w >> 1) & ~kZ7) | (w << 8) | (w >> 8);
@@ -221,14 +217,12 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
                 d |= x > 0 ? node.was[x - 1] : mx[kDim - 1];
                 d |= (py[x] << 56) | (my[x] >> 56) | ((pz[x] & kZ0) << 7) | ((mz[x] & kZ7) >> 7);
                 node.now[x] = d;
-                total += size_t(std::popcount(d & ~w));
             }
         }
-        ring_values.resize(total);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
             for (size_t n = r.begin(); n < r.end(); ++n) {
                 const Node& node = nodes[n];
-                openvdb::Vec3s* out = ring_values.data() + node.first;
+                openvdb::Vec3s* const out = node.leaf->buffer().data();
                 const auto other = [&](int s) -> const Node* {
                     return node.side[s] < 0 ? nullptr : &nodes[size_t(node.side[s])];
                 };
@@ -257,10 +251,14 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
                         const float* self = row(&node, x, y, own);
                         const float* up = row(pz, x, y, above);
                         const float* down = row(mz, x, y, below);
+                        // (Their end voxels only where set before this pass: another
+                        // task may be writing its ring there.)
+                        const float* down_end = below >> (kDim - 1) ? down + kRow - 3 : kNoRow;
+                        const float* up_end = above & 1 ? up : kNoRow;
                         alignas(16) float line[kRow + 6];
-                        std::copy(down + kRow - 3, down + kRow, line);
+                        std::copy(down_end, down_end + 3, line);
                         std::copy(self, self + kRow, line + 3);
-                        std::copy(up, up + 3, line + kRow + 3);
+                        std::copy(up_end, up_end + 3, line + kRow + 3);
                         bits[kPZ] = (own >> 1) | ((above & 1) << (kDim - 1));
                         src[kPZ] = line + 6;
                         bits[kMZ] = ((own << 1) & 0xff) | (below >> (kDim - 1));
@@ -274,25 +272,14 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
                                 sum.add(on ? src[s] + 3 * z : kNoRow);  // the address chosen, not the value
                                 count += on;
                             }
-                            *out++ = sum.over(float(count));
+                            out[kDim * (kDim * x + y) + z] = sum.over(float(count));
                         }
                     }
                 }
             }
         });
-        // The ring's values into the leaves, and this pass's masks become the next one's "before".
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, nodes.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t n = r.begin(); n < r.end(); ++n) {
-                Node& node = nodes[n];
-                const openvdb::Vec3s* in = ring_values.data() + node.first;
-                openvdb::Vec3s* values = node.leaf->buffer().data();
-                for (int x = 0; x < kDim; ++x) {
-                    for (uint64_t k = node.now[x] & ~node.was[x]; k; k &= k - 1)
-                        values[kDim * kDim * x + std::countr_zero(k)] = *in++;
-                    node.was[x] = node.now[x];
-                }
-            }
-        });
+        // This pass's masks become the next one's "before".
+        for (Node& node : nodes) std::copy(std::begin(node.now), std::end(node.now), node.was);
     }
     auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.f));
     grid->setTransform(v->transform().copy());
