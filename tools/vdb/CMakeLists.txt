@@ -1,5 +1,6 @@
 # Spray surfacing with OpenVDB. All OpenVDB code is in spray_surface.cpp (and
-# sphere_raster.hpp, which only it includes)
+# the implementation headers only it includes: sphere_raster.hpp,
+# velocity_grid.hpp, vdb_archive.hpp)
 # (one heavy translation unit); the public header does not include OpenVDB.
 # drop_kernels.cpp (the drops' kernels, Eigen only) has none.
 if(NOT FOUNTAIN_WITH_OPENVDB)
