@@ -43,8 +43,8 @@ void expect_same_bytes(const openvdb::GridPtrVec& grids, uint32_t compression = 
 }
 
 openvdb::FloatGrid::Ptr level_set(double radius, float voxel, const char* name) {
-    auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(radius), openvdb::Vec3f(0.01f, -0.02f, 0.f),
-                                                                         voxel, 3.f);
+    const openvdb::Vec3f centre(0.01f, -0.02f, 0.f);
+    auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(radius), centre, voxel, 3.f);
     grid->setName(name);
     grid->insertMeta("frame", openvdb::Int32Metadata(7));
     return grid;
@@ -59,7 +59,10 @@ openvdb::Vec3SGrid::Ptr velocities(size_t voxels, uint32_t seed) {
     std::uniform_int_distribution<int> c(-40, 40);
     std::uniform_real_distribution<float> u(-3.f, 3.f);
     auto acc = grid->getAccessor();
-    for (size_t n = 0; n < voxels; ++n) acc.setValueOn(openvdb::Coord(c(rng), c(rng), c(rng)), openvdb::Vec3s(u(rng), u(rng), u(rng)));
+    for (size_t n = 0; n < voxels; ++n) {
+        const openvdb::Coord at(c(rng), c(rng), c(rng));
+        acc.setValueOn(at, openvdb::Vec3s(u(rng), u(rng), u(rng)));
+    }
     return grid;
 }
 
@@ -125,7 +128,10 @@ TEST(VdbArchive, EqualBitsAsOpenVdbCompares) {
     for (int round = 0; round < 50; ++round) {
         openvdb::Vec3s vec[64], bg(pick[k(rng) % 3], pick[k(rng) % 3], pick[k(rng) % 3]);
         float f[64];
-        for (int i = 0; i < 64; ++i) vec[i] = openvdb::Vec3s(pick[k(rng)], pick[k(rng)], pick[k(rng)]), f[i] = pick[k(rng)];
+        for (int i = 0; i < 64; ++i) {
+            vec[i] = openvdb::Vec3s(pick[k(rng)], pick[k(rng)], pick[k(rng)]);
+            f[i] = pick[k(rng)];
+        }
         uint64_t want_vec = 0, want_f = 0;
         for (int i = 0; i < 64; ++i) {
             want_vec |= uint64_t(openvdb::math::isExactlyEqual(vec[i], bg)) << i;

@@ -92,6 +92,7 @@ bool background_code(const LeafT& leaf, const typename LeafT::ValueType& backgro
     return true;
 }
 
+// io::Archive with write_to(): the grids' file as OpenVDB writes it (seekable).
 class VdbArchive : public openvdb::io::Archive {
 public:
     explicit VdbArchive(uint32_t compression) { setCompression(compression); }
@@ -178,8 +179,8 @@ private:
         }
         if (openvdb::io::getWriteGridStatsMetadata(os)) {
             meta->addStatsMetadata();
-            meta->insertMeta(openvdb::GridBase::META_FILE_COMPRESSION,
-                             openvdb::StringMetadata(openvdb::io::compressionToString(openvdb::io::getDataCompression(os))));
+            const std::string compressed = openvdb::io::compressionToString(openvdb::io::getDataCompression(os));
+            meta->insertMeta(openvdb::GridBase::META_FILE_COMPRESSION, openvdb::StringMetadata(compressed));
         }
         meta->writeMeta(os);
         grid.writeTransform(os);
@@ -189,7 +190,8 @@ private:
         // The leaves' buffers: the value mask, the byte, the selection mask
         // where both inactive values occur, the active values.
         using ValueT = typename LeafT::ValueType;
-        constexpr size_t kChunk = size_t(1) << 18, kMaxLeaf = 2 * sizeof(uint64_t) * kWords + 1 + sizeof(ValueT) * LeafT::SIZE;
+        constexpr size_t kChunk = size_t(1) << 18;
+        constexpr size_t kMaxLeaf = 2 * sizeof(uint64_t) * kWords + 1 + sizeof(ValueT) * LeafT::SIZE;
         thread_local std::vector<char> out(kChunk + kMaxLeaf);  // one file at a time per thread
         char* p = out.data();
         const auto flush = [&] {
