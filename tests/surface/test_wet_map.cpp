@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -111,6 +112,33 @@ TEST(WetMap, FlowBasedTrailSaturatesAtOne) {
     std::vector<double> mass(1000, 1.0);
     wm.wet({}, trail, mass.data());
     EXPECT_NEAR(wm.friction_factor(0), 0.25, 1e-12);
+}
+
+}  // namespace
+
+namespace {
+
+// The texel of (u, v): column floor(u res) and row floor(v res), clamped to
+// the layout, and on the diagonal (column + row >= res, the squares the
+// triangle's hypotenuse cuts) the used texel beside it: one column left if
+// the column is the larger, else one row down. Checked on every cell of a
+// fine grid, cell edges, the diagonal and points just outside included.
+TEST(WetMap, TexelIndexFoldsTheDiagonalIntoUsedTexels) {
+    for (uint32_t res : {1u, 2u, 3u, 8u, 13u}) {
+        const int n = 8 * int(res);
+        for (int i = -1; i <= n + 1; ++i)
+            for (int j = -1; j <= n + 1 - i; ++j) {
+                const double u = double(i) / n, v = double(j) / n;
+                int a = std::clamp(int(u * res), 0, int(res) - 1), b = std::clamp(int(v * res), 0, int(res) - 1);
+                if (a + b >= int(res)) (a > b ? a : b) -= 1;
+                uint32_t column = 99, row = 99;
+                const uint32_t k = fountain::surface::texel_index(res, 5, u, v, column, row);
+                ASSERT_EQ(column, uint32_t(a)) << res << " " << u << " " << v;
+                ASSERT_EQ(row, uint32_t(b)) << res << " " << u << " " << v;
+                ASSERT_LT(a + b, int(res));  // a used texel
+                ASSERT_EQ(k, (5 * res + row) * res + column);
+            }
+    }
 }
 
 }  // namespace

@@ -35,10 +35,14 @@ inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v, uint32
     int a = int(u * res), b = int(v * res);
     a = a < 0 ? 0 : (a >= int(res) ? int(res) - 1 : a);
     b = b < 0 ? 0 : (b >= int(res) ? int(res) - 1 : b);
-    // On the diagonal: the used texel beside it (branch-free: it is hit at random).
-    const int over = a + b >= int(res), a_big = a > b;
-    a -= over & a_big;
-    b -= over & (a_big ^ 1);
+    // On the diagonal (a + b >= res): the used texel beside it, a - 1 if
+    // a > b, else b - 1. Branch-free (it is hit at random) and in int masks
+    // (sign shifts): as booleans, GCC kept one in a byte on the stack and
+    // read it back as an int, a load that waits for every store before it.
+    const int over = (int(res) - 1 - a - b) >> 31;  // -1 on the diagonal, else 0
+    const int a_big = (b - a) >> 31;                 // -1 if a > b, else 0
+    a += over & a_big;
+    b += over & ~a_big;
     column = uint32_t(a), row = uint32_t(b);
     return (t * res + uint32_t(b)) * res + uint32_t(a);
 }
