@@ -27,7 +27,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // Loading `text` must fail with a SceneError whose message holds `what`,
-// at `line` (0: any), within a second.
+// at `line` (0: any), without hanging (a guard, not a speed test: the
+// refusals take milliseconds, an expanded bomb would never end).
 void expect_scene_error(const std::string& text, const std::string& what, int line = 0,
                         const Options& options = test::test_options()) {
     auto t0 = std::chrono::steady_clock::now();
@@ -39,7 +40,7 @@ void expect_scene_error(const std::string& text, const std::string& what, int li
         if (line) EXPECT_EQ(e.line, line) << e.what();
         EXPECT_EQ(e.file, "hostile.yaml");
     }
-    EXPECT_LT(seconds_since(t0), 1.0) << text.substr(0, 200);
+    EXPECT_LT(seconds_since(t0), 10.0) << text.substr(0, 200);
 }
 
 // --- YAML aliases, merge keys, documents ------------------------------------
@@ -264,7 +265,10 @@ TEST(HostileCli, SceneErrorsExitTwoAndWriteNothing) {
             EXPECT_EQ(r.code, 2) << name << ": " << r.output;
             EXPECT_NE(r.output.find((dir / name).string() + ":"), std::string::npos) << r.output;
         }
-        EXPECT_LT(seconds_since(t0), 5.0) << name;
+        // A hang guard, not a speed test: the alias bomb expanded would take
+        // days, a refusal well under a second; the bound leaves room for a
+        // loaded machine (two engine starts took 18 s under load 10).
+        EXPECT_LT(seconds_since(t0), 60.0) << name;
         EXPECT_FALSE(fs::exists(out)) << name;
     }
     // --seed beyond the documented range: refused, never clamped.

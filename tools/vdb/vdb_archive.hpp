@@ -123,6 +123,8 @@ private:
     // Grids this writer takes: float and Vec3s, full floats, named, with
     // distinct names and trees, mask compression alone.
     bool fast(const openvdb::GridPtrVec& grids) const {
+        // The steps below are OpenVDB 10's; another version writes its own.
+        if (OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER != 10) return false;
         if (compression() != openvdb::io::COMPRESS_ACTIVE_MASK) return false;
         std::set<std::string> names;
         std::set<const openvdb::TreeBase*> trees;
