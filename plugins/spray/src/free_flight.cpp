@@ -39,7 +39,15 @@ constexpr FlagTables kFlagTables;
 // Low nibble: near the colliders (not apart on any axis); high nibble:
 // outside the box on some axis, or a non-finite mass.
 uint8_t flags(unsigned apart, unsigned outside, unsigned bad_mass) {
-    return uint8_t((~any_of_three(apart) & 0xFu) | ((any_of_three(outside) | bad_mass) & 0xFu) << 4);
+    return uint8_t((~kFlagTables.any_of_three[apart & 0xFFFu] & 0xFu) |
+                   ((kFlagTables.any_of_three[outside & 0xFFFu] | bad_mass) & 0xFu) << 4);
+}
+
+// Of four particles' flags, those that may be kept unmoved: near, inside,
+// and not moved to the bit (changed: bit j, lane j differs from its
+// previous position or has a velocity not all zero bits).
+unsigned may_keep(uint8_t f, unsigned changed) {
+    return f & ~(f >> 4) & ~kFlagTables.any_of_three[changed & 0xFFFu] & 0xFu;
 }
 
 // Of four particles' contact words (or none), those with every bit of
@@ -70,12 +78,11 @@ void restore(unsigned kept, double* x, double* v, const double* prev) {
 }
 
 // The flags of four particles (flags()) less the kept ones, which it
-// restores and writes to kept (if given): near, inside, asleep by their
-// contact words (or none) and not moved to the bit (changed: bit j, lane j
-// differs from its previous position or has a velocity not all zero bits).
+// restores and writes to kept (if given): those may_keep() allows, asleep
+// by their contact words (or none).
 uint8_t keep_unmoved(uint8_t f, unsigned changed, const uint32_t* contact, uint32_t asleep, double* x, double* v,
                      const double* prev, uint8_t* kept) {
-    unsigned keep = f & ~(f >> 4) & ~any_of_three(changed) & 0xFu;
+    unsigned keep = may_keep(f, changed);
     if (keep) keep &= asleep_words(contact, asleep);
     restore(keep, x, v, prev);
     if (kept) *kept = uint8_t(keep);
@@ -212,9 +219,9 @@ __attribute__((target("avx2"))) void FreeFlight::fly_avx2(const Lanes& l, size_t
         }
         const __m256d m = _mm256_loadu_pd(a.mass + p), d = _mm256_sub_pd(m, m);
         const unsigned bad = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q)));
-        uint8_t f = uint8_t((~kFlagTables.any_of_three[apart] & 0xFu) | ((kFlagTables.any_of_three[outside] | bad) & 0xFu) << 4);
+        uint8_t f = flags(apart, outside, bad);
         // The contact words only where some of the four may be kept.
-        unsigned keep = keeps ? f & ~(f >> 4) & ~kFlagTables.any_of_three[~same & 0xFFFu] & 0xFu : 0u;
+        unsigned keep = keeps ? may_keep(f, ~same & 0xFFFu) : 0u;
         if (keep) {
             const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a.contact + p));
             const __m128i s = _mm_andnot_si128(_mm_cmpeq_epi32(c, none), _mm_cmpeq_epi32(_mm_and_si128(c, asleep), asleep));
