@@ -1,5 +1,7 @@
 #include "collider_set.hpp"
 
+#include "hot_clones.hpp"
+
 #include <fountain/module.hpp>
 
 #include <btBulletCollisionCommon.h>
@@ -160,7 +162,7 @@ __attribute__((always_inline)) inline void ColliderSet::nearest(uint32_t u, cons
     }
 }
 
-inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+FOUNTAIN_SPRAY_HOT ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                         Hit& hit) const {
     if (n.winner == kNoContact) return ContactQuery::Miss;
     if (n.tie) return ContactQuery::Unknown;
@@ -195,7 +197,7 @@ inline ContactQuery ColliderSet::answer(const Nearest& n, const Eigen::Vector3d&
     return ContactQuery::Hit;
 }
 
-ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+FOUNTAIN_SPRAY_HOT ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                       Hit& hit) const {
     const ContactRegions& r = *regions_;
     if (!((b - a).squaredNorm() < r.short2(t))) return ContactQuery::Unknown;
@@ -218,7 +220,7 @@ ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen::Vector3d& a, cons
     return answer(n, a, b, hit);
 }
 
-ContactQuery ColliderSet::grid_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit,
+FOUNTAIN_SPRAY_HOT ContactQuery ColliderSet::grid_hit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Hit& hit,
                                    size_t* answered) const {
     if (!near_bounds(a, b)) return ContactQuery::Miss;
     const ContactRegions& r = *regions_;

@@ -1,5 +1,7 @@
 #include "occupancy_grid.hpp"
 
+#include "hot_clones.hpp"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -146,7 +148,7 @@ OccupancyGrid::OccupancyGrid(const ftn_mesh& mesh, size_t max_total) {
 }
 
 template <class Touched>
-int OccupancyGrid::walk(const V3& a, const V3& b, Touched&& touched) const {
+inline int OccupancyGrid::walk(const V3& a, const V3& b, Touched&& touched) const {
     const V3 lo = a.cwiseMin(b), hi = a.cwiseMax(b);
     if ((hi.array() < lo_.array()).any() || (lo.array() > hi_.array()).any()) return 0;
     const Eigen::Array3i c0 = cell_of(lo), c1 = cell_of(hi);
@@ -203,11 +205,11 @@ int OccupancyGrid::walk(const V3& a, const V3& b, Touched&& touched) const {
     return 0;
 }
 
-bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
+FOUNTAIN_SPRAY_HOT bool OccupancyGrid::may_touch(const V3& a, const V3& b) const {
     return walk(a, b, [](const Slab*, unsigned) { return true; }) != 0;
 }
 
-OccupancyGrid::Reach OccupancyGrid::touched(const V3& a, const V3& b, uint32_t* out, size_t cap,
+FOUNTAIN_SPRAY_HOT OccupancyGrid::Reach OccupancyGrid::touched(const V3& a, const V3& b, uint32_t* out, size_t cap,
                                             size_t& count) const {
     count = 0;
     bool full = false;

@@ -78,7 +78,9 @@ private:
     // stopped, 0: none met, -1: the bounds cover more than kMaxSlabCells
     // cells, one of them marked (slabs not tested).
     template <class Touched>
-    int walk(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Touched&& touched) const;
+    // (Inlined into its two callers, so that each clone of theirs walks
+    // with its own instructions.)
+    __attribute__((always_inline)) int walk(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Touched&& touched) const;
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
         Eigen::Array3i c = ((p - lo_).array() * inv_cell_).floor().cast<int>();
         return c.max(0).min(n_ - 1);

@@ -1,6 +1,7 @@
 #include "spray_step.hpp"
 
 #include "free_flight.hpp"
+#include "hot_clones.hpp"
 #include "plane_crossing.hpp"
 
 #include <fountain/plugin.h>
@@ -77,11 +78,11 @@ bool outside(const Vec3& x, const StepParams& sp) {
 
 }  // namespace
 
-bool Stepper::on_face(uint32_t c, const Vec3& x) const {
+FOUNTAIN_SPRAY_HOT bool Stepper::on_face(uint32_t c, const Vec3& x) const {
     return above_face(c, x) && colliders_.regions().over(c & kContactTriangle, x);
 }
 
-bool Stepper::supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_t& c) const {
+FOUNTAIN_SPRAY_HOT bool Stepper::supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_t& c) const {
     if (at_rest(c, x, v)) return true;
     c &= ~kAsleep;
     const ContactRegions& r = colliders_.regions();
@@ -148,7 +149,7 @@ bool Stepper::supported_step(Vec3& x, Vec3& v, double dt, const Vec3& g, uint32_
     return true;
 }
 
-uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
+FOUNTAIN_SPRAY_HOT uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag& drag, const Vec3& wind,
                           size_t& casts, size_t& hits, bool broad_phase_passed, uint32_t* contact,
                           size_t* contact_queries, size_t* supported, const Hit* first) const {
     // A drop resting on a face (without drag) stays on it while the face
@@ -297,7 +298,7 @@ uint32_t Stepper::advance(Vec3& x, Vec3& v, double dt, const Vec3& g, const Drag
     }
 }
 
-void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool broad_phase_passed,
+FOUNTAIN_SPRAY_HOT void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, Counts& c, bool broad_phase_passed,
                        const Hit* first) const {
     double* xp = a.position + 3 * i;
     double* vp = a.velocity + 3 * i;
@@ -336,7 +337,7 @@ void Stepper::step_one(const StepParams& sp, const ParticleArrays& a, size_t i, 
     vp[0] = v[0], vp[1] = v[1], vp[2] = v[2];
 }
 
-void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin,
+FOUNTAIN_SPRAY_HOT void Stepper::step_range(const StepParams& sp, const ParticleArrays& a, const FreeFlight* fly, size_t begin,
                          size_t end, Counts& c) const {
     size_t i = begin;
     const bool skip_asleep = a.contact && p_.keep_contact && !sp.particles_edited;
