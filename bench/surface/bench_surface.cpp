@@ -6,7 +6,9 @@
 // the steps of output frames of 10 steps, each but the last flagged
 // FTN_STEP_UNREAD as the host's step_frame() does (the wedge scenes' 240
 // Hz in 24 frames a second: the film then sums its deposit's momenta, for
-// the film velocity output, in 1 step of 10); 10k and 10M
+// the film velocity output, in 1 step of 10); spatial_order 1: the
+// particles kept in texel order (the first step sorts the emitted random
+// order, the timed steps include the sorts the decay calls for); 10k and 10M
 // particles on 2 threads for the cost per particle beyond any cache, and a
 // STREAM-style triad over 8192^2 doubles as that run's memory bound. The
 // module runs under the real host (fountain_testing's ModuleHost); the timed
@@ -45,6 +47,7 @@ void BM_SurfaceStep(benchmark::State& state) {
     config.set("adhesion", 1e5);            // nothing leaves: the count stays fixed
     config.set("roughness.amplitude", 0.3);
     config.set("roughness.scale", 0.1);
+    config.set("spatial_order", state.range(4) != 0);
     SceneSettings scene;
     scene.name = "film";
     scene.dt = 1e-3;
@@ -68,18 +71,24 @@ void BM_SurfaceStep(benchmark::State& state) {
     };
     for (int n = 0; n < 20; ++n) step();  // settle into the flow
     std::vector<uint32_t> before(count);
-    size_t crossed = 0, steps = 0, left = 0;
+    size_t crossed = 0, steps = 0, compared = 0, left = 0;
+    auto sorts = [&film] { return film.instance<surface::FilmModule>().sorts(); };
     for (auto _ : state) {
         // The crossing count is the benchmark's own bookkeeping (two serial
-        // passes over the triangles): kept out of the timed step.
+        // passes over the triangles): kept out of the timed step, and left
+        // out of a step that sorted (its indices name other particles).
         state.PauseTiming();
         for (size_t i = 0; i < count; ++i) before[i] = triangle(i);
+        const size_t sorted = sorts();
         state.ResumeTiming();
         step();
         state.PauseTiming();
         left += film.particles().fate_count();
         ++steps;
-        for (size_t i = 0; i < count; ++i) crossed += triangle(i) != before[i];
+        if (sorts() == sorted) {
+            for (size_t i = 0; i < count; ++i) crossed += triangle(i) != before[i];
+            ++compared;
+        }
         state.ResumeTiming();
     }
     state.SetItemsProcessed(int64_t(steps * count));
@@ -93,31 +102,45 @@ void BM_SurfaceStep(benchmark::State& state) {
     const double ranges = state.range(2) ? double(state.range(1)) : 0.0;
     const double deposit = (52.0 + 28.0 * double(per_frame - 1)) / double(per_frame);
     state.counters["bytes_per_particle_step"] = 76 + 24 + 2 * 76 + deposit * ranges;
-    state.counters["steps_per_crossing"] = double(steps * count) / double(crossed ? crossed : 1);
+    state.counters["steps_per_crossing"] = double(compared * count) / double(crossed ? crossed : 1);
     state.counters["left"] = double(left);  // fates set (adhesion holds all: none)
+    state.counters["sorts"] = double(sorts());  // the settling steps' included
 }
 
 BENCHMARK(BM_SurfaceStep)
-    ->ArgNames({"particles", "threads", "film", "steps_per_frame"})
-    ->Args({100000, 1, 0, 1})
-    ->Args({100000, 1, 1, 1})
-    ->Args({100000, 1, 1, 10})
-    ->Args({100000, 2, 0, 1})
-    ->Args({100000, 2, 1, 1})
-    ->Args({1000000, 1, 0, 1})
-    ->Args({1000000, 1, 1, 1})
-    ->Args({1000000, 1, 1, 10})
-    ->Args({1000000, 2, 0, 1})
-    ->Args({1000000, 2, 1, 1})
-    ->Args({10000, 2, 0, 1})
-    ->Args({10000, 2, 1, 1})
-    ->Args({10000, 2, 1, 10})
-    ->Args({10000000, 2, 0, 1})
-    ->Args({10000000, 2, 1, 1})
-    ->Args({10000000, 2, 1, 10})
+    ->ArgNames({"particles", "threads", "film", "steps_per_frame", "spatial_order"})
+    ->Args({100000, 1, 0, 1, 0})
+    ->Args({100000, 1, 1, 1, 0})
+    ->Args({100000, 1, 1, 10, 0})
+    ->Args({100000, 2, 0, 1, 0})
+    ->Args({100000, 2, 1, 1, 0})
+    ->Args({1000000, 1, 0, 1, 0})
+    ->Args({1000000, 1, 1, 1, 0})
+    ->Args({1000000, 1, 1, 10, 0})
+    ->Args({1000000, 2, 0, 1, 0})
+    ->Args({1000000, 2, 1, 1, 0})
+    ->Args({10000, 2, 0, 1, 0})
+    ->Args({10000, 2, 1, 1, 0})
+    ->Args({10000, 2, 1, 10, 0})
+    ->Args({100000, 1, 0, 1, 1})
+    ->Args({100000, 1, 1, 10, 1})
+    ->Args({1000000, 1, 0, 1, 1})
+    ->Args({1000000, 1, 1, 10, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);
+// 10M: 12 timed steps, so the timed steps include the sorts that the
+// order's decay calls for (one every few steps), not 2 steps after one.
+BENCHMARK(BM_SurfaceStep)
+    ->ArgNames({"particles", "threads", "film", "steps_per_frame", "spatial_order"})
+    ->Args({10000000, 2, 0, 1, 0})
+    ->Args({10000000, 2, 1, 1, 0})
+    ->Args({10000000, 2, 1, 10, 0})
+    ->Args({10000000, 2, 0, 1, 1})
+    ->Args({10000000, 2, 1, 10, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(12);
 
 // The wedge fountain's column (scenes/meshes/column.obj: 3652 triangles,
 // 8 texels a side, 1 cm texels) with the scene's film settings: kernel

@@ -13,6 +13,7 @@ add_library(fountain_surface_impl STATIC
   src/capillary.cpp        # the film's capillary pressure: grad lap h per texel
   src/film_velocity.cpp        # the film's velocity at the kernel's scale (film-level separation)
   src/film_step.cpp        # the particles' step (both models)
+  src/spatial_order.cpp    # the particles kept in texel order
   src/film_module.cpp      # the module class behind the C ABI
 )
 set_target_properties(fountain_surface_impl PROPERTIES

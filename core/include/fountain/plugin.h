@@ -15,6 +15,14 @@
  * (position, velocity, mass, id, position_prev) and hands the module views
  * (ftn_particles) for the duration of one call. A view is valid only until
  * that call returns: the host may grow, compact or move storage in between.
+ * Particle order is no one's promise: the host's removals fill holes with
+ * the last particles, and during step, before it sets any fate, a module
+ * may permute its own particles (every channel of the view, the standard
+ * ones and the extra ones, by one permutation, so each particle keeps all
+ * its values and its id). The host keeps nothing by index across a step;
+ * what it does in store order after the step (exits, claims, mass sums) it
+ * does in the order the step left. A module whose results must not depend
+ * on the order does not sum floats in it.
  *
  * Errors. Callbacks return ftn_status and may write a NUL-terminated message
  * into the caller-supplied buffer `err` of `err_size` bytes.

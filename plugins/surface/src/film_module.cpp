@@ -10,6 +10,7 @@
 #include <cstring>
 #include <functional>
 #include <numbers>
+#include <utility>
 
 namespace fountain::surface {
 
@@ -124,6 +125,8 @@ FilmModule::FilmModule(const sdk::Host& host, const ftn_create_info& info) : par
     if (!report && params_.film_separation)
         film_velocity_ = std::make_unique<FilmVelocity>(*mesh_, params_.kernel_radius);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
+    for (const sdk::Channel& ch : FilmModule::info().channels)
+        extra_strides_.push_back(ch.components * (ch.scalar == FTN_F64 || ch.scalar == FTN_U64 ? 8 : 4));
 }
 
 StepConstants FilmModule::constants(const double gravity[3], double dt) const {
@@ -146,8 +149,30 @@ StepConstants FilmModule::constants(const double gravity[3], double dt) const {
     return c;
 }
 
+void FilmModule::restore_order(sdk::Particles& ps) {
+    const size_t n = ps.size();
+    const uint32_t* tri = ps.channel<uint32_t>(kTriangleChannel);
+    const double* uv = ps.channel<double>(kUvChannel);
+    const uint32_t res = wet_->resolution();
+    // The texel index while it fits the keys' 32 bits, else the triangle.
+    const bool texels = uint64_t(mesh_->triangle_count()) * res * res < FTN_NONE;
+    std::vector<uint32_t> keys(n);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kBlock), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i)
+            keys[i] = !texels || tri[i] == FTN_NONE ? tri[i] : texel_index(res, tri[i], uv[2 * i], uv[2 * i + 1]);
+    });
+    const std::vector<uint32_t> perm = stable_order(keys);
+    keys = {};  // its memory back before the scratch's
+    permute_particles(*ps.raw(), extra_strides_, perm.data());
+    ++sorts_;
+}
+
 void FilmModule::step(const ftn_step_info& info, sdk::Particles& ps) {
     const size_t n = ps.size();
+    // Before anything reads the particles or sets a fate (plugin.h: a
+    // module may permute its particles there).
+    if (params_.spatial_order && n <= FTN_NONE && order_.due(order_breaks(ps.channel<uint32_t>(kTriangleChannel), n)))
+        restore_order(ps);
     wet_->dry(info.dt);
     const bool flow_trail = !wet_->binary_trail();
     if (flow_trail) trail_texels_.resize(n);  // every entry is written below

@@ -6,6 +6,7 @@
 #include "film_params.hpp"
 #include "film_step.hpp"
 #include "mesh_search.hpp"
+#include "spatial_order.hpp"
 
 #include <fountain/module.hpp>
 
@@ -40,9 +41,13 @@ public:
     // The film model's thickness field (the report model has none).
     const ThicknessField& field() const { return *field_; }
     const FilmParams& params() const { return params_; }
+    // How many times spatial_order has sorted the particles.
+    size_t sorts() const { return sorts_; }
 
 private:
     StepConstants constants(const double gravity[3], double dt) const;
+    // Sorts the particles by texel (spatial_order.hpp), every channel alike.
+    void restore_order(sdk::Particles& ps);
 
     FilmParams params_;
     std::unique_ptr<FilmMesh> mesh_;
@@ -54,6 +59,9 @@ private:
     std::unique_ptr<FilmVelocity> film_velocity_;  // model film with film_separation only
     std::vector<uint32_t> trail_texels_;  // per particle, scratch of step() (flow-based trail only)
     double sharp_cos_ = 0;
+    SpatialOrder order_;                 // spatial_order: when to sort
+    size_t sorts_ = 0;
+    std::vector<size_t> extra_strides_;  // bytes per particle of each extra channel
 };
 
 }  // namespace fountain::surface

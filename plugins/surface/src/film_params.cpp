@@ -81,6 +81,16 @@ std::vector<sdk::Param> schema() {
                       "a sharp edge follows edge_radius plus its own thickness and stays while v^2 <= R (k_a / (rho h) "
                       "- g.n). 0: sharp, the film's own thickness.")
             .range(0, kInf),
+        // No default: absent, it stays out of the merged configuration and so
+        // out of the restart fingerprint of the scenes that do not set it.
+        Param::boolean("spatial_order", "",
+                       "Keep the particles in the order of their triangle and texel, sorted again when the order has "
+                       "decayed (faster on large films). Every particle's motion is the same; the order is not, and "
+                       "float sums in that order change in their last bits: film_separation's film velocity, a flow "
+                       "trail (saturation_flow), and downstream the host's mass sums, the spray's order of arrival and "
+                       "a pool's claims (docs/surface.md, \"Speed\"). Absent: false.")
+            .required()
+            .may_be_absent(),
     };
 }
 
@@ -128,6 +138,7 @@ FilmParams read(const sdk::Host& host) {
         throw sdk::Error(host.where("capillary_pressure") +
                          ": surface: capillary_pressure is a law of model: film (model: report has no thickness field)");
     p.film_separation = host.boolean("film_separation");
+    p.spatial_order = host.has("spatial_order") && host.boolean("spatial_order");
     if (p.film_separation && p.model == FilmModel::Report)
         throw sdk::Error(host.where("film_separation") +
                          ": surface: film_separation is a law of model: film (model: report has per-particle laws)");

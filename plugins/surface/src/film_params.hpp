@@ -35,6 +35,7 @@ struct FilmParams {
     uint32_t max_crossings = 64;
     double sharp_edge_angle_deg = 30.0;
     double edge_radius = 0.0;      // m: the stone's rounding of its convex edges (film model)
+    bool spatial_order = false;    // keep the particles sorted by texel (spatial_order.hpp)
 };
 
 // The schema the module declares (ModuleInfo::params).
