@@ -151,7 +151,7 @@ BENCHMARK(BM_SurfaceStep)
 // The film slides down the sides, so most particles change texel every few
 // steps and the spread of the changed texels is the field's main cost.
 // Also the 10M film case of the column's peak memory (run it alone under
-// /usr/bin/time -v).
+// /usr/bin/time -v), unsorted and with spatial_order (its sorts' scratch).
 void BM_SurfaceWedge(benchmark::State& state) {
     const size_t count = size_t(state.range(0));
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(state.range(1)));
@@ -171,6 +171,7 @@ void BM_SurfaceWedge(benchmark::State& state) {
     config.set("adhesion", 1e5);  // nothing leaves: the count stays fixed
     config.set("roughness.amplitude", 0.3);
     config.set("roughness.scale", 0.05);
+    config.set("spatial_order", state.range(3) != 0);
     SceneSettings scene;
     scene.name = "film";
     scene.dt = 1.0 / 240;  // the wedge scenes' step
@@ -216,14 +217,15 @@ void BM_SurfaceWedge(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SurfaceWedge)
-    ->ArgNames({"particles", "threads", "film"})
-    ->Args({10000, 1, 0})
-    ->Args({10000, 1, 1})
-    ->Args({100000, 1, 0})
-    ->Args({100000, 1, 1})
-    ->Args({100000, 2, 0})
-    ->Args({100000, 2, 1})
-    ->Args({10000000, 2, 1})
+    ->ArgNames({"particles", "threads", "film", "spatial_order"})
+    ->Args({10000, 1, 0, 0})
+    ->Args({10000, 1, 1, 0})
+    ->Args({100000, 1, 0, 0})
+    ->Args({100000, 1, 1, 0})
+    ->Args({100000, 2, 0, 0})
+    ->Args({100000, 2, 1, 0})
+    ->Args({10000000, 2, 1, 0})
+    ->Args({10000000, 2, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);
