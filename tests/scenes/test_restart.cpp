@@ -1,6 +1,7 @@
 // Restarts: running on from a saved state gives the same bits as never
 // stopping: every particle channel of every module, the wave's surface, the
-// wet maps and the stats records.
+// wet maps and the stats records; also where the film keeps its particles
+// in spatial order (the store's order is part of the bits).
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>
@@ -23,15 +24,16 @@ struct State {
     std::vector<float> wet;                // visible wet maps
 };
 
-Options options(int threads) {
+Options options(int threads, const std::vector<std::string>& more = {}) {
     Options o;
     o.threads = threads;
     o.overrides = {"output.preview=false", "output.spray_vdb=false"};
+    o.overrides.insert(o.overrides.end(), more.begin(), more.end());
     return o;
 }
 
-std::unique_ptr<Simulation> load(int threads) {
-    return Simulation::load(std::string(FOUNTAIN_SCENE_DIR) + "/wedge_fountain_high.yaml", options(threads));
+std::unique_ptr<Simulation> load(int threads, const std::vector<std::string>& more = {}) {
+    return Simulation::load(std::string(FOUNTAIN_SCENE_DIR) + "/wedge_fountain_high.yaml", options(threads, more));
 }
 
 State capture(Simulation& sim, std::string stats) {
@@ -80,19 +82,19 @@ void expect_same(const State& a, const State& b) {
 }
 
 // 1.5 s, then 1.5 s more: film, spray and pool all hold water by the cut.
-TEST(Restart, RunningOnFromASavedStateGivesTheSameBits) {
+void expect_restart_same(const std::vector<std::string>& more) {
     const std::string path =  // per process: other checkouts run these tests at the same time
         (std::filesystem::temp_directory_path() / ("fountain_restart_test_" + std::to_string(getpid()) + ".state")).string();
-    auto straight = load(2);
+    auto straight = load(2, more);
     frames(*straight, 36);
     State whole = capture(*straight, frames(*straight, 36));
 
-    auto first = load(2);
+    auto first = load(2, more);
     frames(*first, 36);
     ASSERT_GT(first->module("spray")->particles()->size(), 0u);
     first->save_state(path);
     for (int threads : {2, 1}) {  // the thread count of the second part does not matter either
-        auto resumed = load(threads);
+        auto resumed = load(threads, more);
         resumed->load_state(path);
         EXPECT_EQ(resumed->frame(), 36);
         EXPECT_EQ(resumed->time(), first->time());
@@ -101,6 +103,12 @@ TEST(Restart, RunningOnFromASavedStateGivesTheSameBits) {
     }
     std::filesystem::remove(path);
 }
+
+TEST(Restart, RunningOnFromASavedStateGivesTheSameBits) { expect_restart_same({}); }
+
+// The sorting rule's count is in the state: the resumed run sorts at the
+// same steps, so its film store has the same order.
+TEST(Restart, RunningOnWithSpatialOrderGivesTheSameBits) { expect_restart_same({"modules.film.spatial_order=true"}); }
 
 TEST(Restart, RefusesAStateOfAnotherSceneOrATruncatedOne) {
     const std::string path =  // per process: other checkouts run these tests at the same time

@@ -281,11 +281,20 @@ const void* FilmModule::capability(const char* id) {
 void FilmModule::save_state(sdk::StateWriter& w) const {
     w.array(wet_->texels().data(), wet_->texels().size());
     w.array(wet_->trail().data(), wet_->trail().size());
+    if (params_.spatial_order) {  // only then: other scenes' states keep their bytes
+        const std::vector<double> order = order_.saved();
+        w.array(order.data(), order.size());
+    }
 }
 
 void FilmModule::load_state(sdk::StateReader& r) {
     r.array(wet_->texels().data(), wet_->texels().size(), "the wet map");
     r.array(wet_->trail().data(), wet_->trail().size(), "the wet map's trail");
+    if (params_.spatial_order) {
+        std::vector<double> order = order_.saved();
+        r.array(order.data(), order.size(), "the spatial order's count");
+        order_.restore(order);
+    }
     wet_->refresh_live();
 }
 

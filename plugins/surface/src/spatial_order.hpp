@@ -46,6 +46,11 @@ public:
     // paid for is at most the sorts' cost, whatever the rate of decay).
     bool due(double breaks);
 
+    // What the rule has counted, for a saved state (a restarted run sorts
+    // at the same steps, so its store's order is the same too).
+    std::vector<double> saved() const { return {owed_, floor_, fresh_ ? 1.0 : 0.0}; }
+    void restore(const std::vector<double>& s) { owed_ = s[0], floor_ = s[1], fresh_ = s[2] != 0; }
+
 private:
     double owed_ = 0;
     double floor_ = 0;   // the breaks of the first step after the last sort
