@@ -74,12 +74,11 @@ private:
     // The marked cells of a->b's bounds in whose part of the segment some
     // slab is met, in turn: touched(first, met), first the cell's first
     // slab and met's bit q set where the cell's slab q is met, returns true
-    // to stop the walk. 1:
-    // stopped, 0: none met, -1: the bounds cover more than kMaxSlabCells
-    // cells, one of them marked (slabs not tested).
+    // to stop the walk. Returns 1: stopped, 0: none met, -1: the bounds
+    // cover more than kMaxSlabCells cells, one of them marked (slabs not
+    // tested). Inlined into its two callers, so that each clone of theirs
+    // walks with its own instructions.
     template <class Touched>
-    // (Inlined into its two callers, so that each clone of theirs walks
-    // with its own instructions.)
     __attribute__((always_inline)) int walk(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Touched&& touched) const;
     Eigen::Array3i cell_of(const Eigen::Vector3d& p) const {
         Eigen::Array3i c = ((p - lo_).array() * inv_cell_).floor().cast<int>();
