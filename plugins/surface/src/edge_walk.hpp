@@ -70,8 +70,12 @@ enum class WalkEnd {
 WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s);
 
 // Moves `s` by dt * s.vel along the surface. Inline because most moves end
-// inside their triangle: that case needs neither the speed nor the direction.
-inline WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_crossings, double dt, FilmState& s) {
+// inside their triangle: that case needs neither the speed nor the direction
+// nor the hold, which `hold()` (returning an EdgeHold) makes only for a move
+// that leaves the triangle.
+template <class MakeHold>
+[[gnu::always_inline]] inline WalkEnd walk(const FilmMesh& mesh, MakeHold&& hold, uint32_t max_crossings, double dt,
+                                           FilmState& s) {
     const FilmTriangle& f = mesh.tri(s.tri);
     double u2 = s.u + dt * s.vel.dot(f.b1), v2 = s.v + dt * s.vel.dot(f.b2);
     if (u2 >= 0 && v2 >= 0 && u2 + v2 <= 1) {
@@ -82,7 +86,7 @@ inline WalkEnd walk(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
     // reference would put it there, and loading its velocity back after
     // scalar stores stalls on store forwarding).
     FilmState t = s;
-    WalkEnd end = walk_across(mesh, hold, max_crossings, dt, t);
+    WalkEnd end = walk_across(mesh, hold(), max_crossings, dt, t);
     s = t;
     return end;
 }

@@ -1,5 +1,6 @@
 #include "film_step.hpp"
 
+#include "step_lanes.hpp"
 #include "velocity_sharing.hpp"
 
 // x86: streaming stores and an AVX2 build of the step loop picked at run
@@ -21,10 +22,6 @@ namespace fountain::surface {
 namespace {
 
 constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
-
-// Momentum flux of Nusselt's half-parabolic profile over rho u^2 h (u the
-// mean speed): the mean of (3/2 (2y - y^2))^2 over y in [0, 1] is 6/5.
-constexpr double kNusseltMomentum = 6.0 / 5.0;
 
 // Particle radius r = cbrt(3 m / (4 pi rho)) and the adhesion limit
 // k_a pi r^2 / m (m/s^2) that pull-off accelerations are compared with.
@@ -57,25 +54,6 @@ struct FrictionCache {
     bool frictionless = true;
 };
 
-// (1 - e^{-x}) / x = sum_n (-x)^n / (n + 1)!, n = 0..7: to rounding for
-// x < 1/32 (error below x^8 / 9! < 3e-18).
-inline double decay_series(double x) {
-    return 1 - x * (1.0 / 2 - x * (1.0 / 6 - x * (1.0 / 24 - x * (1.0 / 120 - x * (1.0 / 720 - x * (1.0 / 5040 - x * (1.0 / 40320)))))));
-}
-
-// e^{-x} and (1 - e^{-x}) / x (returned in `ratio`) to rounding. The usual
-// per-step x = k dt / m is small: there the series replaces the libm call
-// and the division.
-inline double decay_factors(double x, double& ratio) {
-    if (x < 1.0 / 32) {
-        ratio = decay_series(x);
-        return 1 - x * ratio;
-    }
-    double em1 = std::expm1(-x);  // e^{-x} = 1 + expm1(-x) is as exact as exp
-    ratio = -em1 / x;
-    return 1.0 + em1;
-}
-
 inline Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 inline void store(double* a, size_t i, const Vec3& v) { a[3 * i] = v.x(), a[3 * i + 1] = v.y(), a[3 * i + 2] = v.z(); }
 
@@ -100,21 +78,6 @@ inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
     return true;
 }
 
-// The report's downhill pull at a particle's start state s: gravity turned
-// by the (rough) normal, then onto the true plane. It depends on the start
-// state alone, so the loop works it out a batch of particles ahead.
-template <class V>
-[[gnu::always_inline]] inline Vec3 rough_pull(const StepConstants& c, const FilmState& s) {
-    const FilmMesh& mesh = *c.mesh;
-    const Vec3& n = mesh.tri(s.tri).n;
-    const double amplitude = c.params->roughness_amplitude;
-    Vec3 np = n;
-    if (amplitude > 0) np += amplitude * c.noise->eval<V>(mesh.point(s.tri, s.u, s.v) * c.inv_roughness_scale);
-    Vec3 acc = c.gravity - (np.dot(c.gravity) / np.dot(np)) * np;
-    acc -= acc.dot(n) * n;
-    return acc;
-}
-
 // The friction step's factors for a particle of mass 1 / inv_mass on
 // texel `texel` (fc: the last ones worked out, updated here). Friction
 // -k_r v, lowered on wet texels, is integrated exactly for a constant
@@ -136,7 +99,7 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
     }
 }
 
-// One particle's step (mass 1 / adh.inv_mass, the pull rough_pull and the
+// One particle's step (mass 1 / adh.inv_mass, the pull rough_turn and the
 // friction factors friction_of gave for its start state): adhesion,
 // velocity, walk. Returns false if it leaves through the detach port; the
 // state then holds where and with which velocity.
@@ -152,99 +115,17 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
     if (!fc.frictionless) s.vel = s.vel * fc.decay + acc * fc.gain;
     else s.vel += acc * c.dt;
 
-    EdgeHold hold{adh.accel, adh.radius, c.gravity, c.sharp_cos};
+    auto hold = [&] { return EdgeHold{adh.accel, adh.radius, c.gravity, c.sharp_cos}; };
     return walk(mesh, hold, c.params->max_crossings, c.dt, s) == WalkEnd::Stay;
-}
-
-// The loop's batches (see step_block).
-constexpr size_t kBatch = 8;
-
-// Model film (docs/physics.md): the laws in the film of thickness h around
-// a particle. Adhesion holds k_a / (rho h) against the pull off the face;
-// the drag is Nusselt's 3 nu / h^2 (steady speed g sin(theta) h^2 /
-// (3 nu)); the film pressure adds -grad(g_n h) and, with surface tension,
-// the capillary -grad(p) / rho, p = -sigma lap h; roughness only turns the
-// downhill pull. They depend on the particle's start state and the field
-// alone, so the loop works them out a batch ahead, the divisions and
-// square roots for the whole batch at once (FilmLanes: loops over the
-// batch, whose chains overlap and which the compiler runs on vector
-// lanes; the same operations per particle, no FMA, nothing reassociated,
-// so the same bits as one particle at a time).
-struct FilmLanes {
-    // Per particle, set by the loop: the field's h at the start texel, the
-    // particle's own share of it, its drop height (Adhesion), g . n, the
-    // face's normal and the roughness noise at the start point.
-    double at[kBatch], own[kBatch], height[kBatch], gn[kBatch];
-    double n[3][kBatch], noise[3][kBatch];
-    // Worked out by film_lanes: the film around the particle h, the hold's
-    // thickness and acceleration, the drag's factors, the edge's capillary
-    // speed squared, and the pull along the face (gravity, turned by the
-    // roughness).
-    double h[kBatch], h_hold[kBatch], hold[kBatch], x[kBatch], decay[kBatch], ratio[kBatch];
-    double capillary[kBatch], acc[3][kBatch];
-};
-
-[[gnu::always_inline]] inline void film_lanes(const StepConstants& c, FilmLanes& L) {
-    const FilmParams& prm = *c.params;
-    const double g[3] = {c.gravity.x(), c.gravity.y(), c.gravity.z()};
-    for (size_t k = 0; k < kBatch; ++k) {
-        // The film around the particle: the field less the particle's own
-        // share (it sits on its own kernel's peak; counting it would bias h
-        // up by V w_self), and at least that share: a lone drop's floor.
-        const double own = L.own[k];
-        const double h_texel = std::max(L.at[k], own);
-        const double h = std::max(h_texel - own, own);
-        // Adhesion holds per unit area of the film around, and the
-        // particle's own share as a drop: a lone drop (h_texel = own) is held
-        // over its contact disc (height 4r/3), a particle deep in a film by
-        // the film's h.
-        const double h_hold = (h_texel - own) + L.height[k] * (own / h_texel);
-        L.h[k] = h, L.h_hold[k] = h_hold;
-        L.hold[k] = prm.adhesion / (prm.density * h_hold);
-        // The drag's factors e^{-x} and (1 - e^{-x}) / x (decay_factors; its
-        // series here, the rest below).
-        const double x = 3.0 * prm.viscosity * c.dt / (h * h);
-        const double ratio = decay_series(x);
-        L.x[k] = x, L.ratio[k] = ratio, L.decay[k] = 1 - x * ratio;
-        // At a convex edge: the film's momentum flux beta rho v^2 h (beta =
-        // 6/5, Nusselt's profile) against its surface tension (0 when
-        // surface_tension is).
-        L.capillary[k] = prm.surface_tension / (kNusseltMomentum * prm.density * h);
-        for (int j = 0; j < 3; ++j) L.acc[j][k] = g[j] - L.gn[k] * L.n[j][k];
-    }
-    for (size_t k = 0; k < kBatch; ++k)
-        if (!(L.x[k] < 1.0 / 32)) L.decay[k] = decay_factors(L.x[k], L.ratio[k]);
-    if (!(prm.roughness_amplitude > 0)) return;
-    // Roughness turns the pull: gravity less its part along the rough
-    // normal, onto the face, with the length of the smooth face's pull
-    // (turned, never lengthened: nothing on a level face).
-    double r[3][kBatch], len[kBatch], pull[kBatch];
-    for (size_t k = 0; k < kBatch; ++k) {
-        double np[3];
-        for (int j = 0; j < 3; ++j) np[j] = L.n[j][k] + prm.roughness_amplitude * L.noise[j][k];
-        const double q = (np[0] * g[0] + np[1] * g[1] + np[2] * g[2]) / (np[0] * np[0] + np[1] * np[1] + np[2] * np[2]);
-        for (int j = 0; j < 3; ++j) r[j][k] = g[j] - q * np[j];
-        const double rn = r[0][k] * L.n[0][k] + r[1][k] * L.n[1][k] + r[2][k] * L.n[2][k];
-        for (int j = 0; j < 3; ++j) r[j][k] = r[j][k] - rn * L.n[j][k];
-        len[k] = r[0][k] * r[0][k] + r[1][k] * r[1][k] + r[2][k] * r[2][k];
-        pull[k] = L.acc[0][k] * L.acc[0][k] + L.acc[1][k] * L.acc[1][k] + L.acc[2][k] * L.acc[2][k];
-    }
-    for (size_t k = 0; k < kBatch; ++k) len[k] = std::sqrt(len[k]), pull[k] = std::sqrt(pull[k]);
-    for (size_t k = 0; k < kBatch; ++k) {
-        const double t = pull[k] / len[k];
-        if (len[k] > 0)
-            for (int j = 0; j < 3; ++j) L.acc[j][k] = r[j][k] * t;
-    }
 }
 
 // One particle's film step after film_lanes (lane k): the hold against the
 // pull off the face, velocity sharing, the film pressure and the capillary
-// pressure, the velocity update; sets `eh`, what the walk needs at convex
-// edges (the loop walks). Returns false if it leaves through the detach
-// port (s.vel then only made tangential, by the loop).
+// pressure, the velocity update (the loop walks, with film_hold). Returns
+// false if it leaves through the detach port (s.vel then only made
+// tangential, by the loop).
 [[gnu::always_inline]] inline bool step_particle_film(const StepConstants& c, const FilmLanes& L, size_t k,
-                                                      FilmState& s, uint32_t texel, uint32_t column, uint32_t row,
-                                                      EdgeHold& eh) {
+                                                      FilmState& s, uint32_t texel, uint32_t column, uint32_t row) {
     const FilmMesh& mesh = *c.mesh;
     const FilmTriangle& f = mesh.tri(s.tri);
     const Vec3& n = f.n;
@@ -276,10 +157,16 @@ struct FilmLanes {
     }
 
     s.vel = s.vel * L.decay[k] + acc * (c.dt * L.ratio[k]);
-
-    eh = EdgeHold{hold, L.h_hold[k], c.gravity, c.sharp_cos, true, prm.sharp_edge_angle_deg * std::numbers::pi / 180.0,
-                  L.capillary[k], prm.edge_radius, c.film_velocity};
     return true;
+}
+
+// What the walk of lane k needs at convex edges, after film_lanes (made
+// only for a move that leaves its triangle).
+inline EdgeHold film_hold(const StepConstants& c, const FilmLanes& L, size_t k) {
+    const FilmParams& prm = *c.params;
+    return EdgeHold{L.hold[k], L.h_hold[k], c.gravity, c.sharp_cos, true,
+                    prm.sharp_edge_angle_deg * std::numbers::pi / 180.0, L.capillary[k], prm.edge_radius,
+                    c.film_velocity};
 }
 
 // A particle's start of step, worked out a batch ahead (see step_block).
@@ -288,19 +175,18 @@ struct Start {
     uint32_t texel = 0;
     uint32_t column = 0, row = 0;  // the texel's place in its triangle
     bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
-    Vec3 pull;            // report: rough_pull; film: the roughness noise (unused without roughness)
     FrictionCache friction;  // report: friction_of
     bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
     double h = 0;            // film: the field's h at the start texel (read-only in the pass)
 };
 
 // The loop over [begin, end), in batches of kBatch particles: first every
-// particle's start state, texel and roughness (the noise and, for the
-// report, the division after it: chains of dependent loads and long
-// latencies that depend on the particle's start alone, so the batch's
-// chains overlap instead of stalling the step one particle at a time),
-// then the steps in order. The same operations on the same values: same
-// bits.
+// particle's start state, texel and roughness noise, then what depends on
+// them alone for the whole batch (step_lanes.hpp: the report's pulls with
+// their divisions, the film's laws), so the batch's chains of dependent
+// loads and long latencies overlap instead of stalling the step one
+// particle at a time; then the steps in order. The same operations on the
+// same values: same bits.
 template <class V>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
@@ -321,20 +207,38 @@ template <class V>
     const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
     const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
     Start start[kBatch];
+    // The texels the prefetch found, by particle index modulo kAhead (it
+    // runs kPrefetch particles ahead of the start that reads them).
+    struct Ahead {
+        uint32_t texel, column, row;
+    };
+    constexpr size_t kAhead = 16;
+    static_assert(kAhead > kPrefetch && (kAhead & (kAhead - 1)) == 0);
+    Ahead ahead[kAhead];
+    GradientNoise::Cell cell;  // the last lattice cell the noise was evaluated in
     FilmLanes lanes;        // film: the laws' lanes
-    EdgeHold edge[kBatch];  // film: each particle's hold at convex edges, for its walk
+    ReportLanes report{};   // report: the pulls' lanes
+    double (&noise)[3][kBatch] = c.film ? lanes.noise : report.noise;  // the roughness noise at the start points
+    const double g[3] = {c.gravity.x(), c.gravity.y(), c.gravity.z()};
     for (size_t first = begin; first < end; first += kBatch) {
         const size_t last = std::min(end, first + kBatch);
         for (size_t i = first; i != last; ++i) {
             // Particles sit on random triangles: fetch a later one's triangle
             // and trail texel early, so the loop is not bound by memory latency.
+            // The texel is kept for the particle's start (below). In texel
+            // order most particles are on the triangle before them: its
+            // record is on its way already.
             if (size_t j = i + kPrefetch; j < end && a.triangle[j] < ntri) {
-                const char* t = reinterpret_cast<const char*>(&mesh.tri(a.triangle[j]));
-                static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
-                __builtin_prefetch(t);
-                __builtin_prefetch(t + 64);
-                __builtin_prefetch(t + 128);
-                const uint32_t k = wet.texel(a.triangle[j], a.uv[2 * j], a.uv[2 * j + 1]);
+                const uint32_t tri = a.triangle[j];
+                if (tri != a.triangle[j - 1]) {
+                    const char* t = reinterpret_cast<const char*>(&mesh.tri(tri));
+                    static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
+                    __builtin_prefetch(t);
+                    __builtin_prefetch(t + 64);
+                    __builtin_prefetch(t + 128);
+                }
+                Ahead& next = ahead[j % kAhead];
+                const uint32_t k = next.texel = wet.texel(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
                 if (!c.film) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
                 __builtin_prefetch(&wet.texels()[k], 1);
                 if (c.film) {
@@ -354,15 +258,31 @@ template <class V>
             const double m = a.mass[i];
             b.placed = m > 0 && std::isfinite(m);
             if (!b.placed) continue;
-            if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
-            else clamp_uv(b.s.u, b.s.v);
-            b.texel = c.film ? wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row) : wet.texel(b.s.tri, b.s.u, b.s.v);
+            if (b.s.tri < ntri && i >= begin + kPrefetch && b.s.u >= 0 && b.s.v >= 0 && b.s.u + b.s.v <= 1) {
+                // On the mesh, in its triangle (clamp_uv would change
+                // nothing): the texel the prefetch found.
+                const Ahead& here = ahead[i % kAhead];
+                b.texel = here.texel, b.column = here.column, b.row = here.row;
+            } else {
+                if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
+                else clamp_uv(b.s.u, b.s.v);
+                b.texel = wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row);
+            }
+            const size_t k = i - first;
+            if (rough) {
+                const Vec3 q = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale, cell);
+                for (int j = 0; j < 3; ++j) noise[j][k] = q[j];
+            }
             if (!c.film) {
-                b.pull = rough_pull<V>(c, b.s);
+                const Vec3& n = mesh.tri(b.s.tri).n;
+                for (int j = 0; j < 3; ++j) report.n[j][k] = n[j];
                 friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
                 b.friction = friction;
-            } else if (rough) b.pull = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale);
+            }
         }
+        // The report's pulls, after the batch's loads above were issued
+        // (lanes of particles not placed or past the end: harmless values).
+        if (!c.film) rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
         // The film's laws up to the velocity update, after the batch's loads
         // above were issued: the inputs, the batch's lanes, then each
         // particle's rest.
@@ -383,12 +303,13 @@ template <class V>
                 lanes.at[k] = b.h = c.field->at(b.texel);
                 lanes.height[k] = film_adh.height;
                 lanes.gn[k] = c.gravity.dot(n);
-                for (int j = 0; j < 3; ++j) lanes.n[j][k] = n[j], lanes.noise[j][k] = rough ? b.pull[j] : 0.0;
+                for (int j = 0; j < 3; ++j) lanes.n[j][k] = n[j];
+                if (!rough) for (int j = 0; j < 3; ++j) lanes.noise[j][k] = 0.0;
             }
             film_lanes(c, lanes);
             for (size_t i = first; i != last; ++i) {
                 Start& b = start[i - first];
-                if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row, edge[i - first]);
+                if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row);
             }
         }
         for (size_t i = first; i != last; ++i) {
@@ -404,10 +325,12 @@ template <class V>
             const uint32_t tri0 = s.tri, texel0 = b.texel;
             bool stays;
             if (c.film) {
-                stays = b.held && walk(mesh, edge[i - first], prm.max_crossings, c.dt, s) == WalkEnd::Stay;
+                auto hold = [&] { return film_hold(c, lanes, i - first); };
+                stays = b.held && walk(mesh, hold, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
             } else {
                 if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
-                stays = step_particle(c, adh, s, b.friction, b.pull);
+                const size_t k = i - first;
+                stays = step_particle(c, adh, s, b.friction, Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
             }
             Vec3 p = mesh.point(s.tri, s.u, s.v);
             store(a.position, i, p);

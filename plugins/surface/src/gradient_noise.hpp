@@ -46,20 +46,39 @@ public:
     // with continuous first derivatives. Works on any target.
     Eigen::Vector3d operator()(const Eigen::Vector3d& q) const { return eval<lanes::Pair>(q); }
 
+    // The rows of the 8 corners of one lattice cell: consecutive points
+    // (particles kept in texel order) mostly fall in the same cell, whose
+    // corner hashes then need not be looked up again (the same rows, the
+    // same values).
+    struct Cell {
+        uint32_t key = ~0u;  // X | Y << 8 | Z << 16; ~0u: none yet
+        const std::array<std::array<double, 4>, 3>* rows[8];
+    };
+
     // The same values computed on lane type V (lanes::Wide only inside
     // target("avx2") code).
     template <class V>
     [[gnu::always_inline]] Eigen::Vector3d eval(const Eigen::Vector3d& q) const {
+        Cell cell;
+        return eval<V>(q, cell);
+    }
+    // The same with `cell` the rows of the last cell seen (updated here).
+    template <class V>
+    [[gnu::always_inline]] Eigen::Vector3d eval(const Eigen::Vector3d& q, Cell& cell) const {
         double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
-        int X = int(int64_t(fx) & 255), Y = int(int64_t(fy) & 255), Z = int(int64_t(fz) & 255);
+        const uint32_t X = uint32_t(int64_t(fx) & 255), Y = uint32_t(int64_t(fy) & 255), Z = uint32_t(int64_t(fz) & 255);
         double x = q.x() - fx, y = q.y() - fy, z = q.z() - fz;
         double u = fade(x), v = fade(y), w = fade(z);
 
-        const uint8_t* P = perm_.data();
-        // Hash of the 8 cell corners, corner bit order (dx, dy, dz).
-        int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
-        int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
-        const int h[8] = {P[AA], P[BA], P[AB], P[BB], P[AA + 1], P[BA + 1], P[AB + 1], P[BB + 1]};
+        if (const uint32_t key = X | Y << 8 | Z << 16; key != cell.key) {
+            const uint8_t* P = perm_.data();
+            // Hash of the 8 cell corners, corner bit order (dx, dy, dz).
+            int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
+            int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
+            const int h[8] = {P[AA], P[BA], P[AB], P[BB], P[AA + 1], P[BA + 1], P[AB + 1], P[BB + 1]};
+            for (int k = 0; k < 8; ++k) cell.rows[k] = &rows_[h[k]];
+            cell.key = key;
+        }
 
         // Per corner, the three components' gradients dotted with the corner
         // offset, one component per lane: the rows hold +-1 and 0, so every
@@ -67,7 +86,7 @@ public:
         const double x1 = x - 1, y1 = y - 1, z1 = z - 1;
         V g[8];
         for (int k = 0; k < 8; ++k) {
-            const auto& r = rows_[h[k]];
+            const auto& r = *cell.rows[k];
             g[k] = load<V>(r[0]) * (k & 1 ? x1 : x) + load<V>(r[1]) * (k & 2 ? y1 : y) + load<V>(r[2]) * (k & 4 ? z1 : z);
         }
         const V n = lerp(w, lerp(v, lerp(u, g[0], g[1]), lerp(u, g[2], g[3])),
