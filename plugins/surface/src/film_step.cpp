@@ -48,10 +48,12 @@ struct Adhesion {
 // last (mass, friction factor) seen: most texels are fully dry or fully wet,
 // so consecutive particles of one mass mostly share them. Same values as
 // computing them afresh.
-struct FrictionCache {
-    double mass = -1, factor = -1;
+struct FrictionStep {
     double decay = 1, gain = 0;
     bool frictionless = true;
+};
+struct FrictionCache : FrictionStep {
+    double mass = -1, factor = -1;
 };
 
 inline Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
@@ -104,7 +106,7 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
 // velocity, walk. Returns false if it leaves through the detach port; the
 // state then holds where and with which velocity.
 [[gnu::always_inline]] inline bool step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                 const FrictionCache& fc, const Vec3& acc) {
+                                                 const FrictionStep& fc, const Vec3& acc) {
     const FilmMesh& mesh = *c.mesh;
     const Vec3& n = mesh.tri(s.tri).n;
 
@@ -175,7 +177,7 @@ struct Start {
     uint32_t texel = 0;
     uint32_t column = 0, row = 0;  // the texel's place in its triangle
     bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
-    FrictionCache friction;  // report: friction_of
+    FrictionStep friction;   // report: friction_of's factors
     bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
     double h = 0;            // film: the field's h at the start texel (read-only in the pass)
 };
@@ -199,6 +201,7 @@ template <class V>
     Adhesion film_adh;     // the same for the film's laws, a batch ahead
     double film_mass = -1;
     FrictionCache friction;
+    uint32_t visible = FTN_NONE;  // the texel last set visible
     size_t left = 0;
     // [lo, hi): the particles whose previous positions are streamed a group
     // at a time (whole groups; the streaming stores need 16-byte alignment,
@@ -344,8 +347,9 @@ template <class V>
             else if (!inside(p, c.bounds_min, c.bounds_max)) a.fate[i] = FTN_FATE_CULLED, ++left;
             else here = wet.texel(s.tri, s.u, s.v);
             // The visible map is not read during the step and every write
-            // stores 1, so it is set here, in any order.
-            if (here != FTN_NONE) wet.set_visible(here, s.tri);
+            // stores 1, so it is set here, in any order, and once for a run
+            // of particles ending on one texel (in texel order most do).
+            if (here != FTN_NONE && here != visible) wet.set_visible(here, s.tri), visible = here;
             if (a.thickness)
                 a.thickness[i] = here == FTN_NONE || !c.film ? 0.0 : here == texel0 ? b.h : c.field->at(here);
             // Moved on: leaves a trail (binary: marked now; flow: summed after

@@ -17,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace fountain::surface {
 
@@ -34,6 +35,9 @@ struct Pair {
     friend Pair operator-(Pair a, Pair b) { return {a.lo - b.lo, a.hi - b.hi}; }
     friend Pair operator*(Pair a, double t) { return {a.lo * t, a.hi * t}; }
     friend Pair operator*(double t, Pair a) { return {t * a.lo, t * a.hi}; }
+    friend Pair operator*(Pair a, Pair b) { return {a.lo * b.lo, a.hi * b.hi}; }
+    friend Pair operator+(Pair a, double t) { return {a.lo + t, a.hi + t}; }
+    friend Pair operator-(Pair a, double t) { return {a.lo - t, a.hi - t}; }
     double operator[](int k) const { return k < 2 ? lo[k] : hi[k - 2]; }
 };
 
@@ -68,7 +72,11 @@ public:
         double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
         const uint32_t X = uint32_t(int64_t(fx) & 255), Y = uint32_t(int64_t(fy) & 255), Z = uint32_t(int64_t(fz) & 255);
         double x = q.x() - fx, y = q.y() - fy, z = q.z() - fz;
-        double u = fade(x), v = fade(y), w = fade(z);
+        V t;  // the three fades as lanes (the same operations each)
+        if constexpr (std::is_same_v<V, lanes::Pair>) t = V{{x, y}, {z, z}};
+        else t = V{x, y, z, z};
+        const V f = fade(t);
+        const double u = f[0], v = f[1], w = f[2];
 
         if (const uint32_t key = X | Y << 8 | Z << 16; key != cell.key) {
             const uint8_t* P = perm_.data();
@@ -95,7 +103,8 @@ public:
     }
 
 private:
-    static double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+    template <class V>
+    [[gnu::always_inline]] static V fade(V t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
     // Both lane types hold four doubles in memory order (a direct vector
     // load: a copy through memory would stall on store forwarding).
     template <class V>

@@ -84,6 +84,10 @@ struct FilmLanes {
     // roughness).
     double h[kBatch], h_hold[kBatch], hold[kBatch], x[kBatch], decay[kBatch], ratio[kBatch];
     double capillary[kBatch], acc[3][kBatch];
+    // The drag's factors for the last x past the series (decay_factors'
+    // libm path): particles of one mass in one texel share x, and in texel
+    // order they follow each other. Same values as computing them afresh.
+    double last_x = -1, last_decay = 0, last_ratio = 0;
 };
 
 [[gnu::always_inline]] inline void film_lanes(const StepConstants& c, FilmLanes& L) {
@@ -114,8 +118,12 @@ struct FilmLanes {
         L.capillary[k] = prm.surface_tension / (kNusseltMomentum * prm.density * h);
         for (int j = 0; j < 3; ++j) L.acc[j][k] = g[j] - L.gn[k] * L.n[j][k];
     }
-    for (size_t k = 0; k < kBatch; ++k)
-        if (!(L.x[k] < 1.0 / 32)) L.decay[k] = decay_factors(L.x[k], L.ratio[k]);
+    for (size_t k = 0; k < kBatch; ++k) {
+        if (L.x[k] < 1.0 / 32) continue;
+        if (L.x[k] != L.last_x)
+            L.last_decay = decay_factors(L.x[k], L.last_ratio), L.last_x = L.x[k];
+        L.decay[k] = L.last_decay, L.ratio[k] = L.last_ratio;
+    }
     if (!(prm.roughness_amplitude > 0)) return;
     // Roughness turns the pull: gravity less its part along the rough
     // normal, onto the face, with the length of the smooth face's pull
