@@ -72,7 +72,10 @@ public:
         double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
         const uint32_t X = uint32_t(int64_t(fx) & 255), Y = uint32_t(int64_t(fy) & 255), Z = uint32_t(int64_t(fz) & 255);
         double x = q.x() - fx, y = q.y() - fy, z = q.z() - fz;
-        V t;  // the three fades as lanes (the same operations each)
+        // The three fades as lanes (the same operations each); lane 3 any
+        // value (a zero there made GCC emit a VEX vmovq that valgrind
+        // cannot decode, which would stop profiling with callgrind).
+        V t;
         if constexpr (std::is_same_v<V, lanes::Pair>) t = V{{x, y}, {z, z}};
         else t = V{x, y, z, z};
         const V f = fade(t);
