@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace fountain::wave {
 namespace {
@@ -27,7 +28,10 @@ constexpr size_t kBlock = 2048;  // widest column block of the back pass
 // 64 MiB) store the columns' q around the caches, see stream_copy().
 constexpr size_t kStreamBytes = size_t(64) << 20;
 constexpr size_t kAhead = 2;   // rows a column block fetches ahead
-constexpr size_t kPiece = 64;  // columns of a row fetched ahead at once
+// Columns of a row fetched ahead at once; and the nodes of a piece whose
+// lifts the sweeps test together: where all are > 0 the piece's faces are
+// all open and take the short form of face().
+constexpr size_t kPiece = 64;
 // Row scratch stride: one cache line more than the padded row, so that the
 // sixteen rows of E and R that the forward pass reads together fall in
 // different L1 sets (at a multiple of 4 KiB they share one and thrash it).
@@ -185,11 +189,23 @@ FOUNTAIN_WAVE_CLONES void row_group(
         auto rhs = [&](size_t i) {
             return (h[i] - ref) - keep * (cx * (double(qx[i]) - double(qx[i - 1])) + cy * (double(qy[i]) - double(qs[i])));
         };
-        for (size_t i = 0; i + 1 < nx; ++i) {
-            er[i] = face(kx, h[i], lift(h[i], b[i]), h[i + 1], lift(h[i + 1], b[i + 1]));
-            rr[i] = rhs(i);
+        // The row's lifts (into D, which step 2 fills only later), then
+        // its faces a piece of kPiece at a time: where the piece's lifts
+        // and the next one are all > 0 (wet, so inside the mask), every
+        // face is open and face() is kx (d_i + d_{i+1}), without its
+        // compares.
+        double* __restrict d = D;
+        for (size_t i = 0; i < nx; ++i) d[i] = lift(h[i], b[i]);
+        for (size_t s = 0; s + 1 < nx; s += kPiece) {
+            const size_t e1 = std::min(nx - 1, s + kPiece);
+            int64_t dry = 0;  // 64 bits, a double's lane: no packing
+            for (size_t i = s; i <= e1; ++i) dry |= !(d[i] > 0);
+            if (dry)
+                for (size_t i = s; i < e1; ++i) er[i] = face(kx, h[i], d[i], h[i + 1], d[i + 1]);
+            else
+                for (size_t i = s; i < e1; ++i) er[i] = kx * (d[i] + d[i + 1]);
         }
-        rr[nx - 1] = rhs(nx - 1);
+        for (size_t i = 0; i < nx; ++i) rr[i] = rhs(i);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -202,23 +218,26 @@ FOUNTAIN_WAVE_CLONES void row_group(
     for (size_t i = 0; i < nxp; i += 4) {
         if (i % 8 == 0 && i < nx)
             for (size_t r = 0; r < rows; ++r) __builtin_prefetch(P + (j0 + r) * nx + i, 1);
+        v4d e[kV][4], rh[kV][4];  // e[v][k]: rows 4v..4v+3 at node i + k
         for (size_t v = 0; v < kV; ++v) {
             const size_t r0 = 4 * v;
-            v4d e[4] = {load4(E + r0 * ls + i), load4(E + (r0 + 1) * ls + i), load4(E + (r0 + 2) * ls + i),
-                        load4(E + (r0 + 3) * ls + i)};
-            v4d rh[4] = {load4(R + r0 * ls + i), load4(R + (r0 + 1) * ls + i), load4(R + (r0 + 2) * ls + i),
-                         load4(R + (r0 + 3) * ls + i)};
-            transpose4(e[0], e[1], e[2], e[3]);
-            transpose4(rh[0], rh[1], rh[2], rh[3]);
-            for (size_t k = 0; k < 4; ++k) {
-                v4d mm = 1 / (1 + el[v] + e[k] - el[v] * qp[v]);
-                qp[v] = e[k] * mm;
-                dpp[v] = (rh[k] + el[v] * dpp[v]) * mm;
-                store4(Q + (i + k) * kRows + r0, qp[v]);
-                store4(D + (i + k) * kRows + r0, dpp[v]);
-                el[v] = e[k];
-            }
+            for (size_t k = 0; k < 4; ++k) e[v][k] = load4(E + (r0 + k) * ls + i), rh[v][k] = load4(R + (r0 + k) * ls + i);
+            transpose4(e[v][0], e[v][1], e[v][2], e[v][3]);
+            transpose4(rh[v][0], rh[v][1], rh[v][2], rh[v][3]);
         }
+        // Node by node, the kV chains interleaved: each step's division
+        // waits on the one before in its own chain only (a chain's step is
+        // about 22 cycles, mostly the division's latency), so the divider
+        // works on the other chains meanwhile.
+        for (size_t k = 0; k < 4; ++k)
+            for (size_t v = 0; v < kV; ++v) {
+                v4d mm = 1 / (1 + el[v] + e[v][k] - el[v] * qp[v]);
+                qp[v] = e[v][k] * mm;
+                dpp[v] = (rh[v][k] + el[v] * dpp[v]) * mm;
+                store4(Q + (i + k) * kRows + 4 * v, qp[v]);
+                store4(D + (i + k) * kRows + 4 * v, dpp[v]);
+                el[v] = e[v][k];
+            }
     }
     // 3. Back substitution across the rows at once, the solution over d'
     // (from the padding: x = 0 past the last node, as in a plain solve).
@@ -273,15 +292,37 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
             const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
             const double open = j + 1 < ny ? 1.0 : 0.0;
             const float* __restrict b1 = B[j + 1 < ny ? j + 1 : j];
-            for (size_t c = a; c < b; ++c) {
-                const double elc = EL[c], h0 = H[o0 + c], d0 = DN[c];
-                const double h1 = H[o1 + c], d1 = lift(h1, b1[c]);
-                const double er = open * face(ky, h0, d0, h1, d1);
-                const double m = 1 / (1 + elc + er - elc * QP[c]);
-                QP[c] = er * m;
-                DP[c] = (P[o0 + c] + elc * DP[c]) * m;
-                P[o0 + c] = DP[c];
-                EL[c] = er, DN[c] = d1;
+            alignas(64) double dn[kPiece];  // lift of row j + 1 over a piece
+            for (size_t s = a; s < b; s += kPiece) {
+                const size_t e1 = std::min(b, s + kPiece);
+                // The piece's lifts of row j + 1 first, and whether both
+                // rows' lifts are all > 0 (wet, so inside the mask) below
+                // the last row: then every face is open, open face() is
+                // ky (d_j + d_{j+1}), without its compares.
+                int64_t dry = j + 1 < ny ? 0 : 1;  // 64 bits, a double's lane: no packing
+                for (size_t c = s; c < e1; ++c) {
+                    dn[c - s] = lift(H[o1 + c], b1[c]);
+                    dry |= !(dn[c - s] > 0) | !(DN[c] > 0);
+                }
+                auto piece = [&](auto wet) {
+                    for (size_t c = s; c < e1; ++c) {
+                        const double elc = EL[c], d0 = DN[c], d1 = dn[c - s];
+                        double er;
+                        if constexpr (decltype(wet)::value)
+                            er = ky * (d0 + d1);
+                        else
+                            er = open * face(ky, H[o0 + c], d0, H[o1 + c], d1);
+                        const double m = 1 / (1 + elc + er - elc * QP[c]);
+                        QP[c] = er * m;
+                        DP[c] = (P[o0 + c] + elc * DP[c]) * m;
+                        P[o0 + c] = DP[c];
+                        EL[c] = er, DN[c] = d1;
+                    }
+                };
+                if (dry)
+                    piece(std::false_type{});
+                else
+                    piece(std::true_type{});
             }
             if (stream)
                 stream_copy(QP + a, QP + b, CQ + o0 + a);
@@ -309,17 +350,19 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     // The face to the row above is worked out again from h(n-1) (the same e
     // as the forward pass: the same operations on the same values), cheaper
-    // than storing it. hu, du: h(n-1) and lift of the row above.
-    alignas(64) double x[kBlock], lowest[kBlock];  // least lift per column (from 0; NaN outside the mask never counts)
-    alignas(64) double hu[kBlock], du[kBlock];
-    std::fill_n(x, w, 0.0), std::fill_n(lowest, w, 0.0);
+    // than storing it. hu, du: h(n-1) and lift of the row above; dn: lift
+    // of the row at hand.
+    alignas(64) double x[kBlock], hu[kBlock], du[kBlock], dn[kBlock];
+    // Per piece of kPiece columns: were all lifts of the row above > 0?
+    // (Wet, so also inside the mask: NaN is not > 0.)
+    bool wet_above[kBlock / kPiece];
+    int64_t negative = 0;  // a node went below bf (NaN outside the mask never counts)
+    std::fill_n(x, w, 0.0);
     // Surface at n of a node: h(n-1) less the net outflow of its four faces
     // (QX[-1] of a row's first node is the row before's last face, always
     // 0; outside the mask the ground stays, exactly).
-    // Worked out for every node, then selected, so the loop has no branch.
-    auto surface = [&](double h, double r, const float* qx, double qy_above, double qy_below) {
-        const double flux = h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
-        return r == r ? flux : h;
+    auto flux = [&](double h, const float* qx, double qy_above, double qy_below) {
+        return h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
     };
     {  // the top row: no face above
         const size_t o = (ny - 1) * nx + i0;
@@ -329,12 +372,40 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
             x[c] = P[o + c];
             QY[o + c] = static_cast<float>(keep * QY[o + c]);
         }
+        for (size_t s = 0; s < w; s += kPiece)
+            wet_above[s / kPiece] = std::all_of(du + s, du + std::min(w, s + kPiece), [](double d) { return d > 0; });
     }
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
         const double* __restrict qj = CQ + o;
         const float* __restrict bj = B[j] + i0;
         const float* __restrict bu = B[j + 1] + i0;
+        // One row's piece [s, e1). Where both rows are all wet (`wet`) every
+        // face is open, e = ky (d_j + d_{j+1}) as face() gives it, and no
+        // node is walled: the same values without face()'s compares and
+        // the surface's selection, a third fewer instructions a node.
+        auto piece = [&](size_t s, size_t e1, auto wet) {
+            int64_t below = 0;  // 64 bits, as wide as a lane of doubles: no packing
+            for (size_t c = s; c < e1; ++c) {
+                const double h0 = H[o + c], d0 = dn[c];
+                double e;
+                if constexpr (decltype(wet)::value)
+                    e = ky * (d0 + du[c]);
+                else
+                    e = face(ky, h0, d0, hu[c], du[c]);
+                const double above = x[c];
+                x[c] = P[o + c] + qj[c] * x[c];
+                const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
+                // Row j + 1 is complete: both its y faces are known.
+                double hn = flux(hu[c], QX + ou + c, QY[ou + c], qn);
+                if constexpr (!decltype(wet)::value) hn = du[c] == du[c] ? hn : hu[c];
+                P[ou + c] = hn;
+                below |= lift(hn, bu[c]) < 0;  // below bf: perhaps below b
+                QY[o + c] = qn;
+                hu[c] = h0, du[c] = d0;
+            }
+            return below;
+        };
         // The rows kAhead down are fetched ahead: each row of the block is a
         // short run at a new page, where the hardware's prefetch has not yet
         // seen a stream (grids beyond the cache). A piece of kPiece columns
@@ -353,29 +424,21 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
                     __builtin_prefetch(QX + f + nx + c);
                 }
             }
+            int64_t dry = 0;  // the piece's lifts first, and whether all are > 0
             for (size_t c = s; c < e1; ++c) {
-                const double h0 = H[o + c], d0 = lift(h0, bj[c]);
-                const double e = face(ky, h0, d0, hu[c], du[c]);
-                const double above = x[c];
-                x[c] = P[o + c] + qj[c] * x[c];
-                const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
-                // Row j + 1 is complete: both its y faces are known.
-                const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
-                P[ou + c] = hn;
-                const double d = lift(hn, bu[c]);  // below bf: perhaps below b (NaN outside: no)
-                lowest[c] = d < lowest[c] ? d : lowest[c];
-                QY[o + c] = qn;
-                hu[c] = h0, du[c] = d0;
+                dn[c] = lift(H[o + c], bj[c]);
+                dry |= !(dn[c] > 0);
             }
+            negative |= !dry && wet_above[s / kPiece] ? piece(s, e1, std::true_type{}) : piece(s, e1, std::false_type{});
+            wet_above[s / kPiece] = !dry;
         }
     }
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
-        const double hn = surface(hu[c], du[c], QX + i0 + c, QY[i0 + c], 0.0);
+        const double hn = du[c] == du[c] ? flux(hu[c], QX + i0 + c, QY[i0 + c], 0.0) : hu[c];
         P[i0 + c] = hn;
-        const double d = lift(hn, B[0][i0 + c]);
-        lowest[c] = d < lowest[c] ? d : lowest[c];
+        negative |= lift(hn, B[0][i0 + c]) < 0;
     }
-    return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
+    return negative != 0;
 }
 
 }  // namespace
