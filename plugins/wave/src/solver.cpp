@@ -195,11 +195,14 @@ FOUNTAIN_WAVE_CLONES void row_group(
         // face is open and face() is kx (d_i + d_{i+1}), without its
         // compares.
         double* __restrict d = D;
-        for (size_t i = 0; i < nx; ++i) d[i] = lift(h[i], b[i]);
+        d[0] = lift(h[0], b[0]);
         for (size_t s = 0; s + 1 < nx; s += kPiece) {
             const size_t e1 = std::min(nx - 1, s + kPiece);
-            int64_t dry = 0;  // 64 bits, a double's lane: no packing
-            for (size_t i = s; i <= e1; ++i) dry |= !(d[i] > 0);
+            int64_t dry = !(d[s] > 0);  // 64 bits, a double's lane: no packing
+            for (size_t i = s + 1; i <= e1; ++i) {
+                d[i] = lift(h[i], b[i]);
+                dry |= !(d[i] > 0);
+            }
             if (dry)
                 for (size_t i = s; i < e1; ++i) er[i] = face(kx, h[i], d[i], h[i + 1], d[i + 1]);
             else
@@ -333,6 +336,40 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
     stream_fence();
 }
 
+// Surface at n of a node: h(n-1) less the net outflow of its four faces
+// (qx[-1] of a row's first node is the row before's last face, always 0).
+inline double flux(double cx, double cy, double h, const float* qx, double qy_above, double qy_below) {
+    return h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
+}
+
+// One row's piece [s, e1) of the back pass (column_back): x of row j over
+// its d' (p) and q, the y flows qy of its faces to the row above, and the
+// surface of the row above (pu) from its four flows; returns whether a node
+// there went below bf. h, d: h(n-1) and lift of row j; hu, du, qyu, qx,
+// bu: of the row above. Where both rows are all wet (kWet) every face is
+// open, e = ky (d_j + d_{j+1}) as face() gives it, and no node is walled:
+// the same values without face()'s compares and the wall's selection.
+template <bool kWet>
+[[gnu::always_inline]] inline int64_t back_piece(size_t s, size_t e1, double ky, double keep, double cx, double cy, double iy,
+                          const double* __restrict h, const double* __restrict d, const double* __restrict hu,
+                          const double* __restrict du, const double* __restrict p, const double* __restrict q,
+                          double* __restrict x, float* __restrict qy, const float* __restrict qyu,
+                          const float* __restrict qx, const float* __restrict bu, double* __restrict pu) {
+    int64_t below = 0;  // 64 bits, as wide as a lane of doubles: no packing
+    for (size_t c = s; c < e1; ++c) {
+        const double e = kWet ? ky * (d[c] + du[c]) : face(ky, h[c], d[c], hu[c], du[c]);
+        const double above = x[c];
+        x[c] = p[c] + q[c] * x[c];
+        const float qn = static_cast<float>(keep * qy[c] + e * iy * (x[c] - above));
+        // The row above is complete: both its y faces are known.
+        const double hn = flux(cx, cy, hu[c], qx + c, qyu[c], qn);
+        pu[c] = kWet || du[c] == du[c] ? hn : hu[c];  // outside the mask the ground stays, exactly
+        below |= lift(pu[c], bu[c]) < 0;  // below bf: perhaps below b (NaN outside: no)
+        qy[c] = qn;
+    }
+    return below;
+}
+
 // The back substitution of one block of up to column_width(nx) adjacent
 // columns, top row down, over q (CQ) and d' (P); returns whether a node of
 // the block went below (the float) ground. The y flows of the block's faces
@@ -350,25 +387,18 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     // The face to the row above is worked out again from h(n-1) (the same e
     // as the forward pass: the same operations on the same values), cheaper
-    // than storing it. hu, du: h(n-1) and lift of the row above; dn: lift
-    // of the row at hand.
-    alignas(64) double x[kBlock], hu[kBlock], du[kBlock], dn[kBlock];
+    // than storing it. The lifts of the row at hand (dn) and of the row
+    // above (du), two buffers that swap roles from row to row.
+    alignas(64) double x[kBlock], lifts[2][kBlock];
+    double *dn = lifts[0], *du = lifts[1];
     // Per piece of kPiece columns: were all lifts of the row above > 0?
     // (Wet, so also inside the mask: NaN is not > 0.)
     bool wet_above[kBlock / kPiece];
     int64_t negative = 0;  // a node went below bf (NaN outside the mask never counts)
-    std::fill_n(x, w, 0.0);
-    // Surface at n of a node: h(n-1) less the net outflow of its four faces
-    // (QX[-1] of a row's first node is the row before's last face, always
-    // 0; outside the mask the ground stays, exactly).
-    auto flux = [&](double h, const float* qx, double qy_above, double qy_below) {
-        return h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
-    };
     {  // the top row: no face above
         const size_t o = (ny - 1) * nx + i0;
         for (size_t c = 0; c < w; ++c) {
-            const double h0 = H[o + c];
-            hu[c] = h0, du[c] = lift(h0, B[ny - 1][i0 + c]);
+            du[c] = lift(H[o + c], B[ny - 1][i0 + c]);
             x[c] = P[o + c];
             QY[o + c] = static_cast<float>(keep * QY[o + c]);
         }
@@ -377,35 +407,7 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     }
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
-        const double* __restrict qj = CQ + o;
         const float* __restrict bj = B[j] + i0;
-        const float* __restrict bu = B[j + 1] + i0;
-        // One row's piece [s, e1). Where both rows are all wet (`wet`) every
-        // face is open, e = ky (d_j + d_{j+1}) as face() gives it, and no
-        // node is walled: the same values without face()'s compares and
-        // the surface's selection, a third fewer instructions a node.
-        auto piece = [&](size_t s, size_t e1, auto wet) {
-            int64_t below = 0;  // 64 bits, as wide as a lane of doubles: no packing
-            for (size_t c = s; c < e1; ++c) {
-                const double h0 = H[o + c], d0 = dn[c];
-                double e;
-                if constexpr (decltype(wet)::value)
-                    e = ky * (d0 + du[c]);
-                else
-                    e = face(ky, h0, d0, hu[c], du[c]);
-                const double above = x[c];
-                x[c] = P[o + c] + qj[c] * x[c];
-                const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
-                // Row j + 1 is complete: both its y faces are known.
-                double hn = flux(hu[c], QX + ou + c, QY[ou + c], qn);
-                if constexpr (!decltype(wet)::value) hn = du[c] == du[c] ? hn : hu[c];
-                P[ou + c] = hn;
-                below |= lift(hn, bu[c]) < 0;  // below bf: perhaps below b
-                QY[o + c] = qn;
-                hu[c] = h0, du[c] = d0;
-            }
-            return below;
-        };
         // The rows kAhead down are fetched ahead: each row of the block is a
         // short run at a new page, where the hardware's prefetch has not yet
         // seen a stream (grids beyond the cache). A piece of kPiece columns
@@ -429,12 +431,18 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
                 dn[c] = lift(H[o + c], bj[c]);
                 dry |= !(dn[c] > 0);
             }
-            negative |= !dry && wet_above[s / kPiece] ? piece(s, e1, std::true_type{}) : piece(s, e1, std::false_type{});
+            if (!dry && wet_above[s / kPiece])
+                negative |= back_piece<true>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
+                                             QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
+            else
+                negative |= back_piece<false>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
+                                              QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
             wet_above[s / kPiece] = !dry;
         }
+        std::swap(dn, du);
     }
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
-        const double hn = du[c] == du[c] ? flux(hu[c], QX + i0 + c, QY[i0 + c], 0.0) : hu[c];
+        const double hn = du[c] == du[c] ? flux(cx, cy, H[i0 + c], QX + i0 + c, QY[i0 + c], 0.0) : H[i0 + c];
         P[i0 + c] = hn;
         negative |= lift(hn, B[0][i0 + c]) < 0;
     }
