@@ -62,6 +62,21 @@ inline size_t group_rows(size_t nx) { return 4 * kRows * row_stride(nx) * sizeof
 inline double lift(double h, float b) { return h - static_cast<double>(b); }
 inline double wet(double r) { return r > 0 ? r : 0.0; }
 
+// The lifts of a row's nodes [s, e) into d, h - bf; returns whether one is
+// not > 0 (dry, or NaN: outside the mask), 64 bits wide as a double's lane
+// (no packing in the reduction). flat: the row's ground where it is one
+// number (a flat floor, Solver::row_flat_), else NaN: then the row's own
+// floats b are read and converted, else that number, the same lifts.
+[[gnu::always_inline]] inline int64_t lifts(const double* __restrict h, const float* __restrict b, double flat,
+                                            double* __restrict d, size_t s, size_t e) {
+    int64_t dry = 0;
+    if (flat == flat)
+        for (size_t i = s; i < e; ++i) d[i] = h[i] - flat, dry |= !(d[i] > 0);
+    else
+        for (size_t i = s; i < e; ++i) d[i] = lift(h[i], b[i]), dry |= !(d[i] > 0);
+    return dry;
+}
+
 // e across the face between nodes a and b from their surfaces and lifts:
 // k (d_a + d_b), or 0 if walled (a node outside the mask, a NaN lift) or
 // if the upstream node is dry. The upstream node is the one with the
@@ -108,8 +123,11 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
         shared[j] = k;
     }
     row_ground_.resize(grid_.ny);
-    for (size_t j = 0; j < grid_.ny; ++j)
+    row_flat_.assign(grid_.ny, std::numeric_limits<double>::quiet_NaN());
+    for (size_t j = 0; j < grid_.ny; ++j) {
         row_ground_[j] = shared[j] < kFlatValues ? flat_.data() + shared[j] * nx : bf_.data() + j * nx;
+        if (shared[j] < kFlatValues) row_flat_[j] = row_ground_[j][0];
+    }
     qx_.assign(grid_.cells() + grid_.nx, 0.0f);
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
@@ -161,7 +179,7 @@ namespace {
 template <size_t kRows>
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
-    const float* const* __restrict B, const float* __restrict QY, float* __restrict QX,
+    const float* const* __restrict B, const double* __restrict F, const float* __restrict QY, float* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
@@ -198,11 +216,7 @@ FOUNTAIN_WAVE_CLONES void row_group(
         d[0] = lift(h[0], b[0]);
         for (size_t s = 0; s + 1 < nx; s += kPiece) {
             const size_t e1 = std::min(nx - 1, s + kPiece);
-            int64_t dry = !(d[s] > 0);  // 64 bits, a double's lane: no packing
-            for (size_t i = s + 1; i <= e1; ++i) {
-                d[i] = lift(h[i], b[i]);
-                dry |= !(d[i] > 0);
-            }
+            const int64_t dry = !(d[s] > 0) | lifts(h, b, F[j0 + r], d, s + 1, e1 + 1);
             if (dry)
                 for (size_t i = s; i < e1; ++i) er[i] = face(kx, h[i], d[i], h[i + 1], d[i + 1]);
             else
@@ -285,16 +299,24 @@ FOUNTAIN_WAVE_CLONES void row_group(
 // DN, the lift of the row to come) carries over from the rows before.
 // Chunks of kCols columns keep that state in L1 across the rows.
 FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
-                                         const float* const* __restrict B,
+                                         const float* const* __restrict B, const double* __restrict F,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
                                          size_t j0, size_t j1, size_t c0, size_t c1, bool stream) {
     for (size_t a = c0; a < c1; a += kCols) {
         const size_t b = std::min(c1, a + kCols);
+        // Per piece: is a lift of row j (DN) not > 0? From DN for the first
+        // row, then from the row before's lifts of its row j + 1.
+        int64_t dry_row[kCols / kPiece];
+        for (size_t s = a; s < b; s += kPiece) {
+            dry_row[(s - a) / kPiece] = 0;
+            for (size_t c = s; c < std::min(b, s + kPiece); ++c) dry_row[(s - a) / kPiece] |= !(DN[c] > 0);
+        }
         for (size_t j = j0; j < j1; ++j) {
             const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
             const double open = j + 1 < ny ? 1.0 : 0.0;
             const float* __restrict b1 = B[j + 1 < ny ? j + 1 : j];
+            const double f1 = F[j + 1 < ny ? j + 1 : j];
             alignas(64) double dn[kPiece];  // lift of row j + 1 over a piece
             for (size_t s = a; s < b; s += kPiece) {
                 const size_t e1 = std::min(b, s + kPiece);
@@ -302,11 +324,9 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                 // rows' lifts are all > 0 (wet, so inside the mask) below
                 // the last row: then every face is open, open face() is
                 // ky (d_j + d_{j+1}), without its compares.
-                int64_t dry = j + 1 < ny ? 0 : 1;  // 64 bits, a double's lane: no packing
-                for (size_t c = s; c < e1; ++c) {
-                    dn[c - s] = lift(H[o1 + c], b1[c]);
-                    dry |= !(dn[c - s] > 0) | !(DN[c] > 0);
-                }
+                const int64_t dry_next = lifts(H + o1 + s, b1 + s, f1, dn, 0, e1 - s);
+                const int64_t dry = (j + 1 < ny ? 0 : 1) | dry_next | dry_row[(s - a) / kPiece];
+                dry_row[(s - a) / kPiece] = dry_next;
                 auto piece = [&](auto wet) {
                     for (size_t c = s; c < e1; ++c) {
                         const double elc = EL[c], d0 = DN[c], d1 = dn[c - s];
@@ -381,6 +401,7 @@ template <bool kWet>
 // face below it is known, one row after its own.
 FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double cx, double cy, double iy,
                                       const double* __restrict H, const float* const* __restrict B,
+                                      const double* __restrict F,
                                       const double* __restrict CQ,
                                       const float* __restrict QX, float* __restrict QY, double* __restrict P,
                                       size_t blk) {
@@ -389,8 +410,8 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
     // as the forward pass: the same operations on the same values), cheaper
     // than storing it. The lifts of the row at hand (dn) and of the row
     // above (du), two buffers that swap roles from row to row.
-    alignas(64) double x[kBlock], lifts[2][kBlock];
-    double *dn = lifts[0], *du = lifts[1];
+    alignas(64) double x[kBlock], row_lifts[2][kBlock];
+    double *dn = row_lifts[0], *du = row_lifts[1];
     // Per piece of kPiece columns: were all lifts of the row above > 0?
     // (Wet, so also inside the mask: NaN is not > 0.)
     bool wet_above[kBlock / kPiece];
@@ -426,11 +447,7 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
                     __builtin_prefetch(QX + f + nx + c);
                 }
             }
-            int64_t dry = 0;  // the piece's lifts first, and whether all are > 0
-            for (size_t c = s; c < e1; ++c) {
-                dn[c] = lift(H[o + c], bj[c]);
-                dry |= !(dn[c] > 0);
-            }
+            const int64_t dry = lifts(H + o, bj, F[j], dn, s, e1);  // the piece's lifts first
             if (!dry && wet_above[s / kPiece])
                 negative |= back_piece<true>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
                                              QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
@@ -464,6 +481,7 @@ void Solver::sweep_rows(double dt, double keep) {
                  cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
     const float* const* B = row_ground_.data();
+    const double* F = row_flat_.data();
     const float* QY = qy_.data() + nx;
     float* QX = qx_.data() + nx;
     double* P = hp_.data();
@@ -478,7 +496,7 @@ void Solver::sweep_rows(double dt, double keep) {
     const bool stream = grid_.cells() * kBytesPerCell > kStreamBytes;
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
-        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
+        column_forward(nx, ny, ky, H, B, F, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
     };
     tbb::parallel_pipeline(
         8,
@@ -493,7 +511,7 @@ void Solver::sweep_rows(double dt, double keep) {
                                                  std::vector<double>& s = scratch_.local();
                                                  s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
                                                  (gr == kRows ? row_group<kRows> : row_group<kRows / 2>)(
-                                                     nx, ny, kx, keep, cx, cy, ix, ref_, H, B, QY, QX, P, s.data(), g);
+                                                     nx, ny, kx, keep, cx, cy, ix, ref_, H, B, F, QY, QX, P, s.data(), g);
                                                  return g;
                                              }) &
             tbb::make_filter<size_t, size_t>(tbb::filter_mode::serial_in_order,
@@ -513,6 +531,7 @@ void Solver::sweep_columns(double dt, double keep) {
                  cy = dt / grid_.dy;
     const double* H = h_.data();
     const float* const* B = row_ground_.data();
+    const double* F = row_flat_.data();
     const double* CQ = cq_.data();
     const float* QX = qx_.data() + nx;
     float* QY = qy_.data() + nx;
@@ -523,7 +542,7 @@ void Solver::sweep_columns(double dt, double keep) {
         [=, this](const tbb::blocked_range<size_t>& range) {
             FlushSubnormals flush;
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, CQ, QX, QY, P, blk);
+                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, F, CQ, QX, QY, P, blk);
         },
         tbb::simple_partitioner());
 }

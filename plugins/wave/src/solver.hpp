@@ -143,6 +143,10 @@ private:
     // flat_ (a few rows' worth, in the cache).
     std::vector<float> flat_;
     std::vector<const float*> row_ground_;
+    // That shared row's value as a double for each row that reads one, NaN
+    // for the others: the sweeps' lifts of such a row, h - bf, then need no
+    // conversion of bf a node (the same numbers).
+    std::vector<double> row_flat_;
     // Flows, one row of zeros in front (face c at [nx + c]) so that the
     // faces before row 0 and before node 0 read as 0.
     sdk::HugeVector<float> qx_, qy_;
