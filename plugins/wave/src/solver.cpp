@@ -9,7 +9,9 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <string>
 #include <type_traits>
 
 namespace fountain::wave {
@@ -25,7 +27,8 @@ constexpr size_t kRows = 16;  // most rows in a group
 constexpr size_t kCols = 512;  // columns whose forward recurrence state stays in L1 together
 constexpr size_t kBlock = 2048;  // widest column block of the back pass
 // Grids whose state passes this (the largest caches of users' machines,
-// 64 MiB) store the columns' q around the caches, see stream_copy().
+// 64 MiB), or the last-level cache where that is less (stream_bytes()),
+// store the columns' q around the caches, see stream_copy().
 constexpr size_t kStreamBytes = size_t(64) << 20;
 constexpr size_t kAhead = 2;   // rows a column block fetches ahead
 // Columns of a row fetched ahead at once; and the nodes of a piece whose
@@ -53,6 +56,30 @@ inline size_t column_width(size_t nx) {
 // (32 bytes a node) would not stay in a core's L2 (2 MiB and less). Each
 // row's arithmetic is the same for any group size.
 inline size_t group_rows(size_t nx) { return 4 * kRows * row_stride(nx) * sizeof(double) <= (size_t(1) << 20) ? kRows : kRows / 2; }
+
+// The bytes of the last-level cache of cpu0 (Linux: its highest cache
+// level in sysfs, a size such as "32768K"), 0 where that is not known.
+size_t last_level_cache() {
+    size_t top = 0, bytes = 0;
+    for (int i = 0; i < 8; ++i) {
+        const std::string dir = "/sys/devices/system/cpu/cpu0/cache/index" + std::to_string(i) + "/";
+        std::ifstream level(dir + "level"), size(dir + "size");
+        size_t l = 0, kib = 0;
+        char unit = 0;
+        if ((level >> l) && (size >> kib >> unit) && unit == 'K' && l > top) top = l, bytes = kib << 10;
+    }
+    return bytes;
+}
+// Where the state passes the last-level cache, the back pass finds q in
+// memory whatever the forward pass does, so q goes around the caches (on
+// the AMD EPYC of bench/RESULTS.md, 32 MiB: 10% at 1024^2 on one thread).
+size_t stream_bytes() {
+    static const size_t bytes = [] {
+        const size_t llc = last_level_cache();
+        return llc > 0 ? std::min(kStreamBytes, llc) : kStreamBytes;
+    }();
+    return bytes;
+}
 
 // Both written without branches so the line loops vectorise.
 
@@ -492,8 +519,8 @@ void Solver::sweep_rows(double dt, double keep) {
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     // q by non-temporal stores only where the grid is beyond the caches
-    // (kStreamBytes): in the cache the back pass would find it there.
-    const bool stream = grid_.cells() * kBytesPerCell > kStreamBytes;
+    // (stream_bytes()): in the cache the back pass would find it there.
+    const bool stream = grid_.cells() * kBytesPerCell > stream_bytes();
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
         column_forward(nx, ny, ky, H, B, F, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
