@@ -72,7 +72,7 @@ size_t last_level_cache() {
 }
 // Where the state passes the last-level cache, the back pass finds q in
 // memory whatever the forward pass does, so q goes around the caches (on
-// the AMD EPYC of bench/RESULTS.md, 32 MiB: 10% at 1024^2 on one thread).
+// the AMD EPYC of bench/RESULTS.md, 32 MiB: 7% at 1024^2 on one thread).
 size_t stream_bytes() {
     static const size_t bytes = [] {
         const size_t llc = last_level_cache();
