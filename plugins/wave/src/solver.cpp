@@ -9,7 +9,10 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <string>
+#include <type_traits>
 
 namespace fountain::wave {
 namespace {
@@ -24,10 +27,14 @@ constexpr size_t kRows = 16;  // most rows in a group
 constexpr size_t kCols = 512;  // columns whose forward recurrence state stays in L1 together
 constexpr size_t kBlock = 2048;  // widest column block of the back pass
 // Grids whose state passes this (the largest caches of users' machines,
-// 64 MiB) store the columns' q around the caches, see stream_copy().
+// 64 MiB), or the last-level cache where that is less (stream_bytes()),
+// store the columns' q around the caches, see stream_copy().
 constexpr size_t kStreamBytes = size_t(64) << 20;
 constexpr size_t kAhead = 2;   // rows a column block fetches ahead
-constexpr size_t kPiece = 64;  // columns of a row fetched ahead at once
+// Columns of a row fetched ahead at once; and the nodes of a piece whose
+// lifts the sweeps test together: where all are > 0 the piece's faces are
+// all open and take the short form of face().
+constexpr size_t kPiece = 64;
 // Row scratch stride: one cache line more than the padded row, so that the
 // sixteen rows of E and R that the forward pass reads together fall in
 // different L1 sets (at a multiple of 4 KiB they share one and thrash it).
@@ -50,6 +57,30 @@ inline size_t column_width(size_t nx) {
 // row's arithmetic is the same for any group size.
 inline size_t group_rows(size_t nx) { return 4 * kRows * row_stride(nx) * sizeof(double) <= (size_t(1) << 20) ? kRows : kRows / 2; }
 
+// The bytes of the last-level cache of cpu0 (Linux: its highest cache
+// level in sysfs, a size such as "32768K"), 0 where that is not known.
+size_t last_level_cache() {
+    size_t top = 0, bytes = 0;
+    for (int i = 0; i < 8; ++i) {
+        const std::string dir = "/sys/devices/system/cpu/cpu0/cache/index" + std::to_string(i) + "/";
+        std::ifstream level(dir + "level"), size(dir + "size");
+        size_t l = 0, kib = 0;
+        char unit = 0;
+        if ((level >> l) && (size >> kib >> unit) && unit == 'K' && l > top) top = l, bytes = kib << 10;
+    }
+    return bytes;
+}
+// Where the state passes the last-level cache, the back pass finds q in
+// memory whatever the forward pass does, so q goes around the caches (on
+// the AMD EPYC of bench/RESULTS.md, 32 MiB: 7% at 1024^2 on one thread).
+size_t stream_bytes() {
+    static const size_t bytes = [] {
+        const size_t llc = last_level_cache();
+        return llc > 0 ? std::min(kStreamBytes, llc) : kStreamBytes;
+    }();
+    return bytes;
+}
+
 // Both written without branches so the line loops vectorise.
 
 // Height of the surface over the sweeps' ground, h - bf: the depth where
@@ -57,6 +88,21 @@ inline size_t group_rows(size_t nx) { return 4 * kRows * row_stride(nx) * sizeof
 // so that the sweeps read no mask: NaN compares false and selects 0.
 inline double lift(double h, float b) { return h - static_cast<double>(b); }
 inline double wet(double r) { return r > 0 ? r : 0.0; }
+
+// The lifts of a row's nodes [s, e) into d, h - bf; returns whether one is
+// not > 0 (dry, or NaN: outside the mask), 64 bits wide as a double's lane
+// (no packing in the reduction). flat: the row's ground where it is one
+// number (a flat floor, Solver::row_flat_), else NaN: then the row's own
+// floats b are read and converted, else that number, the same lifts.
+[[gnu::always_inline]] inline int64_t lifts(const double* __restrict h, const float* __restrict b, double flat,
+                                            double* __restrict d, size_t s, size_t e) {
+    int64_t dry = 0;
+    if (flat == flat)
+        for (size_t i = s; i < e; ++i) d[i] = h[i] - flat, dry |= !(d[i] > 0);
+    else
+        for (size_t i = s; i < e; ++i) d[i] = lift(h[i], b[i]), dry |= !(d[i] > 0);
+    return dry;
+}
 
 // e across the face between nodes a and b from their surfaces and lifts:
 // k (d_a + d_b), or 0 if walled (a node outside the mask, a NaN lift) or
@@ -104,8 +150,11 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
         shared[j] = k;
     }
     row_ground_.resize(grid_.ny);
-    for (size_t j = 0; j < grid_.ny; ++j)
+    row_flat_.assign(grid_.ny, std::numeric_limits<double>::quiet_NaN());
+    for (size_t j = 0; j < grid_.ny; ++j) {
         row_ground_[j] = shared[j] < kFlatValues ? flat_.data() + shared[j] * nx : bf_.data() + j * nx;
+        if (shared[j] < kFlatValues) row_flat_[j] = row_ground_[j][0];
+    }
     qx_.assign(grid_.cells() + grid_.nx, 0.0f);
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
@@ -157,7 +206,7 @@ namespace {
 template <size_t kRows>
 FOUNTAIN_WAVE_CLONES void row_group(
     size_t nx, size_t ny, double kx, double keep, double cx, double cy, double ix, double ref, const double* __restrict H,
-    const float* const* __restrict B, const float* __restrict QY, float* __restrict QX,
+    const float* const* __restrict B, const double* __restrict F, const float* __restrict QY, float* __restrict QX,
     double* __restrict P, double* __restrict scratch, size_t g) {
     constexpr size_t kV = kRows / 4;             // vectors of four rows
     const size_t nxp = (nx + 3) & ~size_t(3);  // rows padded to a multiple of four nodes
@@ -185,11 +234,22 @@ FOUNTAIN_WAVE_CLONES void row_group(
         auto rhs = [&](size_t i) {
             return (h[i] - ref) - keep * (cx * (double(qx[i]) - double(qx[i - 1])) + cy * (double(qy[i]) - double(qs[i])));
         };
-        for (size_t i = 0; i + 1 < nx; ++i) {
-            er[i] = face(kx, h[i], lift(h[i], b[i]), h[i + 1], lift(h[i + 1], b[i + 1]));
-            rr[i] = rhs(i);
+        // The row's lifts (into D, which step 2 fills only later), then
+        // its faces a piece of kPiece at a time: where the piece's lifts
+        // and the next one are all > 0 (wet, so inside the mask), every
+        // face is open and face() is kx (d_i + d_{i+1}), without its
+        // compares.
+        double* __restrict d = D;
+        d[0] = lift(h[0], b[0]);
+        for (size_t s = 0; s + 1 < nx; s += kPiece) {
+            const size_t e1 = std::min(nx - 1, s + kPiece);
+            const int64_t dry = !(d[s] > 0) | lifts(h, b, F[j0 + r], d, s + 1, e1 + 1);
+            if (dry)
+                for (size_t i = s; i < e1; ++i) er[i] = face(kx, h[i], d[i], h[i + 1], d[i + 1]);
+            else
+                for (size_t i = s; i < e1; ++i) er[i] = kx * (d[i] + d[i + 1]);
         }
-        rr[nx - 1] = rhs(nx - 1);
+        for (size_t i = 0; i < nx; ++i) rr[i] = rhs(i);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -202,23 +262,26 @@ FOUNTAIN_WAVE_CLONES void row_group(
     for (size_t i = 0; i < nxp; i += 4) {
         if (i % 8 == 0 && i < nx)
             for (size_t r = 0; r < rows; ++r) __builtin_prefetch(P + (j0 + r) * nx + i, 1);
+        v4d e[kV][4], rh[kV][4];  // e[v][k]: rows 4v..4v+3 at node i + k
         for (size_t v = 0; v < kV; ++v) {
             const size_t r0 = 4 * v;
-            v4d e[4] = {load4(E + r0 * ls + i), load4(E + (r0 + 1) * ls + i), load4(E + (r0 + 2) * ls + i),
-                        load4(E + (r0 + 3) * ls + i)};
-            v4d rh[4] = {load4(R + r0 * ls + i), load4(R + (r0 + 1) * ls + i), load4(R + (r0 + 2) * ls + i),
-                         load4(R + (r0 + 3) * ls + i)};
-            transpose4(e[0], e[1], e[2], e[3]);
-            transpose4(rh[0], rh[1], rh[2], rh[3]);
-            for (size_t k = 0; k < 4; ++k) {
-                v4d mm = 1 / (1 + el[v] + e[k] - el[v] * qp[v]);
-                qp[v] = e[k] * mm;
-                dpp[v] = (rh[k] + el[v] * dpp[v]) * mm;
-                store4(Q + (i + k) * kRows + r0, qp[v]);
-                store4(D + (i + k) * kRows + r0, dpp[v]);
-                el[v] = e[k];
-            }
+            for (size_t k = 0; k < 4; ++k) e[v][k] = load4(E + (r0 + k) * ls + i), rh[v][k] = load4(R + (r0 + k) * ls + i);
+            transpose4(e[v][0], e[v][1], e[v][2], e[v][3]);
+            transpose4(rh[v][0], rh[v][1], rh[v][2], rh[v][3]);
         }
+        // Node by node, the kV chains interleaved: each step's division
+        // waits on the one before in its own chain only (a chain's step is
+        // about 22 cycles, mostly the division's latency), so the divider
+        // works on the other chains meanwhile.
+        for (size_t k = 0; k < 4; ++k)
+            for (size_t v = 0; v < kV; ++v) {
+                v4d mm = 1 / (1 + el[v] + e[v][k] - el[v] * qp[v]);
+                qp[v] = e[v][k] * mm;
+                dpp[v] = (rh[v][k] + el[v] * dpp[v]) * mm;
+                store4(Q + (i + k) * kRows + 4 * v, qp[v]);
+                store4(D + (i + k) * kRows + 4 * v, dpp[v]);
+                el[v] = e[v][k];
+            }
     }
     // 3. Back substitution across the rows at once, the solution over d'
     // (from the padding: x = 0 past the last node, as in a plain solve).
@@ -263,25 +326,53 @@ FOUNTAIN_WAVE_CLONES void row_group(
 // DN, the lift of the row to come) carries over from the rows before.
 // Chunks of kCols columns keep that state in L1 across the rows.
 FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
-                                         const float* const* __restrict B,
+                                         const float* const* __restrict B, const double* __restrict F,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
                                          double* __restrict QP, double* __restrict DP, double* __restrict DN,
                                          size_t j0, size_t j1, size_t c0, size_t c1, bool stream) {
     for (size_t a = c0; a < c1; a += kCols) {
         const size_t b = std::min(c1, a + kCols);
+        // Per piece: is a lift of row j (DN) not > 0? From DN for the first
+        // row, then from the row before's lifts of its row j + 1.
+        int64_t dry_row[kCols / kPiece];
+        for (size_t s = a; s < b; s += kPiece) {
+            dry_row[(s - a) / kPiece] = 0;
+            for (size_t c = s; c < std::min(b, s + kPiece); ++c) dry_row[(s - a) / kPiece] |= !(DN[c] > 0);
+        }
         for (size_t j = j0; j < j1; ++j) {
             const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
             const double open = j + 1 < ny ? 1.0 : 0.0;
             const float* __restrict b1 = B[j + 1 < ny ? j + 1 : j];
-            for (size_t c = a; c < b; ++c) {
-                const double elc = EL[c], h0 = H[o0 + c], d0 = DN[c];
-                const double h1 = H[o1 + c], d1 = lift(h1, b1[c]);
-                const double er = open * face(ky, h0, d0, h1, d1);
-                const double m = 1 / (1 + elc + er - elc * QP[c]);
-                QP[c] = er * m;
-                DP[c] = (P[o0 + c] + elc * DP[c]) * m;
-                P[o0 + c] = DP[c];
-                EL[c] = er, DN[c] = d1;
+            const double f1 = F[j + 1 < ny ? j + 1 : j];
+            alignas(64) double dn[kPiece];  // lift of row j + 1 over a piece
+            for (size_t s = a; s < b; s += kPiece) {
+                const size_t e1 = std::min(b, s + kPiece);
+                // The piece's lifts of row j + 1 first, and whether both
+                // rows' lifts are all > 0 (wet, so inside the mask) below
+                // the last row: then every face is open, open face() is
+                // ky (d_j + d_{j+1}), without its compares.
+                const int64_t dry_next = lifts(H + o1 + s, b1 + s, f1, dn, 0, e1 - s);
+                const int64_t dry = (j + 1 < ny ? 0 : 1) | dry_next | dry_row[(s - a) / kPiece];
+                dry_row[(s - a) / kPiece] = dry_next;
+                auto piece = [&](auto wet) {
+                    for (size_t c = s; c < e1; ++c) {
+                        const double elc = EL[c], d0 = DN[c], d1 = dn[c - s];
+                        double er;
+                        if constexpr (decltype(wet)::value)
+                            er = ky * (d0 + d1);
+                        else
+                            er = open * face(ky, H[o0 + c], d0, H[o1 + c], d1);
+                        const double m = 1 / (1 + elc + er - elc * QP[c]);
+                        QP[c] = er * m;
+                        DP[c] = (P[o0 + c] + elc * DP[c]) * m;
+                        P[o0 + c] = DP[c];
+                        EL[c] = er, DN[c] = d1;
+                    }
+                };
+                if (dry)
+                    piece(std::false_type{});
+                else
+                    piece(std::true_type{});
             }
             if (stream)
                 stream_copy(QP + a, QP + b, CQ + o0 + a);
@@ -290,6 +381,40 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
         }
     }
     stream_fence();
+}
+
+// Surface at n of a node: h(n-1) less the net outflow of its four faces
+// (qx[-1] of a row's first node is the row before's last face, always 0).
+inline double flux(double cx, double cy, double h, const float* qx, double qy_above, double qy_below) {
+    return h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
+}
+
+// One row's piece [s, e1) of the back pass (column_back): x of row j over
+// its d' (p) and q, the y flows qy of its faces to the row above, and the
+// surface of the row above (pu) from its four flows; returns whether a node
+// there went below bf. h, d: h(n-1) and lift of row j; hu, du, qyu, qx,
+// bu: of the row above. Where both rows are all wet (kWet) every face is
+// open, e = ky (d_j + d_{j+1}) as face() gives it, and no node is walled:
+// the same values without face()'s compares and the wall's selection.
+template <bool kWet>
+[[gnu::always_inline]] inline int64_t back_piece(size_t s, size_t e1, double ky, double keep, double cx, double cy, double iy,
+                          const double* __restrict h, const double* __restrict d, const double* __restrict hu,
+                          const double* __restrict du, const double* __restrict p, const double* __restrict q,
+                          double* __restrict x, float* __restrict qy, const float* __restrict qyu,
+                          const float* __restrict qx, const float* __restrict bu, double* __restrict pu) {
+    int64_t below = 0;  // 64 bits, as wide as a lane of doubles: no packing
+    for (size_t c = s; c < e1; ++c) {
+        const double e = kWet ? ky * (d[c] + du[c]) : face(ky, h[c], d[c], hu[c], du[c]);
+        const double above = x[c];
+        x[c] = p[c] + q[c] * x[c];
+        const float qn = static_cast<float>(keep * qy[c] + e * iy * (x[c] - above));
+        // The row above is complete: both its y faces are known.
+        const double hn = flux(cx, cy, hu[c], qx + c, qyu[c], qn);
+        pu[c] = kWet || du[c] == du[c] ? hn : hu[c];  // outside the mask the ground stays, exactly
+        below |= lift(pu[c], bu[c]) < 0;  // below bf: perhaps below b (NaN outside: no)
+        qy[c] = qn;
+    }
+    return below;
 }
 
 // The back substitution of one block of up to column_width(nx) adjacent
@@ -303,38 +428,34 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
 // face below it is known, one row after its own.
 FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double keep, double cx, double cy, double iy,
                                       const double* __restrict H, const float* const* __restrict B,
+                                      const double* __restrict F,
                                       const double* __restrict CQ,
                                       const float* __restrict QX, float* __restrict QY, double* __restrict P,
                                       size_t blk) {
     const size_t cw = column_width(nx), i0 = blk * cw, w = std::min(cw, nx - i0);
     // The face to the row above is worked out again from h(n-1) (the same e
     // as the forward pass: the same operations on the same values), cheaper
-    // than storing it. hu, du: h(n-1) and lift of the row above.
-    alignas(64) double x[kBlock], lowest[kBlock];  // least lift per column (from 0; NaN outside the mask never counts)
-    alignas(64) double hu[kBlock], du[kBlock];
-    std::fill_n(x, w, 0.0), std::fill_n(lowest, w, 0.0);
-    // Surface at n of a node: h(n-1) less the net outflow of its four faces
-    // (QX[-1] of a row's first node is the row before's last face, always
-    // 0; outside the mask the ground stays, exactly).
-    // Worked out for every node, then selected, so the loop has no branch.
-    auto surface = [&](double h, double r, const float* qx, double qy_above, double qy_below) {
-        const double flux = h - (cx * (double(qx[0]) - double(qx[-1])) + cy * (qy_above - qy_below));
-        return r == r ? flux : h;
-    };
+    // than storing it. The lifts of the row at hand (dn) and of the row
+    // above (du), two buffers that swap roles from row to row.
+    alignas(64) double x[kBlock], row_lifts[2][kBlock];
+    double *dn = row_lifts[0], *du = row_lifts[1];
+    // Per piece of kPiece columns: were all lifts of the row above > 0?
+    // (Wet, so also inside the mask: NaN is not > 0.)
+    bool wet_above[kBlock / kPiece];
+    int64_t negative = 0;  // a node went below bf (NaN outside the mask never counts)
     {  // the top row: no face above
         const size_t o = (ny - 1) * nx + i0;
         for (size_t c = 0; c < w; ++c) {
-            const double h0 = H[o + c];
-            hu[c] = h0, du[c] = lift(h0, B[ny - 1][i0 + c]);
+            du[c] = lift(H[o + c], B[ny - 1][i0 + c]);
             x[c] = P[o + c];
             QY[o + c] = static_cast<float>(keep * QY[o + c]);
         }
+        for (size_t s = 0; s < w; s += kPiece)
+            wet_above[s / kPiece] = std::all_of(du + s, du + std::min(w, s + kPiece), [](double d) { return d > 0; });
     }
     for (size_t j = ny - 1; j-- > 0;) {
         const size_t o = j * nx + i0, ou = o + nx;
-        const double* __restrict qj = CQ + o;
         const float* __restrict bj = B[j] + i0;
-        const float* __restrict bu = B[j + 1] + i0;
         // The rows kAhead down are fetched ahead: each row of the block is a
         // short run at a new page, where the hardware's prefetch has not yet
         // seen a stream (grids beyond the cache). A piece of kPiece columns
@@ -353,29 +474,23 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
                     __builtin_prefetch(QX + f + nx + c);
                 }
             }
-            for (size_t c = s; c < e1; ++c) {
-                const double h0 = H[o + c], d0 = lift(h0, bj[c]);
-                const double e = face(ky, h0, d0, hu[c], du[c]);
-                const double above = x[c];
-                x[c] = P[o + c] + qj[c] * x[c];
-                const float qn = static_cast<float>(keep * QY[o + c] + e * iy * (x[c] - above));
-                // Row j + 1 is complete: both its y faces are known.
-                const double hn = surface(hu[c], du[c], QX + ou + c, QY[ou + c], qn);
-                P[ou + c] = hn;
-                const double d = lift(hn, bu[c]);  // below bf: perhaps below b (NaN outside: no)
-                lowest[c] = d < lowest[c] ? d : lowest[c];
-                QY[o + c] = qn;
-                hu[c] = h0, du[c] = d0;
-            }
+            const int64_t dry = lifts(H + o, bj, F[j], dn, s, e1);  // the piece's lifts first
+            if (!dry && wet_above[s / kPiece])
+                negative |= back_piece<true>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
+                                             QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
+            else
+                negative |= back_piece<false>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
+                                              QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
+            wet_above[s / kPiece] = !dry;
         }
+        std::swap(dn, du);
     }
     for (size_t c = 0; c < w; ++c) {  // row 0: the face below is the grid's edge
-        const double hn = surface(hu[c], du[c], QX + i0 + c, QY[i0 + c], 0.0);
+        const double hn = du[c] == du[c] ? flux(cx, cy, H[i0 + c], QX + i0 + c, QY[i0 + c], 0.0) : H[i0 + c];
         P[i0 + c] = hn;
-        const double d = lift(hn, B[0][i0 + c]);
-        lowest[c] = d < lowest[c] ? d : lowest[c];
+        negative |= lift(hn, B[0][i0 + c]) < 0;
     }
-    return std::any_of(lowest, lowest + w, [](double d) { return d < 0; });
+    return negative != 0;
 }
 
 }  // namespace
@@ -393,6 +508,7 @@ void Solver::sweep_rows(double dt, double keep) {
                  cx = dt / grid_.dx, cy = dt / grid_.dy, ix = grid_.dx / dt;
     const double* H = h_.data();
     const float* const* B = row_ground_.data();
+    const double* F = row_flat_.data();
     const float* QY = qy_.data() + nx;
     float* QX = qx_.data() + nx;
     double* P = hp_.data();
@@ -403,11 +519,11 @@ void Solver::sweep_rows(double dt, double keep) {
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     // q by non-temporal stores only where the grid is beyond the caches
-    // (kStreamBytes): in the cache the back pass would find it there.
-    const bool stream = grid_.cells() * kBytesPerCell > kStreamBytes;
+    // (stream_bytes()): in the cache the back pass would find it there.
+    const bool stream = grid_.cells() * kBytesPerCell > stream_bytes();
     auto forward = [=](size_t g, size_t c0, size_t c1) {
         FlushSubnormals flush;
-        column_forward(nx, ny, ky, H, B, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
+        column_forward(nx, ny, ky, H, B, F, P, CQ, EL, QP, DP, DN, g * gr, std::min(ny, (g + 1) * gr), c0, c1, stream);
     };
     tbb::parallel_pipeline(
         8,
@@ -422,7 +538,7 @@ void Solver::sweep_rows(double dt, double keep) {
                                                  std::vector<double>& s = scratch_.local();
                                                  s.resize(std::max(s.size(), 4 * kRows * row_stride(nx)));
                                                  (gr == kRows ? row_group<kRows> : row_group<kRows / 2>)(
-                                                     nx, ny, kx, keep, cx, cy, ix, ref_, H, B, QY, QX, P, s.data(), g);
+                                                     nx, ny, kx, keep, cx, cy, ix, ref_, H, B, F, QY, QX, P, s.data(), g);
                                                  return g;
                                              }) &
             tbb::make_filter<size_t, size_t>(tbb::filter_mode::serial_in_order,
@@ -442,6 +558,7 @@ void Solver::sweep_columns(double dt, double keep) {
                  cy = dt / grid_.dy;
     const double* H = h_.data();
     const float* const* B = row_ground_.data();
+    const double* F = row_flat_.data();
     const double* CQ = cq_.data();
     const float* QX = qx_.data() + nx;
     float* QY = qy_.data() + nx;
@@ -452,7 +569,7 @@ void Solver::sweep_columns(double dt, double keep) {
         [=, this](const tbb::blocked_range<size_t>& range) {
             FlushSubnormals flush;
             for (size_t blk = range.begin(); blk != range.end(); ++blk)
-                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, CQ, QX, QY, P, blk);
+                negative_[blk] = column_back(nx, ny, ky, keep, cx, cy, iy, H, B, F, CQ, QX, QY, P, blk);
         },
         tbb::simple_partitioner());
 }
