@@ -16,6 +16,7 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -23,13 +24,22 @@ namespace {
 using fountain::wave::Grid;
 using fountain::wave::Solver;
 
-// A basin 0.5 m deep with a Gaussian bump, as in the tests; dt at Courant 0.5.
-void BM_WaveStep(benchmark::State& state) {
+// A basin 0.5 m deep with a Gaussian bump, as in the tests; dt at Courant
+// 0.5. Its floor is flat (ground 0) or, with bowl, rises as 0.025 r^2 to
+// 0.2 m at the corners: no two nodes of a row on one ground, so the
+// sweeps' per-row shortcuts for a flat floor never apply.
+void wave_step(benchmark::State& state, bool bowl) {
     const size_t n = static_cast<size_t>(state.range(0));
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(1)));
     const double dx = 4.0 / static_cast<double>(n - 1), depth = 0.5, dt = 0.5 * dx / std::sqrt(9.81 * depth);
     Grid g{n, n, -2, -2, dx, dx};
-    Solver s(g, std::vector<double>(g.cells(), 0.0), std::vector<uint8_t>(g.cells(), 1), 9.81, depth);
+    std::vector<double> ground(g.cells(), 0.0);
+    if (bowl)
+        for (size_t c = 0; c < ground.size(); ++c) {
+            const double x = g.x(c % n), y = g.y(c / n);
+            ground[c] = 0.025 * (x * x + y * y);
+        }
+    Solver s(g, std::move(ground), std::vector<uint8_t>(g.cells(), 1), 9.81, depth);
     std::vector<double> h(g.cells());
     for (size_t c = 0; c < h.size(); ++c) {
         double x = g.x(c % n), y = g.y(c / n);
@@ -46,8 +56,15 @@ void BM_WaveStep(benchmark::State& state) {
                                                            benchmark::Counter::kInvert);
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * g.cells()));
 }
+void BM_WaveStep(benchmark::State& state) { wave_step(state, false); }
 BENCHMARK(BM_WaveStep)
     ->ArgsProduct({{256, 1024, 2048, 4096}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+void BM_WaveStepBowl(benchmark::State& state) { wave_step(state, true); }
+BENCHMARK(BM_WaveStepBowl)
+    ->ArgsProduct({{2048, 4096}, {1, 2}})
     ->ArgNames({"n", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();

@@ -31,8 +31,8 @@ def best(runs, name):
     return min(runs[name], key=lambda b: b["cpu_time"])
 
 
-def step_ms(runs, n, t):
-    return best(runs, f"BM_WaveStep/n:{n}/threads:{t}/process_time")["cpu_time"] / t
+def step_ms(runs, n, t, bench="BM_WaveStep"):
+    return best(runs, f"{bench}/n:{n}/threads:{t}/process_time")["cpu_time"] / t
 
 
 def numpy_ms(n, dtype, steps):
@@ -83,6 +83,24 @@ def main():
         if before_bin:
             row += f" {b2 / bound:.1f} |"
         row += f" {a2 / bound:.1f} | {f64:.4g} | {f32:.4g} | {f32 / a1:.1f} | {f32 / a2:.1f} |"
+        print(row, flush=True)
+    # The same basin on a bowl-shaped floor (no row on one ground), where present in the binaries.
+    bowl = [n for n in SIZES if f"BM_WaveStepBowl/n:{n}/threads:1/process_time" in after]
+    if bowl:
+        print()
+        cols = "| bowl floor |" + (" before 1 / 2 thr (ms) | × bound before, 2 thr |" if before_bin else "")
+        print(cols + " 1 / 2 thr (ms) | ns/node 1 / 2 thr | × bound, 2 thr |")
+        print("|" + "---|" * ((cols.count("|") - 1) + 3))
+    for n in bowl:
+        bound = 24 * n * n / triad[8192, 2] * 1e3
+        a1, a2 = step_ms(after, n, 1, "BM_WaveStepBowl"), step_ms(after, n, 2, "BM_WaveStepBowl")
+        row = f"| {n}² |"
+        if before_bin and f"BM_WaveStepBowl/n:{n}/threads:1/process_time" in before:
+            b1, b2 = step_ms(before, n, 1, "BM_WaveStepBowl"), step_ms(before, n, 2, "BM_WaveStepBowl")
+            row += f" {b1:.3g} / {b2:.3g} | {b2 / bound:.1f} |"
+        elif before_bin:
+            row += " - | - |"
+        row += f" {a1:.3g} / {a2:.3g} | {a1 * 1e6 / (n * n):.2f} / {a2 * 1e6 / (n * n):.2f} | {a2 / bound:.1f} |"
         print(row, flush=True)
 
 
