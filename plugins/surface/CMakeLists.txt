@@ -6,6 +6,7 @@ add_library(fountain_surface_impl STATIC
   src/mesh_search.cpp      # Bullet BVH: nearest point, segment hits
   src/gradient_noise.cpp   # roughness: deterministic 3D vector gradient noise
   src/film_params.cpp      # parameter schema and reading from the host
+  src/edge_crossing.cpp    # the walk's per-edge data, worked out at load
   src/edge_walk.cpp        # moving across triangles
   src/wet_map.cpp          # per-triangle wet/dry textures
   src/thickness_field.cpp  # the film's thickness on the texels

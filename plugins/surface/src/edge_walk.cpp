@@ -10,10 +10,6 @@ namespace fountain::surface {
 
 namespace {
 
-// Below this, S->R (the report's projection) no longer points into the
-// neighbour: bends of 90 degrees and more (see docs/surface.md).
-constexpr double kProjectionMinCos = 1e-6;
-
 // (u, v) of the point at parameter s along edge e (from its start vertex).
 inline void edge_point(int e, double s, double& u, double& v) {
     switch (e) {
@@ -22,8 +18,6 @@ inline void edge_point(int e, double s, double& u, double& v) {
         default: u = 0, v = 1 - s; break;   // C -> A
     }
 }
-
-inline Vec3 vertex(const FilmTriangle& f, int k) { return k == 0 ? f.a : (k == 1 ? Vec3(f.a + f.e1) : Vec3(f.a + f.e2)); }
 
 }  // namespace
 
@@ -90,27 +84,24 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
         if (crossed >= max_crossings) break;  // bound reached: stop at S
         ++crossed;
 
-        const FilmTriangle& g = mesh.tri(nb);
         int ne = f.neighbor_edge[e];
-        Vec3 edge = (vertex(f, (e + 1) % 3) - vertex(f, e)).normalized();  // ê, along our winding
-        Vec3 out = edge.cross(f.n);                                      // d: out of T across the edge
-        Vec3 into = g.n.cross(f.reversed[e] ? Vec3(-edge) : edge);       // f_n: into T_n across the edge
-        double cos_bend = out.dot(into);
+        // The edge's frame, bend and centroid distance, worked out at load.
+        const EdgeCrossing& x = mesh.crossing(s.tri, e);
+        const Vec3& edge = x.edge;  // ê, along our winding
+        const Vec3& out = x.out;    // d: out of T across the edge
+        const Vec3& into = x.into;  // f_n: into T_n across the edge
+        const double cos_bend = x.cos_bend;
         double a = dir.dot(edge), b = std::max(0.0, dir.dot(out));
 
-        if (into.dot(f.n) < -1e-12) {  // convex: T_n falls away from the film's side
+        if (x.convex) {  // T_n falls away from the film's side
             // Rounded edge of radius R needs v_perp^2 / R; adhesion plus the
             // gravity pressing onto T_n supplies it (docs/surface.md).
-            Vec3 n_next = into.cross(edge);  // T_n's normal on our side
+            const Vec3& n_next = x.n_next;  // T_n's normal on our side
             double R = hold.radius;
             if (hold.blend) {
-                double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
-                R = edge_radius(bend, (mesh.centroid(s.tri) - mesh.centroid(nb)).norm(),
-                                hold.stone_radius + hold.radius, hold.sharp_angle);
+                R = edge_radius(x.bend, x.ell, hold.stone_radius + hold.radius, hold.sharp_angle);
             } else if (cos_bend > hold.sharp_cos) {  // tessellated curvature, not a sharp edge
-                double bend = std::acos(std::clamp(cos_bend, -1.0, 1.0));
-                double ell = (mesh.centroid(s.tri) - mesh.centroid(nb)).norm();
-                if (bend > 0) R = std::max(R, ell / bend);
+                if (x.bend > 0) R = std::max(R, x.curvature);
             }
             double v_perp = speed * b;
             // The film decides whether it turns: its own velocity across the edge.
@@ -125,8 +116,9 @@ WalkEnd walk_across(const FilmMesh& mesh, const EdgeHold& hold, uint32_t max_cro
             }
         }
         // New direction S->R: Q projected onto T_n's plane; past 90 degrees the
-        // projection points back, so the move is turned about the edge instead.
-        double across = cos_bend > kProjectionMinCos ? b * cos_bend : b;
+        // projection points back, so the move is turned about the edge instead
+        // (x.across: cos_bend, or 1 there).
+        const double across = b * x.across;
         Vec3 next = a * edge + across * into;
         double nn = next.norm();
         double su = f.reversed[e] ? 1 - sp : sp;

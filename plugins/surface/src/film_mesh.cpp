@@ -59,6 +59,11 @@ FilmMesh::FilmMesh(const ftn_mesh& m, const std::string& name) : name_(name) {
         for (int e = 0; e < 3; ++e)
             if (f.neighbor[e] != FTN_NONE && tris_[f.neighbor[e]].degenerate) f.neighbor[e] = FTN_NONE;
     mean_edge_ = edge_sum / (3.0 * m.triangle_count);
+    crossings_.resize(3 * size_t(m.triangle_count));
+    for (uint32_t t = 0; t < m.triangle_count; ++t)
+        for (int e = 0; e < 3; ++e)
+            if (const uint32_t nb = tris_[t].neighbor[e]; nb != FTN_NONE)
+                crossings_[3 * size_t(t) + e] = edge_crossing(tris_[t], e, tris_[nb], centroid(t), centroid(nb));
     build_normal_gradients();
 }
 

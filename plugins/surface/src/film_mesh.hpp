@@ -3,6 +3,8 @@
 // the adjacency needed to walk across edges.
 #pragma once
 
+#include "edge_crossing.hpp"
+
 #include <fountain/huge_pages.hpp>
 
 #include <fountain/plugin.h>
@@ -51,6 +53,9 @@ public:
     const std::vector<uint32_t>& indices() const { return indices_; }
     double mean_edge_length() const { return mean_edge_; }
     Vec3 centroid(uint32_t t) const;
+    // The walk's data for crossing edge e of triangle t (an edge with a
+    // neighbour; built at load).
+    const EdgeCrossing& crossing(uint32_t t, int e) const { return crossings_[3 * size_t(t) + size_t(e)]; }
 
     Vec3 point(uint32_t t, double u, double v) const {
         const FilmTriangle& f = tris_[t];
@@ -80,6 +85,7 @@ private:
 
     std::string name_;
     sdk::HugeVector<FilmTriangle> tris_;
+    sdk::HugeVector<EdgeCrossing> crossings_;  // 3 per triangle; open edges' left default
     std::vector<double> vertices_;
     std::vector<uint32_t> indices_;
     double mean_edge_ = 0.0;
