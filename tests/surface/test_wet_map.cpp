@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 using namespace fountain;
@@ -138,6 +139,30 @@ TEST(WetMap, TexelIndexFoldsTheDiagonalIntoUsedTexels) {
                 ASSERT_LT(a + b, int(res));  // a used texel
                 ASSERT_EQ(k, (5 * res + row) * res + column);
             }
+    }
+}
+
+// The step's table form gives texel_index's texel, column and row: on the
+// same grid, points far outside (clamped alike) and NaN (column and row 0)
+// included, on several triangles and at the largest resolution.
+TEST(WetMap, TexelLookupMatchesTexelIndex) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (uint32_t res : {1u, 2u, 3u, 8u, 13u, 64u}) {
+        const fountain::surface::WetMap wm(7, res, 1.0, 0.5);
+        const fountain::surface::TexelLookup lookup = wm.lookup();
+        std::vector<double> values = {nan, -1e9, -3.5, -1e-300, -0.0, 1.0 + 1e-15, 2.0, 1e6};
+        const int n = 8 * int(res);
+        for (int i = -1; i <= n + 1; ++i) values.push_back(double(i) / n);
+        for (uint32_t t : {0u, 3u, 6u})
+            for (double u : values)
+                for (double v : values) {
+                    uint32_t column = 99, row = 99, c2 = 98, r2 = 98;
+                    const uint32_t k = fountain::surface::texel_index(res, t, u, v, column, row);
+                    ASSERT_EQ(lookup(t, u, v, c2, r2), k) << res << " " << u << " " << v;
+                    ASSERT_EQ(lookup(t, u, v), k);
+                    ASSERT_EQ(c2, column);
+                    ASSERT_EQ(r2, row);
+                }
     }
 }
 

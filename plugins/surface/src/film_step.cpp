@@ -193,6 +193,7 @@ template <class V>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
     WetMap& wet = *c.wet;
+    const TexelLookup texel_of = wet.lookup();  // a local copy: its fields stay in registers
     const uint32_t ntri = mesh.triangle_count();
     const FilmParams& prm = *c.params;
     const bool rough = prm.roughness_amplitude > 0;
@@ -241,7 +242,7 @@ template <class V>
                     __builtin_prefetch(t + 128);
                 }
                 Ahead& next = ahead[j % kAhead];
-                const uint32_t k = next.texel = wet.texel(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
+                const uint32_t k = next.texel = texel_of(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
                 if (!c.film) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
                 __builtin_prefetch(&wet.texels()[k], 1);
                 if (c.film) {
@@ -269,7 +270,7 @@ template <class V>
             } else {
                 if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
                 else clamp_uv(b.s.u, b.s.v);
-                b.texel = wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row);
+                b.texel = texel_of(b.s.tri, b.s.u, b.s.v, b.column, b.row);
             }
             const size_t k = i - first;
             if (rough) {
@@ -345,7 +346,7 @@ template <class V>
             // The host zeroed the fates; only those set here are counted.
             if (!stays) a.fate[i] = FTN_FATE_PORT(c.port), ++left;
             else if (!inside(p, c.bounds_min, c.bounds_max)) a.fate[i] = FTN_FATE_CULLED, ++left;
-            else here = wet.texel(s.tri, s.u, s.v);
+            else here = texel_of(s.tri, s.u, s.v);
             // The visible map is not read during the step and every write
             // stores 1, so it is set here, in any order, and once for a run
             // of particles ending on one texel (in texel order most do).

@@ -13,7 +13,8 @@ namespace fountain::surface {
 WetMap::WetMap(uint32_t triangle_count, uint32_t resolution, double drying_rate, double wet_friction_factor,
                double saturation_flow, const std::vector<double>& triangle_areas)
     : tris_(triangle_count), res_(resolution), rate_(drying_rate), wet_factor_(wet_friction_factor),
-      texels_(size_t(triangle_count) * resolution * resolution), trail_(texels_.size()), live_(triangle_count, 0) {
+      texels_(size_t(triangle_count) * resolution * resolution), trail_(texels_.size()),
+      cells_(texel_cells(resolution)), live_(triangle_count, 0) {
     if (saturation_flow > 0 && triangle_areas.size() == triangle_count) {
         // A texel covers 2 A / res^2 of the triangle; its width is the root.
         trail_gain_.resize(triangle_count);

@@ -16,6 +16,8 @@
 // interact directly.
 #pragma once
 
+#include "texel_index.hpp"
+
 #include <fountain/huge_pages.hpp>
 
 #include <fountain/plugin.h>
@@ -26,30 +28,6 @@
 #include <vector>
 
 namespace fountain::surface {
-
-// Index of the texel of a res x res layout (FTN_CAP_WETMAP's) holding (u, v)
-// of triangle t; (u, v) in the closed triangle.
-// Its column a and row b in the triangle are set too (for the film laws'
-// gradient: no division to find them again).
-inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v, uint32_t& column, uint32_t& row) {
-    int a = int(u * res), b = int(v * res);
-    a = a < 0 ? 0 : (a >= int(res) ? int(res) - 1 : a);
-    b = b < 0 ? 0 : (b >= int(res) ? int(res) - 1 : b);
-    // On the diagonal (a + b >= res): the used texel beside it, a - 1 if
-    // a > b, else b - 1. Branch-free (it is hit at random) and in int masks
-    // (sign shifts): as booleans, GCC kept one in a byte on the stack and
-    // read it back as an int, a load that waits for every store before it.
-    const int over = (int(res) - 1 - a - b) >> 31;  // -1 on the diagonal, else 0
-    const int a_big = (b - a) >> 31;                 // -1 if a > b, else 0
-    a += over & a_big;
-    b += over & ~a_big;
-    column = uint32_t(a), row = uint32_t(b);
-    return (t * res + uint32_t(b)) * res + uint32_t(a);
-}
-inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
-    uint32_t a, b;
-    return texel_index(res, t, u, v, a, b);
-}
 
 class WetMap {
 public:
@@ -70,6 +48,9 @@ public:
     uint32_t texel(uint32_t t, double u, double v, uint32_t& column, uint32_t& row) const {
         return texel_index(res_, t, u, v, column, row);
     }
+    // The same by table, for the step's loop (texel_index.hpp; valid while
+    // the map lives).
+    TexelLookup lookup() const { return TexelLookup{cells_.data(), double(res_), res_ + 1, res_ * res_}; }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
     // The magnitude: a binary trail's mark (mark_trail) is its sign bit.
     double friction_factor(uint32_t texel) const {
@@ -116,6 +97,7 @@ private:
     uint32_t tris_, res_;
     double rate_, wet_factor_;
     Layer texels_, trail_;
+    std::vector<TexelCell> cells_;  // lookup()'s table
     std::vector<double> trail_gain_;  // per triangle: trail added per kg; empty: binary
     // Per triangle: some texel of it was written. The others hold +0 in
     // both layers, which drying leaves as they are, so dry() skips them and
