@@ -188,8 +188,9 @@ struct Start {
 // their divisions, the film's laws), so the batch's chains of dependent
 // loads and long latencies overlap instead of stalling the step one
 // particle at a time; then the steps in order. The same operations on the
-// same values: same bits.
-template <class V>
+// same values: same bits. Built for each model (kFilm: c.film), so neither
+// tests the model in its loops nor carries the other's code.
+template <class V, bool kFilm>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
     WetMap& wet = *c.wet;
@@ -204,12 +205,12 @@ template <class V>
     FrictionCache friction;
     uint32_t visible = FTN_NONE;  // the texel last set visible
     size_t left = 0;
-    // [lo, hi): the particles whose previous positions are streamed a group
-    // at a time (whole groups; the streaming stores need 16-byte alignment,
-    // which the host's arrays have, else all are plain stores).
+    // The previous positions of a whole batch are streamed as one group (the
+    // batches are cut at multiples of kBatch for it; the streaming stores
+    // need 16-byte alignment, which the host's arrays have, else all are
+    // plain stores); a part batch's are plain stores.
+    static_assert(kStreamGroup == kBatch);
     const bool aligned = reinterpret_cast<uintptr_t>(a.position_prev) % 16 == 0;
-    const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
-    const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
     Start start[kBatch];
     // The texels the prefetch found, by particle index modulo kAhead (it
     // runs kPrefetch particles ahead of the start that reads them).
@@ -222,10 +223,10 @@ template <class V>
     GradientNoise::Cell cell;  // the last lattice cell the noise was evaluated in
     FilmLanes lanes;        // film: the laws' lanes
     ReportLanes report{};   // report: the pulls' lanes
-    double (&noise)[3][kBatch] = c.film ? lanes.noise : report.noise;  // the roughness noise at the start points
+    double (&noise)[3][kBatch] = kFilm ? lanes.noise : report.noise;  // the roughness noise at the start points
     const double g[3] = {c.gravity.x(), c.gravity.y(), c.gravity.z()};
-    for (size_t first = begin; first < end; first += kBatch) {
-        const size_t last = std::min(end, first + kBatch);
+    for (size_t first = begin, last; first < end; first = last) {
+        last = std::min(end, (first / kBatch + 1) * kBatch);
         for (size_t i = first; i != last; ++i) {
             // Particles sit on random triangles: fetch a later one's triangle
             // and trail texel early, so the loop is not bound by memory latency.
@@ -243,9 +244,9 @@ template <class V>
                 }
                 Ahead& next = ahead[j % kAhead];
                 const uint32_t k = next.texel = texel_of(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
-                if (!c.film) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
+                if constexpr (!kFilm) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
                 __builtin_prefetch(&wet.texels()[k], 1);
-                if (c.film) {
+                if constexpr (kFilm) {
                     const int64_t* h = c.field->h_at(k);
                     __builtin_prefetch(h);
                     __builtin_prefetch(h - prm.wet_resolution);
@@ -277,7 +278,7 @@ template <class V>
                 const Vec3 q = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale, cell);
                 for (int j = 0; j < 3; ++j) noise[j][k] = q[j];
             }
-            if (!c.film) {
+            if constexpr (!kFilm) {
                 const Vec3& n = mesh.tri(b.s.tri).n;
                 for (int j = 0; j < 3; ++j) report.n[j][k] = n[j];
                 friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
@@ -286,11 +287,11 @@ template <class V>
         }
         // The report's pulls, after the batch's loads above were issued
         // (lanes of particles not placed or past the end: harmless values).
-        if (!c.film) rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
+        if constexpr (!kFilm) rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
         // The film's laws up to the velocity update, after the batch's loads
         // above were issued: the inputs, the batch's lanes, then each
         // particle's rest.
-        if (c.film) {
+        if constexpr (kFilm) {
             for (size_t i = first; i != first + kBatch; ++i) {
                 const size_t k = i - first;
                 Start& b = start[k];
@@ -316,11 +317,11 @@ template <class V>
                 if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row);
             }
         }
+        const bool streamed = aligned && last - first == kBatch;
+        if (streamed) stream_group(a.position, a.position_prev, first);
         for (size_t i = first; i != last; ++i) {
             Start& b = start[i - first];
-            Vec3 p0 = load(a.position, i);
-            if (i < lo || i >= hi) store(a.position_prev, i, p0);
-            else if ((i - lo) % kStreamGroup == 0) stream_group(a.position, a.position_prev, i);
+            if (!streamed) store(a.position_prev, i, load(a.position, i));
             double m = a.mass[i];
             if (!b.placed)
                 throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
@@ -328,7 +329,7 @@ template <class V>
             FilmState s = b.s;
             const uint32_t tri0 = s.tri, texel0 = b.texel;
             bool stays;
-            if (c.film) {
+            if constexpr (kFilm) {
                 auto hold = [&] { return film_hold(c, lanes, i - first); };
                 stays = b.held && walk(mesh, hold, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
             } else {
@@ -352,11 +353,11 @@ template <class V>
             // of particles ending on one texel (in texel order most do).
             if (here != FTN_NONE && here != visible) wet.set_visible(here, s.tri), visible = here;
             if (a.thickness)
-                a.thickness[i] = here == FTN_NONE || !c.film ? 0.0 : here == texel0 ? b.h : c.field->at(here);
+                a.thickness[i] = here == FTN_NONE || !kFilm ? 0.0 : here == texel0 ? b.h : c.field->at(here);
             // Moved on: leaves a trail (binary: marked now; flow: summed after
             // the pass). The film model has no trail: its drag is the field's.
             if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
-            else if (here != texel0 && !c.film) wet.mark_trail(texel0, tri0);
+            else if (here != texel0 && !kFilm) wet.mark_trail(texel0, tri0);
         }
     }
 #if defined(FOUNTAIN_SURFACE_X86)
@@ -370,12 +371,12 @@ template <class V>
 // bit: no FMA, the same operations per lane).
 __attribute__((target("avx2"))) size_t step_block_avx2(const StepConstants& c, const FilmArrays& a, size_t begin,
                                                        size_t end) {
-    return step_block<lanes::Wide>(c, a, begin, end);
+    return c.film ? step_block<lanes::Wide, true>(c, a, begin, end) : step_block<lanes::Wide, false>(c, a, begin, end);
 }
 #endif
 
 size_t step_block_baseline(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
-    return step_block<lanes::Pair>(c, a, begin, end);
+    return c.film ? step_block<lanes::Pair, true>(c, a, begin, end) : step_block<lanes::Pair, false>(c, a, begin, end);
 }
 
 }  // namespace
