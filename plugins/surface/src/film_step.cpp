@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -84,7 +85,8 @@ inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
 // texel `texel` (fc: the last ones worked out, updated here). Friction
 // -k_r v, lowered on wet texels, is integrated exactly for a constant
 // acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m. The
-// start state alone decides them: the loop works them out a batch ahead.
+// start state alone decides them (the pass's own trail marks are sign bits,
+// which friction_factor ignores), so any time in the pass gives the same.
 inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texel, double inv_mass) {
     const double factor = c.wet->friction_factor(texel);
     if (factor != fc.factor || inv_mass != fc.mass) {
@@ -177,7 +179,6 @@ struct Start {
     uint32_t texel = 0;
     uint32_t column = 0, row = 0;  // the texel's place in its triangle
     bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
-    FrictionStep friction;   // report: friction_of's factors
     bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
     double h = 0;            // film: the field's h at the start texel (read-only in the pass)
 };
@@ -225,45 +226,49 @@ template <class V, bool kFilm>
     ReportLanes report{};   // report: the pulls' lanes
     double (&noise)[3][kBatch] = kFilm ? lanes.noise : report.noise;  // the roughness noise at the start points
     const double g[3] = {c.gravity.x(), c.gravity.y(), c.gravity.z()};
+    // Particles sit on random triangles: fetch a later one's triangle and
+    // trail texel early, so the loop is not bound by memory latency. The
+    // texel is kept for the particle's start (ahead). In texel order most
+    // particles are on the triangle before them: its record is on its way
+    // already (first_of_block: there is none before). The block's first
+    // kPrefetch are looked at before the loop.
+    auto look_ahead = [&](size_t j, bool first_of_block) {
+        const uint32_t tri = a.triangle[j];
+        if (tri >= ntri) return;
+        if (first_of_block || tri != a.triangle[j - 1]) {
+            const char* t = reinterpret_cast<const char*>(&mesh.tri(tri));
+            static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
+            __builtin_prefetch(t);
+            __builtin_prefetch(t + 64);
+            __builtin_prefetch(t + 128);
+        }
+        Ahead& next = ahead[j % kAhead];
+        const uint32_t k = next.texel = texel_of(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
+        if constexpr (!kFilm) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
+        __builtin_prefetch(&wet.texels()[k], 1);
+        if constexpr (kFilm) {
+            const int64_t* h = c.field->h_at(k);
+            __builtin_prefetch(h);
+            __builtin_prefetch(h - prm.wet_resolution);
+            __builtin_prefetch(h + prm.wet_resolution);
+            __builtin_prefetch(c.field->self_at(k));
+            if (prm.velocity_sharing) __builtin_prefetch(c.field->deposit_at(k));  // its texel mean
+        }
+    };
+    for (size_t j = begin; j < std::min(end, begin + kPrefetch); ++j) look_ahead(j, j == begin);
     for (size_t first = begin, last; first < end; first = last) {
         last = std::min(end, (first / kBatch + 1) * kBatch);
         for (size_t i = first; i != last; ++i) {
-            // Particles sit on random triangles: fetch a later one's triangle
-            // and trail texel early, so the loop is not bound by memory latency.
-            // The texel is kept for the particle's start (below). In texel
-            // order most particles are on the triangle before them: its
-            // record is on its way already.
-            if (size_t j = i + kPrefetch; j < end && a.triangle[j] < ntri) {
-                const uint32_t tri = a.triangle[j];
-                if (tri != a.triangle[j - 1]) {
-                    const char* t = reinterpret_cast<const char*>(&mesh.tri(tri));
-                    static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
-                    __builtin_prefetch(t);
-                    __builtin_prefetch(t + 64);
-                    __builtin_prefetch(t + 128);
-                }
-                Ahead& next = ahead[j % kAhead];
-                const uint32_t k = next.texel = texel_of(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
-                if constexpr (!kFilm) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
-                __builtin_prefetch(&wet.texels()[k], 1);
-                if constexpr (kFilm) {
-                    const int64_t* h = c.field->h_at(k);
-                    __builtin_prefetch(h);
-                    __builtin_prefetch(h - prm.wet_resolution);
-                    __builtin_prefetch(h + prm.wet_resolution);
-                    __builtin_prefetch(c.field->self_at(k));
-                    if (prm.velocity_sharing) __builtin_prefetch(c.field->deposit_at(k));  // its texel mean
-                }
-            }
+            if (const size_t j = i + kPrefetch; j < end) look_ahead(j, false);
             Start& b = start[i - first];
             b.s = FilmState{a.triangle[i], a.uv[2 * i], a.uv[2 * i + 1], load(a.velocity, i)};
             // Not placed by insert(): put it on the surface (returned by value, so
             // s can stay in registers; a reference would send it through memory).
             // A bad mass throws in the step below, before anything is placed.
             const double m = a.mass[i];
-            b.placed = m > 0 && std::isfinite(m);
+            b.placed = m > 0 && m <= std::numeric_limits<double>::max();  // positive and finite
             if (!b.placed) continue;
-            if (b.s.tri < ntri && i >= begin + kPrefetch && b.s.u >= 0 && b.s.v >= 0 && b.s.u + b.s.v <= 1) {
+            if (b.s.tri < ntri && std::min(b.s.u, b.s.v) >= 0 && b.s.u + b.s.v <= 1) {
                 // On the mesh, in its triangle (clamp_uv would change
                 // nothing): the texel the prefetch found.
                 const Ahead& here = ahead[i % kAhead];
@@ -281,8 +286,6 @@ template <class V, bool kFilm>
             if constexpr (!kFilm) {
                 const Vec3& n = mesh.tri(b.s.tri).n;
                 for (int j = 0; j < 3; ++j) report.n[j][k] = n[j];
-                friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
-                b.friction = friction;
             }
         }
         // The report's pulls, after the batch's loads above were issued
@@ -334,8 +337,11 @@ template <class V, bool kFilm>
                 stays = b.held && walk(mesh, hold, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
             } else {
                 if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
+                // The start texel's friction (here, not a batch ahead: no copy
+                // through the start record, and the mass's inverse is adh's).
+                friction_of(c, friction, texel0, adh.inv_mass);
                 const size_t k = i - first;
-                stays = step_particle(c, adh, s, b.friction, Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
+                stays = step_particle(c, adh, s, friction, Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
             }
             Vec3 p = mesh.point(s.tri, s.u, s.v);
             store(a.position, i, p);
