@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -84,7 +85,8 @@ inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
 // texel `texel` (fc: the last ones worked out, updated here). Friction
 // -k_r v, lowered on wet texels, is integrated exactly for a constant
 // acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m. The
-// start state alone decides them: the loop works them out a batch ahead.
+// start state alone decides them (the pass's own trail marks are sign bits,
+// which friction_factor ignores), so any time in the pass gives the same.
 inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texel, double inv_mass) {
     const double factor = c.wet->friction_factor(texel);
     if (factor != fc.factor || inv_mass != fc.mass) {
@@ -177,7 +179,6 @@ struct Start {
     uint32_t texel = 0;
     uint32_t column = 0, row = 0;  // the texel's place in its triangle
     bool placed = false;  // s is on the mesh (else its mass is bad: the step throws)
-    FrictionStep friction;   // report: friction_of's factors
     bool held = false;       // film: step_particle_film's result (s then holds the new velocity)
     double h = 0;            // film: the field's h at the start texel (read-only in the pass)
 };
@@ -188,11 +189,13 @@ struct Start {
 // their divisions, the film's laws), so the batch's chains of dependent
 // loads and long latencies overlap instead of stalling the step one
 // particle at a time; then the steps in order. The same operations on the
-// same values: same bits.
-template <class V>
+// same values: same bits. Built for each model (kFilm: c.film), so neither
+// tests the model in its loops nor carries the other's code.
+template <class V, bool kFilm>
 [[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
     const FilmMesh& mesh = *c.mesh;
     WetMap& wet = *c.wet;
+    const TexelLookup texel_of = wet.lookup();  // a local copy: its fields stay in registers
     const uint32_t ntri = mesh.triangle_count();
     const FilmParams& prm = *c.params;
     const bool rough = prm.roughness_amplitude > 0;
@@ -203,12 +206,12 @@ template <class V>
     FrictionCache friction;
     uint32_t visible = FTN_NONE;  // the texel last set visible
     size_t left = 0;
-    // [lo, hi): the particles whose previous positions are streamed a group
-    // at a time (whole groups; the streaming stores need 16-byte alignment,
-    // which the host's arrays have, else all are plain stores).
+    // The previous positions of a whole batch are streamed as one group (the
+    // batches are cut at multiples of kBatch for it; the streaming stores
+    // need 16-byte alignment, which the host's arrays have, else all are
+    // plain stores); a part batch's are plain stores.
+    static_assert(kStreamGroup == kBatch);
     const bool aligned = reinterpret_cast<uintptr_t>(a.position_prev) % 16 == 0;
-    const size_t lo = aligned ? std::min(end, (begin + kStreamGroup - 1) / kStreamGroup * kStreamGroup) : end;
-    const size_t hi = std::max(lo, end / kStreamGroup * kStreamGroup);
     Start start[kBatch];
     // The texels the prefetch found, by particle index modulo kAhead (it
     // runs kPrefetch particles ahead of the start that reads them).
@@ -221,47 +224,51 @@ template <class V>
     GradientNoise::Cell cell;  // the last lattice cell the noise was evaluated in
     FilmLanes lanes;        // film: the laws' lanes
     ReportLanes report{};   // report: the pulls' lanes
-    double (&noise)[3][kBatch] = c.film ? lanes.noise : report.noise;  // the roughness noise at the start points
+    double (&noise)[3][kBatch] = kFilm ? lanes.noise : report.noise;  // the roughness noise at the start points
     const double g[3] = {c.gravity.x(), c.gravity.y(), c.gravity.z()};
-    for (size_t first = begin; first < end; first += kBatch) {
-        const size_t last = std::min(end, first + kBatch);
+    // Particles sit on random triangles: fetch a later one's triangle and
+    // trail texel early, so the loop is not bound by memory latency. The
+    // texel is kept for the particle's start (ahead). In texel order most
+    // particles are on the triangle before them: its record is on its way
+    // already (first_of_block: there is none before). The block's first
+    // kPrefetch are looked at before the loop.
+    auto look_ahead = [&](size_t j, bool first_of_block) {
+        const uint32_t tri = a.triangle[j];
+        if (tri >= ntri) return;
+        if (first_of_block || tri != a.triangle[j - 1]) {
+            const char* t = reinterpret_cast<const char*>(&mesh.tri(tri));
+            static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
+            __builtin_prefetch(t);
+            __builtin_prefetch(t + 64);
+            __builtin_prefetch(t + 128);
+        }
+        Ahead& next = ahead[j % kAhead];
+        const uint32_t k = next.texel = texel_of(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
+        if constexpr (!kFilm) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
+        __builtin_prefetch(&wet.texels()[k], 1);
+        if constexpr (kFilm) {
+            const int64_t* h = c.field->h_at(k);
+            __builtin_prefetch(h);
+            __builtin_prefetch(h - prm.wet_resolution);
+            __builtin_prefetch(h + prm.wet_resolution);
+            __builtin_prefetch(c.field->self_at(k));
+            if (prm.velocity_sharing) __builtin_prefetch(c.field->deposit_at(k));  // its texel mean
+        }
+    };
+    for (size_t j = begin; j < std::min(end, begin + kPrefetch); ++j) look_ahead(j, j == begin);
+    for (size_t first = begin, last; first < end; first = last) {
+        last = std::min(end, (first / kBatch + 1) * kBatch);
         for (size_t i = first; i != last; ++i) {
-            // Particles sit on random triangles: fetch a later one's triangle
-            // and trail texel early, so the loop is not bound by memory latency.
-            // The texel is kept for the particle's start (below). In texel
-            // order most particles are on the triangle before them: its
-            // record is on its way already.
-            if (size_t j = i + kPrefetch; j < end && a.triangle[j] < ntri) {
-                const uint32_t tri = a.triangle[j];
-                if (tri != a.triangle[j - 1]) {
-                    const char* t = reinterpret_cast<const char*>(&mesh.tri(tri));
-                    static_assert(sizeof(FilmTriangle) == 192 && alignof(FilmTriangle) == 64);
-                    __builtin_prefetch(t);
-                    __builtin_prefetch(t + 64);
-                    __builtin_prefetch(t + 128);
-                }
-                Ahead& next = ahead[j % kAhead];
-                const uint32_t k = next.texel = wet.texel(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
-                if (!c.film) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
-                __builtin_prefetch(&wet.texels()[k], 1);
-                if (c.film) {
-                    const int64_t* h = c.field->h_at(k);
-                    __builtin_prefetch(h);
-                    __builtin_prefetch(h - prm.wet_resolution);
-                    __builtin_prefetch(h + prm.wet_resolution);
-                    __builtin_prefetch(c.field->self_at(k));
-                    if (prm.velocity_sharing) __builtin_prefetch(c.field->deposit_at(k));  // its texel mean
-                }
-            }
+            if (const size_t j = i + kPrefetch; j < end) look_ahead(j, false);
             Start& b = start[i - first];
             b.s = FilmState{a.triangle[i], a.uv[2 * i], a.uv[2 * i + 1], load(a.velocity, i)};
             // Not placed by insert(): put it on the surface (returned by value, so
             // s can stay in registers; a reference would send it through memory).
             // A bad mass throws in the step below, before anything is placed.
             const double m = a.mass[i];
-            b.placed = m > 0 && std::isfinite(m);
+            b.placed = m > 0 && m <= std::numeric_limits<double>::max();  // positive and finite
             if (!b.placed) continue;
-            if (b.s.tri < ntri && i >= begin + kPrefetch && b.s.u >= 0 && b.s.v >= 0 && b.s.u + b.s.v <= 1) {
+            if (b.s.tri < ntri && std::min(b.s.u, b.s.v) >= 0 && b.s.u + b.s.v <= 1) {
                 // On the mesh, in its triangle (clamp_uv would change
                 // nothing): the texel the prefetch found.
                 const Ahead& here = ahead[i % kAhead];
@@ -269,27 +276,25 @@ template <class V>
             } else {
                 if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
                 else clamp_uv(b.s.u, b.s.v);
-                b.texel = wet.texel(b.s.tri, b.s.u, b.s.v, b.column, b.row);
+                b.texel = texel_of(b.s.tri, b.s.u, b.s.v, b.column, b.row);
             }
             const size_t k = i - first;
             if (rough) {
                 const Vec3 q = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale, cell);
                 for (int j = 0; j < 3; ++j) noise[j][k] = q[j];
             }
-            if (!c.film) {
+            if constexpr (!kFilm) {
                 const Vec3& n = mesh.tri(b.s.tri).n;
                 for (int j = 0; j < 3; ++j) report.n[j][k] = n[j];
-                friction_of(c, friction, b.texel, 1.0 / m);  // Adhesion::of's inv_mass
-                b.friction = friction;
             }
         }
         // The report's pulls, after the batch's loads above were issued
         // (lanes of particles not placed or past the end: harmless values).
-        if (!c.film) rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
+        if constexpr (!kFilm) rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
         // The film's laws up to the velocity update, after the batch's loads
         // above were issued: the inputs, the batch's lanes, then each
         // particle's rest.
-        if (c.film) {
+        if constexpr (kFilm) {
             for (size_t i = first; i != first + kBatch; ++i) {
                 const size_t k = i - first;
                 Start& b = start[k];
@@ -315,11 +320,11 @@ template <class V>
                 if (b.placed) b.held = step_particle_film(c, lanes, i - first, b.s, b.texel, b.column, b.row);
             }
         }
+        const bool streamed = aligned && last - first == kBatch;
+        if (streamed) stream_group(a.position, a.position_prev, first);
         for (size_t i = first; i != last; ++i) {
             Start& b = start[i - first];
-            Vec3 p0 = load(a.position, i);
-            if (i < lo || i >= hi) store(a.position_prev, i, p0);
-            else if ((i - lo) % kStreamGroup == 0) stream_group(a.position, a.position_prev, i);
+            if (!streamed) store(a.position_prev, i, load(a.position, i));
             double m = a.mass[i];
             if (!b.placed)
                 throw sdk::Error("surface: particle " + std::to_string(a.id ? a.id[i] : i) + " has mass " +
@@ -327,13 +332,16 @@ template <class V>
             FilmState s = b.s;
             const uint32_t tri0 = s.tri, texel0 = b.texel;
             bool stays;
-            if (c.film) {
+            if constexpr (kFilm) {
                 auto hold = [&] { return film_hold(c, lanes, i - first); };
                 stays = b.held && walk(mesh, hold, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
             } else {
                 if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
+                // The start texel's friction (here, not a batch ahead: no copy
+                // through the start record, and the mass's inverse is adh's).
+                friction_of(c, friction, texel0, adh.inv_mass);
                 const size_t k = i - first;
-                stays = step_particle(c, adh, s, b.friction, Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
+                stays = step_particle(c, adh, s, friction, Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
             }
             Vec3 p = mesh.point(s.tri, s.u, s.v);
             store(a.position, i, p);
@@ -345,17 +353,17 @@ template <class V>
             // The host zeroed the fates; only those set here are counted.
             if (!stays) a.fate[i] = FTN_FATE_PORT(c.port), ++left;
             else if (!inside(p, c.bounds_min, c.bounds_max)) a.fate[i] = FTN_FATE_CULLED, ++left;
-            else here = wet.texel(s.tri, s.u, s.v);
+            else here = texel_of(s.tri, s.u, s.v);
             // The visible map is not read during the step and every write
             // stores 1, so it is set here, in any order, and once for a run
             // of particles ending on one texel (in texel order most do).
             if (here != FTN_NONE && here != visible) wet.set_visible(here, s.tri), visible = here;
             if (a.thickness)
-                a.thickness[i] = here == FTN_NONE || !c.film ? 0.0 : here == texel0 ? b.h : c.field->at(here);
+                a.thickness[i] = here == FTN_NONE || !kFilm ? 0.0 : here == texel0 ? b.h : c.field->at(here);
             // Moved on: leaves a trail (binary: marked now; flow: summed after
             // the pass). The film model has no trail: its drag is the field's.
             if (a.trail) a.trail[i] = here != texel0 ? texel0 : FTN_NONE;
-            else if (here != texel0 && !c.film) wet.mark_trail(texel0, tri0);
+            else if (here != texel0 && !kFilm) wet.mark_trail(texel0, tri0);
         }
     }
 #if defined(FOUNTAIN_SURFACE_X86)
@@ -369,12 +377,12 @@ template <class V>
 // bit: no FMA, the same operations per lane).
 __attribute__((target("avx2"))) size_t step_block_avx2(const StepConstants& c, const FilmArrays& a, size_t begin,
                                                        size_t end) {
-    return step_block<lanes::Wide>(c, a, begin, end);
+    return c.film ? step_block<lanes::Wide, true>(c, a, begin, end) : step_block<lanes::Wide, false>(c, a, begin, end);
 }
 #endif
 
 size_t step_block_baseline(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
-    return step_block<lanes::Pair>(c, a, begin, end);
+    return c.film ? step_block<lanes::Pair, true>(c, a, begin, end) : step_block<lanes::Pair, false>(c, a, begin, end);
 }
 
 }  // namespace
