@@ -4,6 +4,7 @@ add_library(fountain_wave_impl STATIC
   src/region.cpp
   src/footprint.cpp
   src/solver.cpp
+  src/column_sweep.cpp
   src/solver_measures.cpp
   src/solver_wetdry.cpp
   src/pool_params.cpp
@@ -19,9 +20,9 @@ set_target_properties(fountain_wave_impl PROPERTIES
 # The solver's line loops select wet/dry face coefficients without branches;
 # GCC and Clang if-convert (and so vectorise) them only when they may assume
 # no floating-point traps. Values are unchanged (no reassociation, no
-# contraction); only the hot TU gets it.
+# contraction); only the sweeps' two TUs get it.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off;-Wno-psabi")
+  set_source_files_properties(src/solver.cpp src/column_sweep.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off;-Wno-psabi")
   # The volume's compensated sum must not be contracted either.
   set_source_files_properties(src/solver_measures.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
   # The wet/dry limit's volume moves as it did inside solver.cpp.
