@@ -39,6 +39,8 @@ inline uint32_t texel_index(uint32_t res, uint32_t t, double u, double v) {
     return texel_index(res, t, u, v, a, b);
 }
 
+// Narrow fields: res is at most 64 (wetmap.resolution's range), so an
+// offset fits 16 bits and a column or row 8.
 struct TexelCell {
     uint16_t offset = 0;  // row res + column
     uint8_t column = 0, row = 0;
