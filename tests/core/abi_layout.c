@@ -28,6 +28,9 @@ size_t ftn_c_layout(int which) {
     }
 }
 
+/* The scalar sizes as C sees them: one per ftn_scalar, then an unknown type. */
+uint32_t ftn_c_scalar_size(uint32_t scalar) { return ftn_scalar_size(scalar); }
+
 double ftn_c_random(void) { return ftn_random_uniform(1, 2, 3, 4, 5); }
 
 /* wind.h is C99 too: the gust field of a fixed wind at one point. */

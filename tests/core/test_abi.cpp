@@ -10,6 +10,7 @@
 #include <cstddef>
 
 extern "C" size_t ftn_c_layout(int which);
+extern "C" uint32_t ftn_c_scalar_size(uint32_t scalar);
 extern "C" double ftn_c_random(void);
 extern "C" double ftn_c_wind(void);
 
@@ -43,6 +44,17 @@ TEST(Abi, CAndCppAgreeOnLayout) {
     EXPECT_EQ(ftn_c_layout(7), offsetof(ftn_particles, channels));
     EXPECT_EQ(ftn_c_layout(8), sizeof(ftn_heightfield));
     EXPECT_EQ(ftn_c_layout(9), sizeof(ftn_wetmap));
+}
+
+TEST(Abi, ScalarSizesAreTheTypesSizesInCAndCpp) {
+    EXPECT_EQ(ftn_scalar_size(FTN_F32), sizeof(float));
+    EXPECT_EQ(ftn_scalar_size(FTN_F64), sizeof(double));
+    EXPECT_EQ(ftn_scalar_size(FTN_U32), sizeof(uint32_t));
+    EXPECT_EQ(ftn_scalar_size(FTN_I32), sizeof(int32_t));
+    EXPECT_EQ(ftn_scalar_size(FTN_U64), sizeof(uint64_t));
+    EXPECT_EQ(ftn_scalar_size(0), 0u);
+    EXPECT_EQ(ftn_scalar_size(6), 0u);
+    for (uint32_t s = 0; s <= 6; ++s) EXPECT_EQ(ftn_c_scalar_size(s), ftn_scalar_size(s)) << s;
 }
 
 TEST(Abi, RandomIsAPureFunctionOfItsKey) {

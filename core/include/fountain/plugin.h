@@ -134,6 +134,16 @@ typedef enum ftn_scalar {
     FTN_U64 = 5
 } ftn_scalar;
 
+/* Bytes of one component of scalar type `scalar`; 0 for an unknown type.
+ * The host and the modules size channels with it (one rule for both). */
+static inline uint32_t ftn_scalar_size(uint32_t scalar) {
+    switch (scalar) {
+        case FTN_F32: case FTN_U32: case FTN_I32: return 4;
+        case FTN_F64: case FTN_U64: return 8;
+        default: return 0;
+    }
+}
+
 /* An extra channel a particle module keeps per particle ("triangle",
  * "uv", "age"). New particles get `default_value` in every component. */
 typedef struct ftn_channel_desc {

@@ -7,14 +7,8 @@
 namespace fountain {
 
 size_t scalar_size(uint32_t scalar) {
-    switch (scalar) {
-        case FTN_F32: return 4;
-        case FTN_F64: return 8;
-        case FTN_U32: return 4;
-        case FTN_I32: return 4;
-        case FTN_U64: return 8;
-        default: throw std::invalid_argument("unknown channel scalar type " + std::to_string(scalar));
-    }
+    if (const uint32_t size = ftn_scalar_size(scalar)) return size;
+    throw std::invalid_argument("unknown channel scalar type " + std::to_string(scalar));
 }
 
 namespace {

@@ -126,7 +126,7 @@ FilmModule::FilmModule(const sdk::Host& host, const ftn_create_info& info) : par
         film_velocity_ = std::make_unique<FilmVelocity>(*mesh_, params_.kernel_radius);
     sharp_cos_ = std::cos(params_.sharp_edge_angle_deg * std::numbers::pi / 180.0);
     for (const sdk::Channel& ch : FilmModule::info().channels)
-        extra_strides_.push_back(ch.components * (ch.scalar == FTN_F64 || ch.scalar == FTN_U64 ? 8 : 4));
+        extra_strides_.push_back(ch.components * ftn_scalar_size(ch.scalar));
 }
 
 StepConstants FilmModule::constants(const double gravity[3], double dt) const {
