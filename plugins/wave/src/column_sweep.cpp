@@ -39,8 +39,10 @@ size_t stream_bytes() {
 // right after the row sweep of those rows (their h* still in the cache):
 // row j's face to row j + 1 (none past the last row), q into CQ and d'
 // over the RHS in P. The recurrence state of each column (EL, QP, DP and
-// DN, the lift of the row to come) carries over from the rows before.
-// Chunks of kCols columns keep that state in L1 across the rows.
+// DN, the lifts of rows) carries over from the rows before. DN holds two
+// rows of lifts: row j's at DN + (j % 2) nx, so that the lifts of row j + 1
+// go straight to the other half, which row j + 1 then reads as its own (no
+// copy a node). Chunks of kCols columns keep that state in L1 across the rows.
 FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const double* __restrict H,
                                          const float* const* __restrict B, const double* __restrict F,
                                          double* __restrict P, double* __restrict CQ, double* __restrict EL,
@@ -48,31 +50,34 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                                          size_t j0, size_t j1, size_t c0, size_t c1, bool stream) {
     for (size_t a = c0; a < c1; a += kCols) {
         const size_t b = std::min(c1, a + kCols);
-        // Per piece: is a lift of row j (DN) not > 0? From DN for the first
+        // Per piece: is a lift of row j not > 0? From DN for the first
         // row, then from the row before's lifts of its row j + 1.
         int64_t dry_row[kCols / kPiece];
+        const double* __restrict first = DN + (j0 % 2) * nx;
         for (size_t s = a; s < b; s += kPiece) {
             dry_row[(s - a) / kPiece] = 0;
-            for (size_t c = s; c < std::min(b, s + kPiece); ++c) dry_row[(s - a) / kPiece] |= !(DN[c] > 0);
+            for (size_t c = s; c < std::min(b, s + kPiece); ++c) dry_row[(s - a) / kPiece] |= !(first[c] > 0);
         }
         for (size_t j = j0; j < j1; ++j) {
             const size_t o0 = j * nx, o1 = j + 1 < ny ? o0 + nx : o0;
             const double open = j + 1 < ny ? 1.0 : 0.0;
             const float* __restrict b1 = B[j + 1 < ny ? j + 1 : j];
             const double f1 = F[j + 1 < ny ? j + 1 : j];
-            alignas(64) double dn[kPiece];  // lift of row j + 1 over a piece
+            const double* __restrict dj = DN + (j % 2) * nx;  // lifts of row j
+            double* __restrict dn = DN + ((j + 1) % 2) * nx;  // of row j + 1
             for (size_t s = a; s < b; s += kPiece) {
                 const size_t e1 = std::min(b, s + kPiece);
                 // The piece's lifts of row j + 1 first, and whether both
                 // rows' lifts are all > 0 (wet, so inside the mask) below
                 // the last row: then every face is open, open face() is
                 // ky (d_j + d_{j+1}), without its compares.
-                const int64_t dry_next = lifts(H + o1 + s, b1 + s, f1, dn, 0, e1 - s);
+                const int64_t dry_next = lifts(H + o1, b1, f1, dn, s, e1);
                 const int64_t dry = (j + 1 < ny ? 0 : 1) | dry_next | dry_row[(s - a) / kPiece];
                 dry_row[(s - a) / kPiece] = dry_next;
                 auto piece = [&](auto wet) {
+#pragma GCC unroll 2
                     for (size_t c = s; c < e1; ++c) {
-                        const double elc = EL[c], d0 = DN[c], d1 = dn[c - s];
+                        const double elc = EL[c], d0 = dj[c], d1 = dn[c];
                         double er;
                         if constexpr (decltype(wet)::value)
                             er = ky * (d0 + d1);
@@ -82,7 +87,7 @@ FOUNTAIN_WAVE_CLONES void column_forward(size_t nx, size_t ny, double ky, const 
                         QP[c] = er * m;
                         DP[c] = (P[o0 + c] + elc * DP[c]) * m;
                         P[o0 + c] = DP[c];
-                        EL[c] = er, DN[c] = d1;
+                        EL[c] = er;
                     }
                 };
                 if (dry)
@@ -111,15 +116,44 @@ inline double flux(double cx, double cy, double h, const float* qx, double qy_ab
 // there went below bf. h, d: h(n-1) and lift of row j; hu, du, qyu, qx,
 // bu: of the row above. Where both rows are all wet (kWet) every face is
 // open, e = ky (d_j + d_{j+1}) as face() gives it, and no node is walled:
-// the same values without face()'s compares and the wall's selection.
+// the same values without face()'s compares and the wall's selection,
+// four columns a turn, the flows widened and narrowed four at a time
+// (widen4(), sweep_vectors.hpp), and a flat row above (fu its ground, else
+// NaN) tested against fu itself, the same number as its floats bu.
 template <bool kWet>
 [[gnu::always_inline]] inline int64_t back_piece(size_t s, size_t e1, double ky, double keep, double cx, double cy, double iy,
                           const double* __restrict h, const double* __restrict d, const double* __restrict hu,
                           const double* __restrict du, const double* __restrict p, const double* __restrict q,
                           double* __restrict x, float* __restrict qy, const float* __restrict qyu,
-                          const float* __restrict qx, const float* __restrict bu, double* __restrict pu) {
+                          const float* __restrict qx, const float* __restrict bu, double fu, double* __restrict pu) {
     int64_t below = 0;  // 64 bits, as wide as a lane of doubles: no packing
-    for (size_t c = s; c < e1; ++c) {
+    size_t c = s;
+    if constexpr (kWet) {
+        v4l under = {};
+        auto run = [&](auto flat) {
+#pragma GCC unroll 2
+            for (; c + 4 <= e1; c += 4) {
+                const v4d e = ky * (load4(d + c) + load4(du + c)), above = load4(x + c);
+                const v4d xn = load4(p + c) + load4(q + c) * above;
+                store4(x + c, xn);
+                const v4f qn = narrow(keep * widen4(qy + c) + e * iy * (xn - above));
+                const v4d hn =
+                    load4(hu + c) - (cx * (widen4(qx + c) - widen4(qx + c - 1)) + cy * (widen4(qyu + c) - widen(qn)));
+                store4(pu + c, hn);
+                if constexpr (decltype(flat)::value)
+                    under |= hn - fu < 0.0;
+                else
+                    under |= hn - widen4(bu + c) < 0.0;
+                store4f(qy + c, qn);
+            }
+        };
+        if (fu == fu)
+            run(std::true_type{});
+        else
+            run(std::false_type{});
+        below = under[0] | under[1] | under[2] | under[3];
+    }
+    for (; c < e1; ++c) {
         const double e = kWet ? ky * (d[c] + du[c]) : face(ky, h[c], d[c], hu[c], du[c]);
         const double above = x[c];
         x[c] = p[c] + q[c] * x[c];
@@ -180,11 +214,13 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
         const size_t f = o - kAhead * nx;
         for (size_t s = 0; s < w; s += kPiece) {
             const size_t e1 = std::min(w, s + kPiece);
-            if (j >= kAhead) {
+            if (j >= kAhead) {  // unrolled: the loops' count and jump were as many as the fetches
+#pragma GCC unroll 8
                 for (size_t c = s; c < e1; c += 8) {
                     __builtin_prefetch(H + f + c), __builtin_prefetch(CQ + f + c);
                     __builtin_prefetch(P + f + c, 1);
                 }
+#pragma GCC unroll 4
                 for (size_t c = s; c < e1; c += 16) {
                     __builtin_prefetch(B[j - kAhead] + i0 + c), __builtin_prefetch(QY + f + c, 1);
                     __builtin_prefetch(QX + f + nx + c);
@@ -193,10 +229,10 @@ FOUNTAIN_WAVE_CLONES bool column_back(size_t nx, size_t ny, double ky, double ke
             const int64_t dry = lifts(H + o, bj, F[j], dn, s, e1);  // the piece's lifts first
             if (!dry && wet_above[s / kPiece])
                 negative |= back_piece<true>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
-                                             QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
+                                             QY + o, QY + ou, QX + ou, B[j + 1] + i0, F[j + 1], P + ou);
             else
                 negative |= back_piece<false>(s, e1, ky, keep, cx, cy, iy, H + o, dn, H + ou, du, P + o, CQ + o, x,
-                                              QY + o, QY + ou, QX + ou, B[j + 1] + i0, P + ou);
+                                              QY + o, QY + ou, QX + ou, B[j + 1] + i0, F[j + 1], P + ou);
             wet_above[s / kPiece] = !dry;
         }
         std::swap(dn, du);

@@ -61,7 +61,7 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
     cq_.resize(grid_.cells());
-    column_state_.resize(4 * grid_.nx);
+    column_state_.resize(5 * grid_.nx);
 }
 
 void Solver::set_surface(const double* h) {
@@ -139,10 +139,18 @@ FOUNTAIN_WAVE_CLONES void row_group(
             const int64_t dry = !(d[s] > 0) | lifts(h, b, F[j0 + r], d, s + 1, e1 + 1);
             if (dry)
                 for (size_t i = s; i < e1; ++i) er[i] = face(kx, h[i], d[i], h[i + 1], d[i + 1]);
-            else
+            else {
+#pragma GCC unroll 2
                 for (size_t i = s; i < e1; ++i) er[i] = kx * (d[i] + d[i + 1]);
+            }
         }
-        for (size_t i = 0; i < nx; ++i) rr[i] = rhs(i);
+        // Four nodes a turn, the flows widened by widen4() (sweep_vectors.hpp).
+        size_t i = 0;
+#pragma GCC unroll 2
+        for (; i + 4 <= nx; i += 4)
+            store4(rr + i, (load4(h + i) - ref) - keep * (cx * (widen4(qx + i) - widen4(qx + i - 1)) +
+                                                          cy * (widen4(qy + i) - widen4(qs + i))));
+        for (; i < nx; ++i) rr[i] = rhs(i);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -208,7 +216,12 @@ FOUNTAIN_WAVE_CLONES void row_group(
         const double* __restrict er = E + r * ls;
         const double* __restrict p = P + (j0 + r) * nx;
         float* __restrict qx = QX + (j0 + r) * nx;
-        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = static_cast<float>(keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]));
+        auto flow = [&](size_t i) { return keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]); };
+        size_t i = 0;
+#pragma GCC unroll 2
+        for (; i + 4 < nx; i += 4)
+            store4f(qx + i, narrow(keep * widen4(qx + i) + load4(er + i) * ix * (load4(p + i) - load4(p + i + 1))));
+        for (; i + 1 < nx; ++i) qx[i] = static_cast<float>(flow(i));
     }
 }
 
@@ -234,7 +247,7 @@ void Solver::sweep_rows(double dt, double keep) {
     double* CQ = cq_.data();
     double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
     std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
-    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[0][c]);
+    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[0][c]);  // row 0's lifts, in DN's first half
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     // q by non-temporal stores only where the grid is beyond the caches

@@ -152,7 +152,7 @@ private:
     sdk::HugeVector<float> qx_, qy_;
     sdk::HugeVector<uint8_t> m_;
     sdk::HugeVector<double> cq_;      // the columns' Thomas q, one a node (scratch of the step)
-    std::vector<double> column_state_;  // the columns' recurrence between row groups: 4 nx
+    std::vector<double> column_state_;  // the columns' recurrence between row groups: 5 nx
     std::vector<uint8_t> negative_;   // per column block: a node went below ground
     tbb::enumerable_thread_specific<std::vector<double>> scratch_;
     uint64_t limited_ = 0;

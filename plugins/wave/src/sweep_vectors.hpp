@@ -1,6 +1,6 @@
-// The sweeps' vector and store helpers (solver.cpp, the only includer):
-// four doubles as one vector for the row recurrence, and the stores that
-// go around the caches for the columns' q.
+// The sweeps' vector and store helpers (solver.cpp and column_sweep.cpp):
+// four doubles as one vector for the row recurrence and the flows' float
+// conversions, and the stores that go around the caches for the columns' q.
 #pragma once
 
 #if defined(__SSE2__)
@@ -23,6 +23,41 @@ inline v4d load4(const double* p) {
     return v;
 }
 inline void store4(double* p, v4d v) { std::memcpy(p, &v, sizeof v); }
+// Four floats (the flows, the ground) to four doubles and back, exact one
+// way and rounded to nearest the other, as the scalar casts. Written lane
+// by lane: GCC 12 makes that one vcvtps2pd / vcvtpd2ps with a memory
+// operand in the AVX clones, where its vectoriser, at eight floats a
+// vector, loads eight, extracts the upper four and converts each half
+// (three instructions for four floats), and __builtin_convertvector splits
+// the vector into halves.
+typedef float v4f __attribute__((vector_size(16)));
+typedef int64_t v4l __attribute__((vector_size(32)));  // a compare's lanes: 0 or -1
+inline v4d widen4(const float* p) {
+    v4f f;
+    std::memcpy(&f, p, sizeof f);
+    v4d d;
+    for (int k = 0; k < 4; ++k) d[k] = f[k];
+    return d;
+}
+// The empty asm makes the rounded floats a value of their own: without it
+// GCC 12 folds widen(narrow(d)) back into d in the back pass's loop (the
+// flux then used the unrounded flow: other bits than the scalar code).
+inline v4f narrow(v4d d) {
+    v4f f;
+    for (int k = 0; k < 4; ++k) f[k] = static_cast<float>(d[k]);
+#if defined(__SSE2__)
+    asm("" : "+x"(f));
+#else
+    asm("" : "+m"(f));
+#endif
+    return f;
+}
+inline v4d widen(v4f f) {
+    v4d d;
+    for (int k = 0; k < 4; ++k) d[k] = f[k];
+    return d;
+}
+inline void store4f(float* p, v4f f) { std::memcpy(p, &f, sizeof f); }
 // 4x4 transpose: rows a..d (four nodes each) to four nodes (four rows each).
 inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
     v4d ab0 = __builtin_shufflevector(a, b, 0, 4, 2, 6), ab1 = __builtin_shufflevector(a, b, 1, 5, 3, 7);
@@ -41,6 +76,10 @@ inline void transpose4(v4d& a, v4d& b, v4d& c, v4d& d) {
 inline void stream_copy(const double* from, const double* to, double* out) {
 #if defined(__SSE2__)
     if (reinterpret_cast<uintptr_t>(out) % 16 != 0 && from < to) *out++ = *from++;
+    // Eight doubles a turn: the loop's own count and jump were a third of
+    // its instructions at two a turn.
+    for (; from + 8 <= to; from += 8, out += 8)
+        for (int k = 0; k < 8; k += 2) _mm_stream_pd(out + k, _mm_loadu_pd(from + k));
     for (; from + 2 <= to; from += 2, out += 2) _mm_stream_pd(out, _mm_loadu_pd(from));
 #endif
     std::copy(from, to, out);
