@@ -7,6 +7,7 @@
 #include <tbb/parallel_pipeline.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -194,17 +195,29 @@ FOUNTAIN_WAVE_CLONES void row_group(
         }
     // 4. Out to the rows, four at a time (four write streams, not sixteen
     // lines of one cache set), transposed back to contiguous stores.
+    // Four whole rows take a loop of their own (the rows' pointers in
+    // registers, no test a block); the rest of the rows and a row's last
+    // partial block, element by element.
     for (size_t v = 0; v < kV; ++v) {
         const size_t r0 = 4 * v;
         if (r0 >= rows) break;
-        for (size_t i = 0; i < nxp; i += 4) {
+        auto block = [&](size_t i) {
             v4d xs[4] = {load4(D + i * kRows + r0), load4(D + (i + 1) * kRows + r0), load4(D + (i + 2) * kRows + r0),
                          load4(D + (i + 3) * kRows + r0)};
             transpose4(xs[0], xs[1], xs[2], xs[3]);  // xs[t] = row r0 + t at nodes i..i+3
-            if (r0 + 4 <= rows && i + 4 <= nx) {
-                for (size_t t = 0; t < 4; ++t) store4(P + (j0 + r0 + t) * nx + i, xs[t]);
-                continue;
+            return std::to_array(xs);
+        };
+        size_t i = 0;
+        if (r0 + 4 <= rows) {
+            double *__restrict p0 = P + (j0 + r0) * nx, *__restrict p1 = p0 + nx, *__restrict p2 = p1 + nx,
+                   *__restrict p3 = p2 + nx;
+            for (; i + 4 <= nx; i += 4) {
+                const auto xs = block(i);
+                store4(p0 + i, xs[0]), store4(p1 + i, xs[1]), store4(p2 + i, xs[2]), store4(p3 + i, xs[3]);
             }
+        }
+        for (; i < nxp; i += 4) {
+            const auto xs = block(i);
             for (size_t t = 0; t < 4; ++t)
                 for (size_t k = 0; k < 4; ++k)
                     if (r0 + t < rows && i + k < nx) P[(j0 + r0 + t) * nx + i + k] = xs[t][k];
