@@ -67,9 +67,10 @@ inline double wet(double r) { return r > 0 ? r : 0.0; }
 
 // The lifts of a row's nodes [s, e) into d, h - bf; returns whether one is
 // not > 0 (dry, or NaN: outside the mask), 64 bits wide as a double's lane
-// (no packing in the reduction; -1 where one is). flat: the row's ground where it is one
-// number (a flat floor, Solver::row_flat_), else NaN: then the row's own
-// floats b are read and converted, else that number, the same lifts.
+// (no packing in the reduction; -1 where one is). flat: the row's ground
+// where it is one number (a flat floor, Solver::row_flat_), else NaN: then
+// the row's own floats b are read and converted, else that number, the
+// same lifts.
 [[gnu::always_inline]] inline int64_t lifts(const double* __restrict h, const float* __restrict b, double flat,
                                             double* __restrict d, size_t s, size_t e) {
     // dry as 0 or -1, a compare's own lanes (0 or 1 would take an AND a
