@@ -7,6 +7,7 @@
 #include <tbb/parallel_pipeline.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -61,7 +62,7 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
     qy_.assign(grid_.cells() + grid_.nx, 0.0f);
     negative_.assign((grid_.nx + column_width(grid_.nx) - 1) / column_width(grid_.nx), 0);
     cq_.resize(grid_.cells());
-    column_state_.resize(4 * grid_.nx);
+    column_state_.resize(5 * grid_.nx);
 }
 
 void Solver::set_surface(const double* h) {
@@ -139,10 +140,18 @@ FOUNTAIN_WAVE_CLONES void row_group(
             const int64_t dry = !(d[s] > 0) | lifts(h, b, F[j0 + r], d, s + 1, e1 + 1);
             if (dry)
                 for (size_t i = s; i < e1; ++i) er[i] = face(kx, h[i], d[i], h[i + 1], d[i + 1]);
-            else
+            else {
+#pragma GCC unroll 2
                 for (size_t i = s; i < e1; ++i) er[i] = kx * (d[i] + d[i + 1]);
+            }
         }
-        for (size_t i = 0; i < nx; ++i) rr[i] = rhs(i);
+        // Four nodes a turn, the flows widened by widen4() (sweep_vectors.hpp).
+        size_t i = 0;
+#pragma GCC unroll 2
+        for (; i + 4 <= nx; i += 4)
+            store4(rr + i, (load4(h + i) - ref) - keep * (cx * (widen4(qx + i) - widen4(qx + i - 1)) +
+                                                          cy * (widen4(qy + i) - widen4(qs + i))));
+        for (; i < nx; ++i) rr[i] = rhs(i);
         for (size_t i = nx - 1; i < nxp; ++i) er[i] = 0;
         for (size_t i = nx; i < nxp; ++i) rr[i] = 0;
     }
@@ -186,17 +195,29 @@ FOUNTAIN_WAVE_CLONES void row_group(
         }
     // 4. Out to the rows, four at a time (four write streams, not sixteen
     // lines of one cache set), transposed back to contiguous stores.
+    // Four whole rows take a loop of their own (the rows' pointers in
+    // registers, no test a block); the rest of the rows and a row's last
+    // partial block, element by element.
     for (size_t v = 0; v < kV; ++v) {
         const size_t r0 = 4 * v;
         if (r0 >= rows) break;
-        for (size_t i = 0; i < nxp; i += 4) {
+        auto block = [&](size_t i) {
             v4d xs[4] = {load4(D + i * kRows + r0), load4(D + (i + 1) * kRows + r0), load4(D + (i + 2) * kRows + r0),
                          load4(D + (i + 3) * kRows + r0)};
             transpose4(xs[0], xs[1], xs[2], xs[3]);  // xs[t] = row r0 + t at nodes i..i+3
-            if (r0 + 4 <= rows && i + 4 <= nx) {
-                for (size_t t = 0; t < 4; ++t) store4(P + (j0 + r0 + t) * nx + i, xs[t]);
-                continue;
+            return std::to_array(xs);
+        };
+        size_t i = 0;
+        if (r0 + 4 <= rows) {
+            double *__restrict p0 = P + (j0 + r0) * nx, *__restrict p1 = p0 + nx, *__restrict p2 = p1 + nx,
+                   *__restrict p3 = p2 + nx;
+            for (; i + 4 <= nx; i += 4) {
+                const auto xs = block(i);
+                store4(p0 + i, xs[0]), store4(p1 + i, xs[1]), store4(p2 + i, xs[2]), store4(p3 + i, xs[3]);
             }
+        }
+        for (; i < nxp; i += 4) {
+            const auto xs = block(i);
             for (size_t t = 0; t < 4; ++t)
                 for (size_t k = 0; k < 4; ++k)
                     if (r0 + t < rows && i + k < nx) P[(j0 + r0 + t) * nx + i + k] = xs[t][k];
@@ -208,7 +229,12 @@ FOUNTAIN_WAVE_CLONES void row_group(
         const double* __restrict er = E + r * ls;
         const double* __restrict p = P + (j0 + r) * nx;
         float* __restrict qx = QX + (j0 + r) * nx;
-        for (size_t i = 0; i + 1 < nx; ++i) qx[i] = static_cast<float>(keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]));
+        auto flow = [&](size_t i) { return keep * qx[i] + er[i] * ix * (p[i] - p[i + 1]); };
+        size_t i = 0;
+#pragma GCC unroll 2
+        for (; i + 4 < nx; i += 4)
+            store4f(qx + i, narrow(keep * widen4(qx + i) + load4(er + i) * ix * (load4(p + i) - load4(p + i + 1))));
+        for (; i + 1 < nx; ++i) qx[i] = static_cast<float>(flow(i));
     }
 }
 
@@ -234,7 +260,7 @@ void Solver::sweep_rows(double dt, double keep) {
     double* CQ = cq_.data();
     double *EL = column_state_.data(), *QP = EL + nx, *DP = QP + nx, *DN = DP + nx;
     std::fill(column_state_.begin(), column_state_.begin() + 3 * nx, 0.0);
-    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[0][c]);
+    for (size_t c = 0; c < nx; ++c) DN[c] = lift(H[c], B[0][c]);  // row 0's lifts, in DN's first half
     const size_t gr = group_rows(nx), groups = (ny + gr - 1) / gr, half = std::min(nx, (nx / 2 + 7) / 8 * 8);
     size_t next = 0;
     // q by non-temporal stores only where the grid is beyond the caches
