@@ -88,6 +88,47 @@ TEST(ContactCache, RegionAnswersAreTheCastsOnABumpyGround) {
     EXPECT_GT(compare_segments({ground.mesh("ground")}, 3e-2, 3e-2, 4, n), n / 10);
 }
 
+TEST(ContactCache, DropsInACreaseAreAnsweredBesideTheEdgeAsCast) {
+    // Drops resting in the rim beside an edge (within 4% of the triangle's
+    // size from it, a micrometre above the face) and falling or sliding by a
+    // few mm: the edge regions answer most of them, with the cast's hit.
+    const fountain::testing::BumpyGround ground(40, 4.0, 0.0, 0.3, 11);
+    const fountain::geometry::Mesh m = ground.mesh("ground");
+    const ColliderSet set({spec(m)});
+    const ContactRegions& r = set.regions();
+    const size_t n = 100000;
+    size_t beside = 0, answered = 0, hits = 0;
+    for (uint64_t k = 0; k < n; ++k) {
+        auto u = [&](int j) { return ftn_random_uniform(13, 1, k, 0, j); };
+        const uint32_t t = uint32_t(u(0) * double(m.triangles.size() / 3));
+        const int e = int(3 * u(1));
+        // Barycentric: the vertex opposite edge e at 0-4%, the other two
+        // sharing the rest.
+        double w[3];
+        w[(e + 2) % 3] = 0.04 * u(2) - 0.002;
+        w[e] = (1 - w[(e + 2) % 3]) * (0.05 + 0.9 * u(3));
+        w[(e + 1) % 3] = 1 - w[e] - w[(e + 2) % 3];
+        const Vector3d p0 = vertex(m, t, 0), p1 = vertex(m, t, 1), p2 = vertex(m, t, 2);
+        const Vector3d nrm = (p1 - p0).cross(p2 - p0).normalized();
+        const Vector3d a = w[0] * p0 + w[1] * p1 + w[2] * p2 + 1e-6 * nrm;
+        const Vector3d b = a + 3e-3 * Vector3d(2 * u(4) - 1, 2 * u(5) - 1, -u(6));
+        beside += r.beside_edge(t, a, b) != nullptr;
+        Hit cast, cached;
+        const bool found = set.first_hit(a, b, cast);
+        const ContactQuery q = set.contact_hit(t, a, b, cached);
+        if (q == ContactQuery::Unknown) continue;
+        ++answered;
+        EXPECT_EQ(q == ContactQuery::Hit, found) << "segment " << k;
+        if (found && q == ContactQuery::Hit) {
+            ++hits;
+            EXPECT_TRUE(same(cast, cached)) << "segment " << k;
+        }
+    }
+    EXPECT_GT(beside, 2 * n / 5);
+    EXPECT_GT(answered, n / 2);
+    EXPECT_GT(hits, n / 4);
+}
+
 TEST(ContactCache, ListBoundsNeverDropATriangleBulletHits) {
     // Segments through listed triangles of a steep ground, many of them at
     // their edges and corners (where Bullet's tolerance reaches past the

@@ -209,6 +209,15 @@ FOUNTAIN_SPRAY_HOT ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen
         if (r.may_hit_own(t, a, b)) nearest(t, a, b, n);
         return answer(n, a, b, hit);
     }
+    // Beside one of t's edges (inside the full region) t and the few
+    // others there; no other listed triangle can be hit.
+    if (const uint32_t* others = r.beside_edge(t, a, b)) {
+        Nearest n;
+        if (r.may_hit_own(t, a, b)) nearest(t, a, b, n);
+        for (uint32_t k = 0; k < ContactRegions::kEdgeOthers && others[k] != ContactRegions::kNoTriangle; ++k)
+            if (r.may_hit(others[k], a, b)) nearest(others[k], a, b, n);
+        return answer(n, a, b, hit);
+    }
     if (!r.inside(t, a, b)) return ContactQuery::Unknown;
     const ContactRegions::Listed* list = r.list(t);
     const uint32_t count = r.list_size(t);

@@ -98,21 +98,14 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
             const V3 g = (p[0] + p[1] + p[2]) / 3.0;
             for (int k = 0; k < 3; ++k)
                 rg.edge[k] = rg.m[k].dot(g) + (1.0 + kEnlarge) * rg.m[k].dot(p[k] - g) + rg.margin;
-            // The region for grow factor f (about the incentre) and band h,
-            // inflated by mu; the triangles whose enlarged form meets it.
-            auto gather = [&](double f, double h, std::vector<uint32_t>& out) {
+            // The triangles whose enlarged form meets the prism {q : m[k].q
+            // <= side[k], |n.q - d| <= h}, inflated by mu; lo, hi: the
+            // prism's bounds.
+            auto gather_prism = [&](const double* side, double h, const V3& lo, const V3& hi,
+                                    std::vector<uint32_t>& out) {
                 V3 n[5];
                 double off[5];
-                V3 lo = V3::Constant(INFINITY), hi = V3::Constant(-INFINITY);
-                for (int k = 0; k < 3; ++k) {
-                    n[k] = rg.m[k];
-                    off[k] = rg.m[k].dot(centre) + f * r_in + mu;
-                    const V3 q = centre + f * (p[k] - centre);
-                    for (double s : {-1.0, 1.0}) {
-                        lo = lo.cwiseMin(q + s * h * rg.n);
-                        hi = hi.cwiseMax(q + s * h * rg.n);
-                    }
-                }
+                for (int k = 0; k < 3; ++k) n[k] = rg.m[k], off[k] = side[k] + mu;
                 n[3] = rg.n, off[3] = rg.d + h + mu;
                 n[4] = -rg.n, off[4] = -rg.d + h + mu;
                 out.clear();
@@ -134,6 +127,20 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
                 std::sort(out.begin(), out.end());
                 out.erase(std::unique(out.begin(), out.end()), out.end());
             };
+            // The region for grow factor f (about the incentre) and band h.
+            auto gather = [&](double f, double h, std::vector<uint32_t>& out) {
+                double side[3];
+                V3 lo = V3::Constant(INFINITY), hi = V3::Constant(-INFINITY);
+                for (int k = 0; k < 3; ++k) {
+                    side[k] = rg.m[k].dot(centre) + f * r_in;
+                    const V3 q = centre + f * (p[k] - centre);
+                    for (double s : {-1.0, 1.0}) {
+                        lo = lo.cwiseMin(q + s * h * rg.n);
+                        hi = hi.cwiseMax(q + s * h * rg.n);
+                    }
+                }
+                gather_prism(side, h, lo, hi, out);
+            };
             // Outer: grown to twice the size, a band of one inradius; halved
             // while it lists too many.
             std::vector<uint32_t>& list = lists[t];
@@ -151,11 +158,52 @@ ContactRegions::ContactRegions(const std::vector<Source>& sources, double extent
             // Inner: shrunk by 5%, only t itself in it (a drop well inside its
             // face tests one triangle).
             std::vector<uint32_t> inner;
+            for (int k = 0; k < 3; ++k) rg.e_inner[k] = rg.m[k].dot(centre) + 0.95 * r_in;
             for (double hi_ : {h, 0.25 * h, 0.0625 * h}) {
                 gather(0.95, hi_, inner);
                 if (inner.size() == 1 && inner[0] == t) {
                     rg.h_inner = hi_;
-                    for (int k = 0; k < 3; ++k) rg.e_inner[k] = rg.m[k].dot(centre) + 0.95 * r_in;
+                    break;
+                }
+            }
+            // Beside each edge k: the inner region's other two sides, its
+            // side k moved a little beyond the edge (inside the full
+            // region's), a band within the full one's; kept where t and at
+            // most kEdgeOthers others meet it (one band for the three).
+            for (double he : {h, 0.25 * h}) {
+                bool any = false;
+                for (int k = 0; k < 3; ++k) {
+                    rg.e_edge[k] = -INFINITY;
+                    for (double beyond : {1.1, 1.04, 1.015}) {
+                        double side[3] = {rg.e_inner[0], rg.e_inner[1], rg.e_inner[2]};
+                        side[k] = std::min(rg.m[k].dot(centre) + beyond * r_in, rg.e[k]);
+                        // The prism's corners: where two of its sides meet
+                        // on the plane, then +-he along the normal.
+                        V3 lo = V3::Constant(INFINITY), hi = V3::Constant(-INFINITY);
+                        for (int j = 0; j < 3; ++j) {
+                            const int a = (j + 1) % 3, b = (j + 2) % 3;
+                            Eigen::Matrix3d M;
+                            M.row(0) = rg.m[a], M.row(1) = rg.m[b], M.row(2) = rg.n;
+                            const V3 q = M.inverse() * V3(side[a] + mu, side[b] + mu, rg.d);
+                            for (double s : {-1.0, 1.0}) {
+                                lo = lo.cwiseMin(q + s * (he + mu) * rg.n);
+                                hi = hi.cwiseMax(q + s * (he + mu) * rg.n);
+                            }
+                        }
+                        gather_prism(side, he, lo, hi, inner);
+                        const auto own = std::find(inner.begin(), inner.end(), t);
+                        if (own != inner.end()) inner.erase(own);
+                        if (inner.size() <= kEdgeOthers) {
+                            rg.e_edge[k] = side[k];
+                            for (uint32_t o = 0; o < kEdgeOthers; ++o)
+                                rg.others[k][o] = o < inner.size() ? inner[o] : kNoTriangle;
+                            any = true;
+                            break;
+                        }
+                    }
+                }
+                if (any) {
+                    rg.h_edge = he;
                     break;
                 }
             }

@@ -62,6 +62,25 @@ public:
         const Region& r = region_[t];
         return r.h_inner >= 0.0 && contains(r, r.e_inner, r.h_inner, a) && contains(r, r.e_inner, r.h_inner, b);
     }
+    // Whether the segment a->b lies inside the edge region beside one edge
+    // of t's inner region (the inner region's other two sides, a band along
+    // the normal, a bound a little beyond that edge: a part of the full
+    // region, where t and at most kEdgeOthers triangles beside it can be
+    // hit); if so, those others (kNoTriangle where fewer).
+    const uint32_t* beside_edge(uint32_t t, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+        const Region& r = region_[t];
+        const double sa = r.n.dot(a) - r.d, sb = r.n.dot(b) - r.d;
+        if (!(std::abs(sa) <= r.h_edge && std::abs(sb) <= r.h_edge)) return nullptr;
+        const double a0 = r.m[0].dot(a), a1 = r.m[1].dot(a), a2 = r.m[2].dot(a);
+        const double b0 = r.m[0].dot(b), b1 = r.m[1].dot(b), b2 = r.m[2].dot(b);
+        const bool in0 = a0 <= r.e_inner[0] && b0 <= r.e_inner[0], in1 = a1 <= r.e_inner[1] && b1 <= r.e_inner[1],
+                   in2 = a2 <= r.e_inner[2] && b2 <= r.e_inner[2];
+        if (in1 && in2 && a0 <= r.e_edge[0] && b0 <= r.e_edge[0]) return r.others[0];
+        if (in0 && in2 && a1 <= r.e_edge[1] && b1 <= r.e_edge[1]) return r.others[1];
+        if (in0 && in1 && a2 <= r.e_edge[2] && b2 <= r.e_edge[2]) return r.others[2];
+        return nullptr;
+    }
+    static constexpr uint32_t kEdgeOthers = 2, kNoTriangle = ~0u;
     // Whether a flight from p (on or next to t's plane) that rises at most
     // `height` off the plane and moves at most `travel` along it stays
     // inside t's region (false if t has none).
@@ -175,8 +194,15 @@ private:
         double h = 0.0;                                // band half-width along n
         double e[3] = {0, 0, 0};                       // m[k].p on grown edge k
         double frame[4] = {0, 0, 0, 1};                // the list's frame: origin, steps per metre
+        // The edge regions (beside_edge), on a fifth line: m[k].p bound a
+        // little beyond edge k (-inf: none), their band, the triangles
+        // besides t that can be hit in each.
+        double e_edge[3] = {-INFINITY, -INFINITY, -INFINITY};
+        double h_edge = -1.0;
+        uint32_t others[3][kEdgeOthers] = {{kNoTriangle, kNoTriangle}, {kNoTriangle, kNoTriangle},
+                                           {kNoTriangle, kNoTriangle}};
     };
-    static_assert(sizeof(Region) == 256);
+    static_assert(sizeof(Region) == 320);
     // Coordinate x in 16-bit steps of a frame (origin o, steps per metre
     // s), at least one step below (above) it, clamped: rounding in the
     // conversion costs less than a step, and the clamp keeps the order.
