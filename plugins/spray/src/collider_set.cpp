@@ -202,30 +202,41 @@ FOUNTAIN_SPRAY_HOT ContactQuery ColliderSet::contact_hit(uint32_t t, const Eigen
     const ContactRegions& r = *regions_;
     if (!((b - a).squaredNorm() < r.short2(t))) return ContactQuery::Unknown;
     r.prefetch_list(t);
-    // Inside the inner region t alone is tested; else the region's list,
-    // the triangles whose bounds the segment's meet.
+    // Inside the inner region t alone is tested.
     if (r.inside_inner(t, a, b)) {
         Nearest n;
         if (r.may_hit_own(t, a, b)) nearest(t, a, b, n);
         return answer(n, a, b, hit);
     }
     // Beside one of t's edges (inside the full region) t and the few
-    // others there; no other listed triangle can be hit.
+    // others there: no other listed triangle can be hit. Else the list, the
+    // triangles whose bounds the segment's meet. (One loop for both: the
+    // hot code stays small.)
+    const ContactRegions::Listed* list = nullptr;
+    uint32_t count = 0, few[1 + ContactRegions::kEdgeOthers];
+    ContactRegions::Bounds bounds{};
     if (const uint32_t* others = r.beside_edge(t, a, b)) {
-        Nearest n;
-        if (r.may_hit_own(t, a, b)) nearest(t, a, b, n);
-        for (uint32_t k = 0; k < ContactRegions::kEdgeOthers && others[k] != ContactRegions::kNoTriangle; ++k)
-            if (r.may_hit(others[k], a, b)) nearest(others[k], a, b, n);
-        return answer(n, a, b, hit);
+        few[count++] = t;
+        for (uint32_t k = 0; k < ContactRegions::kEdgeOthers; ++k)
+            if (others[k] != ContactRegions::kNoTriangle) few[count++] = others[k];
+    } else {
+        if (!r.inside(t, a, b)) return ContactQuery::Unknown;
+        list = r.list(t);
+        count = r.list_size(t);
+        bounds = r.bounds(t, a, b);
     }
-    if (!r.inside(t, a, b)) return ContactQuery::Unknown;
-    const ContactRegions::Listed* list = r.list(t);
-    const uint32_t count = r.list_size(t);
-    const ContactRegions::Bounds bounds = r.bounds(t, a, b);
     Nearest n;
-    for (uint32_t k = 0; k < count; ++k)
-        if (ContactRegions::box_meets(list[k], bounds) && r.may_hit(list[k].triangle, a, b))
-            nearest(list[k].triangle, a, b, n);
+    for (uint32_t k = 0; k < count; ++k) {
+        uint32_t u;
+        if (list) {
+            if (!ContactRegions::box_meets(list[k], bounds)) continue;
+            u = list[k].triangle;
+        } else {
+            u = few[k];
+        }
+        // (t's plane from its region, read already.)
+        if (u == t ? r.may_hit_own(t, a, b) : r.may_hit(u, a, b)) nearest(u, a, b, n);
+    }
     return answer(n, a, b, hit);
 }
 
