@@ -32,29 +32,15 @@ constexpr size_t kPrefetch = 8;  // particles ahead whose data is prefetched
 struct Adhesion {
     double radius = 0;
     double accel = 0;
-    double inv_mass = 0;
     double volume = 0, height = 0;
     static Adhesion of(double mass, double k_a, double density) {
         Adhesion a;
         a.radius = std::cbrt(3.0 * mass / (4.0 * std::numbers::pi * density));
         a.accel = k_a * std::numbers::pi * a.radius * a.radius / mass;
-        a.inv_mass = 1.0 / mass;
         a.volume = mass / density;
         a.height = 4.0 * a.radius / 3.0;
         return a;
     }
-};
-
-// The friction step's two factors e^{-x} and dt (1 - e^{-x}) / x for the
-// last (mass, friction factor) seen: most texels are fully dry or fully wet,
-// so consecutive particles of one mass mostly share them. Same values as
-// computing them afresh.
-struct FrictionStep {
-    double decay = 1, gain = 0;
-    bool frictionless = true;
-};
-struct FrictionCache : FrictionStep {
-    double mass = -1, factor = -1;
 };
 
 inline Vec3 load(const double* a, size_t i) { return Vec3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
@@ -81,34 +67,12 @@ inline bool inside(const Vec3& p, const Vec3& lo, const Vec3& hi) {
     return true;
 }
 
-// The friction step's factors for a particle of mass 1 / inv_mass on
-// texel `texel` (fc: the last ones worked out, updated here). Friction
-// -k_r v, lowered on wet texels, is integrated exactly for a constant
-// acceleration: v' = v e^{-x} + a dt (1 - e^{-x}) / x, x = k dt / m. The
-// start state alone decides them (the pass's own trail marks are sign bits,
-// which friction_factor ignores), so any time in the pass gives the same.
-inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texel, double inv_mass) {
-    const double factor = c.wet->friction_factor(texel);
-    if (factor != fc.factor || inv_mass != fc.mass) {
-        double k = c.params->friction * factor;
-        double x = k * c.dt * inv_mass;
-        fc.factor = factor, fc.mass = inv_mass;
-        if (x > 1e-12) {
-            fc.decay = decay_factors(x, fc.gain);
-            fc.gain *= c.dt;
-            fc.frictionless = false;
-        } else {
-            fc.frictionless = true;  // v' = v + a dt
-        }
-    }
-}
-
-// One particle's step (mass 1 / adh.inv_mass, the pull rough_turn and the
-// friction factors friction_of gave for its start state): adhesion,
-// velocity, walk. Returns false if it leaves through the detach port; the
-// state then holds where and with which velocity.
+// One particle's step (the pull rough_turn and the friction factors
+// report_friction gave for its start state): adhesion, velocity, walk.
+// Returns false if it leaves through the detach port; the state then holds
+// where and with which velocity.
 [[gnu::always_inline]] inline bool step_particle(const StepConstants& c, const Adhesion& adh, FilmState& s,
-                                                 const FrictionStep& fc, const Vec3& acc) {
+                                                 double decay, double gain, const Vec3& acc) {
     const FilmMesh& mesh = *c.mesh;
     const Vec3& n = mesh.tri(s.tri).n;
 
@@ -116,8 +80,7 @@ inline void friction_of(const StepConstants& c, FrictionCache& fc, uint32_t texe
     s.vel -= s.vel.dot(n) * n;  // keep the velocity tangential against rounding
     if (c.gravity.dot(n) > adh.accel) return false;
 
-    if (!fc.frictionless) s.vel = s.vel * fc.decay + acc * fc.gain;
-    else s.vel += acc * c.dt;
+    s.vel = s.vel * decay + acc * gain;
 
     auto hold = [&] { return EdgeHold{adh.accel, adh.radius, c.gravity, c.sharp_cos}; };
     return walk(mesh, hold, c.params->max_crossings, c.dt, s) == WalkEnd::Stay;
@@ -203,7 +166,6 @@ template <class V, bool kFilm>
     double adh_mass = -1;  // masses repeat: reuse the cube root
     Adhesion film_adh;     // the same for the film's laws, a batch ahead
     double film_mass = -1;
-    FrictionCache friction;
     uint32_t visible = FTN_NONE;  // the texel last set visible
     size_t left = 0;
     // The previous positions of a whole batch are streamed as one group (the
@@ -214,9 +176,11 @@ template <class V, bool kFilm>
     const bool aligned = reinterpret_cast<uintptr_t>(a.position_prev) % 16 == 0;
     Start start[kBatch];
     // The texels the prefetch found, by particle index modulo kAhead (it
-    // runs kPrefetch particles ahead of the start that reads them).
+    // runs kPrefetch particles ahead of the start that reads them), with
+    // the cell's column and row for the film (the report needs neither).
     struct Ahead {
-        uint32_t texel, column, row;
+        uint32_t texel;
+        TexelCell cell;
     };
     constexpr size_t kAhead = 16;
     static_assert(kAhead > kPrefetch && (kAhead & (kAhead - 1)) == 0);
@@ -243,7 +207,9 @@ template <class V, bool kFilm>
             __builtin_prefetch(t + 128);
         }
         Ahead& next = ahead[j % kAhead];
-        const uint32_t k = next.texel = texel_of(tri, a.uv[2 * j], a.uv[2 * j + 1], next.column, next.row);
+        const TexelCell& tc = texel_of.cell(a.uv[2 * j], a.uv[2 * j + 1]);
+        const uint32_t k = next.texel = tri * texel_of.per_triangle + tc.offset;
+        if constexpr (kFilm) next.cell = tc;
         if constexpr (!kFilm) __builtin_prefetch(&wet.trail()[k]);  // the report's friction (the film has no trail)
         __builtin_prefetch(&wet.texels()[k], 1);
         if constexpr (kFilm) {
@@ -272,11 +238,13 @@ template <class V, bool kFilm>
                 // On the mesh, in its triangle (clamp_uv would change
                 // nothing): the texel the prefetch found.
                 const Ahead& here = ahead[i % kAhead];
-                b.texel = here.texel, b.column = here.column, b.row = here.row;
+                b.texel = here.texel;
+                if constexpr (kFilm) b.column = here.cell.column, b.row = here.cell.row;
             } else {
                 if (b.s.tri >= ntri) b.s = snap(*c.search, mesh, load(a.position, i), b.s.vel);
                 else clamp_uv(b.s.u, b.s.v);
-                b.texel = texel_of(b.s.tri, b.s.u, b.s.v, b.column, b.row);
+                if constexpr (kFilm) b.texel = texel_of(b.s.tri, b.s.u, b.s.v, b.column, b.row);
+                else b.texel = texel_of(b.s.tri, b.s.u, b.s.v);
             }
             const size_t k = i - first;
             if (rough) {
@@ -286,11 +254,16 @@ template <class V, bool kFilm>
             if constexpr (!kFilm) {
                 const Vec3& n = mesh.tri(b.s.tri).n;
                 for (int j = 0; j < 3; ++j) report.n[j][k] = n[j];
+                report.factor[k] = wet.friction_factor(b.texel), report.mass[k] = m;
             }
         }
-        // The report's pulls, after the batch's loads above were issued
-        // (lanes of particles not placed or past the end: harmless values).
-        if constexpr (!kFilm) rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
+        // The report's pulls and friction factors, after the batch's loads
+        // above were issued (lanes of particles not placed or past the end:
+        // harmless values).
+        if constexpr (!kFilm) {
+            rough_turn(report.n, report.noise, prm.roughness_amplitude, rough, g, report.acc);
+            report_friction(c, report, last - first);
+        }
         // The film's laws up to the velocity update, after the batch's loads
         // above were issued: the inputs, the batch's lanes, then each
         // particle's rest.
@@ -337,11 +310,9 @@ template <class V, bool kFilm>
                 stays = b.held && walk(mesh, hold, prm.max_crossings, c.dt, s) == WalkEnd::Stay;
             } else {
                 if (m != adh_mass) adh = Adhesion::of(m, prm.adhesion, prm.density), adh_mass = m;
-                // The start texel's friction (here, not a batch ahead: no copy
-                // through the start record, and the mass's inverse is adh's).
-                friction_of(c, friction, texel0, adh.inv_mass);
                 const size_t k = i - first;
-                stays = step_particle(c, adh, s, friction, Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
+                stays = step_particle(c, adh, s, report.decay[k], report.gain[k],
+                                      Vec3(report.acc[0][k], report.acc[1][k], report.acc[2][k]));
             }
             Vec3 p = mesh.point(s.tri, s.u, s.v);
             store(a.position, i, p);

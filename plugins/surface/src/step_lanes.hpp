@@ -55,11 +55,47 @@ constexpr size_t kBatch = 8;
 }
 
 // Model report: the downhill pull of each lane's particle, gravity turned by
-// its face's normal n and the roughness noise at its start point.
+// its face's normal n and the roughness noise at its start point, and its
+// friction step's factors from its mass and its start texel's friction
+// factor (the pass's trail marks are sign bits, which friction_factor
+// ignores: any time in the pass gives the same).
 struct ReportLanes {
     double n[3][kBatch], noise[3][kBatch];  // set by the loop
+    double factor[kBatch], mass[kBatch];    // set by the loop
     double acc[3][kBatch];                  // rough_turn's pull
+    double x[kBatch], decay[kBatch], gain[kBatch];  // report_friction's
+    // The factors for the last x past the series (as FilmLanes').
+    double last_x = -1, last_decay = 0, last_ratio = 0;
 };
+
+// The report's friction -k_r v (k_r lowered on wet texels) integrated
+// exactly for a constant acceleration a: v' = v decay + a gain, decay =
+// e^{-x}, gain = dt (1 - e^{-x}) / x, x = k dt / m. The series' lanes
+// (1e-12 < x < 1/32) in one straight loop (no branch in it, so GCC runs it
+// on vector lanes), then the others fixed up: past the series decay_factors'
+// libm path, with no friction (x <= 1e-12, or NaN) decay 1 and gain dt (v 1
+// + a dt is v + a dt, bit for bit). Lanes from `count` on: harmless values.
+[[gnu::always_inline]] inline void report_friction(const StepConstants& c, ReportLanes& L, size_t count) {
+    const double friction = c.params->friction, dt = c.dt;
+    // Not unrolled before the loop vectorizer sees it (unrolled, the SLP
+    // pass did one lane of it).
+#pragma GCC unroll 1
+    for (size_t k = 0; k < kBatch; ++k) {
+        const double x = friction * L.factor[k] * dt * (1.0 / L.mass[k]);
+        const double ratio = decay_series(x);
+        L.x[k] = x, L.decay[k] = 1 - x * ratio, L.gain[k] = ratio * dt;
+    }
+    for (size_t k = 0; k < count; ++k) {
+        const double x = L.x[k];
+        if (x > 1e-12 && x < 1.0 / 32) continue;
+        if (!(x > 1e-12)) {
+            L.decay[k] = 1.0, L.gain[k] = dt;
+            continue;
+        }
+        if (x != L.last_x) L.last_decay = decay_factors(x, L.last_ratio), L.last_x = x;
+        L.decay[k] = L.last_decay, L.gain[k] = L.last_ratio * dt;
+    }
+}
 
 // Model film (docs/physics.md): the laws in the film of thickness h around
 // a particle. Adhesion holds k_a / (rho h) against the pull off the face;

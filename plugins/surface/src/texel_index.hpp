@@ -13,6 +13,11 @@
 #include <cstdint>
 #include <vector>
 
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_TEXEL_X86 1
+#include <emmintrin.h>
+#endif
+
 namespace fountain::surface {
 
 // Index of the texel of a res x res layout (FTN_CAP_WETMAP's) holding (u, v)
@@ -67,14 +72,28 @@ struct TexelLookup {
     double scale = 0;  // res
     uint32_t stride = 0, per_triangle = 0;  // res + 1, res^2
 
-    const TexelCell& cell(double u, double v) const {
-        // Clamped before the truncation: NaN goes to 0, 1 to the cell past
-        // the last one, whose entry holds the last column or row.
+    // The cell's index floor(u res) stride + floor(v res), u res and v res
+    // clamped first (NaN goes to 0, 1 to the cell past the last one, whose
+    // entry holds the last column or row): on x86 as one pair of lanes,
+    // the clamps maxpd/minpd (x > 0 ? x : 0, x < res ? x : res, NaN to the
+    // second operand as the scalar form; GCC makes the scalar max a compare
+    // and a blend), both truncations one cvttpd2dq and the index one
+    // pmaddwd of the two 16-bit values (at most 64) with (stride, 1).
+    uint32_t cell_index(double u, double v) const {
+#if defined(FOUNTAIN_TEXEL_X86)
+        const __m128d s = _mm_set1_pd(scale);
+        const __m128d p = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_set_pd(v, u), s), _mm_setzero_pd()), s);
+        const __m128i ab = _mm_cvttpd_epi32(p);  // (a, b, 0, 0)
+        const __m128i w = _mm_packs_epi32(ab, ab);  // 16-bit a, b, 0, 0, ...
+        return uint32_t(_mm_cvtsi128_si32(_mm_madd_epi16(w, _mm_cvtsi32_si128(int(stride | 1u << 16)))));
+#else
         double x = u * scale, y = v * scale;
         x = x > 0 ? x : 0.0, y = y > 0 ? y : 0.0;
         x = x < scale ? x : scale, y = y < scale ? y : scale;
-        return cells[uint32_t(int(x)) * stride + uint32_t(int(y))];
+        return uint32_t(int(x)) * stride + uint32_t(int(y));
+#endif
     }
+    const TexelCell& cell(double u, double v) const { return cells[cell_index(u, v)]; }
     uint32_t operator()(uint32_t t, double u, double v, uint32_t& column, uint32_t& row) const {
         const TexelCell& c = cell(u, v);
         column = c.column, row = c.row;
