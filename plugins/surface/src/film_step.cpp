@@ -136,6 +136,25 @@ inline EdgeHold film_hold(const StepConstants& c, const FilmLanes& L, size_t k) 
                     c.film_velocity};
 }
 
+// The roughness noise at s's point (mesh.point scaled by 1 / roughness.scale).
+// On 256-bit lanes the point too, lane 3 the next field's value (unused):
+// a + u e1 + v e2 per lane, the same operations as mesh.point's.
+template <class V>
+[[gnu::always_inline]] inline Vec3 noise_at(const StepConstants& c, const FilmState& s, GradientNoise::Cell& cell) {
+#if defined(FOUNTAIN_SURFACE_X86)
+    if constexpr (std::is_same_v<V, lanes::Wide>) {
+        const FilmTriangle& f = c.mesh->tri(s.tri);
+        auto four = [](const Vec3& x) {  // x and the record's next 8 bytes (a, e1, e2, n follow each other)
+            V r;
+            std::memcpy(&r, x.data(), sizeof r);
+            return r;
+        };
+        return c.noise->eval_lanes((four(f.a) + s.u * four(f.e1) + s.v * four(f.e2)) * c.inv_roughness_scale, cell);
+    }
+#endif
+    return c.noise->eval<V>(c.mesh->point(s.tri, s.u, s.v) * c.inv_roughness_scale, cell);
+}
+
 // A particle's start of step, worked out a batch ahead (see step_block).
 struct Start {
     FilmState s;
@@ -248,7 +267,7 @@ template <class V, bool kFilm>
             }
             const size_t k = i - first;
             if (rough) {
-                const Vec3 q = c.noise->eval<V>(mesh.point(b.s.tri, b.s.u, b.s.v) * c.inv_roughness_scale, cell);
+                const Vec3 q = noise_at<V>(c, b.s, cell);
                 for (int j = 0; j < 3; ++j) noise[j][k] = q[j];
             }
             if constexpr (!kFilm) {

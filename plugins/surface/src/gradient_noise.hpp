@@ -19,6 +19,11 @@
 #include <cstdint>
 #include <type_traits>
 
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_NOISE_X86 1
+#include <immintrin.h>
+#endif
+
 namespace fountain::surface {
 
 namespace lanes {
@@ -56,6 +61,10 @@ public:
     // same values).
     struct Cell {
         uint32_t key = ~0u;  // X | Y << 8 | Z << 16; ~0u: none yet
+        // The wide form's key: the cell's floors (x, y, z, z); NaN: none yet
+        // (equal floors give equal X, Y, Z; unequal ones may too, and then
+        // look up the same rows again).
+        alignas(32) double floors[4] = {NAN, NAN, NAN, NAN};
         const std::array<std::array<double, 4>, 3>* rows[8];
     };
 
@@ -69,6 +78,9 @@ public:
     // The same with `cell` the rows of the last cell seen (updated here).
     template <class V>
     [[gnu::always_inline]] Eigen::Vector3d eval(const Eigen::Vector3d& q, Cell& cell) const {
+#if defined(FOUNTAIN_NOISE_X86)
+        if constexpr (std::is_same_v<V, lanes::Wide>) return eval_lanes(lanes::Wide{q.x(), q.y(), q.z(), q.z()}, cell);
+#endif
         double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
         const uint32_t X = uint32_t(int64_t(fx) & 255), Y = uint32_t(int64_t(fy) & 255), Z = uint32_t(int64_t(fz) & 255);
         double x = q.x() - fx, y = q.y() - fy, z = q.z() - fz;
@@ -82,12 +94,7 @@ public:
         const double u = f[0], v = f[1], w = f[2];
 
         if (const uint32_t key = X | Y << 8 | Z << 16; key != cell.key) {
-            const uint8_t* P = perm_.data();
-            // Hash of the 8 cell corners, corner bit order (dx, dy, dz).
-            int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
-            int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
-            const int h[8] = {P[AA], P[BA], P[AB], P[BB], P[AA + 1], P[BA + 1], P[AB + 1], P[BB + 1]};
-            for (int k = 0; k < 8; ++k) cell.rows[k] = &rows_[h[k]];
+            corner_rows(X, Y, Z, cell);
             cell.key = key;
         }
 
@@ -105,7 +112,54 @@ public:
         return Eigen::Vector3d(n[0], n[1], n[2]);
     }
 
+#if defined(FOUNTAIN_NOISE_X86)
+    // The same values at (p[0], p[1], p[2]) on 256-bit lanes (only inside
+    // target("avx2") code; lane 3 any value): the floors, the offsets and
+    // the cell's test as lane operations, the corner offsets as broadcast
+    // lanes. The same IEEE operations on each value as eval's.
+    template <class V = lanes::Wide>  // a template: compiled only where inlined (avx2 code)
+    [[gnu::always_inline]] Eigen::Vector3d eval_lanes(V p, Cell& cell) const {
+        static_assert(std::is_same_v<V, lanes::Wide>);
+        typedef long long Index __attribute__((vector_size(32)));
+        p = __builtin_shuffle(p, Index{0, 1, 2, 2});  // lane 3 z, as eval's
+        // GCC's builtins, not the intrinsics: those carry target("avx"),
+        // which a function compiled for the default target may not inline.
+        const V fl = __builtin_ia32_roundpd256(p, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);  // floor
+        const V t = p - fl;  // x, y, z, z
+        const V f = fade(t);
+        const double u = f[0], v = f[1], w = f[2];
+        V& floors = *reinterpret_cast<V*>(cell.floors);
+        if (__builtin_ia32_movmskpd256(__builtin_ia32_cmppd256(fl, floors, _CMP_NEQ_UQ)) != 0) {
+            const uint32_t X = uint32_t(int64_t(fl[0]) & 255), Y = uint32_t(int64_t(fl[1]) & 255),
+                           Z = uint32_t(int64_t(fl[2]) & 255);
+            corner_rows(X, Y, Z, cell);
+            floors = fl;
+        }
+        const V t1 = t - 1.0;
+        const V x[2] = {__builtin_shuffle(t, Index{0, 0, 0, 0}), __builtin_shuffle(t1, Index{0, 0, 0, 0})};
+        const V y[2] = {__builtin_shuffle(t, Index{1, 1, 1, 1}), __builtin_shuffle(t1, Index{1, 1, 1, 1})};
+        const V z[2] = {__builtin_shuffle(t, Index{2, 2, 2, 2}), __builtin_shuffle(t1, Index{2, 2, 2, 2})};
+        V g[8];
+        for (int k = 0; k < 8; ++k) {
+            const auto& r = *cell.rows[k];
+            g[k] = load<V>(r[0]) * x[k & 1] + load<V>(r[1]) * y[(k >> 1) & 1] + load<V>(r[2]) * z[k >> 2];
+        }
+        const V n = lerp(w, lerp(v, lerp(u, g[0], g[1]), lerp(u, g[2], g[3])),
+                         lerp(v, lerp(u, g[4], g[5]), lerp(u, g[6], g[7])));
+        return Eigen::Vector3d(n[0], n[1], n[2]);
+    }
+#endif
+
 private:
+    // The rows of the 8 corners of lattice cell (X, Y, Z) into `cell`.
+    [[gnu::always_inline]] void corner_rows(uint32_t X, uint32_t Y, uint32_t Z, Cell& cell) const {
+        const uint8_t* P = perm_.data();
+        // Hash of the 8 cell corners, corner bit order (dx, dy, dz).
+        int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
+        int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
+        const int h[8] = {P[AA], P[BA], P[AB], P[BB], P[AA + 1], P[BA + 1], P[AB + 1], P[BB + 1]};
+        for (int k = 0; k < 8; ++k) cell.rows[k] = &rows_[h[k]];
+    }
     template <class V>
     [[gnu::always_inline]] static V fade(V t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
     // Both lane types hold four doubles in memory order (a direct vector
