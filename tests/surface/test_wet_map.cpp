@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -164,6 +165,24 @@ TEST(WetMap, TexelLookupMatchesTexelIndex) {
                     ASSERT_EQ(r2, row);
                 }
     }
+}
+
+// friction_of_trail's integer min is min(|t|, 1) as |t| < 1 ? |t| : 1, on
+// every class of float: zeros, subnormals, 1 and its neighbours, large,
+// infinite and NaN trails, marked (negative) or not.
+TEST(WetMap, FrictionOfTrailMatchesTheFloatMin) {
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    std::vector<float> values = {0.0f, 1e-45f, 1e-39f, 0.25f, 0.5f, std::nextafter(1.0f, 0.0f), 1.0f,
+                                 std::nextafter(1.0f, 2.0f), 3.0f, 1e38f, inf, nan};
+    for (int i = 0; i < 1000; ++i) values.push_back(float(i) / 700.0f);
+    for (float v : values)
+        for (float t : {v, -v}) {
+            float w = std::fabs(t);
+            w = w < 1.0f ? w : 1.0f;
+            const double expected = 1.0 - (1.0 - 0.3) * double(w);
+            const double got = fountain::surface::WetMap::friction_of_trail(t, 0.3);
+            ASSERT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << t;
+        }
 }
 
 }  // namespace

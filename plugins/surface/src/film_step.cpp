@@ -273,7 +273,7 @@ template <class V, bool kFilm>
             if constexpr (!kFilm) {
                 const Vec3& n = mesh.tri(b.s.tri).n;
                 for (int j = 0; j < 3; ++j) report.n[j][k] = n[j];
-                report.factor[k] = wet.friction_factor(b.texel), report.mass[k] = m;
+                report.trail[k] = wet.trail_at(b.texel), report.mass[k] = m;
             }
         }
         // The report's pulls and friction factors, after the batch's loads

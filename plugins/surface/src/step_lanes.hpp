@@ -56,12 +56,13 @@ constexpr size_t kBatch = 8;
 
 // Model report: the downhill pull of each lane's particle, gravity turned by
 // its face's normal n and the roughness noise at its start point, and its
-// friction step's factors from its mass and its start texel's friction
-// factor (the pass's trail marks are sign bits, which friction_factor
-// ignores: any time in the pass gives the same).
+// friction step's factors from its mass and its start texel's trail
+// (WetMap::friction_factor's two parts; the pass's trail marks are sign
+// bits, which it ignores: any time in the pass gives the same).
 struct ReportLanes {
     double n[3][kBatch], noise[3][kBatch];  // set by the loop
-    double factor[kBatch], mass[kBatch];    // set by the loop
+    float trail[kBatch];                    // set by the loop: the start texel's trail
+    double mass[kBatch];                    // set by the loop
     double acc[3][kBatch];                  // rough_turn's pull
     double x[kBatch], decay[kBatch], gain[kBatch];  // report_friction's
     // The factors for the last x past the series (as FilmLanes').
@@ -76,12 +77,12 @@ struct ReportLanes {
 // libm path, with no friction (x <= 1e-12, or NaN) decay 1 and gain dt (v 1
 // + a dt is v + a dt, bit for bit). Lanes from `count` on: harmless values.
 [[gnu::always_inline]] inline void report_friction(const StepConstants& c, ReportLanes& L, size_t count) {
-    const double friction = c.params->friction, dt = c.dt;
+    const double friction = c.params->friction, dt = c.dt, wet_factor = c.wet->wet_friction_factor();
     // Not unrolled before the loop vectorizer sees it (unrolled, the SLP
     // pass did one lane of it).
 #pragma GCC unroll 1
     for (size_t k = 0; k < kBatch; ++k) {
-        const double x = friction * L.factor[k] * dt * (1.0 / L.mass[k]);
+        const double x = friction * WetMap::friction_of_trail(L.trail[k], wet_factor) * dt * (1.0 / L.mass[k]);
         const double ratio = decay_series(x);
         L.x[k] = x, L.decay[k] = 1 - x * ratio, L.gain[k] = ratio * dt;
     }

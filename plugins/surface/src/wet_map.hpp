@@ -22,7 +22,9 @@
 
 #include <fountain/plugin.h>
 
+#include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -53,12 +55,21 @@ public:
     TexelLookup lookup() const { return TexelLookup{cells_.data(), double(res_), res_ + 1, res_ * res_}; }
     // Friction multiplier at a texel: 1 dry, wet_friction_factor on a full trail.
     // The magnitude: a binary trail's mark (mark_trail) is its sign bit.
-    double friction_factor(uint32_t texel) const {
+    double friction_factor(uint32_t texel) const { return friction_of_trail(trail_at(texel), wet_factor_); }
+    // The same in two parts (the step reads the trail a particle at a time
+    // and works out the factors a batch at a time, on vector lanes).
+    float trail_at(uint32_t texel) const {
         float t;
         __atomic_load(&trail_[texel], &t, __ATOMIC_RELAXED);  // may be marked meanwhile
-        float w = std::fabs(t);
-        w = w < 1.0f ? w : 1.0f;
-        return 1.0 - (1.0 - wet_factor_) * double(w);
+        return t;
+    }
+    double wet_friction_factor() const { return wet_factor_; }
+    // min(|t|, 1) as the bits' integer min (the floats' order for |t|; a
+    // NaN's bits lie above 1's, so it gives 1, as |t| < 1 ? |t| : 1 does):
+    // no branch, so the step's lanes loop is vectorised.
+    static double friction_of_trail(float t, double wet_factor) {
+        const uint32_t w = std::min(std::bit_cast<uint32_t>(t) & 0x7fffffffu, std::bit_cast<uint32_t>(1.0f));
+        return 1.0 - (1.0 - wet_factor) * double(std::bit_cast<float>(w));
     }
     // Binary trail (no saturation flow): the step marks the texels particles
     // left by setting the trail's sign bit, which readers ignore, so every
