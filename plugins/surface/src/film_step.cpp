@@ -174,7 +174,12 @@ struct Start {
 // same values: same bits. Built for each model (kFilm: c.film), so neither
 // tests the model in its loops nor carries the other's code.
 template <class V, bool kFilm>
-[[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& a, size_t begin, size_t end) {
+[[gnu::always_inline]] inline size_t step_block(const StepConstants& c, const FilmArrays& arrays, size_t begin,
+                                                size_t end) {
+    // A local copy of the array pointers: through the reference they were
+    // loaded again after each byte store (the live-triangle flags), which
+    // may alias anything.
+    const FilmArrays a = arrays;
     const FilmMesh& mesh = *c.mesh;
     WetMap& wet = *c.wet;
     const TexelLookup texel_of = wet.lookup();  // a local copy: its fields stay in registers
