@@ -60,10 +60,9 @@ public:
     // corner hashes then need not be looked up again (the same rows, the
     // same values).
     struct Cell {
-        uint32_t key = ~0u;  // X | Y << 8 | Z << 16; ~0u: none yet
-        // The wide form's key: the cell's floors (x, y, z, z); NaN: none yet
-        // (equal floors give equal X, Y, Z; unequal ones may too, and then
-        // look up the same rows again).
+        // The key, one for both forms: the cell's floors (x, y, z, z); NaN:
+        // none yet (equal floors give equal X, Y, Z; unequal ones may too,
+        // and then look up the same rows again).
         alignas(32) double floors[4] = {NAN, NAN, NAN, NAN};
         const std::array<std::array<double, 4>, 3>* rows[8];
     };
@@ -93,9 +92,9 @@ public:
         const V f = fade(t);
         const double u = f[0], v = f[1], w = f[2];
 
-        if (const uint32_t key = X | Y << 8 | Z << 16; key != cell.key) {
+        if (fx != cell.floors[0] || fy != cell.floors[1] || fz != cell.floors[2]) {
             corner_rows(X, Y, Z, cell);
-            cell.key = key;
+            cell.floors[0] = fx, cell.floors[1] = fy, cell.floors[2] = cell.floors[3] = fz;
         }
 
         // Per corner, the three components' gradients dotted with the corner

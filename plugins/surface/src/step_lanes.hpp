@@ -35,6 +35,18 @@ inline double decay_factors(double x, double& ratio) {
     return 1.0 + em1;
 }
 
+// decay_factors for the x past the series, kept for the last x: particles
+// of one mass on one texel share x, and in texel order they follow each
+// other. Same values as working them out afresh.
+struct LastDecay {
+    double x = -1, decay = 0, ratio = 0;
+    double operator()(double x_, double& ratio_) {
+        if (x_ != x) decay = decay_factors(x_, ratio), x = x_;
+        ratio_ = ratio;
+        return decay;
+    }
+};
+
 // The loop's batches (see step_block).
 constexpr size_t kBatch = 8;
 
@@ -65,8 +77,7 @@ struct ReportLanes {
     double mass[kBatch];                    // set by the loop
     double acc[3][kBatch];                  // rough_turn's pull
     double x[kBatch], decay[kBatch], gain[kBatch];  // report_friction's
-    // The factors for the last x past the series (as FilmLanes').
-    double last_x = -1, last_decay = 0, last_ratio = 0;
+    LastDecay last;  // the factors past the series
 };
 
 // The report's friction -k_r v (k_r lowered on wet texels) integrated
@@ -93,8 +104,8 @@ struct ReportLanes {
             L.decay[k] = 1.0, L.gain[k] = dt;
             continue;
         }
-        if (x != L.last_x) L.last_decay = decay_factors(x, L.last_ratio), L.last_x = x;
-        L.decay[k] = L.last_decay, L.gain[k] = L.last_ratio * dt;
+        double ratio;
+        L.decay[k] = L.last(x, ratio), L.gain[k] = ratio * dt;
     }
 }
 
@@ -121,10 +132,7 @@ struct FilmLanes {
     // roughness).
     double h[kBatch], h_hold[kBatch], hold[kBatch], x[kBatch], decay[kBatch], ratio[kBatch];
     double capillary[kBatch], acc[3][kBatch];
-    // The drag's factors for the last x past the series (decay_factors'
-    // libm path): particles of one mass in one texel share x, and in texel
-    // order they follow each other. Same values as computing them afresh.
-    double last_x = -1, last_decay = 0, last_ratio = 0;
+    LastDecay last;  // the drag's factors past the series (decay_factors' libm path)
 };
 
 [[gnu::always_inline]] inline void film_lanes(const StepConstants& c, FilmLanes& L) {
@@ -157,9 +165,7 @@ struct FilmLanes {
     }
     for (size_t k = 0; k < kBatch; ++k) {
         if (L.x[k] < 1.0 / 32) continue;
-        if (L.x[k] != L.last_x)
-            L.last_decay = decay_factors(L.x[k], L.last_ratio), L.last_x = L.x[k];
-        L.decay[k] = L.last_decay, L.ratio[k] = L.last_ratio;
+        L.decay[k] = L.last(L.x[k], L.ratio[k]);
     }
     if (!(prm.roughness_amplitude > 0)) return;
     // Roughness turns the pull: gravity less its part along the rough
