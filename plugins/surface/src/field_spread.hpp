@@ -1,5 +1,5 @@
 // The thickness field's fixed-point terms (thickness_field.cpp): a value
-// rounded to whole quanta, and a stored row's run of spread terms added a
+// rounded to whole quanta, and a stored row's runs of spread terms added a
 // vector at a time where the CPU allows, with the same bits as one term at
 // a time.
 #pragma once
@@ -25,15 +25,29 @@ inline int64_t to_quanta(double x) {
 // round(v w) - round(was w): the change of one spread term.
 inline int64_t change(double v, double was, float w) { return to_quanta(v * double(w)) - to_quanta(was * double(w)); }
 
-// to[e] += change(v, was, w[e]) for e < len, each term rounded on its own
-// (w = 0 adds 0).
-using SpreadRun = void (*)(int64_t* to, const float* w, uint32_t len, double v, double was);
+// A stretch of a stored row: consecutive texels [to, to + len) of one
+// triangle, their weights one after another (0 in the stretch's gaps).
+struct RowRun {
+    uint32_t to, len;
+};
+
+// Adds a stored row's terms: for each of its `runs` runs that starts in
+// [lo, lo + count) (the texels this thread writes), to[r.to + e] +=
+// change(v, was, w[e]), each term rounded on its own; w holds the runs'
+// weights one after another, and 3 more floats must be readable after them
+// (a run's last vector is read whole). Returns whether some run started
+// elsewhere: the caller adds those itself.
+using SpreadRow = bool (*)(int64_t* to, const RowRun* run, uint32_t runs, const float* w, double v, double was,
+                           uint32_t lo, uint32_t count);
 
 // One term at a time (any CPU).
-void spread_run_baseline(int64_t* to, const float* w, uint32_t len, double v, double was);
-// 8 terms a vector (AVX-512F/DQ), or nullptr where this build or CPU has none.
-SpreadRun spread_run_avx512();
-// The build for this CPU: AVX-512 where it has it, else the baseline.
-SpreadRun spread_run_for_cpu();
+bool spread_row_baseline(int64_t* to, const RowRun* run, uint32_t runs, const float* w, double v, double was,
+                         uint32_t lo, uint32_t count);
+// 4 terms a vector (AVX2), or nullptr where this build or CPU has none.
+SpreadRow spread_row_avx2();
+// Runs of 8 or more 8 terms a vector (AVX-512F/DQ), or nullptr.
+SpreadRow spread_row_avx512();
+// The build for this CPU: AVX-512, else AVX2, else the baseline.
+SpreadRow spread_row_for_cpu();
 
 }  // namespace fountain::surface

@@ -15,16 +15,6 @@
 
 namespace fountain::surface {
 
-namespace {
-
-// A stored row: runs of consecutive texels of one triangle, texels
-// [to, to + len), their weights one after another (0 in a run's gaps).
-struct Run {
-    uint32_t to, len;
-};
-
-}  // namespace
-
 struct ThicknessField::Texel {
     uint32_t slot;
     Vec3 x;       // centre
@@ -40,7 +30,7 @@ struct ThicknessField::Texel {
 struct ThicknessField::Stencil {
     std::vector<uint32_t> reach;
     std::vector<uint32_t> start, first;
-    std::vector<Run> run;
+    std::vector<RowRun> run;
     std::vector<float> weight;
     bool stored() const { return !start.empty(); }
 };
@@ -153,7 +143,7 @@ void ThicknessField::build_stencil(uint32_t t) {
             const double z = norm_[i.slot];
             const size_t row_begin = st->run.size();
             for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) {
-                Run* r = st->run.size() > row_begin ? &st->run.back() : nullptr;
+                RowRun* r = st->run.size() > row_begin ? &st->run.back() : nullptr;
                 const bool join = r && r->to / per == j / per && j >= r->to + r->len && j - (r->to + r->len) <= kGap;
                 if (join) {
                     st->weight.insert(st->weight.end(), j - (r->to + r->len), 0.0f);
@@ -166,6 +156,7 @@ void ThicknessField::build_stencil(uint32_t t) {
         }
         st->start.push_back(uint32_t(st->run.size()));
         st->first.push_back(uint32_t(st->weight.size()));
+        st->weight.insert(st->weight.end(), 3, 0.0f);  // a run's last vector reads up to 3 past it
         st->run.shrink_to_fit();
         st->weight.shrink_to_fit();
         stored_entries_.fetch_add(entries, std::memory_order_relaxed);
@@ -218,7 +209,7 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
     const Stencil& st = *stencil_[t];
     const uint32_t per = res_ * res_, first_own = lo * per, own = (hi - lo) * per;
     const uint32_t first = t * per;
-    static const SpreadRun spread_run = spread_run_for_cpu();
+    static const SpreadRow spread_row = spread_row_for_cpu();
     bool changes = false;
     // The texels whose volume changed.
     uint32_t changed[64];
@@ -249,7 +240,7 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
                 const uint32_t k = used_[changed[q + 1]];
                 const char* runs = reinterpret_cast<const char*>(st.run.data() + st.start[k]);
                 const char* w = reinterpret_cast<const char*>(st.weight.data() + st.first[k]);
-                for (size_t b = 64; b < (st.start[k + 1] - st.start[k]) * sizeof(Run); b += 64) __builtin_prefetch(runs + b);
+                for (size_t b = 64; b < (st.start[k + 1] - st.start[k]) * sizeof(RowRun); b += 64) __builtin_prefetch(runs + b);
                 for (size_t b = 64; b < (st.first[k + 1] - st.first[k]) * sizeof(float); b += 64) __builtin_prefetch(w + b);
             }
             const uint32_t l = changed[q], i = first + l;
@@ -259,20 +250,14 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
                 // Runs in this range are added a vector at a time, the
                 // others' nonzero changes listed.
                 const uint32_t k = used_[l];
+                const RowRun* run = st.run.data() + st.start[k];
+                const uint32_t runs = st.start[k + 1] - st.start[k];
                 const float* w = st.weight.data() + st.first[k];
-                for (uint32_t s = st.start[k]; s < st.start[k + 1]; w += st.run[s++].len) {
-                    const Run r = st.run[s];
-                    if (r.to - first_own < own) {
-                        // Short runs (small kernels) here, long ones a vector at a time.
-                        if (r.len < 8)
-                            for (uint32_t e = 0; e < r.len; ++e) spread_[r.to + e] += change(double(v), double(was), w[e]);
-                        else
-                            spread_run(spread_.data() + r.to, w, r.len, double(v), double(was));
-                        continue;
-                    }
-                    for (uint32_t e = 0; e < r.len; ++e)
-                        if (w[e] != 0.0f) other.emplace_back(r.to + e, change(double(v), double(was), w[e]));
-                }
+                if (spread_row(spread_.data(), run, runs, w, double(v), double(was), first_own, own))
+                    for (uint32_t s = 0; s < runs; w += run[s++].len)
+                        if (run[s].to - first_own >= own)
+                            for (uint32_t e = 0; e < run[s].len; ++e)
+                                if (w[e] != 0.0f) other.emplace_back(run[s].to + e, change(double(v), double(was), w[e]));
                 continue;
             }
             // Long rows, summed on the fly with the same weights as stored ones.
