@@ -275,6 +275,16 @@ void PoolModule::absorb(const double* position, double mass, const double* veloc
 // point lies inside the exact region: the strip between the mask's
 // staircase of cells and a round bowl's wall is water too (a film running
 // down the inner wall reaches the floor there).
+template <class F>
+void PoolModule::around(size_t node, F&& f) const {
+    const Grid& g = params_.grid;
+    const long i = static_cast<long>(node % g.nx), j = static_cast<long>(node / g.nx);
+    for (long b = j - 1; b <= j + 1; ++b)
+        for (long a = i - 1; a <= i + 1; ++a)
+            if (a >= 0 && b >= 0 && a < static_cast<long>(g.nx) && b < static_cast<long>(g.ny))
+                f(g.index(static_cast<size_t>(a), static_cast<size_t>(b)));
+}
+
 std::optional<size_t> PoolModule::water_node(double x, double y) const {
     const Grid& g = params_.grid;
     auto node = g.cell_at(x, y);
@@ -283,17 +293,24 @@ std::optional<size_t> PoolModule::water_node(double x, double y) const {
     if (m[*node]) return node;
     const Region* region = std::get_if<Region>(&params_.mask);
     if (!region || !region->contains(x, y)) return std::nullopt;
-    const long i = static_cast<long>(*node % g.nx), j = static_cast<long>(*node / g.nx);
     std::optional<size_t> best;
     double best_d = std::numeric_limits<double>::infinity();
-    for (long b = j - 1; b <= j + 1; ++b)
-        for (long a = i - 1; a <= i + 1; ++a) {
-            if (a < 0 || b < 0 || a >= static_cast<long>(g.nx) || b >= static_cast<long>(g.ny)) continue;
-            const size_t c = g.index(static_cast<size_t>(a), static_cast<size_t>(b));
-            const double d = std::hypot(g.x(static_cast<size_t>(a)) - x, g.y(static_cast<size_t>(b)) - y);
-            if (m[c] && d < best_d) best = c, best_d = d;
-        }
+    around(*node, [&](size_t c) {
+        const double d = std::hypot(g.x(c % g.nx) - x, g.y(c / g.nx) - y);
+        if (m[c] && d < best_d) best = c, best_d = d;
+    });
     return best;
+}
+
+bool PoolModule::below_some_surface(double x, double y, double z) const {
+    auto node = params_.grid.cell_at(x, y);
+    if (!node) return false;
+    const uint8_t* m = solver_->mask();
+    const double* h = solver_->height();
+    if (m[*node]) return z < h[*node];
+    bool below = false;
+    around(*node, [&](size_t c) { below = below || (m[c] && z < h[c]); });
+    return below;
 }
 
 size_t PoolModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t* claims) {
@@ -302,6 +319,8 @@ size_t PoolModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
     const double* prev = p.position_prev() ? p.position_prev() : pos;
     size_t taken = 0;
     for (size_t k = 0; k < p.size(); ++k) {
+        // (Most particles of a film above the water fail the first test.)
+        if (!below_some_surface(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2])) continue;
         auto node = water_node(pos[3 * k], pos[3 * k + 1]);
         if (!node) continue;
         // Only through the surface from above, into the water's depth: below

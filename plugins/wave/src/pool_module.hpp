@@ -71,6 +71,14 @@ private:
     void splash(const ftn_step_info& info);
     void overflow(const ftn_step_info& info);
     std::optional<size_t> water_node(double x, double y) const;
+    // Whether height z lies below the surface at some node water_node(x, y)
+    // can give (its own node if wet, else a wet one of the 3 x 3 around it):
+    // a claim's first test, cheaper than water_node where the mask is a
+    // polygon (each of its edges) and the nearest wet node is searched.
+    bool below_some_surface(double x, double y, double z) const;
+    // f(c) for the nodes of the 3 x 3 around `node` inside the grid, row by row.
+    template <class F>
+    void around(size_t node, F&& f) const;
     // Hands particles to `port`; true if the host took them.
     bool hand_over(uint32_t port, const std::vector<double>& pos, const std::vector<double>& vel,
                    const std::vector<double>& mass, const char* what);
