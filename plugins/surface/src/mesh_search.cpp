@@ -5,6 +5,8 @@
 #include <BulletCollision/NarrowPhaseCollision/btRaycastCallback.h>
 #include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -62,13 +64,95 @@ struct HitCallback : btTriangleRaycastCallback {
 
 }  // namespace
 
-MeshSearch::MeshSearch(const FilmMesh& mesh) : mesh_(mesh) {
+MeshSearch::MeshSearch(const FilmMesh& mesh, bool cells) : mesh_(mesh) {
     bt_indices_.assign(mesh.indices().begin(), mesh.indices().end());
     arrays_ = std::make_unique<btTriangleIndexVertexArray>(
         int(mesh.triangle_count()), bt_indices_.data(), int(3 * sizeof(int)), int(mesh.vertices().size() / 3),
         const_cast<btScalar*>(mesh.vertices().data()), int(3 * sizeof(btScalar)));
     shape_ = std::make_unique<btBvhTriangleMeshShape>(arrays_.get(), true, true);
     start_box_ = mesh.mean_edge_length();
+    if (cells) build_cells();
+}
+
+namespace {
+
+// Cells of a coordinate (clamped): floor((x - lo) * per), the same map for
+// the triangles' bounds and the segments', so bounds that meet (in the
+// reals) give cell ranges that meet.
+int cell_of(double x, double lo, double per, int n) {
+    return int(std::clamp(std::floor((x - lo) * per), 0.0, double(n - 1)));
+}
+
+}  // namespace
+
+void MeshSearch::build_cells() {
+    const std::vector<double>& v = mesh_.vertices();
+    const std::vector<uint32_t>& idx = mesh_.indices();
+    if (idx.empty() || !(start_box_ > 0)) return;
+    // Each triangle's bounds grown by a thousandth of their size, more than
+    // the distance outside an edge that Bullet's ray test accepts (1e-4 of
+    // the triangle's height) and the rounding of its hit point, and by a
+    // billionth of the mesh's size.
+    std::vector<std::array<Vec3, 2>> box(idx.size() / 3);
+    Vec3 lo = Vec3::Constant(INFINITY), hi = -lo;
+    for (size_t t = 0; t < box.size(); ++t) {
+        Vec3 a = Vec3::Constant(INFINITY), b = -a;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 p(v[3 * idx[3 * t + k]], v[3 * idx[3 * t + k] + 1], v[3 * idx[3 * t + k] + 2]);
+            a = a.cwiseMin(p), b = b.cwiseMax(p);
+        }
+        const double grow = 1e-3 * (b - a).maxCoeff();
+        box[t] = {a - Vec3::Constant(grow), b + Vec3::Constant(grow)};
+        lo = lo.cwiseMin(box[t][0]), hi = hi.cwiseMax(box[t][1]);
+    }
+    if (!lo.allFinite() || !hi.allFinite()) return;
+    const double grow = 1e-9 * (hi - lo).norm();
+    for (auto& b : box) b[0] -= Vec3::Constant(grow), b[1] += Vec3::Constant(grow);
+    lo -= Vec3::Constant(grow), hi += Vec3::Constant(grow);
+    // About a mean edge a side, at most 2^22 cells (512 KiB of bits).
+    double side = start_box_;
+    const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(side));
+    while ((extent / side).array().ceil().prod() > double(1 << 22)) side *= 2;
+    Cells c;
+    c.lo = lo, c.hi = hi;
+    for (int d = 0; d < 3; ++d) {
+        c.n[d] = std::max(1, int(std::ceil(extent[d] / side)));
+        c.per[d] = c.n[d] / extent[d];
+    }
+    c.bits.assign((size_t(c.n[0]) * c.n[1] * c.n[2] + 63) / 64, 0);
+    for (const auto& b : box) {
+        int r0[3], r1[3];
+        for (int d = 0; d < 3; ++d)
+            r0[d] = cell_of(b[0][d], c.lo[d], c.per[d], c.n[d]), r1[d] = cell_of(b[1][d], c.lo[d], c.per[d], c.n[d]);
+        for (int z = r0[2]; z <= r1[2]; ++z)
+            for (int y = r0[1]; y <= r1[1]; ++y)
+                for (int x = r0[0]; x <= r1[0]; ++x) {
+                    const size_t i = (size_t(z) * c.n[1] + y) * c.n[0] + x;
+                    c.bits[i / 64] |= uint64_t(1) << (i % 64);
+                }
+    }
+    cells_ = std::move(c);
+}
+
+bool MeshSearch::near(const Vec3& from, const Vec3& to) const {
+    const Cells& c = cells_;
+    if (c.bits.empty() || !from.allFinite() || !to.allFinite()) return true;  // (Bullet's answer)
+    const Vec3 a = from.cwiseMin(to), b = from.cwiseMax(to);
+    int r0[3], r1[3];
+    size_t count = 1;
+    for (int d = 0; d < 3; ++d) {
+        if (b[d] < c.lo[d] || a[d] > c.hi[d]) return false;  // beside every triangle
+        r0[d] = cell_of(a[d], c.lo[d], c.per[d], c.n[d]), r1[d] = cell_of(b[d], c.lo[d], c.per[d], c.n[d]);
+        count *= size_t(r1[d] - r0[d] + 1);
+    }
+    if (count > 64) return true;  // a long segment: Bullet's walk
+    for (int z = r0[2]; z <= r1[2]; ++z)
+        for (int y = r0[1]; y <= r1[1]; ++y)
+            for (int x = r0[0]; x <= r1[0]; ++x) {
+                const size_t i = (size_t(z) * c.n[1] + y) * c.n[0] + x;
+                if (c.bits[i / 64] >> (i % 64) & 1) return true;
+            }
+    return false;
 }
 
 MeshSearch::~MeshSearch() = default;
@@ -100,6 +184,7 @@ bool MeshSearch::first_hit(const Vec3& from, const Vec3& to, double min_start_he
     // Lengthen the segment by a hair: Bullet ignores a segment that ends
     // exactly on a plane, and the next one would start on it.
     Vec3 end = to + 1e-9 * (to - from);
+    if (!near(from, end)) return false;
     HitCallback cb(bt(from), bt(end), min_start_height);
     shape_->performRaycast(&cb, cb.m_from, cb.m_to);
     if (cb.triangle < 0) return false;

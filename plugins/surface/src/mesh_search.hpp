@@ -22,7 +22,8 @@ struct SurfacePoint {
 
 class MeshSearch {
 public:
-    explicit MeshSearch(const FilmMesh& mesh);
+    // cells false: first_hit casts every segment (for tests: the same answers).
+    explicit MeshSearch(const FilmMesh& mesh, bool cells = true);
     ~MeshSearch();
     MeshSearch(const MeshSearch&) = delete;
     MeshSearch& operator=(const MeshSearch&) = delete;
@@ -35,13 +36,30 @@ public:
     // does not count as outside: a particle that has just left the surface
     // there is never taken back. Returns false if there is no crossing.
     bool first_hit(const Vec3& from, const Vec3& to, double min_start_height, SurfacePoint& hit) const;
+    // False where the segment's bounds meet no cell that a triangle's bounds
+    // (grown by more than Bullet's edge tolerance) meet: no triangle can be
+    // hit there, and first_hit casts nothing.
+    bool near(const Vec3& from, const Vec3& to) const;
 
 private:
+    // Cells of a grid over the mesh's bounds (about a mean edge a side), one
+    // bit each: set where some triangle's grown bounds meet the cell. Most
+    // spray drops fly clear of the film's mesh, and a cast through Bullet's
+    // BVH costs a few hundred cycles where the bits cost a few loads.
+    struct Cells {
+        Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // the grown triangles' bounds
+        Vec3 per = Vec3::Zero();                      // cells per metre from lo
+        int n[3] = {0, 0, 0};
+        std::vector<uint64_t> bits;
+    };
+    void build_cells();
+
     const FilmMesh& mesh_;
     std::vector<int> bt_indices_;
     std::unique_ptr<btTriangleIndexVertexArray> arrays_;
     std::unique_ptr<btBvhTriangleMeshShape> shape_;
     double start_box_ = 0;  // half size of the first nearest-point query box
+    Cells cells_;           // empty: no filter
 };
 
 }  // namespace fountain::surface
