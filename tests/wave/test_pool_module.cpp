@@ -94,6 +94,33 @@ TEST(PoolModule, AbsorbedMassAppearsExactlyAndStartsAWave) {
     EXPECT_NEAR(w->field_mass().held, held1, 1e-12 * held1);
 }
 
+TEST(PoolModule, AClaimTakesWhatAnEarlierClaimRaisedTheSurfaceOver) {
+    // A small basin (4 x 4 nodes, 0.5 m cells: the claim's test of the
+    // highest surface is on, 2 particles * 8 >= 16 nodes), 0.1 m of water. A
+    // 20 kg drop at rest just under the surface raises its node's water by
+    // about 8 cm (the impact kernel of 5 cm reaches that node alone); a
+    // second drop at the same place 5 cm above the old surface is then under
+    // the new one: taken, by the same claim.
+    PoolSetup f;
+    f.set("origin", std::vector<double>{0, 0});
+    f.set("size", std::vector<double>{1.5, 1.5});
+    f.set("resolution", std::vector<double>{4, 4});
+    f.set("level", 0.1);
+    auto w = make(f);
+    const Grid& g = w->params().grid;
+    const size_t node = *g.cell_at(0.5, 0.5);
+    const double h0 = w->solver().height()[node];
+    Candidates c;
+    c.add({0.5, 0.5, 0.09}, {0, 0, 0}, 20.0);
+    c.add({0.5, 0.5, 0.15}, {0, 0, 0}, 0.001);
+    c.prev[5] = 0.15;
+    std::vector<uint32_t> claims(2, 0);
+    sdk::Particles ps(c.get());
+    EXPECT_EQ(w->claim(claim_info(), ps, claims.data()), 2u);
+    EXPECT_EQ(claims, (std::vector<uint32_t>{1, 1}));
+    EXPECT_GT(w->solver().height()[node], h0 + 0.07);
+}
+
 TEST(PoolModule, MassLeavesOnlyThroughTheDrain) {
     for (bool by_level : {false, true}) {
         PoolSetup f;

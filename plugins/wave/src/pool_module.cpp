@@ -318,8 +318,14 @@ size_t PoolModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
     const double* pos = p.position();
     const double* prev = p.position_prev() ? p.position_prev() : pos;
     size_t taken = 0;
+    // The highest wet surface, raised after each absorb by what it can add
+    // to one node (its volume over a cell, weights <= 1; the same rounding
+    // as absorb's): no particle at or above it is claimed. Only where the
+    // particles are many against the nodes (it scans the grid).
+    double ceiling = p.size() * 8 >= g.cells() ? highest_surface() : INFINITY;
     for (size_t k = 0; k < p.size(); ++k) {
-        // (Most particles of a film above the water fail the first test.)
+        // (Most particles of a film above the water fail the first tests.)
+        if (!(pos[3 * k + 2] < ceiling)) continue;
         if (!below_some_surface(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2])) continue;
         auto node = water_node(pos[3 * k], pos[3 * k + 1]);
         if (!node) continue;
@@ -337,8 +343,19 @@ size_t PoolModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
         claims[k] = 1;
         ++taken;
         absorb(pos + 3 * k, p.mass()[k], p.velocity() + 3 * k);
+        const double rise = p.mass()[k] / params_.density / g.cell_area();
+        ceiling = rise >= 0 ? ceiling + rise : INFINITY;
     }
     return taken;
+}
+
+double PoolModule::highest_surface() const {
+    const uint8_t* m = solver_->mask();
+    const double* h = solver_->height();
+    double top = -INFINITY;
+    for (size_t c = 0, n = params_.grid.cells(); c < n; ++c)
+        if (m[c] && h[c] > top) top = h[c];
+    return top;
 }
 
 // Rate: depth rate * dt leaves each drain node (never more than it holds).

@@ -76,6 +76,8 @@ private:
     // a claim's first test, cheaper than water_node where the mask is a
     // polygon (each of its edges) and the nearest wet node is searched.
     bool below_some_surface(double x, double y, double z) const;
+    // The highest surface over the wet nodes (-inf: none).
+    double highest_surface() const;
     // f(c) for the nodes of the 3 x 3 around `node` inside the grid, row by row.
     template <class F>
     void around(size_t node, F&& f) const;
