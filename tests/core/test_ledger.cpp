@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+#include <vector>
+
 using namespace fountain;
 
 namespace {
@@ -59,6 +63,42 @@ TEST(Ledger, ScriptEmitIsCountedAndValidated) {
     EXPECT_THROW(sim->emit("air", 1, nan_pos, vel, mass), std::invalid_argument);
     EXPECT_THROW(sim->emit("pool", 1, pos, vel, mass), std::invalid_argument);
     EXPECT_THROW(sim->emit("nope", 1, pos, vel, mass), std::invalid_argument);
+}
+
+TEST(Ledger, ValuesWrittenThroughAViewAreCheckedOneByOne) {
+    // 200 particles (the host tests them 64 at a time, then the block with
+    // a bad one particle by particle): one bad value at particle 130 is
+    // named at the next step, whatever its kind; a tiny positive mass or a
+    // huge finite position is not bad.
+    struct Case {
+        int channel;  // 0 position x, 1 velocity z, 2 mass
+        double value;
+        bool bad;
+    };
+    const Case cases[] = {{0, NAN, true},        {0, INFINITY, true},  {1, -INFINITY, true}, {1, -NAN, true},
+                          {2, 0.0, true},        {2, -0.0, true},      {2, -1e-3, true},     {2, INFINITY, true},
+                          {2, NAN, true},        {2, 4.9e-324, false}, {2, 1e300, false},    {0, -1e300, false},
+                          {1, 1.7e308, false}};
+    for (const Case& c : cases) {
+        auto sim = Simulation::load(test::scene("good.yaml"), test::test_options());
+        std::vector<double> pos(600, 0.0), vel(600, 0.0), mass(200, 1e-3);
+        for (int k = 0; k < 200; ++k) pos[3 * k + 2] = 1.0 + 1e-3 * k;
+        sim->emit("air", 200, pos.data(), vel.data(), mass.data());
+        ParticleStore& s = *sim->module("air")->particles();
+        double* at = c.channel == 0 ? s.position() + 3 * 130 : c.channel == 1 ? s.velocity() + 3 * 130 + 2 : s.mass() + 130;
+        *at = c.value;
+        sim->module("air")->mark_edited();
+        if (!c.bad) {
+            EXPECT_NO_THROW(sim->step()) << c.channel << " " << c.value;
+            continue;
+        }
+        try {
+            sim->step();
+            ADD_FAILURE() << "no error for " << c.channel << " " << c.value;
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("particle 130 "), std::string::npos) << e.what();
+        }
+    }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -106,13 +107,38 @@ namespace {
 // The index of the first particle with a mass that is not positive and
 // finite, or a non-finite position or velocity (not checked for particles
 // whose `fate` says they leave); size() if none.
+//
+// The host asks this twice a step of every store, so blocks of particles
+// are tested first without a branch a value (on the doubles' bits; the
+// compiler makes vectors of it), and only a block where some value is off
+// (perhaps a leaving particle's) particle by particle.
 size_t first_bad_particle(const ParticleStore& s, const uint32_t* fate = nullptr) {
     const double *x = s.position(), *v = s.velocity(), *m = s.mass();
-    for (size_t k = 0; k < s.size(); ++k) {
-        bool ok = m[k] > 0 && std::isfinite(m[k]);
-        if (!fate || fate[k] == FTN_FATE_STAY)
-            for (int c = 0; c < 3; ++c) ok = ok && std::isfinite(x[3 * k + c]) && std::isfinite(v[3 * k + c]);
-        if (!ok) return k;
+    auto bits = [](const double* d, size_t j) {
+        uint64_t b;
+        std::memcpy(&b, d + j, sizeof b);
+        return b;
+    };
+    // Bit 63 of (b & exponent) + 2^52 is set only where every exponent bit
+    // is (Inf, NaN); of b | (b - 1) where b is negative or +0.
+    constexpr uint64_t kExponent = 0x7FF0000000000000ull, kCarry = uint64_t(1) << 52;
+    constexpr size_t kBlock = 64;
+    for (size_t begin = 0; begin < s.size(); begin += kBlock) {
+        const size_t end = std::min(s.size(), begin + kBlock);
+        uint64_t off = 0;
+        for (size_t j = 3 * begin; j < 3 * end; ++j)
+            off |= ((bits(x, j) & kExponent) + kCarry) | ((bits(v, j) & kExponent) + kCarry);
+        for (size_t k = begin; k < end; ++k) {
+            const uint64_t b = bits(m, k);
+            off |= b | (b - 1) | ((b & kExponent) + kCarry);
+        }
+        if (!(off >> 63)) continue;
+        for (size_t k = begin; k < end; ++k) {
+            bool ok = m[k] > 0 && std::isfinite(m[k]);
+            if (!fate || fate[k] == FTN_FATE_STAY)
+                for (int c = 0; c < 3; ++c) ok = ok && std::isfinite(x[3 * k + c]) && std::isfinite(v[3 * k + c]);
+            if (!ok) return k;
+        }
     }
     return s.size();
 }
