@@ -109,21 +109,35 @@ void MeshSearch::build_cells() {
     const double grow = 1e-9 * (hi - lo).norm();
     for (auto& b : box) b[0] -= Vec3::Constant(grow), b[1] += Vec3::Constant(grow);
     lo -= Vec3::Constant(grow), hi += Vec3::Constant(grow);
-    // About a mean edge a side, at most 2^22 cells (512 KiB of bits).
-    double side = start_box_;
-    const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(side));
-    while ((extent / side).array().ceil().prod() > double(1 << 22)) side *= 2;
+    // About a mean edge a side, at most 2^22 cells (512 KiB of bits), and
+    // coarser while marking the triangles' cells would take more than 2^24
+    // steps (a few long triangles among many short ones).
     Cells c;
     c.lo = lo, c.hi = hi;
-    for (int d = 0; d < 3; ++d) {
-        c.n[d] = std::max(1, int(std::ceil(extent[d] / side)));
-        c.per[d] = c.n[d] / extent[d];
+    auto range = [&c](const std::array<Vec3, 2>& b, int* r0, int* r1) {
+        size_t cells = 1;
+        for (int d = 0; d < 3; ++d) {
+            r0[d] = cell_of(b[0][d], c.lo[d], c.per[d], c.n[d]), r1[d] = cell_of(b[1][d], c.lo[d], c.per[d], c.n[d]);
+            cells *= size_t(r1[d] - r0[d] + 1);
+        }
+        return cells;
+    };
+    for (double side = start_box_;; side *= 2) {
+        const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(side));
+        if ((extent / side).array().ceil().prod() > double(1 << 22)) continue;
+        for (int d = 0; d < 3; ++d) {
+            c.n[d] = std::max(1, int(std::ceil(extent[d] / side)));
+            c.per[d] = c.n[d] / extent[d];
+        }
+        size_t steps = 0;
+        int r0[3], r1[3];
+        for (const auto& b : box) steps += range(b, r0, r1);
+        if (steps <= size_t(1) << 24 || (c.n[0] == 1 && c.n[1] == 1 && c.n[2] == 1)) break;
     }
     c.bits.assign((size_t(c.n[0]) * c.n[1] * c.n[2] + 63) / 64, 0);
     for (const auto& b : box) {
         int r0[3], r1[3];
-        for (int d = 0; d < 3; ++d)
-            r0[d] = cell_of(b[0][d], c.lo[d], c.per[d], c.n[d]), r1[d] = cell_of(b[1][d], c.lo[d], c.per[d], c.n[d]);
+        range(b, r0, r1);
         for (int z = r0[2]; z <= r1[2]; ++z)
             for (int y = r0[1]; y <= r1[1]; ++y)
                 for (int x = r0[0]; x <= r1[0]; ++x) {
