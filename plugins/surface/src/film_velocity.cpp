@@ -1,5 +1,8 @@
 #include "film_velocity.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <unordered_set>
 
@@ -11,6 +14,7 @@ FilmVelocity::FilmVelocity(const FilmMesh& mesh, double kernel_radius) : mesh_(m
     momentum_.assign(tris, Vec3::Zero());
     velocity_.assign(tris, Vec3::Zero());
     stamp_.assign(tris, 0);
+    needed_mark_.assign(tris, 0);
     patch_.resize(tris);
 }
 
@@ -45,7 +49,11 @@ void FilmVelocity::update(const uint32_t* tri, const double* mass, const double*
     const uint32_t tris = mesh_.triangle_count();
     for (uint32_t t : wet_) mass_[t] = 0, momentum_[t].setZero();
     wet_.clear();
-    if (++epoch_ == 0) std::fill(stamp_.begin(), stamp_.end(), 0), epoch_ = 1;
+    if (++epoch_ == 0) {
+        std::fill(stamp_.begin(), stamp_.end(), 0);
+        std::fill(needed_mark_.begin(), needed_mark_.end(), 0);
+        epoch_ = 1;
+    }
     for (size_t i = 0; i < n; ++i) {
         const uint32_t t = tri[i];
         if (t >= tris || !(mass[i] > 0)) continue;
@@ -55,21 +63,29 @@ void FilmVelocity::update(const uint32_t* tri, const double* mass, const double*
     }
     // The triangles the walk can test an edge on: those with water and the
     // ones next to them (a particle crossing several edges in a step beyond
-    // them uses its own velocity).
-    needed_ = wet_;
-    for (uint32_t t : wet_)
+    // them uses its own velocity), each once.
+    needed_.clear();
+    auto need = [this](uint32_t t) {
+        if (needed_mark_[t] != epoch_) needed_mark_[t] = epoch_, needed_.push_back(t);
+    };
+    for (uint32_t t : wet_) {
+        need(t);
         for (uint32_t g : mesh_.tri(t).neighbor)
-            if (g != FTN_NONE) needed_.push_back(g);
-    std::sort(needed_.begin(), needed_.end());
-    needed_.erase(std::unique(needed_.begin(), needed_.end()), needed_.end());
-    for (uint32_t t : needed_) {
-        double m = 0;
-        Vec3 p = Vec3::Zero();
-        for (const auto& [g, w] : patch(t)) m += w * mass_[g], p += w * momentum_[g];
-        if (!(m > 0)) continue;
-        velocity_[t] = p / m;
-        stamp_[t] = epoch_;
+            if (g != FTN_NONE) need(g);
     }
+    // Each triangle's velocity on its own (its patch built by the one task
+    // that needs it): the same bits for any thread count and order.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, needed_.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t q = r.begin(); q != r.end(); ++q) {
+            const uint32_t t = needed_[q];
+            double m = 0;
+            Vec3 p = Vec3::Zero();
+            for (const auto& [g, w] : patch(t)) m += w * mass_[g], p += w * momentum_[g];
+            if (!(m > 0)) continue;
+            velocity_[t] = p / m;
+            stamp_[t] = epoch_;
+        }
+    });
 }
 
 }  // namespace fountain::surface

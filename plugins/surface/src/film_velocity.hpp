@@ -11,7 +11,8 @@
 //
 // Built before the parallel pass from the particles' start of step, read
 // only in it. Sums run over the particles in their order and over each
-// patch in a fixed (sorted) order: the same bits for any thread count.
+// patch in a fixed (sorted) order, each triangle's velocity on its own
+// (in parallel): the same bits for any thread count.
 #pragma once
 
 #include "film_mesh.hpp"
@@ -50,6 +51,7 @@ private:
     std::vector<Vec3> momentum_;  // and momentum (kg m/s)
     std::vector<Vec3> velocity_;
     std::vector<uint32_t> stamp_;  // velocity_[t] is of this epoch
+    std::vector<uint32_t> needed_mark_;  // t is in needed_ this epoch
     uint32_t epoch_ = 0;
     std::vector<uint32_t> wet_, needed_;
     std::vector<std::vector<std::pair<uint32_t, double>>> patch_;  // empty until built
