@@ -6,7 +6,7 @@ endif()
 
 foreach(name incline fold closed_surfaces adhesion edge_flyoff wet_map impact insert gradient_noise determinism module_abi
              nusselt film_hold film_ponds film_curvature film_peel film_capillary field_spread edge_radius velocity_sharing
-             film_separation unread_steps spatial_order mesh_search)
+             film_separation unread_steps spatial_order mesh_search thickness_field)
   add_executable(test_surface_${name} test_${name}.cpp)
   target_include_directories(test_surface_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(test_surface_${name} PRIVATE fountain_surface_impl fountain_testing GTest::gtest_main)

@@ -92,23 +92,46 @@ std::vector<uint32_t> ThicknessField::reach_of(uint32_t t) const {
     return found;
 }
 
+// What for_row reads of each triangle of a reach, worked out once for all
+// the rows of a triangle: its used texels' centres in texel order (as
+// texels_of gives them) and a whole texel's area.
+struct ThicknessField::ReachTexels {
+    std::vector<Vec3> centre;
+    std::vector<double> cell;
+};
+
+ThicknessField::ReachTexels ThicknessField::reach_texels(const std::vector<uint32_t>& reach) const {
+    ReachTexels rt;
+    rt.centre.reserve(reach.size() * res_ * (res_ + 1) / 2);
+    for (uint32_t g : reach) {
+        const FilmTriangle& tri = mesh_.tri(g);
+        rt.cell.push_back(2.0 * (0.5 * tri.e1.cross(tri.e2).norm()) / (double(res_) * res_));
+        for (uint32_t b = 0; b < res_; ++b)
+            for (uint32_t a = 0; a + b < res_; ++a) rt.centre.push_back(mesh_.point(g, centre_[a], centre_[b]));
+    }
+    return rt;
+}
+
 // The row of texel i (centre x): f(j, W, A_j) for every texel j of the
 // reach within the radius (i itself always), W = (1 - d^2 / eps^2)^2, A_j
 // its area, in reach order, then texel order. A triangle whose bounding
 // sphere lies wholly beyond the radius (with a margin for rounding) has
-// none and is skipped. Texel centres as texels_of gives them.
+// none and is skipped. rt: reach_texels(reach).
 template <class F>
-void ThicknessField::for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, F&& f) const {
+void ThicknessField::for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, const ReachTexels& rt,
+                             F&& f) const {
     const double r2 = radius_ * radius_;
-    for (uint32_t g : reach) {
+    const size_t used = size_t(res_) * (res_ + 1) / 2;
+    for (size_t q = 0; q < reach.size(); ++q) {
+        const uint32_t g = reach[q];
         const double far = (radius_ + bound_[g]) * (1 + 1e-6);
         if ((x - mesh_.centroid(g)).squaredNorm() > far * far) continue;
-        const FilmTriangle& tri = mesh_.tri(g);
-        const double cell = 2.0 * (0.5 * tri.e1.cross(tri.e2).norm()) / (double(res_) * res_);
+        const double cell = rt.cell[q];
+        const Vec3* c = rt.centre.data() + q * used;
         for (uint32_t b = 0; b < res_; ++b)
             for (uint32_t a = 0; a + b < res_; ++a) {
                 const uint32_t j = (g * res_ + b) * res_ + a;
-                const double d2 = (x - mesh_.point(g, centre_[a], centre_[b])).squaredNorm();
+                const double d2 = (x - *c++).squaredNorm();
                 if (j != i && !(d2 < r2)) continue;
                 const double s = j == i ? 1.0 : 1.0 - d2 / r2;
                 f(j, s * s, a + b + 1 == res_ ? 0.5 * cell : cell);
@@ -121,12 +144,13 @@ void ThicknessField::for_row(uint32_t i, const Vec3& x, const std::vector<uint32
 void ThicknessField::build_stencil(uint32_t t) {
     auto st = std::make_unique<Stencil>();
     st->reach = reach_of(t);
+    const ReachTexels rt = reach_texels(st->reach);
     std::vector<Texel> mine;
     texels_of(t, mine);
     size_t entries = 0;
     for (const Texel& i : mine) {
         double z = 0;
-        for_row(i.slot, i.x, st->reach, [&](uint32_t, double w, double area) { z += w * area, ++entries; });
+        for_row(i.slot, i.x, st->reach, rt, [&](uint32_t, double w, double area) { z += w * area, ++entries; });
         norm_[i.slot] = z;
         self_[i.slot] = float(1.0 / z);
     }
@@ -142,7 +166,7 @@ void ThicknessField::build_stencil(uint32_t t) {
             st->first.push_back(uint32_t(st->weight.size()));
             const double z = norm_[i.slot];
             const size_t row_begin = st->run.size();
-            for_row(i.slot, i.x, st->reach, [&](uint32_t j, double w, double) {
+            for_row(i.slot, i.x, st->reach, rt, [&](uint32_t j, double w, double) {
                 RowRun* r = st->run.size() > row_begin ? &st->run.back() : nullptr;
                 const bool join = r && r->to / per == j / per && j >= r->to + r->len && j - (r->to + r->len) <= kGap;
                 if (join) {
@@ -168,12 +192,13 @@ void ThicknessField::build_stencil(uint32_t t) {
 double ThicknessField::self_weight_of(uint32_t texel) const {
     const uint32_t t = texel / (res_ * res_);
     const std::vector<uint32_t> reach = reach_of(t);
+    const ReachTexels rt = reach_texels(reach);
     std::vector<Texel> mine;
     texels_of(t, mine);
     for (const Texel& i : mine) {
         if (i.slot != texel) continue;
         double z = 0;
-        for_row(i.slot, i.x, reach, [&](uint32_t, double w, double area) { z += w * area; });
+        for_row(i.slot, i.x, reach, rt, [&](uint32_t, double w, double area) { z += w * area; });
         return float(1.0 / z);
     }
     return 0.0;  // not a used texel
@@ -211,6 +236,7 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
     const uint32_t first = t * per;
     static const SpreadRow spread_row = spread_row_for_cpu();
     bool changes = false;
+    ReachTexels reach;  // for rows summed on the fly, when first needed
     // The texels whose volume changed.
     uint32_t changed[64];
     int64_t volume[64];
@@ -261,9 +287,10 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
                 continue;
             }
             // Long rows, summed on the fly with the same weights as stored ones.
+            if (reach.cell.empty()) reach = reach_texels(st.reach);
             const uint32_t a = l % res_, b = l / res_;
             const double z = norm_[i];
-            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach, [&](uint32_t j, double w, double) {
+            for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach, reach, [&](uint32_t j, double w, double) {
                 const int64_t d = change(double(v), double(was), float(w / z));
                 if (j - first_own < own) add(j, d);
                 else other.emplace_back(j, d);
