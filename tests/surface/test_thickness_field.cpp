@@ -5,7 +5,8 @@
 // with rows stored (a narrow kernel) and summed on the fly (a kernel wide
 // enough that the rows pass kCachedRowLength entries), over a first build
 // and over builds after the particles moved (the spread of the changes);
-// and one particle's h against the kernel worked out here, texel by texel.
+// the table of h that outputs read against the sums; and one particle's h
+// against the kernel worked out here, texel by texel.
 #include "thickness_field.hpp"
 
 #include "geometry/primitives.hpp"
@@ -66,6 +67,11 @@ void expect_volume_kept(double kernel_radius, bool stored) {
         // is one to about 1e-8, its errors of either sign); each term's
         // rounding to 1e-18 m is far below that.
         EXPECT_NEAR(field_volume(mesh, field), water, 1e-8 * water) << "build " << build;
+        // The table outputs read is worked out on the triangles whose sums
+        // changed (those another thread's rows reached included): it holds
+        // at() everywhere.
+        const ThicknessField::Table<double>& h = field.thickness();
+        for (uint32_t j = 0; j < h.size(); ++j) ASSERT_EQ(h[j], field.at(j)) << "build " << build << " texel " << j;
     }
     EXPECT_EQ(field.stored_row_entries() > 0, stored);
 }
@@ -109,8 +115,10 @@ void expect_kernel_shape(double kernel_radius, bool stored) {
     }
     const double v = 1e-3 / 1000.0, peak = v / z;
     size_t inside = 0;
+    const ThicknessField::Table<double>& h = field.thickness();  // (rows reach the other thread's triangles)
     for (size_t j = 0; j < w.size(); ++j) {
         ASSERT_NEAR(field.at(uint32_t(j)), v * w[j] / z, 1e-6 * peak) << "texel " << j;
+        ASSERT_EQ(h[j], field.at(uint32_t(j))) << "texel " << j;
         inside += w[j] > 0;
     }
     EXPECT_GT(inside, 20u);

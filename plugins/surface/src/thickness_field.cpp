@@ -408,8 +408,16 @@ void ThicknessField::build(const uint32_t* tri, const double* uv, const double* 
             update(*q, lo, hi, other[r]);
         }
     });
-    for (const auto& list : other)
-        for (const auto& [to, d] : list) add(to, d);
+    // (Entries come a run at a time: the triangle is divided out only when
+    // the texel leaves the last one's slots.)
+    for (const auto& list : other) {
+        uint32_t first = 0;  // the last triangle's first slot
+        bool marked = false;
+        for (const auto& [to, d] : list) {
+            spread_[to] += d;
+            if (!marked || to - first >= per) first = to / per * per, dirty_[to / per] = 1, marked = true;
+        }
+    }
     thickness_current_ = false;
 }
 
