@@ -85,6 +85,10 @@ TEST(MeshSearch, CellsGiveTheAnswersOfACastOnATorus) {
     expect_same_answers(geometry::make_torus(0.5, 0.15, 48, 24), 3);
 }
 
+TEST(MeshSearch, CellsGiveTheAnswersOfACastOnATorusFarFromTheOrigin) {
+    expect_same_answers(geometry::make_torus(0.5, 0.15, 48, 24, Eigen::Vector3d(1e6, -2e6, 5e5)), 7);
+}
+
 TEST(MeshSearch, CellsGiveTheAnswersOfACastOnABumpyGround) {
     expect_same_answers(fountain::testing::BumpyGround(40, 2.0, 0.0, 0.05, 11).mesh("ground"), 4);
 }

@@ -91,8 +91,10 @@ void MeshSearch::build_cells() {
     if (idx.empty() || !(start_box_ > 0)) return;
     // Each triangle's bounds grown by a thousandth of their size, more than
     // the distance outside an edge that Bullet's ray test accepts (1e-4 of
-    // the triangle's height) and the rounding of its hit point, and by a
-    // billionth of the mesh's size.
+    // the triangle's height; beyond a sliver's sharp corner 2e-4 of its
+    // longest edge) and the rounding of its hit point, and by a billionth of
+    // the mesh's size and of its coordinates' (a far mesh's hit point
+    // rounds by more).
     std::vector<std::array<Vec3, 2>> box(idx.size() / 3);
     Vec3 lo = Vec3::Constant(INFINITY), hi = -lo;
     for (size_t t = 0; t < box.size(); ++t) {
@@ -106,7 +108,7 @@ void MeshSearch::build_cells() {
         lo = lo.cwiseMin(box[t][0]), hi = hi.cwiseMax(box[t][1]);
     }
     if (!lo.allFinite() || !hi.allFinite()) return;
-    const double grow = 1e-9 * (hi - lo).norm();
+    const double grow = 1e-9 * ((hi - lo).norm() + lo.cwiseAbs().cwiseMax(hi.cwiseAbs()).maxCoeff());
     for (auto& b : box) b[0] -= Vec3::Constant(grow), b[1] += Vec3::Constant(grow);
     lo -= Vec3::Constant(grow), hi += Vec3::Constant(grow);
     // About a mean edge a side, at most 2^22 cells (512 KiB of bits), and
