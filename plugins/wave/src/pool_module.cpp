@@ -270,11 +270,6 @@ void PoolModule::absorb(const double* position, double mass, const double* veloc
         }
 }
 
-// The node whose water a point is in: the node of its cell if that is in
-// the mask; else, for a region mask, the nearest masked neighbour if the
-// point lies inside the exact region: the strip between the mask's
-// staircase of cells and a round bowl's wall is water too (a film running
-// down the inner wall reaches the floor there).
 template <class F>
 void PoolModule::around(size_t node, F&& f) const {
     const Grid& g = params_.grid;
@@ -285,6 +280,11 @@ void PoolModule::around(size_t node, F&& f) const {
                 f(g.index(static_cast<size_t>(a), static_cast<size_t>(b)));
 }
 
+// The node whose water a point is in: the node of its cell if that is in
+// the mask; else, for a region mask, the nearest masked neighbour if the
+// point lies inside the exact region: the strip between the mask's
+// staircase of cells and a round bowl's wall is water too (a film running
+// down the inner wall reaches the floor there).
 std::optional<size_t> PoolModule::water_node(double x, double y) const {
     const Grid& g = params_.grid;
     auto node = g.cell_at(x, y);
