@@ -9,6 +9,7 @@ add_library(fountain_wave_impl STATIC
   src/solver_wetdry.cpp
   src/pool_params.cpp
   src/pool_module.cpp
+  src/pool_impact.cpp
   src/spill.cpp)
 target_include_directories(fountain_wave_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fountain_wave_impl PUBLIC fountain_sdk TBB::tbb)
