@@ -16,10 +16,13 @@ inline void run_terms(int64_t* to, const float* w, uint32_t len, double v, doubl
     for (uint32_t e = 0; e < len; ++e) to[e] += change(v, was, w[e]);
 }
 
-}  // namespace
-
-bool spread_row_baseline(int64_t* to, const RowRun* run, uint32_t runs, const float* w, double v, double was,
-                         uint32_t lo, uint32_t count) {
+// add(t, w, len, room) for each of the row's runs that starts in the
+// thread's texels [lo, lo + count): t its first texel's sum, w its weights,
+// room the thread's texels from t on. Whether some run started elsewhere.
+// (Inlined into each kernel, whose lambda carries its target.)
+template <class Add>
+__attribute__((always_inline)) inline bool each_own_run(int64_t* to, const RowRun* run, uint32_t runs,
+                                                        const float* w, uint32_t lo, uint32_t count, Add&& add) {
     bool outside = false;
     for (uint32_t s = 0; s < runs; w += run[s++].len) {
         const RowRun r = run[s];
@@ -27,9 +30,17 @@ bool spread_row_baseline(int64_t* to, const RowRun* run, uint32_t runs, const fl
             outside = true;
             continue;
         }
-        run_terms(to + r.to, w, r.len, v, was);
+        add(to + r.to, w, r.len, lo + count - r.to);
     }
     return outside;
+}
+
+}  // namespace
+
+bool spread_row_baseline(int64_t* to, const RowRun* run, uint32_t runs, const float* w, double v, double was,
+                         uint32_t lo, uint32_t count) {
+    return each_own_run(to, run, runs, w, lo, count,
+                        [&](int64_t* t, const float* wt, uint32_t len, uint32_t) { run_terms(t, wt, len, v, was); });
 }
 
 #if defined(FOUNTAIN_FIELD_WIDE)
@@ -66,29 +77,22 @@ __attribute__((target("avx2"))) bool spread_row_wide4(int64_t* to, const RowRun*
                                                      double v, double was, uint32_t lo, uint32_t count) {
     const __m256d now = _mm256_set1_pd(v), then = _mm256_set1_pd(was);
     const __m128i lanes = _mm_setr_epi32(0, 1, 2, 3);
-    bool outside = false;
-    for (uint32_t s = 0; s < runs; w += run[s++].len) {
-        const RowRun r = run[s];
-        if (r.to - lo >= count) {
-            outside = true;
-            continue;
-        }
-        int64_t* t = to + r.to;
-        for (uint32_t e = 0; e < r.len; e += 4) {
-            const uint32_t left = r.len - e;
-            __m128 w4 = _mm_loadu_ps(w + e);
-            if (left < 4) {
-                if (r.to + e + 4 - lo > count) {
-                    run_terms(t + e, w + e, left, v, was);
-                    break;
-                }
-                w4 = _mm_and_ps(w4, _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_set1_epi32(int(left)), lanes)));
-            }
-            const __m256d we = _mm256_cvtps_pd(w4);
-            if (!add_four(t + e, we, now, then)) run_terms(t + e, w + e, std::min(left, 4u), v, was);
-        }
-    }
-    return outside;
+    return each_own_run(to, run, runs, w, lo, count,
+                        [&](int64_t* t, const float* wt, uint32_t len, uint32_t room) __attribute__((target("avx2"))) {
+                            for (uint32_t e = 0; e < len; e += 4) {
+                                const uint32_t left = len - e;
+                                __m128 w4 = _mm_loadu_ps(wt + e);
+                                if (left < 4) {
+                                    if (e + 4 > room) {
+                                        run_terms(t + e, wt + e, left, v, was);
+                                        break;
+                                    }
+                                    w4 = _mm_and_ps(w4, _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_set1_epi32(int(left)), lanes)));
+                                }
+                                if (!add_four(t + e, _mm256_cvtps_pd(w4), now, then))
+                                    run_terms(t + e, wt + e, std::min(left, 4u), v, was);
+                            }
+                        });
 }
 
 // The products are the same doubles and the conversion rounds in the same
@@ -98,27 +102,18 @@ __attribute__((target("avx512f,avx512dq"))) bool spread_row_wide8(int64_t* to, c
                                                                  const float* w, double v, double was, uint32_t lo,
                                                                  uint32_t count) {
     const __m512d now = _mm512_set1_pd(v), then = _mm512_set1_pd(was);
-    bool outside = false;
-    for (uint32_t s = 0; s < runs; w += run[s++].len) {
-        const RowRun r = run[s];
-        if (r.to - lo >= count) {
-            outside = true;
-            continue;
-        }
-        int64_t* t = to + r.to;
-        if (r.len < 8) {
-            run_terms(t, w, r.len, v, was);
-            continue;
-        }
-        for (uint32_t e = 0; e < r.len; e += 8) {
-            const __mmask8 m = r.len - e >= 8 ? __mmask8(0xff) : __mmask8((1u << (r.len - e)) - 1);
-            const __m512d we = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_maskz_loadu_ps(__mmask16(m), w + e)));
-            const __m512i d = _mm512_sub_epi64(_mm512_cvtpd_epi64(_mm512_mul_pd(now, we)),
-                                               _mm512_cvtpd_epi64(_mm512_mul_pd(then, we)));
-            _mm512_mask_storeu_epi64(t + e, m, _mm512_add_epi64(_mm512_maskz_loadu_epi64(m, t + e), d));
-        }
-    }
-    return outside;
+    return each_own_run(
+        to, run, runs, w, lo, count,
+        [&](int64_t* t, const float* wt, uint32_t len, uint32_t) __attribute__((target("avx512f,avx512dq"))) {
+            if (len < 8) return run_terms(t, wt, len, v, was);
+            for (uint32_t e = 0; e < len; e += 8) {
+                const __mmask8 m = len - e >= 8 ? __mmask8(0xff) : __mmask8((1u << (len - e)) - 1);
+                const __m512d we = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_maskz_loadu_ps(__mmask16(m), wt + e)));
+                const __m512i d = _mm512_sub_epi64(_mm512_cvtpd_epi64(_mm512_mul_pd(now, we)),
+                                                   _mm512_cvtpd_epi64(_mm512_mul_pd(then, we)));
+                _mm512_mask_storeu_epi64(t + e, m, _mm512_add_epi64(_mm512_maskz_loadu_epi64(m, t + e), d));
+            }
+        });
 }
 
 }  // namespace

@@ -85,6 +85,15 @@ int cell_of(double x, double lo, double per, int n) {
 
 }  // namespace
 
+size_t MeshSearch::Cells::range(const Vec3& a, const Vec3& b, int* r0, int* r1) const {
+    size_t cells = 1;
+    for (int d = 0; d < 3; ++d) {
+        r0[d] = cell_of(a[d], lo[d], per[d], n[d]), r1[d] = cell_of(b[d], lo[d], per[d], n[d]);
+        cells *= size_t(r1[d] - r0[d] + 1);
+    }
+    return cells;
+}
+
 void MeshSearch::build_cells() {
     const std::vector<double>& v = mesh_.vertices();
     const std::vector<uint32_t>& idx = mesh_.indices();
@@ -116,14 +125,6 @@ void MeshSearch::build_cells() {
     // steps (a few long triangles among many short ones).
     Cells c;
     c.lo = lo, c.hi = hi;
-    auto range = [&c](const std::array<Vec3, 2>& b, int* r0, int* r1) {
-        size_t cells = 1;
-        for (int d = 0; d < 3; ++d) {
-            r0[d] = cell_of(b[0][d], c.lo[d], c.per[d], c.n[d]), r1[d] = cell_of(b[1][d], c.lo[d], c.per[d], c.n[d]);
-            cells *= size_t(r1[d] - r0[d] + 1);
-        }
-        return cells;
-    };
     for (double side = start_box_;; side *= 2) {
         const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(side));
         if ((extent / side).array().ceil().prod() > double(1 << 22)) continue;
@@ -133,17 +134,17 @@ void MeshSearch::build_cells() {
         }
         size_t steps = 0;
         int r0[3], r1[3];
-        for (const auto& b : box) steps += range(b, r0, r1);
+        for (const auto& b : box) steps += c.range(b[0], b[1], r0, r1);
         if (steps <= size_t(1) << 24 || (c.n[0] == 1 && c.n[1] == 1 && c.n[2] == 1)) break;
     }
     c.bits.assign((size_t(c.n[0]) * c.n[1] * c.n[2] + 63) / 64, 0);
     for (const auto& b : box) {
         int r0[3], r1[3];
-        range(b, r0, r1);
+        c.range(b[0], b[1], r0, r1);
         for (int z = r0[2]; z <= r1[2]; ++z)
             for (int y = r0[1]; y <= r1[1]; ++y)
                 for (int x = r0[0]; x <= r1[0]; ++x) {
-                    const size_t i = (size_t(z) * c.n[1] + y) * c.n[0] + x;
+                    const size_t i = c.index(x, y, z);
                     c.bits[i / 64] |= uint64_t(1) << (i % 64);
                 }
     }
@@ -154,18 +155,13 @@ bool MeshSearch::near(const Vec3& from, const Vec3& to) const {
     const Cells& c = cells_;
     if (c.bits.empty() || !from.allFinite() || !to.allFinite()) return true;  // (Bullet's answer)
     const Vec3 a = from.cwiseMin(to), b = from.cwiseMax(to);
+    if ((b.array() < c.lo.array()).any() || (a.array() > c.hi.array()).any()) return false;  // beside every triangle
     int r0[3], r1[3];
-    size_t count = 1;
-    for (int d = 0; d < 3; ++d) {
-        if (b[d] < c.lo[d] || a[d] > c.hi[d]) return false;  // beside every triangle
-        r0[d] = cell_of(a[d], c.lo[d], c.per[d], c.n[d]), r1[d] = cell_of(b[d], c.lo[d], c.per[d], c.n[d]);
-        count *= size_t(r1[d] - r0[d] + 1);
-    }
-    if (count > 64) return true;  // a long segment: Bullet's walk
+    if (c.range(a, b, r0, r1) > 64) return true;  // a long segment: Bullet's walk
     for (int z = r0[2]; z <= r1[2]; ++z)
         for (int y = r0[1]; y <= r1[1]; ++y)
             for (int x = r0[0]; x <= r1[0]; ++x) {
-                const size_t i = (size_t(z) * c.n[1] + y) * c.n[0] + x;
+                const size_t i = c.index(x, y, z);
                 if (c.bits[i / 64] >> (i % 64) & 1) return true;
             }
     return false;

@@ -51,6 +51,10 @@ private:
         Vec3 per = Vec3::Zero();                      // cells per metre from lo
         int n[3] = {0, 0, 0};
         std::vector<uint64_t> bits;
+        // The cells of the box [a, b], clamped to the grid: r0 to r1 on each
+        // axis; returns how many.
+        size_t range(const Vec3& a, const Vec3& b, int* r0, int* r1) const;
+        size_t index(int x, int y, int z) const { return (size_t(z) * n[1] + y) * n[0] + x; }
     };
     void build_cells();
 

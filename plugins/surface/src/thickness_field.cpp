@@ -60,10 +60,10 @@ ThicknessField::ThicknessField(const FilmMesh& mesh, uint32_t resolution, double
 
 ThicknessField::~ThicknessField() = default;
 
-// The used texels of triangle t (a + b <= res - 1): centre at
-// u = (a + 0.5) / res, v = (b + 0.5) / res; those on the diagonal cover half a cell.
+// The used texels of triangle t (a + b <= res - 1), appended to out: centre
+// at u = (a + 0.5) / res, v = (b + 0.5) / res; those on the diagonal cover
+// half a cell.
 void ThicknessField::texels_of(uint32_t t, std::vector<Texel>& out) const {
-    out.clear();
     const FilmTriangle& f = mesh_.tri(t);
     const double area = 0.5 * f.e1.cross(f.e2).norm();
     const double cell = 2.0 * area / (double(res_) * res_);
@@ -92,50 +92,35 @@ std::vector<uint32_t> ThicknessField::reach_of(uint32_t t) const {
     return found;
 }
 
-// What for_row reads of each triangle of a reach, worked out once for all
-// the rows of a triangle: its used texels' centres in texel order (as
-// texels_of gives them) and a whole texel's area.
-struct ThicknessField::ReachTexels {
-    std::vector<Vec3> centre;
-    std::vector<double> cell;
-};
-
-ThicknessField::ReachTexels ThicknessField::reach_texels(const std::vector<uint32_t>& reach) const {
-    ReachTexels rt;
-    rt.centre.reserve(reach.size() * res_ * (res_ + 1) / 2);
-    for (uint32_t g : reach) {
-        const FilmTriangle& tri = mesh_.tri(g);
-        rt.cell.push_back(2.0 * (0.5 * tri.e1.cross(tri.e2).norm()) / (double(res_) * res_));
-        for (uint32_t b = 0; b < res_; ++b)
-            for (uint32_t a = 0; a + b < res_; ++a) rt.centre.push_back(mesh_.point(g, centre_[a], centre_[b]));
-    }
-    return rt;
+// The texels of a reach's triangles one after another (for_row's, worked
+// out once for all the rows of a triangle).
+std::vector<ThicknessField::Texel> ThicknessField::reach_texels(const std::vector<uint32_t>& reach) const {
+    std::vector<Texel> texels;
+    texels.reserve(reach.size() * res_ * (res_ + 1) / 2);
+    for (uint32_t g : reach) texels_of(g, texels);
+    return texels;
 }
 
 // The row of texel i (centre x): f(j, W, A_j) for every texel j of the
 // reach within the radius (i itself always), W = (1 - d^2 / eps^2)^2, A_j
 // its area, in reach order, then texel order. A triangle whose bounding
 // sphere lies wholly beyond the radius (with a margin for rounding) has
-// none and is skipped. rt: reach_texels(reach).
+// none and is skipped. texels: reach_texels(reach).
 template <class F>
-void ThicknessField::for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, const ReachTexels& rt,
-                             F&& f) const {
+void ThicknessField::for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach,
+                             const std::vector<Texel>& texels, F&& f) const {
     const double r2 = radius_ * radius_;
     const size_t used = size_t(res_) * (res_ + 1) / 2;
     for (size_t q = 0; q < reach.size(); ++q) {
         const uint32_t g = reach[q];
         const double far = (radius_ + bound_[g]) * (1 + 1e-6);
         if ((x - mesh_.centroid(g)).squaredNorm() > far * far) continue;
-        const double cell = rt.cell[q];
-        const Vec3* c = rt.centre.data() + q * used;
-        for (uint32_t b = 0; b < res_; ++b)
-            for (uint32_t a = 0; a + b < res_; ++a) {
-                const uint32_t j = (g * res_ + b) * res_ + a;
-                const double d2 = (x - *c++).squaredNorm();
-                if (j != i && !(d2 < r2)) continue;
-                const double s = j == i ? 1.0 : 1.0 - d2 / r2;
-                f(j, s * s, a + b + 1 == res_ ? 0.5 * cell : cell);
-            }
+        for (const Texel *j = texels.data() + q * used, *end = j + used; j != end; ++j) {
+            const double d2 = (x - j->x).squaredNorm();
+            if (j->slot != i && !(d2 < r2)) continue;
+            const double s = j->slot == i ? 1.0 : 1.0 - d2 / r2;
+            f(j->slot, s * s, j->area);
+        }
     }
 }
 
@@ -144,7 +129,7 @@ void ThicknessField::for_row(uint32_t i, const Vec3& x, const std::vector<uint32
 void ThicknessField::build_stencil(uint32_t t) {
     auto st = std::make_unique<Stencil>();
     st->reach = reach_of(t);
-    const ReachTexels rt = reach_texels(st->reach);
+    const std::vector<Texel> rt = reach_texels(st->reach);
     std::vector<Texel> mine;
     texels_of(t, mine);
     size_t entries = 0;
@@ -192,7 +177,7 @@ void ThicknessField::build_stencil(uint32_t t) {
 double ThicknessField::self_weight_of(uint32_t texel) const {
     const uint32_t t = texel / (res_ * res_);
     const std::vector<uint32_t> reach = reach_of(t);
-    const ReachTexels rt = reach_texels(reach);
+    const std::vector<Texel> rt = reach_texels(reach);
     std::vector<Texel> mine;
     texels_of(t, mine);
     for (const Texel& i : mine) {
@@ -236,7 +221,7 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
     const uint32_t first = t * per;
     static const SpreadRow spread_row = spread_row_for_cpu();
     bool changes = false;
-    ReachTexels reach;  // for rows summed on the fly, when first needed
+    std::vector<Texel> reach;  // for rows summed on the fly, when first needed
     // The texels whose volume changed.
     uint32_t changed[64];
     int64_t volume[64];
@@ -287,7 +272,7 @@ void ThicknessField::update(uint32_t t, uint32_t lo, uint32_t hi, std::vector<st
                 continue;
             }
             // Long rows, summed on the fly with the same weights as stored ones.
-            if (reach.cell.empty()) reach = reach_texels(st.reach);
+            if (reach.empty()) reach = reach_texels(st.reach);
             const uint32_t a = l % res_, b = l / res_;
             const double z = norm_[i];
             for_row(i, mesh_.point(t, centre_[a], centre_[b]), st.reach, reach, [&](uint32_t j, double w, double) {

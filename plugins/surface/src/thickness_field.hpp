@@ -157,10 +157,10 @@ private:
     size_t slots() const { return size_t(tris_) * res_ * res_; }
     void texels_of(uint32_t t, std::vector<Texel>& out) const;
     std::vector<uint32_t> reach_of(uint32_t t) const;
-    struct ReachTexels;
-    ReachTexels reach_texels(const std::vector<uint32_t>& reach) const;
+    std::vector<Texel> reach_texels(const std::vector<uint32_t>& reach) const;
     template <class F>
-    void for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, const ReachTexels& rt, F&& f) const;
+    void for_row(uint32_t i, const Vec3& x, const std::vector<uint32_t>& reach, const std::vector<Texel>& texels,
+                 F&& f) const;
     void build_stencil(uint32_t t);
     void plan_ranges();
     bool any(const std::vector<uint64_t>& mask, uint32_t t) const;
