@@ -13,6 +13,7 @@
 #include "output_test_util.hpp"
 #include "vdb_test_util.hpp"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <openvdb/openvdb.h>
@@ -148,4 +149,48 @@ TEST(VelocityGrid, LeafByLeafSumsChunksAsTheSplat) {
     const auto theirs = vdb::mean_velocity(vdb::splat(kernels, s.voxel));
     ASSERT_GT(theirs->activeVoxelCount(), 10000u);
     test::expect_same_tree(vdb::mean_velocity(kernels, bins, s.voxel)->tree(), theirs->tree());
+}
+
+TEST(VelocityGrid, SphereWeightsAnAxisAtATimeAreKernelWeights) {
+    // mean_velocity takes a sphere's q^2 as (sq_x + sq_y) + sq_z from
+    // axis_squares; it must be kernel_weight's, bit for bit, wherever the
+    // support reaches: centres on and off the voxel lattice, both signs,
+    // far from the origin, radii from under a voxel to many.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), r(0.0006, 0.05);
+    const double voxel = 0.005;
+    size_t inside = 0;
+    for (int n = 0; n < 400; ++n) {
+        const double far = n % 4 == 0 ? 2000.0 : 1.0;
+        test::ParticleArrays d;
+        const double radius = r(rng);
+        double p[3] = {far * u(rng), u(rng), u(rng)};
+        if (n % 5 == 0) for (double& c : p) c = std::round(c / voxel) * voxel;  // on the lattice
+        const double v[3] = {1, -2, 3};
+        d.add(p, v, 1000.0 * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius);
+        const auto set = d.set("spray", "spray");
+        const vdb::DropKernel k = vdb::isotropic_kernels({&set}, 1.5, 0.0, 1.0).front();
+        ASSERT_TRUE(vdb::is_diagonal(k));
+        const openvdb::CoordBBox box = vdb::voxel_box(k, voxel);
+        for (int x = box.min().x(); x <= box.max().x(); ++x)
+            for (int y = box.min().y(); y <= box.max().y(); ++y)
+                for (int z = box.min().z(); z <= box.max().z(); ++z) {
+                    double sq[3][1];
+                    const int c[3] = {x, y, z};
+                    for (int axis = 0; axis < 3; ++axis) vdb::axis_squares(k, voxel, axis, c[axis], c[axis], sq[axis]);
+                    const double q2 = (sq[0][0] + sq[1][0]) + sq[2][0];
+                    float w = -1;
+                    const bool in = vdb::kernel_weight(k, voxel, x, y, z, w);
+                    ASSERT_EQ(in, q2 < 1) << x << " " << y << " " << z;
+                    if (!in) continue;
+                    const double t = 1 - q2;
+                    ASSERT_EQ(std::bit_cast<uint32_t>(w), std::bit_cast<uint32_t>(float(t * t * t)));
+                    ++inside;
+                }
+    }
+    EXPECT_GT(inside, 100000u);
+    // A rotated kernel's G is not diagonal: mean_velocity takes its weights whole.
+    vdb::DropKernel rotated;
+    rotated.G = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_FALSE(vdb::is_diagonal(rotated));
 }

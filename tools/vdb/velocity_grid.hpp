@@ -29,6 +29,24 @@ namespace fountain::vdb {
 // added in chunk order, so the bits do not depend on the thread count.
 inline constexpr size_t kSplatChunk = 16384;
 
+// Whether the kernel's G is diagonal (a sphere's: isotropic_kernels).
+inline bool is_diagonal(const DropKernel& k) {
+    const Eigen::Matrix3d& G = k.G;
+    return G(0, 1) == 0 && G(0, 2) == 0 && G(1, 0) == 0 && G(1, 2) == 0 && G(2, 0) == 0 && G(2, 1) == 0;
+}
+
+// For a diagonal G: the squares (G_aa (c voxel - centre_a))^2 of q's term
+// on `axis` for voxel coordinates c = from..to. kernel_weight's q_a adds
+// only zero products to G_aa (c voxel - centre_a), which leave its square
+// as it is, and q^2 sums the squares x, y, z: (sq_x + sq_y) + sq_z is
+// its q^2, bit for bit (tested).
+inline void axis_squares(const DropKernel& k, double voxel, int axis, int from, int to, double* sq) {
+    for (int c = from; c <= to; ++c) {
+        const double q = k.G(axis, axis) * (double(c) * voxel - k.centre[axis]);
+        sq[c - from] = q * q;
+    }
+}
+
 // The voxels (of size `voxel`) of a kernel's support's bounding box.
 inline openvdb::CoordBBox voxel_box(const DropKernel& k, double voxel) {
     const Eigen::Vector3d lo = (k.centre - k.half_box) / voxel, hi = (k.centre + k.half_box) / voxel;
@@ -308,7 +326,8 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
     constexpr int kDim = int(Leaf::DIM), kLog2 = int(Leaf::LOG2DIM);
     // Each kernel's box of voxels (as splat() loops over it).
     std::vector<openvdb::CoordBBox> boxes(kernels.size());
-    for (size_t n = 0; n < kernels.size(); ++n) boxes[n] = voxel_box(kernels[n], voxel);
+    std::vector<uint8_t> diagonal(kernels.size());
+    for (size_t n = 0; n < kernels.size(); ++n) boxes[n] = voxel_box(kernels[n], voxel), diagonal[n] = is_diagonal(kernels[n]);
     const size_t leaf_count = bins.leaf_count();
     std::vector<Leaf*> leaves(leaf_count, nullptr);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, leaf_count, 16), [&](const tbb::blocked_range<size_t>& r) {
@@ -339,17 +358,34 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
                 if (from.x() > to.x() || from.y() > to.y() || from.z() > to.z()) continue;  // the band's leaf only
                 const DropKernel& k = kernels[n];
                 const openvdb::Vec3s v(k.velocity.x(), k.velocity.y(), k.velocity.z());
-                for (int z = from[2]; z <= to[2]; ++z)
-                    for (int y = from[1]; y <= to[1]; ++y)
-                        for (int x = from[0]; x <= to[0]; ++x) {
-                            float w;
-                            if (!kernel_weight(k, voxel, x, y, z, w)) continue;
-                            const openvdb::Index i((((x - o.x()) << kLog2) + (y - o.y())) * kDim + (z - o.z()));
-                            const bool old = part_on.isOn(i);
-                            part_sum[i] = (old ? part_sum[i] : 0.f) - w;
-                            part_vel[i] = (old ? part_vel[i] : openvdb::Vec3s(0.f)) + w * v;
-                            part_on.setOn(i);
+                const auto add = [&](int x, int y, int z, float w) {
+                    const openvdb::Index i((((x - o.x()) << kLog2) + (y - o.y())) * kDim + (z - o.z()));
+                    const bool old = part_on.isOn(i);
+                    part_sum[i] = (old ? part_sum[i] : 0.f) - w;
+                    part_vel[i] = (old ? part_vel[i] : openvdb::Vec3s(0.f)) + w * v;
+                    part_on.setOn(i);
+                };
+                if (!diagonal[n]) {
+                    for (int z = from[2]; z <= to[2]; ++z)
+                        for (int y = from[1]; y <= to[1]; ++y)
+                            for (int x = from[0]; x <= to[0]; ++x)
+                                if (float w; kernel_weight(k, voxel, x, y, z, w)) add(x, y, z, w);
+                    continue;
+                }
+                // A diagonal G (a sphere): q's terms an axis at a time, once
+                // for the leaf's part of the box (see axis_squares).
+                double sq[3][kDim];
+                for (int axis = 0; axis < 3; ++axis) axis_squares(k, voxel, axis, from[axis], to[axis], sq[axis]);
+                for (int x = from[0]; x <= to[0]; ++x)
+                    for (int y = from[1]; y <= to[1]; ++y) {
+                        const double xy = sq[0][x - from[0]] + sq[1][y - from[1]];
+                        for (int z = from[2]; z <= to[2]; ++z) {
+                            const double q2 = xy + sq[2][z - from[2]];
+                            if (q2 >= 1) continue;
+                            const double t = 1 - q2;
+                            add(x, y, z, float(t * t * t));
                         }
+                    }
             }
             fold();
             if (on.isOff()) continue;
