@@ -14,6 +14,7 @@
 #endif
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <tuple>
 #include <vector>
 
@@ -123,15 +124,23 @@ inline void band_row(float* v, uint8_t& deep, const double* q8, double max2, dou
 #endif
 }
 
-// q[k] = min(q[k], c + z2[k]) for a row of 8 (SSE2's minimum: the same
-// value, as no q is NaN or -0).
+// q[k] = min(q[k], c + z2[k]) for a row of 8, as minpd's (c + z2[k] < q[k]
+// ? c + z2[k] : q[k]; no q is NaN or -0, so the same value as std::min):
+// GCC's 4-wide vectors, two SSE2 instructions each in the baseline build,
+// one in fill_leaf's AVX2 clone.
 inline void min_row(double* q, double c, const double* z2) {
-#if defined(__SSE2__)
-    const __m128d cc = _mm_set1_pd(c);
-    for (int h = 0; h < 8; h += 2)
-        _mm_storeu_pd(q + h, _mm_min_pd(_mm_add_pd(cc, _mm_loadu_pd(z2 + h)), _mm_loadu_pd(q + h)));
+#if defined(__GNUC__)
+    typedef double Four __attribute__((vector_size(32)));
+    for (int h = 0; h < 8; h += 4) {
+        Four a, b;
+        std::memcpy(&a, z2 + h, sizeof a);
+        std::memcpy(&b, q + h, sizeof b);
+        a += c;
+        const Four m = a < b ? a : b;
+        std::memcpy(q + h, &m, sizeof m);
+    }
 #else
-    for (int k = 0; k < 8; ++k) q[k] = std::min(q[k], c + z2[k]);
+    for (int k = 0; k < 8; ++k) q[k] = c + z2[k] < q[k] ? c + z2[k] : q[k];
 #endif
 }
 
@@ -152,6 +161,95 @@ inline uint64_t test_bits(const float* v, float limit) {
     return bits;
 }
 inline uint64_t below(const float* v, float limit) { return test_bits<FloatTest::kBelow>(v, limit); }
+
+// A sphere as rasterise_spheres uses it: index-space centre and radius,
+// its band's outer and inner squared radii, its box of voxels.
+struct RasterSphere {
+    openvdb::Vec3R P;
+    double R, max2, min2;
+    openvdb::Coord lo, hi;
+};
+
+// Built for the baseline and for AVX2 (min_row's vectors one instruction
+// wide there; no FMA, so the same bits), the CPU's pick made at load.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FOUNTAIN_PORTABLE_KERNELS)
+#define FOUNTAIN_VDB_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define FOUNTAIN_VDB_HOT
+#endif
+
+// One leaf of rasterise_spheres, at origin o, from the spheres `ids` that
+// reach it (reordered here); null if it holds no voxel of the band or
+// deeper.
+//
+// The leaf's spheres, those of one radius together: for them a voxel's
+// distance is that of its nearest centre (the rounded dx (sqrt(q) - R)
+// grows with q), so each run keeps the least squared distance per voxel
+// and takes one root per voxel at the end. The order changes nothing (a
+// minimum and an "or").
+FOUNTAIN_VDB_HOT static openvdb::FloatTree::LeafNodeType* fill_leaf(const RasterSphere* spheres,
+                                                                     std::vector<uint32_t>& ids, openvdb::Coord o,
+                                                                     double dx, float background) {
+    using openvdb::math::Pow2;
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    constexpr int kDim = int(Leaf::DIM), kLog2 = int(Leaf::LOG2DIM);
+    const float inside = -background;
+    alignas(64) float value[Leaf::SIZE];
+    uint8_t deep[Leaf::SIZE / kDim] = {};  // a bit per voxel deeper than the band, a byte per row
+    std::fill(std::begin(value), std::end(value), background);
+    const auto by_radius = [&](uint32_t i, uint32_t j) { return spheres[i].R < spheres[j].R; };
+    if (!std::is_sorted(ids.begin(), ids.end(), by_radius)) std::sort(ids.begin(), ids.end(), by_radius);
+    alignas(64) double q_min[Leaf::SIZE];
+    for (size_t run = 0, end = 0; run < ids.size(); run = end) {
+        const RasterSphere& first = spheres[ids[run]];
+        // Every row of a sphere's box takes its minimum, none tested first
+        // (a data-dependent branch a row): a row beyond the band gets only
+        // squares >= max2, the run's (one radius, one band), which band_row
+        // finds neither in the band nor deeper, as if the row were left.
+        std::fill(std::begin(q_min), std::end(q_min), std::numeric_limits<double>::infinity());
+        uint64_t touched = 0;  // the rows of q_min this run has reached
+        for (end = run; end < ids.size() && spheres[ids[end]].R == first.R; ++end) {
+            const RasterSphere& s = spheres[ids[end]];
+            const openvdb::Coord lo = openvdb::Coord::maxComponent(s.lo, o) - o,
+                                 hi = openvdb::Coord::minComponent(s.hi, o.offsetBy(kDim - 1)) - o;
+            if (lo.x() > hi.x() || lo.y() > hi.y() || lo.z() > hi.z()) continue;  // (its entry says it reaches)
+            // Whole rows along z: voxels outside the sphere's box are over a
+            // voxel beyond its band, so they take squares beyond it too. The
+            // squares along y and z once per sphere and leaf (the same numbers).
+            double y2[kDim], z2[kDim];
+            for (int k = 0; k < kDim; ++k) y2[k] = Pow2((o.y() + k) - s.P[1]), z2[k] = Pow2((o.z() + k) - s.P[2]);
+            const uint64_t rows = ((uint64_t(2) << (hi.y() - lo.y())) - 1) << lo.y();  // lo.y..hi.y of one x
+            for (int x = lo.x(); x <= hi.x(); ++x) {
+                const double x2 = Pow2((o.x() + x) - s.P[0]);
+                double* q = q_min + (x << kLog2) * kDim;
+                for (int y = lo.y(); y <= hi.y(); ++y) min_row(q + y * kDim, x2 + y2[y], z2);
+                touched |= rows << (x << kLog2);
+            }
+        }
+        for (; touched; touched &= touched - 1) {
+            const int row = __builtin_ctzll(touched);
+            band_row(value + row * kDim, deep[row], q_min + row * kDim, first.max2, first.min2, first.R, dx);
+        }
+    }
+    // Deep voxels hold "inside" (inactive), band voxels their distance
+    // (active), the rest the background (inactive).
+    openvdb::util::NodeMask<3> on;
+    bool any = false;
+    for (openvdb::Index w = 0; w < Leaf::SIZE / 64; ++w) {
+        uint64_t in;  // the deep bits of rows 8 w to 8 w + 7, a byte each (little-endian)
+        std::memcpy(&in, deep + 8 * w, sizeof in);
+        const uint64_t word = below(value + 64 * w, background) & ~in;
+        for (uint64_t b = in; b; b &= b - 1) value[64 * w + __builtin_ctzll(b)] = inside;
+        on.template getWord<uint64_t>(w) = word;
+        any |= word != 0;
+    }
+    for (const uint8_t d : deep) any |= d != 0;
+    if (!any) return nullptr;
+    auto* leaf = new Leaf(o, background, false);
+    std::copy(std::begin(value), std::end(value), leaf->buffer().data());
+    leaf->setValueMask(on);
+    return leaf;
+}
 
 // The narrow-band level set of the spheres' union: the same voxels and bits
 // as OpenVDB's ParticlesToLevelSet::rasterizeSpheres on one thread followed
@@ -177,15 +275,10 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
     constexpr int kDim = int(Leaf::DIM), kLog2 = int(Leaf::LOG2DIM);
     const openvdb::math::MapBase& map = *grid.transform().baseMap();
     const double dx = grid.voxelSize()[0], inv_dx = 1 / dx;
-    const float background = grid.background(), inside = -background;
+    const float background = grid.background();
     const double w = double(background) / dx;  // the band, in voxels
     constexpr double kRmin = 1.5, kRmax = 100.0;  // ParticlesToLevelSet's defaults
-    struct Sphere {
-        openvdb::Vec3R P;
-        double R, max2, min2;
-        openvdb::Coord lo, hi;
-    };
-    std::vector<Sphere> spheres;
+    std::vector<RasterSphere> spheres;
     spheres.reserve(centres.size());
     size_t skipped = 0;
     // (leaf origin, sphere) for every leaf a sphere's band reaches.
@@ -197,7 +290,7 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
             ++skipped;
             continue;
         }
-        Sphere s;
+        RasterSphere s;
         s.P = map.applyInverseMap(centres[n]);
         s.R = R;
         const double max = R + w;
@@ -233,70 +326,9 @@ inline size_t rasterise_spheres(openvdb::FloatGrid& grid, const std::vector<open
     tbb::parallel_for(tbb::blocked_range<size_t>(0, leaf_count, 16), [&](const tbb::blocked_range<size_t>& r) {
         std::vector<uint32_t> ids;
         for (size_t l = r.begin(); l < r.end(); ++l) {
-            const openvdb::Coord o = entries[starts[l]].origin;
-            alignas(64) float value[Leaf::SIZE];
-            uint8_t deep[Leaf::SIZE / kDim] = {};  // a bit per voxel deeper than the band, a byte per row
-            std::fill(std::begin(value), std::end(value), background);
-            // The leaf's spheres, those of one radius together: for them a
-            // voxel's distance is that of its nearest centre (the rounded
-            // dx (sqrt(q) - R) grows with q), so each run keeps the least
-            // squared distance per voxel and takes one root per voxel at
-            // the end. The order changes nothing (a minimum and an "or").
             ids.clear();
             for (size_t e = starts[l]; e < starts[l + 1]; ++e) ids.push_back(entries[e].item);
-            const auto by_radius = [&](uint32_t i, uint32_t j) { return spheres[i].R < spheres[j].R; };
-            if (!std::is_sorted(ids.begin(), ids.end(), by_radius)) std::sort(ids.begin(), ids.end(), by_radius);
-            alignas(64) double q_min[Leaf::SIZE];
-            for (size_t run = 0, end = 0; run < ids.size(); run = end) {
-                const Sphere& first = spheres[ids[run]];
-                uint64_t touched = 0;  // the rows of q_min this run has set
-                for (end = run; end < ids.size() && spheres[ids[end]].R == first.R; ++end) {
-                    const Sphere& s = spheres[ids[end]];
-                    const openvdb::Coord lo = openvdb::Coord::maxComponent(s.lo, o),
-                                         hi = openvdb::Coord::minComponent(s.hi, o.offsetBy(kDim - 1));
-                    // Whole rows along z: voxels outside the sphere's box are
-                    // over a voxel beyond its band, so the test leaves them.
-                    double z2[kDim];
-                    for (int k = 0; k < kDim; ++k) z2[k] = Pow2((o.z() + k) - s.P[2]);
-                    for (int x = lo.x(); x <= hi.x(); ++x) {
-                        const double x2 = Pow2(x - s.P[0]);
-                        for (int y = lo.y(); y <= hi.y(); ++y) {
-                            const double x2y2 = x2 + Pow2(y - s.P[1]);
-                            if (x2y2 >= s.max2) continue;  // so is every voxel of the row
-                            const int row = ((x - o.x()) << kLog2) + (y - o.y());
-                            double* q = q_min + row * kDim;
-                            if ((touched >> row) & 1) {
-                                min_row(q, x2y2, z2);
-                            } else {
-                                for (int k = 0; k < kDim; ++k) q[k] = x2y2 + z2[k];
-                                touched |= uint64_t(1) << row;
-                            }
-                        }
-                    }
-                }
-                for (; touched; touched &= touched - 1) {
-                    const int row = __builtin_ctzll(touched);
-                    band_row(value + row * kDim, deep[row], q_min + row * kDim, first.max2, first.min2, first.R, dx);
-                }
-            }
-            // Deep voxels hold "inside" (inactive), band voxels their
-            // distance (active), the rest the background (inactive).
-            openvdb::util::NodeMask<3> on;
-            bool any = false;
-            for (openvdb::Index w = 0; w < Leaf::SIZE / 64; ++w) {
-                uint64_t in;  // the deep bits of rows 8 w to 8 w + 7, a byte each (little-endian)
-                std::memcpy(&in, deep + 8 * w, sizeof in);
-                const uint64_t word = below(value + 64 * w, background) & ~in;
-                for (uint64_t b = in; b; b &= b - 1) value[64 * w + __builtin_ctzll(b)] = inside;
-                on.template getWord<uint64_t>(w) = word;
-                any |= word != 0;
-            }
-            for (const uint8_t d : deep) any |= d != 0;
-            if (!any) continue;
-            auto* leaf = new Leaf(o, background, false);
-            std::copy(std::begin(value), std::end(value), leaf->buffer().data());
-            leaf->setValueMask(on);
-            leaves[l] = leaf;
+            leaves[l] = fill_leaf(spheres.data(), ids, entries[starts[l]].origin, dx, background);
         }
     });
     for (Leaf* leaf : leaves)
