@@ -43,9 +43,9 @@ struct Candidates {
     std::vector<uint32_t> fate;
     ftn_particles view{};
     void add(std::array<double, 3> p, std::array<double, 3> v, double m) {
-        pos.insert(pos.end(), p.begin(), p.end());
-        prev.insert(prev.end(), p.begin(), p.end());
-        vel.insert(vel.end(), v.begin(), v.end());
+        // (An element at a time: GCC 12 warns, falsely, that a range insert
+        // into an empty vector overflows it, -Wstringop-overflow.)
+        for (int k = 0; k < 3; ++k) pos.push_back(p[k]), prev.push_back(p[k]), vel.push_back(v[k]);
         mass.push_back(m);
         id.push_back(id.size());
         fate.push_back(0);
