@@ -22,8 +22,10 @@ struct Scene {
     Scene(uint32_t n, uint32_t res) {
         for (uint32_t t = 0; t < n; ++t) {
             const double x = t;
-            mesh.vertices.insert(mesh.vertices.end(), {x, 0, 0, x + 1, 0, 0, x, 1, 0});
-            mesh.triangles.insert(mesh.triangles.end(), {3 * t, 3 * t + 1, 3 * t + 2});
+            // (An element at a time: GCC 12 warns, falsely, that a list
+            // insert into an empty vector overflows it, -Wstringop-overflow.)
+            for (const double c : {x, 0.0, 0.0, x + 1, 0.0, 0.0, x, 1.0, 0.0}) mesh.vertices.push_back(c);
+            for (const uint32_t v : {3 * t, 3 * t + 1, 3 * t + 2}) mesh.triangles.push_back(v);
         }
         texels.resize(size_t(n) * res * res);
         for (uint32_t t = 0; t < n; ++t)

@@ -39,8 +39,11 @@ public:
         raw(data, n);
     }
     void raw(const void* data, size_t n) {
-        const auto* p = static_cast<const unsigned char*>(data);
-        bytes.insert(bytes.end(), p, p + n);
+        // Grown, then copied into (GCC 12 warns, falsely, that a range
+        // insert here overflows the vector: -Wstringop-overflow).
+        const size_t at = bytes.size();
+        bytes.resize(at + n);
+        if (n) std::memcpy(bytes.data() + at, data, n);
     }
     std::vector<unsigned char> bytes;
 };

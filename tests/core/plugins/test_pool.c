@@ -87,7 +87,8 @@ static const ftn_module_desc pool_desc = {
     "test: absorbing field", FTN_MODULE_FIELD, 0,
     params, 3, NULL, 0, ports, 2,
     pool_create, pool_destroy, pool_step, NULL, pool_claim, pool_mass, NULL,
-    NULL, NULL}; /* no save_state: a simulation with it cannot be saved */
+    NULL, NULL, /* no save_state: a simulation with it cannot be saved */
+    NULL};      /* no capabilities declared */
 
 static const ftn_module_desc *const modules[] = {&pool_desc};
 
