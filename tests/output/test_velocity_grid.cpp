@@ -189,8 +189,9 @@ TEST(VelocityGrid, SphereWeightsAnAxisAtATimeAreKernelWeights) {
                 }
     }
     EXPECT_GT(inside, 100000u);
-    // A rotated kernel's G is not diagonal: mean_velocity takes its weights whole.
+    // A rotated kernel's G is not diagonal: mean_velocity, for spheres only, refuses it.
     vdb::DropKernel rotated;
     rotated.G = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     EXPECT_FALSE(vdb::is_diagonal(rotated));
+    EXPECT_THROW(vdb::mean_velocity({rotated}, vdb::LeafBins{}, voxel), std::invalid_argument);
 }

@@ -20,6 +20,8 @@
 #include <emmintrin.h>
 #endif
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -312,13 +314,15 @@ inline openvdb::Vec3SGrid::Ptr velocity_grid(openvdb::Vec3SGrid::Ptr v, int pass
     return grid;
 }
 
-// mean_velocity(splat(kernels, voxel)) leaf by leaf, for kernels listed
-// under the leaves they reach (`bins`, items the kernels' indices, in
-// order; a leaf listed for a kernel need not hold any of its voxels): each
-// leaf sums its kernels on dense buffers, chunk by chunk as splat() does
-// (each voxel's weights in drop order within a chunk, from +0 as the
-// chunk's grid starts, the chunks' sums added in chunk order), without a
-// tree access per voxel. The same bits.
+// mean_velocity(splat(kernels, voxel)) leaf by leaf, for spheres' kernels
+// (isotropic_kernels: G diagonal, so each weight's q^2 comes from
+// axis_squares; std::invalid_argument for any other) listed under the
+// leaves they reach (`bins`, items the kernels' indices, in order; a leaf
+// listed for a kernel need not hold any of its voxels): each leaf sums its
+// kernels on dense buffers, chunk by chunk as splat() does (each voxel's
+// weights in drop order within a chunk, from +0 as the chunk's grid
+// starts, the chunks' sums added in chunk order), without a tree access
+// per voxel. The same bits.
 inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kernels, const LeafBins& bins,
                                              double voxel) {
     using Leaf = openvdb::Vec3STree::LeafNodeType;
@@ -326,8 +330,11 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
     constexpr int kDim = int(Leaf::DIM), kLog2 = int(Leaf::LOG2DIM);
     // Each kernel's box of voxels (as splat() loops over it).
     std::vector<openvdb::CoordBBox> boxes(kernels.size());
-    std::vector<uint8_t> diagonal(kernels.size());
-    for (size_t n = 0; n < kernels.size(); ++n) boxes[n] = voxel_box(kernels[n], voxel), diagonal[n] = is_diagonal(kernels[n]);
+    for (size_t n = 0; n < kernels.size(); ++n) {
+        if (!is_diagonal(kernels[n]))
+            throw std::invalid_argument("mean_velocity: kernel " + std::to_string(n) + " is not a sphere's");
+        boxes[n] = voxel_box(kernels[n], voxel);
+    }
     const size_t leaf_count = bins.leaf_count();
     std::vector<Leaf*> leaves(leaf_count, nullptr);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, leaf_count, 16), [&](const tbb::blocked_range<size_t>& r) {
@@ -358,22 +365,8 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
                 if (from.x() > to.x() || from.y() > to.y() || from.z() > to.z()) continue;  // the band's leaf only
                 const DropKernel& k = kernels[n];
                 const openvdb::Vec3s v(k.velocity.x(), k.velocity.y(), k.velocity.z());
-                const auto add = [&](int x, int y, int z, float w) {
-                    const openvdb::Index i((((x - o.x()) << kLog2) + (y - o.y())) * kDim + (z - o.z()));
-                    const bool old = part_on.isOn(i);
-                    part_sum[i] = (old ? part_sum[i] : 0.f) - w;
-                    part_vel[i] = (old ? part_vel[i] : openvdb::Vec3s(0.f)) + w * v;
-                    part_on.setOn(i);
-                };
-                if (!diagonal[n]) {
-                    for (int z = from[2]; z <= to[2]; ++z)
-                        for (int y = from[1]; y <= to[1]; ++y)
-                            for (int x = from[0]; x <= to[0]; ++x)
-                                if (float w; kernel_weight(k, voxel, x, y, z, w)) add(x, y, z, w);
-                    continue;
-                }
-                // A diagonal G (a sphere): q's terms an axis at a time, once
-                // for the leaf's part of the box (see axis_squares).
+                // q's terms an axis at a time, once for the leaf's part of
+                // the box (see axis_squares).
                 double sq[3][kDim];
                 for (int axis = 0; axis < 3; ++axis) axis_squares(k, voxel, axis, from[axis], to[axis], sq[axis]);
                 for (int x = from[0]; x <= to[0]; ++x)
@@ -383,7 +376,12 @@ inline openvdb::Vec3SGrid::Ptr mean_velocity(const std::vector<DropKernel>& kern
                             const double q2 = xy + sq[2][z - from[2]];
                             if (q2 >= 1) continue;
                             const double t = 1 - q2;
-                            add(x, y, z, float(t * t * t));
+                            const float w = float(t * t * t);
+                            const openvdb::Index i((((x - o.x()) << kLog2) + (y - o.y())) * kDim + (z - o.z()));
+                            const bool old = part_on.isOn(i);
+                            part_sum[i] = (old ? part_sum[i] : 0.f) - w;
+                            part_vel[i] = (old ? part_vel[i] : openvdb::Vec3s(0.f)) + w * v;
+                            part_on.setOn(i);
                         }
                     }
             }
