@@ -127,7 +127,28 @@ TEST(Cli, UnwritableOutputFolderFails) {
 
 TEST(Cli, MissingSceneAndUsage) {
     EXPECT_EQ(run(plugins() + " /nonexistent/scene.yaml").code, 2);
+    Result folder = run(plugins() + " " + fs::temp_directory_path().string());
+    EXPECT_EQ(folder.code, 2);
+    EXPECT_NE(folder.output.find("is a folder, not a scene file"), std::string::npos) << folder.output;
     EXPECT_NE(run("--no-such-flag").code, 0);
+}
+
+// --save-state's file is checked before the run: a folder that does not
+// exist fails at once, and no frame is stepped or written.
+TEST(Cli, SaveStateIntoAMissingFolderFailsBeforeTheRun) {
+    fs::path out = temp_dir("save_missing");
+    Result r = run(plugins() + " --quiet --save-state /nonexistent/fountain.state --out " + out.string() + " " +
+                   fountain::test::scene("restart.yaml"));
+    EXPECT_EQ(r.code, 4) << r.output;
+    EXPECT_NE(r.output.find("--save-state /nonexistent/fountain.state: its folder /nonexistent does not exist"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(out / "stats.jsonl"));
+    r = run(plugins() + " --quiet --save-state " + fs::temp_directory_path().string() + " --out " + out.string() +
+            " " + fountain::test::scene("restart.yaml"));
+    EXPECT_EQ(r.code, 4) << r.output;
+    EXPECT_NE(r.output.find("is a folder"), std::string::npos) << r.output;
+    fs::remove_all(out);
 }
 
 }  // namespace

@@ -423,6 +423,8 @@ TEST(PoolModule, ConfigurationErrorsAreClear) {
            "asks for 100000 x 100000 nodes, which would need 429153 MiB; that is above max_cells = 16777216");
     expect([](PoolSetup& f) { f.set("size", std::vector<double>{0, 1}); }, "'size' must be positive in x and y");
     expect([](PoolSetup& f) { f.set("size", std::vector<double>{2, -1}); }, "dy = -0.05");
+    // Cells too small for their area to be a double: every mass would be 0.
+    expect([](PoolSetup& f) { f.set("size", std::vector<double>{1e-300, 1}); }, "whose area a double cannot hold");
     expect([](PoolSetup& f) { f.set("ground", 0.5); }, "'level' is below the flat ground");
     expect([](PoolSetup& f) { f.set("mask", std::vector<std::array<double, 2>>{{0, 0}, {1, 1}, {2, 2}}); },
            "'mask': the polygon has zero area");

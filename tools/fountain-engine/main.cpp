@@ -27,6 +27,19 @@ namespace {
 
 enum Exit { kOk = 0, kRuntime = 1, kScene = 2, kPlugin = 3, kOutput = 4, kUsage = 64 };
 
+// Why --save-state could not write its file at the end of the run, asked
+// before the run so that hours of stepping are not lost to a typo ("" if
+// it can: the file is written beside its final name and renamed).
+std::string state_path_problem(const std::string& path) {
+    if (path.empty()) return "";
+    std::error_code ec;
+    const fs::path file(path), dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    if (fs::is_directory(file, ec)) return "is a folder; give the name of the file to write";
+    if (!fs::is_directory(dir, ec)) return "its folder " + dir.string() + " does not exist";
+    if (access(dir.c_str(), W_OK | X_OK) != 0) return "its folder " + dir.string() + " cannot be written";
+    return "";
+}
+
 // SIGINT/SIGTERM: the run finishes the frame it is in, writes every file
 // whole (and the state, with --save-state) and exits 128 + the signal. A
 // second signal ends the process at once.
@@ -154,6 +167,10 @@ int main(int argc, char** argv) {
         fountain::check_output_support(*sim);
         if (!resume.empty()) sim->load_state(resume);
         if (!save_state.empty() || checkpoint_every > 0) sim->check_restartable();  // before the run, not after it
+        if (std::string why = state_path_problem(save_state); !why.empty()) {
+            std::cerr << "error: --save-state " << save_state << ": " << why << "\n";
+            return kOutput;
+        }
         if (check) {
             if (!quiet) std::cout << scene << ": ok (" << sim->modules().size() << " modules)\n";
             return kOk;

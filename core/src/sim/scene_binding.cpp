@@ -23,6 +23,8 @@ namespace fs = std::filesystem;
 namespace fountain {
 
 std::unique_ptr<Simulation> Simulation::load(const std::string& scene_path, const Options& options) {
+    std::error_code ec;
+    if (fs::is_directory(scene_path, ec)) throw SceneError(scene_path, 0, 0, "is a folder, not a scene file");
     std::ifstream in(scene_path, std::ios::binary);
     if (!in) throw SceneError(scene_path, 0, 0, "cannot open the scene file");
     std::stringstream ss;

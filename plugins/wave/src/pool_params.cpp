@@ -157,6 +157,12 @@ PoolParams read(const sdk::Host& host, const std::string& name, double dt) {
     if (!(c.grid.dx > 0) || !(c.grid.dy > 0))
         r.fail("size", "must be positive in x and y (node spacing dx = " + std::to_string(c.grid.dx) +
                            ", dy = " + std::to_string(c.grid.dy) + " m)");
+    // A cell's area and volume are products of the spacings: they must stay
+    // normal doubles, or every depth's mass rounds to 0 or NaN.
+    const double area = c.grid.dx * c.grid.dy;
+    if (!std::isnormal(area) || !std::isnormal(area * c.grid.dx))
+        r.fail("size", "gives cells of " + std::to_string(c.grid.dx) + " x " + std::to_string(c.grid.dy) +
+                           " m, whose area a double cannot hold; use a size in metres");
 
     c.level = r.number("level");
     if (host.type("ground") & FTN_TYPE_STRING) {
