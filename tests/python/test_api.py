@@ -139,6 +139,19 @@ def test_options_seed_threads_overrides(jet_path):
     same = fountain.Simulation(jet_path, overrides=["emitters.jet.rate=0.8"])
     same.run(frames=2)
     assert same.stats() == faster.stats()
+    assert fountain.Simulation(jet_path, seed=np.int64(7)).seed == 7
+
+
+def test_options_of_the_wrong_kind_are_refused_by_name(jet_path):
+    for seed, error in ((-1, ValueError), (2**53 + 1, ValueError), (1.5, TypeError), (True, TypeError)):
+        with pytest.raises(error, match="seed must be"):
+            fountain.Simulation(jet_path, seed=seed)
+    with pytest.raises(TypeError, match="a list's entries are 'path.to.key=value' strings, not int"):
+        fountain.Simulation(jet_path, overrides=[1, 2])
+    with pytest.raises(TypeError, match="overrides must be a dict"):
+        fountain.Simulation(jet_path, overrides=5)
+    with pytest.raises(fountain.SceneError, match="is a folder, not a scene file"):
+        fountain.Simulation(os.path.dirname(jet_path))
 
 
 def test_height_view_and_set_height(jet):

@@ -46,6 +46,8 @@ py::dtype dtype_of(uint32_t scalar) {
 
 void set_readonly(py::array& a) { py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_; }
 
+std::string type_name(py::handle h) { return py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>(); }
+
 std::string fspath(py::handle p) { return py::module_::import("os").attr("fspath")(p).cast<std::string>(); }
 
 }  // namespace fountain::python

@@ -23,6 +23,8 @@ py::dtype dtype_of(uint32_t scalar);
 void set_readonly(py::array& a);
 // os.fspath(p) as a string.
 std::string fspath(py::handle p);
+// The name of an object's type ("int", "ndarray"), for error messages.
+std::string type_name(py::handle h);
 
 
 }  // namespace fountain::python

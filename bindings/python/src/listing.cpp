@@ -47,7 +47,7 @@ void bind_listing(py::module_& m) {
     m.def(
         "plugins",
         [](py::object paths) {
-            fountain::Options opt = make_options(paths, std::nullopt, 0, py::none());
+            fountain::Options opt = make_options(paths, py::none(), 0, py::none());
             return json_to_py(fountain::module_types_json(opt));
         },
         py::arg("paths") = py::none(),

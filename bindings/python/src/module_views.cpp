@@ -117,7 +117,7 @@ EmitArray emit_array(py::handle v, const char* name) {
     EmitArray a = EmitArray::ensure(v);
     if (!a)
         throw py::type_error(std::string("emit: ") + name + " cannot be read as an array of numbers (got " +
-                             py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>() + ")");
+                             type_name(v) + ")");
     return a;
 }
 

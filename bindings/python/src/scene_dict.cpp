@@ -1,5 +1,7 @@
 #include "scene_dict.hpp"
 
+#include "convert.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include "sim/simulation.hpp"
@@ -15,8 +17,6 @@ namespace fountain::python {
 
 namespace {
 
-std::string describe(py::handle h) { return py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>(); }
-
 // numpy scalars, numpy arrays and PathLike objects as plain Python values.
 py::object normalise(py::handle v) {
     if (v.is_none() || py::isinstance<py::bool_>(v) || py::isinstance<py::int_>(v) ||
@@ -30,7 +30,7 @@ py::object normalise(py::handle v) {
     py::object abc = py::module_::import("collections.abc");
     if (py::isinstance(v, abc.attr("Mapping"))) return py::dict(py::reinterpret_borrow<py::object>(v));
     if (py::isinstance(v, abc.attr("Sequence"))) return py::list(py::reinterpret_borrow<py::object>(v));
-    throw py::type_error("a scene value cannot be of type " + describe(v) +
+    throw py::type_error("a scene value cannot be of type " + type_name(v) +
                          " (use dict, list, str, int, float, bool or None)");
 }
 
@@ -112,7 +112,7 @@ void emit(YAML::Emitter& out, py::handle value, const std::string& where, bool f
         for (auto item : d) {
             if (!py::isinstance<py::str>(item.first))
                 throw py::type_error("scene keys must be strings; " + (where.empty() ? std::string("the top level") : where) +
-                                     " has a key of type " + describe(item.first));
+                                     " has a key of type " + type_name(item.first));
             std::string key = item.first.cast<std::string>();
             out << YAML::Key << key << YAML::Value;
             emit(out, item.second, where.empty() ? key : where + "." + key, flow);
@@ -161,7 +161,7 @@ void record_paths(const YAML::Node& node, const std::string& path, Paths& paths)
 
 YamlText to_yaml(py::handle scene) {
     py::object v = normalise(scene);
-    if (!py::isinstance<py::dict>(v)) throw py::type_error("a scene must be a path or a dict, not " + describe(scene));
+    if (!py::isinstance<py::dict>(v)) throw py::type_error("a scene must be a path or a dict, not " + type_name(scene));
     Measure m;
     measure(v, "", m);
     YAML::Emitter out;

@@ -75,7 +75,22 @@ void PySimulation::step_frame() {
     engine([&] { sim_->step_frame(); });
 }
 
-Options make_options(py::object plugins, std::optional<uint64_t> seed, int threads, py::object overrides) {
+// seed=: the CLI's range, [0, 2^53] (a value outside it would otherwise
+// surface as pybind's overload mismatch or cast error).
+std::optional<uint64_t> seed_of(py::handle seed) {
+    if (seed.is_none()) return std::nullopt;
+    PyObject* index = py::isinstance<py::bool_>(seed) ? nullptr : PyNumber_Index(seed.ptr());  // int, numpy ints
+    if (!index) {
+        PyErr_Clear();
+        throw py::type_error("seed must be an int, not " + type_name(seed));
+    }
+    const py::int_ v = py::reinterpret_steal<py::int_>(index);
+    if (v < py::int_(0) || v > py::int_(uint64_t{1} << 53))
+        throw py::value_error("seed must be a whole number in [0, 2^53] (got " + py::str(seed).cast<std::string>() + ")");
+    return v.cast<uint64_t>();
+}
+
+Options make_options(py::object plugins, py::object seed, int threads, py::object overrides) {
     Options opt;
     if (!plugins.is_none()) {
         if (py::isinstance<py::str>(plugins) || py::hasattr(plugins, "__fspath__")) {
@@ -84,7 +99,7 @@ Options make_options(py::object plugins, std::optional<uint64_t> seed, int threa
             for (auto p : plugins) opt.plugin_paths.push_back(fspath(p));
         }
     }
-    opt.seed = seed;
+    opt.seed = seed_of(seed);
     if (threads < 0) throw py::value_error("threads must be >= 0");
     opt.threads = threads;
     if (!overrides.is_none()) {
@@ -93,14 +108,23 @@ Options make_options(py::object plugins, std::optional<uint64_t> seed, int threa
         } else if (py::isinstance<py::dict>(overrides)) {
             for (auto item : overrides.cast<py::dict>())
                 opt.overrides.push_back(py::str(item.first).cast<std::string>() + "=" + to_yaml_value(item.second));
+        } else if (py::isinstance<py::list>(overrides) || py::isinstance<py::tuple>(overrides)) {
+            for (auto o : overrides) {
+                if (!py::isinstance<py::str>(o))
+                    throw py::type_error("overrides: a list's entries are 'path.to.key=value' strings, not " +
+                                         type_name(o));
+                opt.overrides.push_back(o.cast<std::string>());
+            }
         } else {
-            for (auto o : overrides) opt.overrides.push_back(o.cast<std::string>());
+            throw py::type_error("overrides must be a dict {\"path.to.key\": value}, a list of 'path.to.key=value' "
+                                 "strings or one such string, not " +
+                                 type_name(overrides));
         }
     }
     return opt;
 }
 
-std::unique_ptr<PySimulation> make_simulation(py::object scene, py::object plugins, std::optional<uint64_t> seed,
+std::unique_ptr<PySimulation> make_simulation(py::object scene, py::object plugins, py::object seed,
                                               int threads, py::object overrides, py::object base_dir) {
     Options opt = make_options(plugins, seed, threads, overrides);
     py::object abc = py::module_::import("collections.abc");
@@ -133,7 +157,7 @@ std::unique_ptr<PySimulation> make_simulation(py::object scene, py::object plugi
         sim = Simulation::load(path, opt);
     } else {
         throw py::type_error("Simulation(scene): scene must be a path or a dict, not " +
-                             py::str(py::type::handle_of(scene).attr("__name__")).cast<std::string>());
+                             type_name(scene));
     }
     return std::make_unique<PySimulation>(std::move(sim));
 }
@@ -149,7 +173,7 @@ scene      a path to a YAML scene, or a dict with the YAML's structure
            (relative paths in a dict resolve against base_dir, default the
            current folder). Same validation and errors either way.
 plugins    plugin files or folders to load besides the built-ins
-seed       overrides simulation.seed
+seed       overrides simulation.seed (a whole number in [0, 2^53])
 threads    worker threads (0: all cores)
 overrides  {"path.to.key": value} or ["path.to.key=value", ...] like the
            CLI's --set
@@ -160,7 +184,7 @@ Raises SceneError (with file, line, column) or PluginError.)doc")
              py::arg("base_dir") = py::none())
         .def_static(
             "from_yaml",
-            [](const std::string& text, py::object base_dir, py::object plugins, std::optional<uint64_t> seed,
+            [](const std::string& text, py::object base_dir, py::object plugins, py::object seed,
                int threads, py::object overrides) {
                 fountain::Options opt = make_options(plugins, seed, threads, overrides);
                 std::string dir = base_dir.is_none() ? fs::current_path().string() : fspath(base_dir);

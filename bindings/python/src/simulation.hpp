@@ -3,6 +3,7 @@
 // loading, the bindings) and run.cpp (run() with outputs, render_preview).
 #pragma once
 
+#include "convert.hpp"
 #include "errors.hpp"
 #include "sim/simulation.hpp"
 
@@ -80,7 +81,7 @@ public:
             call();
         } catch (py::error_already_set& e) {
             py::object cause = e.value();
-            std::string type = py::str(py::type::handle_of(cause).attr("__name__")).cast<std::string>();
+            std::string type = type_name(cause);
             std::string text = py::str(cause).cast<std::string>();
             std::string name = py::hasattr(fn, "__qualname__") ? py::str(fn.attr("__qualname__")).cast<std::string>()
                                                                 : py::repr(fn).cast<std::string>();
@@ -124,7 +125,7 @@ private:
 #endif
 };
 
-Options make_options(py::object plugins, std::optional<uint64_t> seed, int threads, py::object overrides);
+Options make_options(py::object plugins, py::object seed, int threads, py::object overrides);
 
 // Registers fountain.Simulation in `m`.
 void bind_simulation(py::module_& m);
