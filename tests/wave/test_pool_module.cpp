@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 namespace fountain::wave {
@@ -92,6 +93,117 @@ TEST(PoolModule, AbsorbedMassAppearsExactlyAndStartsAWave) {
     w.step();
     EXPECT_LT(w->solver().height()[node], before);
     EXPECT_NEAR(w->field_mass().held, held1, 1e-12 * held1);
+}
+
+// The same basin 1000 m up (a scene in surveyed coordinates): the same
+// drops fall in, and the waves run. Its volume keeps to the rounding of the
+// water's own depth, not of its elevation (with the heights stored as z's,
+// the jet show 1000 m up lost 1.4e-9 of the water it emitted in 4 s, past
+// the ledger's 1e-9), and its surface
+// is the low basin's, 1000 m up, but for the rounding of its level
+// (1000.3 is 0.3 - 4.5e-14 above 1000).
+TEST(PoolModule, ABasinHighUpKeepsItsVolumeAndItsWavesAsAtZero) {
+    struct Run {
+        Pool pool;
+        double held0;
+    };
+    auto start = [](double z) {
+        PoolSetup f;
+        basin(f);
+        f.set("level", z + 0.3);
+        f.set("ground", z);
+        auto w = std::make_unique<Run>(Run{make(f), 0});
+        // A 3 cm hump of water, set as z's, and six drops falling in.
+        const Grid& g = w->pool->params().grid;
+        std::vector<double> h(g.cells());
+        for (size_t c = 0; c < h.size(); ++c) {
+            const double x = g.x(c % g.nx) - 1.0, y = g.y(c / g.nx) - 0.5;
+            h[c] = z + 0.3 + 0.03 * std::exp(-(x * x + y * y) / 0.02);
+        }
+        w->pool->set_height(h.data(), h.size());
+        w->held0 = w->pool->field_mass().held;
+        Candidates c;
+        for (int k = 0; k < 6; ++k) c.add({0.3 + 0.25 * k, 0.4 + 0.03 * k, z + 0.25}, {0, 0, -4}, 0.002);
+        std::vector<uint32_t> claims(6, 0);
+        sdk::Particles ps(c.get());
+        EXPECT_EQ(w->pool->claim(claim_info(), ps, claims.data()), 6u);
+        return w;
+    };
+    auto low = start(0), high = start(1000);
+    const Solver& a = low->pool->solver();
+    const Solver& b = high->pool->solver();
+    EXPECT_EQ(a.datum(), 0.0);
+    EXPECT_EQ(b.datum(), 1000.0);
+    for (int s = 0; s < 100; ++s) low->pool.step(), high->pool.step();
+    double wave = 0, apart = 0;
+    for (size_t c = 0; c < a.grid().cells(); ++c) {
+        wave = std::max(wave, std::abs(a.height()[c] - 0.3));
+        apart = std::max(apart, std::abs((b.height()[c] + b.datum() - 1000) - a.height()[c]));
+    }
+    // The drops made waves, and the high basin's are the same but for the
+    // flows' rounding: they are floats, so a depth's last bit can round a
+    // flow to the next float, 6e-8 of it.
+    EXPECT_GT(wave, 1e-3);
+    EXPECT_LT(apart, 1e-6 * wave);
+    for (int s = 0; s < 1900; ++s) low->pool.step(), high->pool.step();
+    // What fell in, to the rounding of the water's own height: 5.6e-14 kg at
+    // both heights (stored as z's, the high basin was off by 2.6e-11).
+    for (Run* r : {low.get(), high.get()})
+        EXPECT_NEAR(r->pool->field_mass().held - r->held0, 0.012, 1e-12);
+    // Its heightfield is handed out as z's.
+    auto* api = static_cast<const ftn_heightfield_api*>(high->pool->capability(FTN_CAP_HEIGHTFIELD));
+    ftn_heightfield hf{};
+    hf.struct_size = sizeof hf;
+    ASSERT_EQ(api->get(&*high->pool, &hf), FTN_OK);
+    EXPECT_NEAR(hf.height[100], 1000.3, 1e-3);
+    EXPECT_EQ(hf.ground[100], 1000.0);
+    EXPECT_EQ(hf.level, 1000.3);
+}
+
+// A state saved before the heights had a datum holds them as z's (and no
+// datum after them): it resumes as the same water above the datum.
+TEST(PoolModule, AStateOfHeightsAsZsResumesAboveTheDatum) {
+    PoolSetup f;
+    basin(f);
+    f.set("level", 1000.3);
+    f.set("ground", 1000.0);
+    auto w = make(f);
+    const Grid& g = w->params().grid;
+    std::vector<double> h(g.cells());
+    for (size_t c = 0; c < h.size(); ++c) h[c] = 1000.3 + 0.01 * std::sin(3.0 * g.x(c % g.nx));
+    w->set_height(h.data(), h.size());
+    for (int s = 0; s < 20; ++s) w.step();
+    const Solver& sv = w->solver();
+    std::vector<unsigned char> bytes;
+    ftn_state_writer sw{sizeof sw, &bytes, [](void* ctx, const void* data, size_t n) {
+                            auto& b = *static_cast<std::vector<unsigned char>*>(ctx);
+                            const size_t at = b.size();
+                            b.resize(at + n);
+                            std::memcpy(b.data() + at, data, n);
+                        }};
+    sdk::StateWriter out(&sw);
+    const size_t n = g.cells();
+    std::vector<double> hz(n), hpz(n), qx(sv.flow_x(), sv.flow_x() + n), qy(sv.flow_y(), sv.flow_y() + n);
+    for (size_t c = 0; c < n; ++c) hz[c] = sv.height()[c] + sv.datum(), hpz[c] = sv.height_prev()[c] + sv.datum();
+    out.array(hz.data(), n), out.array(hpz.data(), n), out.array(qx.data(), n), out.array(qy.data(), n);
+    out.value(sv.limited());
+    for (double v : {w->absorbed(), w->drained(), w->splashed(), w->overflowed()}) out.value(v);
+    out.array(static_cast<const double*>(nullptr), 0), out.array(static_cast<const double*>(nullptr), 0);
+    auto resumed = make(f);
+    sdk::StateReader in(bytes.data(), bytes.size());
+    resumed->load_state(in);
+    in.finish();
+    const double held = w->field_mass().held;
+    EXPECT_NEAR(resumed->field_mass().held, held, 1e-12 * held);
+    for (size_t c = 0; c < n; ++c) ASSERT_NEAR(resumed->solver().height()[c], sv.height()[c], 1e-12) << c;
+    // Saved now, the datum follows, and the heights come back bit for bit.
+    bytes.clear();
+    w->save_state(out);
+    auto again = make(f);
+    sdk::StateReader in2(bytes.data(), bytes.size());
+    again->load_state(in2);
+    in2.finish();
+    for (size_t c = 0; c < n; ++c) ASSERT_EQ(again->solver().height()[c], sv.height()[c]) << c;
 }
 
 TEST(PoolModule, AClaimTakesWhatAnEarlierClaimRaisedTheSurfaceOver) {

@@ -239,6 +239,9 @@ public:
     void finish() const {
         if (left_) throw Error("saved state: " + std::to_string(left_) + " bytes more than the module reads");
     }
+    // Bytes not read yet: a module that appended a value in a later version
+    // reads it only where the file has it.
+    size_t left() const { return left_; }
 
 private:
     void take(void* out, size_t n) {

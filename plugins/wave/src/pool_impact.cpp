@@ -109,9 +109,10 @@ bool PoolModule::below_some_surface(double x, double y, double z) const {
     if (!node) return false;
     const uint8_t* m = solver_->mask();
     const double* h = solver_->height();
-    if (m[*node]) return z < h[*node];
+    const double zr = solver_->above_datum(z);
+    if (m[*node]) return zr < h[*node];
     bool below = false;
-    around(*node, [&](size_t c) { below = below || (m[c] && z < h[c]); });
+    around(*node, [&](size_t c) { below = below || (m[c] && zr < h[c]); });
     return below;
 }
 
@@ -127,7 +128,7 @@ size_t PoolModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
     double ceiling = p.size() * 8 >= g.cells() ? highest_surface() : INFINITY;
     for (size_t k = 0; k < p.size(); ++k) {
         // (Most particles of a film above the water fail the first tests.)
-        if (!(pos[3 * k + 2] < ceiling)) continue;
+        if (!(solver_->above_datum(pos[3 * k + 2]) < ceiling)) continue;
         if (!below_some_surface(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2])) continue;
         auto node = water_node(pos[3 * k], pos[3 * k + 1]);
         if (!node) continue;
@@ -138,9 +139,11 @@ size_t PoolModule::claim(const ftn_claim_info& info, sdk::Particles& p, uint32_t
         // ground here is the lowest around the node (a sloping floor), less
         // the rounding of a mesh read in single precision: a film resting
         // on a floor mesh at the ground's height lies up to that below it.
-        const double z = pos[3 * k + 2], z0 = prev[3 * k + 2], h = solver_->height()[*node];
+        // (Heights above the solver's datum.)
+        const double z = solver_->above_datum(pos[3 * k + 2]), z0 = solver_->above_datum(prev[3 * k + 2]);
+        const double h = solver_->height()[*node];
         const double b = low_ground_[*node] - 4 * std::numeric_limits<float>::epsilon() *
-                                                  std::max(1.0, std::abs(low_ground_[*node]));
+                                                  std::max(1.0, std::abs(low_ground_[*node] + solver_->datum()));
         if (!(z < h) || !(z0 >= b) || !(z >= b || z0 >= h)) continue;
         claims[k] = 1;
         ++taken;

@@ -67,8 +67,17 @@ PoolModule::PoolModule(const sdk::Host& host, const ftn_create_info& info)
         hf.origin[1] = gr.oy;
         hf.dx = gr.dx;
         hf.dy = gr.dy;
-        hf.height = w.solver_->height();
-        hf.ground = w.solver_->ground();
+        const Solver& sv = *w.solver_;
+        hf.height = sv.height();
+        hf.ground = sv.ground();
+        if (sv.datum() != 0) {  // the solver's heights above its datum, as z's
+            const size_t n = gr.cells();
+            w.shown_height_.resize(n), w.shown_ground_.resize(n);
+            for (size_t c = 0; c < n; ++c)
+                w.shown_height_[c] = sv.height()[c] + sv.datum(), w.shown_ground_[c] = sv.ground()[c] + sv.datum();
+            hf.height = w.shown_height_.data();
+            hf.ground = w.shown_ground_.data();
+        }
         hf.mask = w.solver_->mask();
         hf.level = w.params_.level;
         return sdk::hand_out(hf, out);
@@ -159,10 +168,12 @@ void PoolModule::set_height(const double* h, size_t n) {
                          std::to_string(n));
     for (size_t c = 0; c < n; ++c) {
         if (!solver_->mask()[c]) continue;
-        if (!std::isfinite(h[c]) || h[c] < solver_->ground()[c])
+        // Compared as the solver stores them (above its datum).
+        if (!std::isfinite(h[c]) || solver_->above_datum(h[c]) < solver_->ground()[c])
             throw sdk::Error("wave '" + name_ + "': set_height: node (i=" + std::to_string(c % g.nx) +
                              ", j=" + std::to_string(c / g.nx) + ") height " + fmt(h[c]) +
-                             (std::isfinite(h[c]) ? " is below the ground " + fmt(solver_->ground()[c]) +
+                             (std::isfinite(h[c]) ? " is below the ground " +
+                                                        fmt(solver_->ground()[c] + solver_->datum()) +
                                                         " (negative depth)"
                                                   : " is not a finite number"));
     }
@@ -215,10 +226,11 @@ void PoolModule::drain(double dt) {
     if (!params_.drain) return;
     const DrainParams& d = *params_.drain;
     double removed = 0;
+    const double level = d.level ? solver_->above_datum(*d.level) : 0.0;
     for (size_t c : drain_nodes_) {
         double depth = solver_->depth(c);
         double take = d.rate ? std::min(*d.rate * dt, depth)
-                             : std::clamp(solver_->height()[c] - *d.level, 0.0, depth);
+                             : std::clamp(solver_->height()[c] - level, 0.0, depth);
         if (take > 0) {
             solver_->add_depth(c, -take);
             removed += take;
@@ -322,7 +334,8 @@ void PoolModule::splash(const ftn_step_info& info) {
         taken[c] = delta;
         shed.push_back(c);
         auto u = [&](uint64_t key) { return ftn_random_uniform(seed_ ^ info.seed, kSplashStream, c, info.step, key); };
-        pos.insert(pos.end(), {g.x(c % g.nx) + (u(0) - 0.5) * g.dx, g.y(c / g.nx) + (u(1) - 0.5) * g.dy, h[c]});
+        pos.insert(pos.end(),
+                   {g.x(c % g.nx) + (u(0) - 0.5) * g.dx, g.y(c / g.nx) + (u(1) - 0.5) * g.dy, h[c] + solver_->datum()});
         vel.insert(vel.end(), {ux, uy, w});
     }
     if (shed.empty()) return;
@@ -362,6 +375,7 @@ void PoolModule::save_state(sdk::StateWriter& w) const {
     for (double v : {absorbed_, drained_, splashed_, overflowed_}) w.value(v);
     w.array(owed_.data(), owed_.size());
     w.array(sent_.data(), sent_.size());
+    w.value(solver_->datum());  // the heights above are above it (appended: older files hold z's)
 }
 
 void PoolModule::load_state(sdk::StateReader& r) {
@@ -376,6 +390,11 @@ void PoolModule::load_state(sdk::StateReader& r) {
     for (double& x : v) x = r.value<double>();
     r.array(owed_.data(), owed_.size(), "the overflow's mass on its way over the rims");
     r.array(sent_.data(), sent_.size(), "the overflow's particle counts per rim face");
+    // A state saved before the datum holds the heights as z's.
+    const double saved_datum = r.left() >= sizeof(double) ? r.value<double>() : 0.0;
+    if (saved_datum != solver_->datum())
+        for (std::vector<double>* a : {&h, &hp})
+            for (double& z : *a) z = solver_->above_datum(z + saved_datum);
     solver_->restore(h.data(), hp.data(), qx.data(), qy.data(), limited);
     absorbed_ = v[0], drained_ = v[1], splashed_ = v[2], overflowed_ = v[3];
 }

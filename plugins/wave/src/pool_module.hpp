@@ -58,7 +58,7 @@ private:
         double x, y;    // middle of the line the sheet leaves along, at z = rim
         double ax, ay;  // half that line: from the middle to one end
         double nx, ny;  // outward unit normal of the mask's boundary there
-        double rim;     // the mesh's top
+        double rim;     // the mesh's top (z)
         double length;  // rim length the face stands for (m)
     };
     // A scene geometry named by config key `key`; the error names both.
@@ -71,12 +71,12 @@ private:
     void splash(const ftn_step_info& info);
     void overflow(const ftn_step_info& info);
     std::optional<size_t> water_node(double x, double y) const;
-    // Whether height z lies below the surface at some node water_node(x, y)
+    // Whether z lies below the surface at some node water_node(x, y)
     // can give (its own node if wet, else a wet one of the 3 x 3 around it):
     // a claim's first test, cheaper than water_node where the mask is a
     // polygon (each of its edges) and the nearest wet node is searched.
     bool below_some_surface(double x, double y, double z) const;
-    // The highest surface over the wet nodes (-inf: none).
+    // The highest surface over the wet nodes, above the datum (-inf: none).
     double highest_surface() const;
     // f(c) for the nodes of the 3 x 3 around `node` inside the grid, row by row.
     template <class F>
@@ -90,7 +90,10 @@ private:
     PoolParams params_;
     std::unique_ptr<Solver> solver_;
     std::vector<size_t> drain_nodes_;
-    std::vector<double> low_ground_;  // per node: lowest ground of it and its wet neighbours
+    std::vector<double> low_ground_;  // per node: lowest ground of it and its wet neighbours, above the datum
+    // The surface and ground as z's for the heightfield capability, where the
+    // solver's datum is not 0 (else its own arrays are handed out).
+    mutable std::vector<double> shown_height_, shown_ground_;
     std::vector<Spill> spills_;
     std::vector<double> owed_;  // per spill: mass (kg) past the rim not yet a whole particle
     std::vector<double> sent_;  // per spill: particles sent so far (places the next ones)

@@ -23,10 +23,12 @@ constexpr size_t kFlatValues = 4;  // flat floors read from a shared row, see th
 
 Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t> mask, double gravity,
                double level)
-    : grid_(grid), g_(gravity), ref_(level), b_(ground.begin(), ground.end()), m_(mask.begin(), mask.end()) {
+    : grid_(grid), g_(gravity), z0_(std::trunc(level)), ref_(level - z0_), m_(mask.begin(), mask.end()) {
     for (uint8_t& m : m_) m = m ? 1 : 0;  // 0/1, as the line loops assume
+    b_.resize(grid_.cells());
+    for (size_t c = 0; c < b_.size(); ++c) b_[c] = ground[c] - z0_;
     h_.resize(grid_.cells());
-    for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(level, b_[c]) : b_[c];
+    for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? std::max(ref_, b_[c]) : b_[c];
     hp_ = h_;
     bf_.resize(grid_.cells());
     for (size_t c = 0; c < b_.size(); ++c) {
@@ -66,7 +68,7 @@ Solver::Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t
 }
 
 void Solver::set_surface(const double* h) {
-    for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? h[c] : b_[c];
+    for (size_t c = 0; c < h_.size(); ++c) h_[c] = m_[c] ? h[c] - z0_ : b_[c];
     hp_ = h_;
     std::fill(qx_.begin(), qx_.end(), 0.0f);
     std::fill(qy_.begin(), qy_.end(), 0.0f);

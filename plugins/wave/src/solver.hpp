@@ -67,25 +67,33 @@ class Solver {
 public:
     // ground: nx * ny; mask: 1 where water may be. Nodes outside the mask
     // keep h = ground. The surface starts at rest at max(level, ground).
+    // Heights (ground, level, surface) are z in metres here; inside, and in
+    // what height(), height_prev() and ground() point to, they are stored
+    // above datum(), the still level's whole metres: a double's rounding
+    // is then that of the water's own few metres, not of its elevation, so
+    // a pool at z = 1000 m keeps its volume as well as one at z = 0 (and
+    // for |level| < 1 m the datum is 0: the stored numbers are the z's).
     Solver(const Grid& grid, std::vector<double> ground, std::vector<uint8_t> mask, double gravity, double level);
     Solver(const Solver&) = delete;  // row_ground_ points into the solver's own arrays
     Solver& operator=(const Solver&) = delete;
 
     const Grid& grid() const { return grid_; }
-    const double* height() const { return h_.data(); }
-    const double* height_prev() const { return hp_.data(); }  // surface before the last step
+    double datum() const { return z0_; }
+    double above_datum(double z) const { return z - z0_; }  // a z as the stored heights are
+    const double* height() const { return h_.data(); }  // above datum()
+    const double* height_prev() const { return hp_.data(); }  // surface before the last step, above datum()
     // Flow across the face to node c + 1 (x) and c + nx (y), m^2/s (depth
     // times velocity); 0 across walls and the grid's edge. Stored as float:
     // the flows are momentum, and volume moves through the surface's solve
     // (double), so their rounding changes no volume.
     const float* flow_x() const { return qx_.data() + grid_.nx; }
     const float* flow_y() const { return qy_.data() + grid_.nx; }
-    const double* ground() const { return b_.data(); }
+    const double* ground() const { return b_.data(); }  // above datum()
     const uint8_t* mask() const { return m_.data(); }
     double depth(size_t c) const { return m_[c] ? std::max(h_[c] - b_[c], 0.0) : 0.0; }
 
-    // Set the surface at rest (both time levels); outside the mask h = ground.
-    // The caller has checked h >= ground inside the mask.
+    // Set the surface at rest (both time levels) from z's; outside the mask
+    // h = ground. The caller has checked h - datum() >= ground() inside the mask.
     void set_surface(const double* h);
 
     // One step of dt; the flows decay as exp(-rate t) (rate in 1/s).
@@ -115,8 +123,8 @@ public:
     // Nodes whose outflow was limited to what they held, so far (diagnostics).
     uint64_t limited() const { return limited_; }
 
-    // The state exactly as saved (restarts; the flows saved as doubles hold
-    // floats, so they come back exactly).
+    // The state exactly as saved (restarts: the heights above datum(); the
+    // flows saved as doubles hold floats, so they come back exactly).
     void restore(const double* h, const double* hp, const double* qx, const double* qy, uint64_t limited) {
         std::copy(h, h + h_.size(), h_.begin());
         std::copy(hp, hp + hp_.size(), hp_.begin());
@@ -131,7 +139,7 @@ private:
     void limit_outflow(double dt);
 
     Grid grid_;
-    double g_, ref_;  // gravity; the still level the sweeps solve about
+    double g_, z0_, ref_;  // gravity; the heights' datum; the still level the sweeps solve about (above z0_)
     sdk::HugeVector<double> h_, hp_, b_;  // current, previous (then scratch of the sweeps), ground
     // The ground as the sweeps read it: the least float >= b, so their
     // depth max(h - bf, 0) is never more than the water there is, and

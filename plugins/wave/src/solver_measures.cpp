@@ -68,7 +68,7 @@ double kinetic(const Grid& g, const double* h, const double* b, const uint8_t* m
 double Solver::energy(double rho) const {
     double pe = 0;
     for (size_t c = 0; c < h_.size(); ++c)
-        if (m_[c]) pe += 0.5 * (h_[c] * h_[c] - b_[c] * b_[c]);
+        if (m_[c]) pe += 0.5 * (h_[c] * h_[c] - b_[c] * b_[c]) + z0_ * (h_[c] - b_[c]);  // heights from z = 0
     return rho * g_ * pe * grid_.cell_area() + kinetic(grid_, h_.data(), b_.data(), m_.data(), flow_x(), flow_y(), rho);
 }
 

@@ -60,7 +60,7 @@ void PoolModule::find_spills(const ftn_create_info& info) {
         for (size_t i = 0; i < g.nx; ++i) {
             const size_t c = g.index(i, j);
             if (!mask[c]) continue;
-            const double ground = solver_->ground()[c];
+            const double ground = solver_->ground()[c] + solver_->datum();  // z, as the meshes' tops
             // Outside neighbours in a fixed order: -x, +x, -y, +y.
             const long di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
             for (int k = 0; k < 4; ++k) {
@@ -127,7 +127,7 @@ void PoolModule::overflow(const ftn_step_info& info) {
     std::vector<double> owed = owed_, sent = sent_;
     for (size_t k = 0; k < spills_.size(); ++k) {
         const Spill& s = spills_[k];
-        const double head = std::min(solver_->height()[s.node] - s.rim, solver_->depth(s.node));
+        const double head = std::min(solver_->height()[s.node] - solver_->above_datum(s.rim), solver_->depth(s.node));
         if (!(head > 0)) {
             owed[k] = 0;  // below the rim: nothing is on its way over
             continue;
