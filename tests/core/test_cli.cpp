@@ -133,6 +133,19 @@ TEST(Cli, MissingSceneAndUsage) {
     EXPECT_NE(run("--no-such-flag").code, 0);
 }
 
+// A plugin folder that holds no plugin file is warned about (a typo'd or
+// empty folder would otherwise pass unnoticed); the scene still loads.
+TEST(Cli, AnEmptyPluginFolderIsWarnedAbout) {
+    fs::path empty = temp_dir("no_plugins");
+    fs::create_directories(empty);
+    Result r = run(plugins() + "," + empty.string() + " --check " + fountain::test::scene("good.yaml"));
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("plugin folder " + empty.string() + " holds no plugin file (*.so): nothing loaded"),
+              std::string::npos)
+        << r.output;
+    fs::remove_all(empty);
+}
+
 // --save-state's file is checked before the run: a folder that does not
 // exist fails at once, and no frame is stepped or written.
 TEST(Cli, SaveStateIntoAMissingFolderFailsBeforeTheRun) {

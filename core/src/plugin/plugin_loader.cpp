@@ -4,6 +4,7 @@
 
 #include <dlfcn.h>
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -52,13 +53,14 @@ PluginRegistry& PluginRegistry::global() {
     return *r;
 }
 
-void PluginRegistry::load_path(const std::string& path) {
+void PluginRegistry::load_path(const std::string& path, bool given) {
     std::error_code ec;
     if (fs::is_directory(path, ec)) {
         std::vector<fs::path> files;
         for (const auto& e : fs::directory_iterator(path, ec))
             if (e.is_regular_file() && e.path().extension() == ".so") files.push_back(e.path());
         std::sort(files.begin(), files.end());  // deterministic load order
+        if (files.empty() && given) spdlog::warn("plugin folder {} holds no plugin file (*.so): nothing loaded", path);
         for (const fs::path& f : files) load_file(f.string());
         return;
     }
@@ -161,7 +163,7 @@ void PluginRegistry::load_defaults() {
     for (const fs::path& c : candidates) {
         std::error_code ec;
         if (fs::is_directory(c, ec)) {
-            load_path(c.string());
+            load_path(c.string(), false);
             break;
         }
     }

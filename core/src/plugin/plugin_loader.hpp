@@ -25,8 +25,10 @@ class PluginRegistry {
 public:
     static PluginRegistry& global();
 
-    // A plugin file, or every *.so in a folder. Throws PluginError.
-    void load_path(const std::string& path);
+    // A plugin file, or every *.so in a folder. Throws PluginError. A folder
+    // a user gave (`given`) that holds none is warned about: a typo'd or
+    // empty plugin folder would otherwise pass unnoticed.
+    void load_path(const std::string& path, bool given = true);
     void load_file(const std::string& path);
     // The built-in plugins (next to the executable or in the build tree),
     // then FOUNTAIN_PLUGIN_PATH. Idempotent.
