@@ -2,7 +2,11 @@
 // kept alive while someone holds them.
 #include "sim/particle_store.hpp"
 
+#include <fountain/running_sum.hpp>
+
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 using namespace fountain;
 
@@ -25,6 +29,34 @@ TEST(ParticleStore, AppendFillsDefaultsAndRemoveKeepsTheRest) {
     EXPECT_EQ(s.id()[1], 14u);  // the last particle filled the first hole
     EXPECT_EQ(s.id()[2], 12u);
     EXPECT_DOUBLE_EQ(s.total_mass(), 0 + 2 + 4);
+}
+
+// The store's mass is its particles' to the last bit or two, however many:
+// 300,000 drops of 0.1 g, against their product in long double (exact to
+// 2^-64 of it). Summed plainly, one after the other, they come out hundreds
+// of roundings off: a drift the ledger would show as imbalance.
+TEST(ParticleStore, TotalMassCarriesItsRounding) {
+    ParticleStore s;
+    const size_t n = 300000;
+    s.append(n);
+    double plain = 0;
+    for (size_t i = 0; i < n; ++i) s.mass()[i] = 1e-4, plain += 1e-4;
+    const double exact = static_cast<double>(static_cast<long double>(1e-4) * n);
+    const double ulp = std::nextafter(exact, 1e9) - exact;
+    EXPECT_LE(std::abs(s.total_mass() - exact), ulp);
+    EXPECT_GT(std::abs(plain - exact), 100 * ulp);  // what it was
+}
+
+// Ten million drops of 0.2 g: a running sum keeps to the exact 2000 kg; a
+// plain one falls 3.6e-7 kg (1.8e-10) short, a drift that grows with the
+// count of drops.
+TEST(RunningSum, TenMillionDropsAddUpToTheirTotal) {
+    RunningSum r;
+    double plain = 0;
+    for (int i = 0; i < 10000000; ++i) r.add(2e-4), plain += 2e-4;
+    const double exact = static_cast<double>(static_cast<long double>(2e-4) * 10000000);
+    EXPECT_LE(std::abs(r.value() - exact), std::nextafter(exact, 1e9) - exact);
+    EXPECT_GT(std::abs(plain - exact) / exact, 1e-10);
 }
 
 TEST(ParticleStore, GrowingKeepsOldBuffersAliveForHolders) {

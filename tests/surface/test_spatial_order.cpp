@@ -172,10 +172,11 @@ TEST(SpatialOrder, SortedFilmMovesEveryParticleAsTheUnsortedOne) {
             EXPECT_TRUE(r->thickness == plain.thickness) << model;
             EXPECT_EQ(r->mass_by_id, plain.mass_by_id) << model;
             // The ledger's float sums are in store order: the same up to
-            // their rounding, balanced as the unsorted film's.
+            // their rounding, balanced as the unsorted film's (the imbalance
+            // is relative to what was emitted).
             EXPECT_NEAR(r->alive, plain.alive, 1e-13 * plain.alive) << model;
-            EXPECT_LT(std::abs(r->imbalance), 1e-13 * plain.alive) << model;
-            EXPECT_LT(std::abs(plain.imbalance), 1e-13 * plain.alive) << model;
+            EXPECT_LT(std::abs(r->imbalance), 1e-13) << model;
+            EXPECT_LT(std::abs(plain.imbalance), 1e-13) << model;
         }
         EXPECT_EQ(a.order, b.order) << model;  // the same sorts on 1 and 2 threads
         EXPECT_GT(plain.left.size(), 100u) << model;

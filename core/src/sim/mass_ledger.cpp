@@ -27,8 +27,8 @@ void MassLedger::rest(const Modules& modules) {
 }
 
 void MassLedger::enter(const double* mass, size_t n, bool drawn_from_pool) {
-    double& line = drawn_from_pool ? counts_.recirculated : counts_.emitted;
-    for (size_t k = 0; k < n; ++k) line += mass[k];
+    RunningSum& line = drawn_from_pool ? counts_.recirculated : counts_.emitted;
+    for (size_t k = 0; k < n; ++k) line.add(mass[k]);
 }
 
 void MassLedger::enter_at_rest(size_t i, const double* mass, size_t n) {
@@ -38,11 +38,11 @@ void MassLedger::enter_at_rest(size_t i, const double* mass, size_t n) {
 
 Ledger MassLedger::totals(const Modules& modules) const {
     Ledger l;
-    l.emitted = counts_.emitted;
-    l.drained = counts_.drained;
-    l.culled = counts_.culled;
-    l.injected = counts_.injected;
-    l.recirculated = counts_.recirculated;
+    l.emitted = counts_.emitted.value();
+    l.drained = counts_.drained.value();
+    l.culled = counts_.culled.value();
+    l.injected = counts_.injected.value();
+    l.recirculated = counts_.recirculated.value();
     for (size_t i = 0; i < modules.size(); ++i) {
         const Module& m = *modules[i];
         if (const ParticleStore* s = m.particles()) {

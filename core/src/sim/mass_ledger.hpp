@@ -3,6 +3,7 @@
 // culled). The host books each movement here, in one place per kind.
 #pragma once
 
+#include <fountain/running_sum.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
@@ -28,9 +29,10 @@ class MassLedger {
 public:
     using Modules = std::vector<std::unique_ptr<Module>>;
 
-    // The counts the host keeps itself (the rest it asks the modules).
+    // The counts the host keeps itself (the rest it asks the modules), each
+    // with its rounding carried: a long run adds millions of masses.
     struct Counts {
-        double emitted = 0, drained = 0, culled = 0, injected = 0, recirculated = 0;
+        RunningSum emitted, drained, culled, injected, recirculated;
     };
 
     // After create: what each field holds at the start is not emitted water,
@@ -41,7 +43,7 @@ public:
     void rest(const Modules& modules);
     // Books the change of module i's particle mass since rest() as injected.
     void book_user_write(size_t i, double mass_now) {
-        counts_.injected += mass_now - alive_at_rest_[i];
+        counts_.injected.add(mass_now - alive_at_rest_[i]);
         alive_at_rest_[i] = mass_now;
     }
 
@@ -50,9 +52,9 @@ public:
     void enter(const double* mass, size_t n, bool drawn_from_pool);
     // The same into module i's store at rest (emit() between steps).
     void enter_at_rest(size_t i, const double* mass, size_t n);
-    void drain(double kg) { counts_.drained += kg; }
-    void cull(double kg) { counts_.culled += kg; }
-    void inject(double kg) { counts_.injected += kg; }
+    void drain(double kg) { counts_.drained.add(kg); }
+    void cull(double kg) { counts_.culled.add(kg); }
+    void inject(double kg) { counts_.injected.add(kg); }
 
     // A field's mass counted from its start: the one route for "held".
     double held_since_start(size_t i, double held_now) const { return held_now - held0_[i]; }

@@ -1,5 +1,7 @@
 #include "sim/particle_store.hpp"
 
+#include <fountain/running_sum.hpp>
+
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
@@ -129,11 +131,19 @@ ftn_particles ParticleStore::view() {
 }
 
 double ParticleStore::total_mass() const {
-    // Sequential on purpose: the sum must not depend on the thread count.
+    // On one thread in a fixed order (the sum must not depend on the thread
+    // count), with the rounding carried (10M equal masses summed plainly
+    // come out 1.8e-10 short): four running sums, particle i into sum i % 4,
+    // so that four chains of additions overlap, then the four in order.
     const double* m = mass();
-    double s = 0.0;
-    for (size_t i = 0; i < size_; ++i) s += m[i];
-    return s;
+    RunningSum lane[4];
+    size_t i = 0;
+    for (; i + 4 <= size_; i += 4)
+        for (int k = 0; k < 4; ++k) lane[k].add(m[i + k]);
+    for (; i < size_; ++i) lane[i % 4].add(m[i]);
+    RunningSum total;
+    for (const RunningSum& l : lane) total.add(l.sum), total.add(l.carry);
+    return total.value();
 }
 
 }  // namespace fountain

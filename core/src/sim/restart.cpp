@@ -62,7 +62,11 @@ void Simulation::save_state(const std::string& path) const {
     clock.value(I.step_index);
     clock.value(static_cast<int64_t>(I.frame));
     const MassLedger::Counts& counts = I.ledger.counts();
-    clock.value(counts.emitted), clock.value(counts.drained), clock.value(counts.culled), clock.value(ledger().injected);
+    // The sums; their carries follow in the emitters' section (appended).
+    // Injected with what users wrote since the host last let go of the stores.
+    const double pending = ledger().injected - counts.injected.value();
+    clock.value(counts.emitted.sum), clock.value(counts.drained.sum), clock.value(counts.culled.sum),
+        clock.value(counts.injected.sum + pending);
     clock.value(I.next_id);
     clock.value(static_cast<uint64_t>(I.modules.size()));
     for (size_t i = 0; i < I.modules.size(); ++i) {
@@ -87,7 +91,9 @@ void Simulation::save_state(const std::string& path) const {
     StateBytes& em = w.section("emitters");
     em.value(static_cast<uint64_t>(I.emitters.size()));
     for (const Emitter& e : I.emitters) em.string(e.desc().name), em.value(e.due());
-    em.value(counts.recirculated);  // last: a state saved before recirculation has none (0)
+    em.value(counts.recirculated.sum);  // appended: a state saved before recirculation has none (0)
+    for (const RunningSum* r : {&counts.emitted, &counts.drained, &counts.culled, &counts.injected, &counts.recirculated})
+        em.value(r->carry);  // appended: one saved before the carries has none (0)
     StateBytes& tr = w.section("transitions");
     tr.value(static_cast<uint64_t>(I.transitions.size()));
     for (const auto& t : I.transitions) tr.string(t->name), tr.value(t->stats.count), tr.value(t->stats.mass);
@@ -187,6 +193,9 @@ void Simulation::load_state(const std::string& path) {
         due[i] = ec.finite("an emitter's mass due");
     }
     const double recirculated = ec.at_end() ? 0.0 : ec.finite("the ledger's recirculated mass");
+    double carry[5] = {0, 0, 0, 0, 0};  // emitted, drained, culled, injected, recirculated
+    if (!ec.at_end())
+        for (double& x : carry) x = ec.finite("the ledger's carried rounding");
     if (!ec.at_end()) ec.fail("bytes follow its end");
     StateCursor tc = r.section("transitions");
     if (tc.value<uint64_t>("the transition count") != I.transitions.size()) tc.fail("its transitions differ");
@@ -216,7 +225,9 @@ void Simulation::load_state(const std::string& path) {
         }
         held0[i] = p.held0;
     }
-    I.ledger.restore({emitted, drained, culled, injected, recirculated}, std::move(held0));
+    I.ledger.restore({{emitted, carry[0]}, {drained, carry[1]}, {culled, carry[2]}, {injected, carry[3]},
+                      {recirculated, carry[4]}},
+                     std::move(held0));
     I.ledger.rest(I.modules);
     for (size_t i = 0; i < I.emitters.size(); ++i) I.emitters[i].set_due(due[i]);
     for (size_t i = 0; i < I.transitions.size(); ++i) {

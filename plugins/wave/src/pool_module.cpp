@@ -236,7 +236,7 @@ void PoolModule::drain(double dt) {
             removed += take;
         }
     }
-    drained_ += removed * params_.grid.cell_area() * params_.density;
+    drained_.add(removed * params_.grid.cell_area() * params_.density);
 }
 
 bool PoolModule::hand_over(uint32_t port, const std::vector<double>& pos, const std::vector<double>& vel,
@@ -353,7 +353,7 @@ ftn_field_mass PoolModule::field_mass() const {
     ftn_field_mass m{};
     m.struct_size = sizeof m;
     m.held = params_.density * solver_->volume();
-    m.drained = drained_;
+    m.drained = drained_.value();
     return m;
 }
 
@@ -372,10 +372,11 @@ void PoolModule::save_state(sdk::StateWriter& w) const {
         w.array(d.data(), n);
     }
     w.value(solver_->limited());
-    for (double v : {absorbed_, drained_, splashed_, overflowed_}) w.value(v);
+    for (double v : {absorbed_, drained_.sum, splashed_, overflowed_}) w.value(v);
     w.array(owed_.data(), owed_.size());
     w.array(sent_.data(), sent_.size());
     w.value(solver_->datum());  // the heights above are above it (appended: older files hold z's)
+    w.value(drained_.carry);    // appended with it
 }
 
 void PoolModule::load_state(sdk::StateReader& r) {
@@ -390,13 +391,16 @@ void PoolModule::load_state(sdk::StateReader& r) {
     for (double& x : v) x = r.value<double>();
     r.array(owed_.data(), owed_.size(), "the overflow's mass on its way over the rims");
     r.array(sent_.data(), sent_.size(), "the overflow's particle counts per rim face");
-    // A state saved before the datum holds the heights as z's.
-    const double saved_datum = r.left() >= sizeof(double) ? r.value<double>() : 0.0;
+    // A state saved before the datum holds the heights as z's (and no
+    // carry of the drained sum).
+    const bool appended = r.left() >= 2 * sizeof(double);
+    const double saved_datum = appended ? r.value<double>() : 0.0;
+    const double drained_carry = appended ? r.value<double>() : 0.0;
     if (saved_datum != solver_->datum())
         for (std::vector<double>* a : {&h, &hp})
             for (double& z : *a) z = solver_->above_datum(z + saved_datum);
     solver_->restore(h.data(), hp.data(), qx.data(), qy.data(), limited);
-    absorbed_ = v[0], drained_ = v[1], splashed_ = v[2], overflowed_ = v[3];
+    absorbed_ = v[0], drained_ = {v[1], drained_carry}, splashed_ = v[2], overflowed_ = v[3];
 }
 
 }  // namespace fountain::wave

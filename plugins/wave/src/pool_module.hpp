@@ -12,6 +12,7 @@
 #include "pool_params.hpp"
 
 #include <fountain/module.hpp>
+#include <fountain/running_sum.hpp>
 
 #include <memory>
 #include <optional>
@@ -45,7 +46,7 @@ public:
 
     // Cumulative masses (kg) that left through each way out.
     double absorbed() const { return absorbed_; }
-    double drained() const { return drained_; }
+    double drained() const { return drained_.value(); }
     double splashed() const { return splashed_; }
     double overflowed() const { return overflowed_; }
 
@@ -97,7 +98,8 @@ private:
     std::vector<Spill> spills_;
     std::vector<double> owed_;  // per spill: mass (kg) past the rim not yet a whole particle
     std::vector<double> sent_;  // per spill: particles sent so far (places the next ones)
-    double absorbed_ = 0, drained_ = 0, splashed_ = 0, overflowed_ = 0;
+    double absorbed_ = 0, splashed_ = 0, overflowed_ = 0;
+    RunningSum drained_;  // in the ledger: a drain adds to it every step of a long run
     uint64_t seed_ = 0;
     double gravity_ = 9.81;
     ftn_heightfield_api heightfield_api_{};
