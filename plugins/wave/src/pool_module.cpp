@@ -190,7 +190,7 @@ double PoolModule::withdraw(double mass) {
     const double area = params_.grid.cell_area(), rho = params_.density;
     const size_t n = params_.grid.cells();
     double left = mass / (rho * area);  // the sum of depths still to remove (m)
-    double removed = 0, removed_c = 0;  // Neumaier sum of the height changes
+    RunningSum removed;  // of the height changes
     for (int round = 0; round < 64 && left > 0; ++round) {
         size_t wet = 0;
         for (size_t c = 0; c < n; ++c)
@@ -203,14 +203,12 @@ double PoolModule::withdraw(double mass) {
             const double h0 = solver_->height()[c];
             solver_->add_depth(c, -std::min(drop, d));
             const double dh = h0 - solver_->height()[c];  // exact: what the volume count loses here
-            const double t = removed + dh;
-            removed_c += std::abs(removed) >= dh ? (removed - t) + dh : (dh - t) + removed;
-            removed = t;
+            removed.add(dh);
             left -= dh;
         }
         if (left <= 1e-15 * mass / (rho * area)) break;  // rounding only
     }
-    return (removed + removed_c) * rho * area;
+    return removed.value() * rho * area;
 }
 
 void PoolModule::step(const ftn_step_info& info) {

@@ -2,6 +2,8 @@
 // a fixed order) and the mechanical energy of the surface and the flows.
 #include "solver.hpp"
 
+#include <fountain/running_sum.hpp>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -14,31 +16,20 @@ namespace fountain::wave {
 // the ledger takes held = rho * volume relative to the start, and a pool
 // holds thousands of times what has been emitted in the first steps, so the
 // sum must be good to about one rounding of the total.
-namespace {
-struct Sum {
-    double s = 0, c = 0;
-    void add(double v) {
-        double t = s + v;
-        c += std::abs(s) >= std::abs(v) ? (s - t) + v : (v - t) + s;
-        s = t;
-    }
-    double value() const { return s + c; }
-};
-}  // namespace
 
 double Solver::volume() const {
     const size_t nx = grid_.nx, ny = grid_.ny;
-    std::vector<Sum> rows(ny);
+    std::vector<RunningSum> rows(ny);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, ny, 16), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t j = range.begin(); j != range.end(); ++j) {
-            Sum s;
+            RunningSum s;
             for (size_t i = 0, c = j * nx; i < nx; ++i, ++c)
                 if (m_[c]) s.add(h_[c] - b_[c]);
             rows[j] = s;
         }
     });
-    Sum total;  // fixed order: independent of threads
-    for (const Sum& r : rows) total.add(r.s), total.add(r.c);
+    RunningSum total;  // fixed order: independent of threads
+    for (const RunningSum& r : rows) total.add(r.sum), total.add(r.carry);
     return total.value() * grid_.cell_area();
 }
 
