@@ -31,6 +31,7 @@ Options options_for(const ftn_module_desc* type, std::vector<geometry::Mesh> mes
     Options o;
     o.load_builtin_plugins = false;
     o.threads = scene.threads;
+    o.max_particles = scene.max_particles;
     o.meshes = std::move(meshes);
     o.module_types = {type, sink_module()};
     return o;

@@ -32,6 +32,7 @@ struct SceneSettings {
     uint64_t seed = 1;
     std::string wind;  // simulation.wind as YAML ("{velocity: [1, 0, 0]}"), empty: still air
     int threads = 0;   // 0: TBB's default
+    double max_particles = 0;  // Options::max_particles (0: what the memory holds)
     // Exit ports wired to a sink, by port name, with the geometry that sink
     // owns ("": none), which the module then gets as hand-over geometry.
     std::vector<std::pair<std::string, std::string>> connect;

@@ -39,6 +39,7 @@ struct PoolSetup {
     std::set<uint32_t> connected;  // exit ports wired to a sink
     double dt = kPoolDt;
     Eigen::Vector3d gravity{0, 0, -9.81};
+    double max_particles = 0;  // the host's (0: what the memory holds)
 
     template <class T>
     void set(const std::string& path, const T& value) {
@@ -58,6 +59,7 @@ struct PoolSetup {
         s.dt = dt;
         s.gravity = gravity;
         s.seed = 7;
+        s.max_particles = max_particles;
         for (uint32_t p : connected)
             s.connect.emplace_back(port_name(p), p == PoolModule::kOverflow && !handover.empty() ? handover[0] : "");
         return s;

@@ -439,6 +439,28 @@ TEST(PoolModule, OverflowHandsWaterAboveTheRimToTheFilm) {
     }
 }
 
+// A level typed far above the rim floods the channel: the host refuses the
+// particles once its stores would outgrow the memory (here a limit of 200),
+// and the step fails with the pool's error, before anything runs out.
+TEST(PoolModule, AFloodOverTheRimStopsWithAnErrorNotTheMemory) {
+    PoolSetup f;
+    basin(f);
+    f.set("level", 2.9);  // 2.9 m of water in a bowl whose rim stands at 0.29 m
+    f.set("mask", std::vector<std::array<double, 2>>{{-0.01, -0.01}, {1.51, 1.01}});
+    f.add_mesh(fountain::testing::quad_mesh("channel", 1.52, 0.3, 2.0, 0.7, 0.29));
+    f.connect(PoolModule::kOverflow);
+    f.max_particles = 200;
+    auto w = make(f, {"channel"});
+    try {
+        w.step();
+        ADD_FAILURE() << "the flood was taken";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("overflow particles (more particles than this machine's memory holds"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(PoolModule, GeometryGroundAndMask) {
     PoolSetup f;
     basin(f);

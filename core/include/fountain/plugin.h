@@ -276,7 +276,9 @@ typedef struct ftn_host {
 
     /* Fields: hand new particles to the module wired to exit port `port`.
      * The host copies the arrays (3n, 3n, n doubles) before returning.
-     * FTN_NOT_CONNECTED if the port is not wired: keep the water then. */
+     * FTN_NOT_CONNECTED if the port is not wired: keep the water then.
+     * FTN_OUT_OF_MEMORY if the stores and this step's hand-overs would
+     * hold more particles than the machine's memory: fail the step. */
     ftn_status (*spawn)(void *ctx, uint32_t port, size_t n,
                         const double *position, const double *velocity,
                         const double *mass);

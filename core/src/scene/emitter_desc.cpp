@@ -292,7 +292,7 @@ const Schema& emitter_schema() {
     return s;
 }
 
-double max_particles_per_step() {
+double max_particles_in_memory() {
     // A particle costs its batch entry, its store entry and its channels:
     // about 256 bytes; half the machine's memory is what one step may take.
     const double pages = double(sysconf(_SC_PHYS_PAGES)), page = double(sysconf(_SC_PAGE_SIZE));
@@ -351,11 +351,11 @@ std::vector<EmitterDesc> parse_emitters(const std::string& f, YAML::Node root) {
                                                 rate_key, d.rate.max(), kMaxRate));
         // What one step owes must fit in memory (it is emitted at once).
         const double per_step = d.rate.max() * dt / d.particle_mass;
-        if (!(per_step <= max_particles_per_step()))
+        if (!(per_step <= max_particles_in_memory()))
             fail_at(f, n[rate_key],
                     fmt::format("{}.{}: {:.3g} kg/s with particle_mass {} kg is {:.3g} particles per step of {} s, more "
                                 "than this machine's memory holds ({:.3g}); raise particle_mass or lower the rate",
-                                where, rate_key, d.rate.max(), d.particle_mass, per_step, dt, max_particles_per_step()));
+                                where, rate_key, d.rate.max(), d.particle_mass, per_step, dt, max_particles_in_memory()));
         auto need = [&](const char* key) {
             if (!given(key)) fail_at(f, n, fmt::format("{}: shape '{}' needs '{}'", where, d.shape, key));
         };

@@ -55,9 +55,10 @@ struct EmitterDesc {
 // key.
 std::vector<EmitterDesc> parse_emitters(const std::string& file, YAML::Node root);
 
-// The most particles one emitter may owe in one step: what the memory of
-// this machine can hold (about half of it, at the bytes a particle costs).
-double max_particles_per_step();
+// The most particles this machine's memory holds: about half of it, at the
+// bytes a particle costs. One emitter may owe at most this many in a step,
+// and all stores and hand-overs together hold at most this many.
+double max_particles_in_memory();
 
 // The emitter schema, for docs and --list-plugins --json.
 const Schema& emitter_schema();

@@ -1,6 +1,7 @@
 #include "sim/host_services.hpp"
 
 #include "scene/config_tree.hpp"
+#include "scene/emitter_desc.hpp"
 #include "sim/simulation_impl.hpp"
 
 #include <fmt/format.h>
@@ -100,6 +101,15 @@ ftn_status host_spawn(void* ctx, uint32_t port, size_t n, const double* position
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(position[3 * i + k]) || !std::isfinite(velocity[3 * i + k])) return FTN_INVALID_ARGUMENT;
     }
+    // A flood (a level typed ten times too high, say) stops here with the
+    // module's error, before the stores outgrow the machine's memory.
+    const Simulation::Impl& I = *c->sim;
+    double held = double(n);
+    for (const auto& m : I.modules)
+        if (const ParticleStore* s = m->particles()) held += double(s->size());
+    for (const Batch& s : I.staged) held += double(s.mass.size());
+    const double limit = I.options.max_particles > 0 ? I.options.max_particles : max_particles_in_memory();
+    if (held > limit) return FTN_OUT_OF_MEMORY;
     Batch b;
     b.target = t->to;
     b.origin = FTN_INSERT_TRANSFER;

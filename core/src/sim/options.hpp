@@ -23,6 +23,9 @@ struct Options {
     // Module types from descriptors in this process (tests), registered by
     // type name next to the loaded plugins'.
     std::vector<const ftn_module_desc*> module_types;
+    // The most particles the stores and the step's hand-overs may hold
+    // together; 0: what half this machine's memory holds (tests lower it).
+    double max_particles = 0;
 };
 
 }  // namespace fountain

@@ -243,7 +243,11 @@ bool PoolModule::hand_over(uint32_t port, const std::vector<double>& pos, const 
     if (s == FTN_NOT_CONNECTED) return false;  // nobody takes it: the water stays
     if (s != FTN_OK)
         throw sdk::Error("wave '" + name_ + "': the host refused " + std::to_string(mass.size()) + " " + what +
-                         " particles (status " + std::to_string(static_cast<int>(s)) + ")");
+                         " particles " +
+                         (s == FTN_OUT_OF_MEMORY
+                              ? "(more particles than this machine's memory holds: is the pool's level far above "
+                                "its rims, or a particle mass too small?)"
+                              : "(status " + std::to_string(static_cast<int>(s)) + ")"));
     return true;
 }
 
