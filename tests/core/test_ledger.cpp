@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,38 @@ transitions:
     EXPECT_GT(l.culled, 0);  // the x velocity carries some out of bounds
     EXPECT_LT(worst, 1e-9);
     EXPECT_NEAR(l.emitted, 0.3 * 800 * 0.005, 0.0003 + 1e-12);
+}
+
+// An emitter into a module that never lets its particles go fills the
+// stores step by step; past the particle limit (here 100, else what half
+// the memory holds) the step fails with an error naming the emitter, and
+// nothing was booked for the batch it refused.
+TEST(Ledger, AnEmitterThatFillsTheMemoryStopsWithAnError) {
+    Options options = test::test_options();
+    options.max_particles = 100;
+    auto sim = Simulation::from_yaml(R"(
+fountain: 1
+simulation: {dt: 0.01, bounds: {min: [-100, -100, -100], max: [100, 100, 100]}}
+modules:
+  air: {type: test_ballistic}
+emitters:
+  jet: {module: air, shape: disk, center: [0, 0, 1], radius: 0.1, rate: 1.0, particle_mass: 0.001,
+        velocity: [0, 0, 1]}
+)",
+                                     "fill.yaml", FOUNTAIN_TEST_SCENE_DIR, options);
+    int steps = 0;
+    try {
+        for (; steps < 100; ++steps) sim->step();
+        ADD_FAILURE() << "200 particles fit under a limit of 100";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("emitter 'jet': its 10 new particles would make the stores hold more "
+                                             "than this machine's memory holds"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_EQ(steps, 10);  // 10 a step: the eleventh batch is refused
+    EXPECT_NEAR(sim->ledger().emitted, 0.1, 1e-12);
+    EXPECT_LT(std::abs(sim->ledger().imbalance()), 1e-12);
 }
 
 TEST(Ledger, ImbalanceIsZeroBeforeAnything) {

@@ -1,7 +1,6 @@
 #include "sim/host_services.hpp"
 
 #include "scene/config_tree.hpp"
-#include "scene/emitter_desc.hpp"
 #include "sim/simulation_impl.hpp"
 
 #include <fmt/format.h>
@@ -103,13 +102,7 @@ ftn_status host_spawn(void* ctx, uint32_t port, size_t n, const double* position
     }
     // A flood (a level typed ten times too high, say) stops here with the
     // module's error, before the stores outgrow the machine's memory.
-    const Simulation::Impl& I = *c->sim;
-    double held = double(n);
-    for (const auto& m : I.modules)
-        if (const ParticleStore* s = m->particles()) held += double(s->size());
-    for (const Batch& s : I.staged) held += double(s.mass.size());
-    const double limit = I.options.max_particles > 0 ? I.options.max_particles : max_particles_in_memory();
-    if (held > limit) return FTN_OUT_OF_MEMORY;
+    if (!c->sim->particles_fit(n)) return FTN_OUT_OF_MEMORY;
     Batch b;
     b.target = t->to;
     b.origin = FTN_INSERT_TRANSFER;

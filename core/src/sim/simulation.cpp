@@ -4,6 +4,7 @@
 #include "sim/simulation.hpp"
 
 #include "sim/simulation_impl.hpp"
+#include "scene/emitter_desc.hpp"
 
 #include <fmt/format.h>
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <stdexcept>
 
 namespace fountain {
 
@@ -57,6 +59,14 @@ ftn_step_info Simulation::Impl::step_info() const {
 // ---------------------------------------------------------------------------
 // Stepping
 
+bool Simulation::Impl::particles_fit(size_t n) const {
+    double held = double(n);
+    for (const auto& m : modules)
+        if (m->store_) held += double(m->store_->size());
+    for (const Batch& b : staged) held += double(b.mass.size());
+    return held <= (options.max_particles > 0 ? options.max_particles : max_particles_in_memory());
+}
+
 void Simulation::Impl::emit_from_emitters() {
     for (size_t ei = 0; ei < emitters.size(); ++ei) {
         Emitter& e = emitters[ei];
@@ -77,6 +87,11 @@ void Simulation::Impl::emit_from_emitters() {
         e.emit(time, scene.dt, scene.seed, next_id, emitted_batch, draw);
         size_t n = emitted_batch.size();
         if (!n) continue;
+        if (!particles_fit(n))
+            throw std::runtime_error(fmt::format(
+                "emitter '{}': its {} new particles would make the stores hold more than this machine's memory "
+                "holds (is nothing draining or culling them, or is particle_mass too small?)",
+                e.desc().name, n));
         std::vector<uint64_t> ids(n);
         for (size_t i = 0; i < n; ++i) ids[i] = next_id++;
         ledger.enter(emitted_batch.mass.data(), n, pool != nullptr);

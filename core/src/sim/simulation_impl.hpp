@@ -64,6 +64,10 @@ struct Simulation::Impl {
                 const std::vector<std::pair<size_t, std::vector<std::byte>>>* extras = nullptr);
     void stage_from_store(Transition& t, ParticleStore& src, const std::vector<size_t>& which, const uint32_t* tags);
     void flush_staged();
+    // Whether n more particles fit: the stores and this step's hand-overs may
+    // hold Options::max_particles, else what half the machine's memory holds
+    // (a flood or an endless emitter stops with an error, not the memory).
+    bool particles_fit(size_t n) const;
     void route_exits(Module& m);
     void run_claims();
     // The scene's transitions, or the module types' default ones.
