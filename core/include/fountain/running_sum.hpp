@@ -19,10 +19,6 @@ struct RunningSum {
         carry += std::abs(sum) >= std::abs(v) ? (sum - t) + v : (v - t) + sum;
         sum = t;
     }
-    RunningSum& operator+=(double v) {
-        add(v);
-        return *this;
-    }
     double value() const { return sum + carry; }
 };
 

@@ -53,6 +53,9 @@ PoolModule::PoolModule(const sdk::Host& host, const ftn_create_info& info)
     gravity_ = -g[2];
     params_ = read(host_, name_, info.dt);
     build_solver(info);
+    if (solver_->datum() != 0)  // the ground as z's for the heightfield capability (it does not change)
+        for (size_t c = 0; c < params_.grid.cells(); ++c)
+            shown_ground_.push_back(solver_->ground()[c] + solver_->datum());
     find_low_ground();
     find_spills(info);
     heightfield_api_.struct_size = sizeof heightfield_api_;
@@ -71,10 +74,8 @@ PoolModule::PoolModule(const sdk::Host& host, const ftn_create_info& info)
         hf.height = sv.height();
         hf.ground = sv.ground();
         if (sv.datum() != 0) {  // the solver's heights above its datum, as z's
-            const size_t n = gr.cells();
-            w.shown_height_.resize(n), w.shown_ground_.resize(n);
-            for (size_t c = 0; c < n; ++c)
-                w.shown_height_[c] = sv.height()[c] + sv.datum(), w.shown_ground_[c] = sv.ground()[c] + sv.datum();
+            w.shown_height_.resize(gr.cells());
+            for (size_t c = 0; c < gr.cells(); ++c) w.shown_height_[c] = sv.height()[c] + sv.datum();
             hf.height = w.shown_height_.data();
             hf.ground = w.shown_ground_.data();
         }

@@ -92,9 +92,11 @@ private:
     std::unique_ptr<Solver> solver_;
     std::vector<size_t> drain_nodes_;
     std::vector<double> low_ground_;  // per node: lowest ground of it and its wet neighbours, above the datum
-    // The surface and ground as z's for the heightfield capability, where the
-    // solver's datum is not 0 (else its own arrays are handed out).
-    mutable std::vector<double> shown_height_, shown_ground_;
+    // The surface (filled at each get) and ground as z's for the heightfield
+    // capability, where the solver's datum is not 0 (else its own arrays are
+    // handed out).
+    mutable std::vector<double> shown_height_;
+    std::vector<double> shown_ground_;
     std::vector<Spill> spills_;
     std::vector<double> owed_;  // per spill: mass (kg) past the rim not yet a whole particle
     std::vector<double> sent_;  // per spill: particles sent so far (places the next ones)
